@@ -1,0 +1,1 @@
+//! `isoscatter-cli`: the `isoscatter` command (work in progress).

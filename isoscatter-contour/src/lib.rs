@@ -1,0 +1,1 @@
+//! `isoscatter-contour`: work in progress; see the workspace README for the status.

@@ -1,0 +1,425 @@
+//! [`BinningGrid`]: one full level of octree subdivision, chosen by the paper's median rule,
+//! with one layer of cells around the data's bounding box (paper §3).
+
+use crate::error::DataError;
+use crate::geometry::{Aabb, Point3};
+use crate::morton;
+use crate::octree::{cell_side, Octree, MAX_DEPTH};
+
+/// How the binning grid level `l_b` is chosen.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct BinningRule {
+    /// `None`: the paper's median rule; `Some(l)`: the level `l` exactly (no guard applies).
+    pub level: Option<u8>,
+    /// The lowest level the median rule may give (default 2: a 4³ lattice). Hollow and flat
+    /// data collapse the median rule to 0 or 1 (see the crate docs).
+    pub min_level: u8,
+    /// The collapse guard: while the fullest cell holds more than this many points, the level
+    /// is raised by one (default 64, so a 3×3×3 stencil holds at most about 27 × 64 points
+    /// where the data allow).
+    pub max_points_per_cell: usize,
+    /// The guard never raises the level past the point where the grid would have more than
+    /// this many cells (default 2^22 ≈ 4.2 M: each empty cell costs one interpolant evaluation).
+    pub max_cells: usize,
+}
+
+impl Default for BinningRule {
+    fn default() -> Self {
+        Self {
+            level: None,
+            min_level: 2,
+            max_points_per_cell: 64,
+            max_cells: 1 << 22,
+        }
+    }
+}
+
+impl BinningRule {
+    /// The paper's rule exactly: the median level, no floor and no guard.
+    pub fn paper() -> Self {
+        Self {
+            level: None,
+            min_level: 0,
+            max_points_per_cell: usize::MAX,
+            max_cells: usize::MAX,
+        }
+    }
+
+    /// A fixed level, chosen by the user.
+    pub fn fixed(level: u8) -> Self {
+        Self {
+            level: Some(level),
+            ..Self::default()
+        }
+    }
+}
+
+/// The paper's median rule over an octree: traverse depth first; at a node with at least one
+/// empty child (a leaf counts: all its children are empty) list its level and go no deeper;
+/// `l_b` is the median of the list (the lower median for an even count, the coarser choice,
+/// since the paper found finer grids too fine). Returns `(l_b, the listed levels sorted)`.
+pub fn median_level(tree: &Octree) -> (u8, Vec<u8>) {
+    let mut levels = Vec::new();
+    let mut stack = vec![tree.root()];
+    while let Some(id) = stack.pop() {
+        let node = tree.node(id);
+        match node.children() {
+            Some(ch) if ch.clone().all(|c| tree.node(c).count() > 0) => stack.extend(ch),
+            _ => levels.push(node.level()),
+        }
+    }
+    levels.sort_unstable();
+    let lb = levels[(levels.len() - 1) / 2];
+    (lb, levels)
+}
+
+/// The binning grid: cells of side `2^-l_b` (unit-cube units), exactly one layer of cells
+/// around the data's bounding box, and for every cell the points inside it (compressed rows).
+///
+/// Cells are indexed `[i, j, k]` with `0 <= i < dims[0]` etc.; cell `[i, j, k]` is the
+/// half-open cube `[(o_x + i) s, (o_x + i + 1) s) × …` where `o` is [`origin`](Self::origin) and
+/// `s` the cell side; points on the root cube's far faces belong to the last cell (the octree's
+/// root is closed). Cells of index 0 and `dims[a] - 1` form the surrounding layer; they hold no
+/// data points.
+///
+/// # Examples
+/// ```
+/// use isoscatter_core::{BinningGrid, BinningRule, Octree, Point3};
+/// let pts: Vec<Point3> = (0..512)
+///     .map(|i| Point3::new((i % 8) as f64 / 8.0 + 0.06, ((i / 8) % 8) as f64 / 8.0 + 0.06,
+///                          (i / 64) as f64 / 8.0 + 0.06))
+///     .collect();
+/// let tree = Octree::new(&pts);
+/// let grid = BinningGrid::new(&tree, &BinningRule::paper())?;
+/// assert_eq!(grid.level(), 3);             // one point per level-3 cell
+/// assert_eq!(grid.dims(), [10, 10, 10]);   // 8 cells and a layer on each side
+/// assert_eq!(grid.interior_empty_count(), 0);
+/// # Ok::<(), isoscatter_core::DataError>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct BinningGrid {
+    level: u8,
+    median_level: u8,
+    listed_levels: Vec<u8>,
+    origin: [i64; 3],
+    dims: [usize; 3],
+    cell_start: Vec<u32>,
+    cell_points: Vec<u32>,
+    empty: Vec<u32>,
+    max_cell_count: usize,
+}
+
+impl BinningGrid {
+    /// Builds the grid over the points of `tree` by `rule`.
+    ///
+    /// # Errors
+    /// [`DataError::InvalidParameter`] for a fixed level above [`MAX_DEPTH`], or one whose grid
+    /// would not fit in memory (more than 2^31 cells).
+    pub fn new(tree: &Octree, rule: &BinningRule) -> Result<Self, DataError> {
+        let (median, listed) = median_level(tree);
+        let mut level = match rule.level {
+            Some(l) if l > MAX_DEPTH => {
+                return Err(DataError::InvalidParameter {
+                    name: "binning level",
+                    value: l as f64,
+                    reason: "at most 21",
+                })
+            }
+            Some(l) => l,
+            None => median.max(rule.min_level).min(MAX_DEPTH),
+        };
+        loop {
+            let g = Self::at_level(tree, level, median, &listed)?;
+            let guarded = rule.level.is_none()
+                && g.max_cell_count > rule.max_points_per_cell
+                && level < MAX_DEPTH
+                && g.cell_count().saturating_mul(8) <= rule.max_cells;
+            if !guarded {
+                return Ok(g);
+            }
+            level += 1;
+        }
+    }
+
+    fn at_level(tree: &Octree, level: u8, median: u8, listed: &[u8]) -> Result<Self, DataError> {
+        let pts = tree.points();
+        let lat = |p: &Point3| [0, 1, 2].map(|a| morton::lattice(p[a], level as u32) as i64);
+        let mut lo = [i64::MAX; 3];
+        let mut hi = [i64::MIN; 3];
+        for p in pts {
+            let c = lat(p);
+            for a in 0..3 {
+                lo[a] = lo[a].min(c[a]);
+                hi[a] = hi[a].max(c[a]);
+            }
+        }
+        let origin = lo.map(|l| l - 1);
+        let dims = [0, 1, 2].map(|a| (hi[a] - lo[a] + 3) as usize);
+        let ncells = dims.iter().try_fold(1usize, |acc, &d| acc.checked_mul(d));
+        let ncells = match ncells {
+            Some(n) if n < (1 << 31) => n,
+            _ => {
+                return Err(DataError::InvalidParameter {
+                    name: "binning level",
+                    value: level as f64,
+                    reason: "the grid would have more than 2^31 cells",
+                })
+            }
+        };
+        let index_of = |p: &Point3| {
+            let c = lat(p);
+            let (i, j, k) = (
+                (c[0] - origin[0]) as usize,
+                (c[1] - origin[1]) as usize,
+                (c[2] - origin[2]) as usize,
+            );
+            i + dims[0] * (j + dims[1] * k)
+        };
+        let mut cell_start = vec![0u32; ncells + 1];
+        for p in pts {
+            cell_start[index_of(p) + 1] += 1;
+        }
+        let max_cell_count = cell_start.iter().copied().max().unwrap_or(0) as usize;
+        let mut empty = Vec::new();
+        for c in 0..ncells {
+            if cell_start[c + 1] == 0 {
+                empty.push(c as u32);
+            }
+            cell_start[c + 1] += cell_start[c];
+        }
+        let mut fill = cell_start.clone();
+        let mut cell_points = vec![0u32; pts.len()];
+        for (i, p) in pts.iter().enumerate() {
+            let c = index_of(p);
+            cell_points[fill[c] as usize] = tree.order()[i];
+            fill[c] += 1;
+        }
+        Ok(Self {
+            level,
+            median_level: median,
+            listed_levels: listed.to_vec(),
+            origin,
+            dims,
+            cell_start,
+            cell_points,
+            empty,
+            max_cell_count,
+        })
+    }
+
+    /// The binning level `l_b` in use.
+    pub fn level(&self) -> u8 {
+        self.level
+    }
+    /// The level the median rule gave (before the floor and the guard).
+    pub fn median_level(&self) -> u8 {
+        self.median_level
+    }
+    /// The levels the median rule listed, sorted.
+    pub fn listed_levels(&self) -> &[u8] {
+        &self.listed_levels
+    }
+    /// The side of a cell, unit-cube units.
+    pub fn cell_size(&self) -> f64 {
+        cell_side(self.level)
+    }
+    /// The level-`l_b` lattice coordinates of cell `[0, 0, 0]` (may be negative: the layer
+    /// can lie outside the unit cube).
+    pub fn origin(&self) -> [i64; 3] {
+        self.origin
+    }
+    /// Number of cells per axis, the layer included.
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+    /// Number of cells.
+    pub fn cell_count(&self) -> usize {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+    /// The linear index of cell `c` (x fastest).
+    #[inline]
+    pub fn index(&self, c: [usize; 3]) -> usize {
+        c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2])
+    }
+    /// The cell of linear index `i`.
+    #[inline]
+    pub fn coords(&self, i: usize) -> [usize; 3] {
+        let (nx, ny) = (self.dims[0], self.dims[1]);
+        [i % nx, (i / nx) % ny, i / (nx * ny)]
+    }
+    /// The cube of cell `c`, unit-cube coordinates.
+    pub fn cell_box(&self, c: [usize; 3]) -> Aabb {
+        let s = self.cell_size();
+        let min = Point3::from([0, 1, 2].map(|a| (self.origin[a] + c[a] as i64) as f64 * s));
+        Aabb::new(min, min + nalgebra::Vector3::repeat(s))
+    }
+    /// The centre of cell `c`, unit-cube coordinates.
+    pub fn cell_center(&self, c: [usize; 3]) -> Point3 {
+        let s = self.cell_size();
+        Point3::from([0, 1, 2].map(|a| ((self.origin[a] + c[a] as i64) as f64 + 0.5) * s))
+    }
+    /// The cell holding the unit-cube point `p` by the octree's lattice rule, or `None` when
+    /// it lies outside the grid.
+    pub fn cell_of(&self, p: &Point3) -> Option<[usize; 3]> {
+        let mut c = [0usize; 3];
+        for a in 0..3 {
+            let k = morton::lattice(p[a], self.level as u32) as i64 - self.origin[a];
+            if k < 0 || k as usize >= self.dims[a] {
+                return None;
+            }
+            c[a] = k as usize;
+        }
+        Some(c)
+    }
+    /// The caller's indices of the data points in cell `c`.
+    pub fn cell_points(&self, c: [usize; 3]) -> &[u32] {
+        let i = self.index(c);
+        &self.cell_points[self.cell_start[i] as usize..self.cell_start[i + 1] as usize]
+    }
+    /// The number of data points in the cell of linear index `i`.
+    pub fn count(&self, i: usize) -> usize {
+        (self.cell_start[i + 1] - self.cell_start[i]) as usize
+    }
+    /// The most points any cell holds.
+    pub fn max_cell_count(&self) -> usize {
+        self.max_cell_count
+    }
+    /// Linear indices of every empty cell, the layer included, ascending.
+    pub fn empty_cells(&self) -> &[u32] {
+        &self.empty
+    }
+    /// Whether cell `c` belongs to the surrounding layer.
+    pub fn is_layer(&self, c: [usize; 3]) -> bool {
+        (0..3).any(|a| c[a] == 0 || c[a] + 1 == self.dims[a])
+    }
+    /// Number of cells in the surrounding layer.
+    pub fn layer_count(&self) -> usize {
+        let [x, y, z] = self.dims;
+        x * y * z - (x - 2) * (y - 2) * (z - 2)
+    }
+    /// Empty cells inside the layer: the cells regularization fills with an interpolated point
+    /// (the paper's Table 1 column "number of empty cells").
+    pub fn interior_empty_count(&self) -> usize {
+        self.empty.len() - self.layer_count()
+    }
+    /// The whole grid's box, unit-cube coordinates.
+    pub fn bounds(&self) -> Aabb {
+        let s = self.cell_size();
+        let min = Point3::from(self.origin.map(|o| o as f64 * s));
+        let max =
+            Point3::from([0, 1, 2].map(|a| (self.origin[a] + self.dims[a] as i64) as f64 * s));
+        Aabb::new(min, max)
+    }
+    /// The box T spanned by the layer's centre points (from the centre of cell `[0, 0, 0]` to
+    /// the centre of the last cell): the box that the stencils provably cover. It contains the
+    /// data's bounding box.
+    pub fn covered_box(&self) -> Aabb {
+        let [x, y, z] = self.dims;
+        Aabb::new(
+            self.cell_center([0, 0, 0]),
+            self.cell_center([x - 1, y - 1, z - 1]),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn p(x: f64, y: f64, z: f64) -> Point3 {
+        Point3::new(x, y, z)
+    }
+
+    #[test]
+    fn median_of_one_point_per_octant() {
+        // 8 points, one per octant: the root's children are all non-empty and all leaves,
+        // so the list is eight 1s: l_b = 1.
+        let pts: Vec<_> = (0..8)
+            .map(|s| {
+                p(
+                    0.25 + 0.5 * (s & 1) as f64,
+                    0.25 + 0.5 * ((s >> 1) & 1) as f64,
+                    0.25 + 0.5 * (s >> 2) as f64,
+                )
+            })
+            .collect();
+        let t = Octree::new(&pts);
+        let (lb, list) = median_level(&t);
+        assert_eq!(list, vec![1; 8]);
+        assert_eq!(lb, 1);
+    }
+
+    #[test]
+    fn median_stops_at_first_empty_child() {
+        // 4 points in 4 octants of the root: the root has an empty child, so the list is [0].
+        let t = Octree::new(&[
+            p(0.1, 0.1, 0.1),
+            p(0.9, 0.1, 0.1),
+            p(0.1, 0.9, 0.1),
+            p(0.1, 0.1, 0.9),
+        ]);
+        assert_eq!(median_level(&t), (0, vec![0]));
+    }
+
+    #[test]
+    fn median_of_mixed_depths() {
+        // Octants 1..7 hold one point each (leaves at level 1). Octant 0 holds a full level-2
+        // lattice of 8 points (its children all non-empty leaves at level 2) -> listed 2 ×8.
+        // List: 1 ×7, 2 ×8, 15 entries, median (index 7) = 2.
+        let mut pts: Vec<_> = (1..8)
+            .map(|s| {
+                p(
+                    0.25 + 0.5 * (s & 1) as f64,
+                    0.25 + 0.5 * ((s >> 1) & 1) as f64,
+                    0.25 + 0.5 * (s >> 2) as f64,
+                )
+            })
+            .collect();
+        for s in 0..8 {
+            pts.push(p(
+                0.125 + 0.25 * (s & 1) as f64,
+                0.125 + 0.25 * ((s >> 1) & 1) as f64,
+                0.125 + 0.25 * (s >> 2) as f64,
+            ));
+        }
+        let t = Octree::new(&pts);
+        let (lb, list) = median_level(&t);
+        assert_eq!(list.iter().filter(|&&l| l == 1).count(), 7);
+        assert_eq!(list.iter().filter(|&&l| l == 2).count(), 8);
+        assert_eq!(lb, 2);
+        // With one more level-1 leaf... the lower median of an even list is taken:
+        // remove one level-2 point: octant 0 now has an empty child and is listed at level 1.
+        pts.pop();
+        let (lb, list) = median_level(&Octree::new(&pts));
+        assert_eq!(list, vec![1; 8]);
+        assert_eq!(lb, 1);
+    }
+
+    #[test]
+    fn guard_raises_a_collapsed_level() {
+        // A thin shell: the median rule collapses; the guard raises l_b.
+        let mut pts = Vec::new();
+        let n = 4000;
+        for i in 0..n {
+            let t = (i as f64 + 0.5) / n as f64;
+            let z = 1.0 - 2.0 * t;
+            let r = (1.0 - z * z).sqrt();
+            let phi = i as f64 * 2.399963229728653;
+            pts.push(p(
+                0.5 + 0.5 * r * phi.cos(),
+                0.5 + 0.5 * r * phi.sin(),
+                0.5 + 0.5 * z,
+            ));
+        }
+        let t = Octree::new(&pts);
+        let paper = BinningGrid::new(&t, &BinningRule::paper()).unwrap();
+        let guarded = BinningGrid::new(&t, &BinningRule::default()).unwrap();
+        assert!(paper.max_cell_count() > 64, "{}", paper.max_cell_count());
+        assert!(guarded.max_cell_count() <= 64);
+        assert!(guarded.level() > paper.level());
+        let fixed = BinningGrid::new(&t, &BinningRule::fixed(1)).unwrap();
+        assert_eq!(fixed.level(), 1);
+        assert_eq!(fixed.dims(), [4, 4, 4]);
+    }
+}

@@ -1,0 +1,415 @@
+//! [`ScatteredData`]: validated points with one scalar value each.
+
+use crate::error::{DataError, Degeneracy};
+use crate::geometry::{Aabb, Point3};
+
+/// What to do with points that share their coordinates but not their values.
+///
+/// Points with equal coordinates and equal values are always merged silently (and counted).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum DuplicatePolicy {
+    /// Merge them into one point carrying the mean of their values (the default).
+    #[default]
+    Average,
+    /// Keep the value of the first occurrence.
+    KeepFirst,
+    /// Refuse the data with [`DataError::ConflictingDuplicates`].
+    Error,
+}
+
+/// What merging duplicate coordinates did. Never hidden: the pipeline's report carries it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DuplicateReport {
+    /// Points given by the caller.
+    pub given: usize,
+    /// Points removed by merging (given minus distinct).
+    pub merged: usize,
+    /// Groups of coincident points whose values differed.
+    pub conflicting_groups: usize,
+    /// The largest spread (max - min) of values within one group.
+    pub max_value_spread: f64,
+}
+
+/// Scattered data: N distinct points in 3D, each with a finite scalar value.
+///
+/// Built with [`ScatteredData::new`] (or [`from_slices`](Self::from_slices),
+/// [`from_points`](Self::from_points)), which validates the input once: finite coordinates and
+/// values, at least 4 distinct points, a true 3D extent (not all coplanar), and duplicate
+/// coordinates merged under a [`DuplicatePolicy`]. Merged points keep the order of their first
+/// occurrence.
+///
+/// # Examples
+/// ```
+/// use isoscatter_core::{Point3, ScatteredData};
+/// let pts = vec![
+///     Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0),
+///     Point3::new(0.0, 1.0, 0.0), Point3::new(0.0, 0.0, 1.0),
+///     Point3::new(0.0, 0.0, 1.0), // a duplicate, merged
+/// ];
+/// let data = ScatteredData::new(pts, vec![0.0, 1.0, 2.0, 3.0, 3.0])?;
+/// assert_eq!(data.len(), 4);
+/// assert_eq!(data.duplicates().merged, 1);
+/// # Ok::<(), isoscatter_core::DataError>(())
+/// ```
+///
+/// # Performance
+/// O(n log n) (a sort for duplicate detection).
+#[derive(Clone, Debug)]
+pub struct ScatteredData {
+    positions: Vec<Point3>,
+    values: Vec<f64>,
+    bounds: Aabb,
+    duplicates: DuplicateReport,
+}
+
+impl ScatteredData {
+    /// Validates and builds the data with the default [`DuplicatePolicy::Average`].
+    ///
+    /// # Errors
+    /// See [`with_policy`](Self::with_policy).
+    pub fn new(positions: Vec<Point3>, values: Vec<f64>) -> Result<Self, DataError> {
+        Self::with_policy(positions, values, DuplicatePolicy::default())
+    }
+
+    /// Validates and builds the data, merging duplicates by `policy`.
+    ///
+    /// # Errors
+    /// [`DataError::LengthMismatch`], [`DataError::NonFiniteCoordinate`],
+    /// [`DataError::NonFiniteValue`] (naming the first bad point), [`DataError::ConflictingDuplicates`]
+    /// (with [`DuplicatePolicy::Error`]), [`DataError::TooFewPoints`] and
+    /// [`DataError::Degenerate`].
+    pub fn with_policy(
+        positions: Vec<Point3>,
+        values: Vec<f64>,
+        policy: DuplicatePolicy,
+    ) -> Result<Self, DataError> {
+        if positions.len() != values.len() {
+            return Err(DataError::LengthMismatch {
+                positions: positions.len(),
+                values: values.len(),
+            });
+        }
+        for (index, (p, &v)) in positions.iter().zip(&values).enumerate() {
+            for (a, axis) in ['x', 'y', 'z'].into_iter().enumerate() {
+                if !p[a].is_finite() {
+                    return Err(DataError::NonFiniteCoordinate {
+                        index,
+                        axis,
+                        value: p[a],
+                    });
+                }
+            }
+            if !v.is_finite() {
+                return Err(DataError::NonFiniteValue { index, value: v });
+            }
+        }
+        let given = positions.len();
+        let (positions, values, duplicates) = merge_duplicates(positions, values, policy)?;
+        if positions.len() < 4 {
+            return Err(DataError::TooFewPoints {
+                given,
+                distinct: positions.len(),
+            });
+        }
+        if let Some(d) = degeneracy(&positions) {
+            return Err(DataError::Degenerate(d));
+        }
+        let bounds = Aabb::from_points(&positions).expect("at least 4 points");
+        Ok(Self {
+            positions,
+            values,
+            bounds,
+            duplicates,
+        })
+    }
+
+    /// Builds the data from coordinate triples and values.
+    ///
+    /// # Errors
+    /// As [`with_policy`](Self::with_policy).
+    pub fn from_slices(xyz: &[[f64; 3]], values: &[f64]) -> Result<Self, DataError> {
+        Self::new(
+            xyz.iter().map(|&c| Point3::from(c)).collect(),
+            values.to_vec(),
+        )
+    }
+
+    /// Builds the data from an iterator of `(position, value)` pairs.
+    ///
+    /// # Errors
+    /// As [`with_policy`](Self::with_policy).
+    pub fn from_points<I: IntoIterator<Item = (Point3, f64)>>(
+        points: I,
+    ) -> Result<Self, DataError> {
+        let (p, v): (Vec<_>, Vec<_>) = points.into_iter().unzip();
+        Self::new(p, v)
+    }
+
+    /// Number of (distinct) points.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Always false: valid data holds at least 4 points.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// The positions, in the caller's coordinates.
+    pub fn positions(&self) -> &[Point3] {
+        &self.positions
+    }
+
+    /// The values, one per position.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The bounding box of the positions.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// What merging duplicates did.
+    pub fn duplicates(&self) -> DuplicateReport {
+        self.duplicates
+    }
+
+    /// The smallest and largest value.
+    pub fn value_range(&self) -> (f64, f64) {
+        self.values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
+    }
+}
+
+/// The bit pattern used to compare coordinates exactly (`-0.0` equals `0.0`).
+fn key(p: &Point3) -> [u64; 3] {
+    [0, 1, 2].map(|a| (p[a] + 0.0).to_bits())
+}
+
+type Merged = (Vec<Point3>, Vec<f64>, DuplicateReport);
+
+fn merge_duplicates(
+    positions: Vec<Point3>,
+    values: Vec<f64>,
+    policy: DuplicatePolicy,
+) -> Result<Merged, DataError> {
+    let n = positions.len();
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    order.sort_unstable_by_key(|&i| (key(&positions[i as usize]), i));
+    let mut report = DuplicateReport {
+        given: n,
+        ..Default::default()
+    };
+    // representative[i] = index of the first occurrence of point i's coordinates.
+    let mut keep = vec![true; n];
+    let mut merged_value: Vec<(usize, f64)> = Vec::new();
+    let mut g = 0;
+    while g < n {
+        let first = order[g] as usize;
+        let k = key(&positions[first]);
+        let mut e = g + 1;
+        while e < n && key(&positions[order[e] as usize]) == k {
+            e += 1;
+        }
+        if e - g > 1 {
+            let group = &order[g..e];
+            let (mut lo, mut hi, mut sum) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
+            for &i in group {
+                let v = values[i as usize];
+                lo = lo.min(v);
+                hi = hi.max(v);
+                sum += v;
+            }
+            if hi > lo {
+                report.conflicting_groups += 1;
+                report.max_value_spread = report.max_value_spread.max(hi - lo);
+                match policy {
+                    DuplicatePolicy::Error => {
+                        let second = group
+                            .iter()
+                            .map(|&i| i as usize)
+                            .find(|&i| values[i] != values[first])
+                            .expect("a differing value exists");
+                        return Err(DataError::ConflictingDuplicates {
+                            first,
+                            second,
+                            first_value: values[first],
+                            second_value: values[second],
+                        });
+                    }
+                    DuplicatePolicy::Average => {
+                        merged_value.push((first, sum / group.len() as f64))
+                    }
+                    DuplicatePolicy::KeepFirst => {}
+                }
+            }
+            for &i in &group[1..] {
+                keep[i as usize] = false;
+            }
+            report.merged += group.len() - 1;
+        }
+        g = e;
+    }
+    if report.merged == 0 {
+        return Ok((positions, values, report));
+    }
+    let mut values = values;
+    for (i, v) in merged_value {
+        values[i] = v;
+    }
+    let (p, v) = positions
+        .into_iter()
+        .zip(values)
+        .zip(keep)
+        .filter_map(|(pv, k)| k.then_some(pv))
+        .unzip();
+    Ok((p, v, report))
+}
+
+fn c3(p: &Point3) -> robust::Coord3D<f64> {
+    robust::Coord3D {
+        x: p.x,
+        y: p.y,
+        z: p.z,
+    }
+}
+
+/// Whether the (distinct) points fail to span 3D, decided with exact predicates.
+pub(crate) fn degeneracy(points: &[Point3]) -> Option<Degeneracy> {
+    let p0 = points[0];
+    let Some(p1) = points.iter().find(|p| **p != p0) else {
+        return Some(Degeneracy::Coincident);
+    };
+    let proj = |p: &Point3, a: usize, b: usize| robust::Coord { x: p[a], y: p[b] };
+    let collinear = |q: &Point3| {
+        [(0, 1), (1, 2), (2, 0)]
+            .iter()
+            .all(|&(a, b)| robust::orient2d(proj(&p0, a, b), proj(p1, a, b), proj(q, a, b)) == 0.0)
+    };
+    let Some(p2) = points.iter().find(|q| !collinear(q)) else {
+        return Some(Degeneracy::Collinear);
+    };
+    if points
+        .iter()
+        .all(|q| robust::orient3d(c3(&p0), c3(p1), c3(p2), c3(q)) == 0.0)
+    {
+        return Some(Degeneracy::Coplanar);
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tet() -> Vec<Point3> {
+        vec![
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(0.0, 1.0, 0.0),
+            Point3::new(0.0, 0.0, 1.0),
+        ]
+    }
+
+    #[test]
+    fn rejects_non_finite() {
+        let mut p = tet();
+        p[2].y = f64::NAN;
+        let e = ScatteredData::new(p, vec![0.0; 4]).unwrap_err();
+        assert!(matches!(
+            e,
+            DataError::NonFiniteCoordinate {
+                index: 2,
+                axis: 'y',
+                ..
+            }
+        ));
+        let e = ScatteredData::new(tet(), vec![0.0, 1.0, f64::INFINITY, 0.0]).unwrap_err();
+        assert!(matches!(e, DataError::NonFiniteValue { index: 2, .. }));
+    }
+
+    #[test]
+    fn rejects_too_few_and_mismatch() {
+        let e = ScatteredData::new(tet()[..3].to_vec(), vec![0.0; 3]).unwrap_err();
+        assert_eq!(
+            e,
+            DataError::TooFewPoints {
+                given: 3,
+                distinct: 3
+            }
+        );
+        let mut p = tet();
+        p[3] = p[0];
+        let e = ScatteredData::new(p, vec![0.0; 4]).unwrap_err();
+        assert_eq!(
+            e,
+            DataError::TooFewPoints {
+                given: 4,
+                distinct: 3
+            }
+        );
+        let e = ScatteredData::new(tet(), vec![0.0; 3]).unwrap_err();
+        assert!(matches!(e, DataError::LengthMismatch { .. }));
+    }
+
+    #[test]
+    fn rejects_degenerate() {
+        let line: Vec<_> = (0..10)
+            .map(|i| Point3::new(i as f64, 2.0 * i as f64, 0.5))
+            .collect();
+        let e = ScatteredData::new(line, vec![0.0; 10]).unwrap_err();
+        assert_eq!(e, DataError::Degenerate(Degeneracy::Collinear));
+        // A tilted plane with non-representable coefficients: exact predicates decide it.
+        let plane: Vec<_> = (0..5)
+            .flat_map(|i| {
+                (0..5)
+                    .map(move |j| Point3::new(i as f64 * 0.1, j as f64 * 0.1, (i + j) as f64 * 0.1))
+            })
+            .collect();
+        let n = plane.len();
+        let mut pl = plane.clone();
+        pl[0] = Point3::new(0.0, 0.0, 0.0);
+        let r = ScatteredData::new(pl, vec![0.0; n]);
+        // 0.1*(i+j) is not exactly 0.1*i + 0.1*j in binary, so this "plane" is slightly curved:
+        // whatever the answer, it must be the exact one.
+        let exact = degeneracy(&plane);
+        assert_eq!(r.is_err(), exact.is_some());
+        let flat: Vec<_> = (0..4)
+            .flat_map(|i| (0..4).map(move |j| Point3::new(i as f64, j as f64, (i + j) as f64)))
+            .collect();
+        let e = ScatteredData::new(flat, vec![0.0; 16]).unwrap_err();
+        assert_eq!(e, DataError::Degenerate(Degeneracy::Coplanar));
+    }
+
+    #[test]
+    fn merges_duplicates_by_policy() {
+        let mut p = tet();
+        p.push(p[1]);
+        p.push(p[1]);
+        p.push(Point3::new(-0.0, 0.0, 0.0)); // -0.0 equals 0.0
+        let v = vec![0.0, 1.0, 2.0, 3.0, 2.0, 3.0, 0.0];
+        let d = ScatteredData::new(p.clone(), v.clone()).unwrap();
+        assert_eq!(d.len(), 4);
+        assert_eq!(d.duplicates().merged, 3);
+        assert_eq!(d.duplicates().conflicting_groups, 1);
+        assert_eq!(d.values()[1], 2.0);
+        assert_eq!(d.duplicates().max_value_spread, 2.0);
+        let k =
+            ScatteredData::with_policy(p.clone(), v.clone(), DuplicatePolicy::KeepFirst).unwrap();
+        assert_eq!(k.values()[1], 1.0);
+        let e = ScatteredData::with_policy(p, v, DuplicatePolicy::Error).unwrap_err();
+        assert!(matches!(
+            e,
+            DataError::ConflictingDuplicates {
+                first: 1,
+                second: 4,
+                ..
+            }
+        ));
+    }
+}

@@ -1,0 +1,400 @@
+//! [`Octree`]: the adaptive octree of the paper (§3), refined until each leaf holds at most one
+//! data point.
+
+use crate::geometry::{Aabb, Point3};
+use crate::morton::{self, MORTON_BITS};
+use rayon::prelude::*;
+
+/// Index of a node in [`Octree::nodes`].
+pub type NodeId = u32;
+
+/// The deepest level an octree may reach: cells of `2^-21` ≈ 4.8e-7 unit-cube units. Points
+/// closer than that (after duplicates are merged) may share a leaf at this level.
+pub const MAX_DEPTH: u8 = MORTON_BITS as u8;
+
+const NO_CHILD: u32 = u32::MAX;
+
+/// One octree node: a cube of the level's lattice and the contiguous range of points it owns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Node {
+    level: u8,
+    cell: [u32; 3],
+    start: u32,
+    end: u32,
+    first_child: u32,
+}
+
+impl Node {
+    /// The node's level (the root is 0; a level-l cell has side `2^-l`).
+    pub fn level(&self) -> u8 {
+        self.level
+    }
+    /// The node's cell: integer coordinates in the `2^l × 2^l × 2^l` lattice of its level.
+    pub fn cell(&self) -> [u32; 3] {
+        self.cell
+    }
+    /// The node's points, as positions in octree order (see [`Octree::order`]).
+    pub fn range(&self) -> std::ops::Range<usize> {
+        self.start as usize..self.end as usize
+    }
+    /// How many points the node holds.
+    pub fn count(&self) -> usize {
+        (self.end - self.start) as usize
+    }
+    /// Whether the node has no children (it holds at most one point, or sits at the depth cap).
+    pub fn is_leaf(&self) -> bool {
+        self.first_child == NO_CHILD
+    }
+    /// The ids of the 8 children (slot `x | y << 1 | z << 2`), or `None` for a leaf.
+    /// Empty children are stored too.
+    pub fn children(&self) -> Option<std::ops::Range<NodeId>> {
+        (!self.is_leaf()).then(|| self.first_child..self.first_child + 8)
+    }
+    /// The node's cube in unit-cube coordinates.
+    pub fn cube(&self) -> Aabb {
+        let s = cell_side(self.level);
+        let min = Point3::new(
+            self.cell[0] as f64 * s,
+            self.cell[1] as f64 * s,
+            self.cell[2] as f64 * s,
+        );
+        Aabb::new(min, min + nalgebra::Vector3::repeat(s))
+    }
+}
+
+/// The side of a level-`level` cell in unit-cube units.
+pub fn cell_side(level: u8) -> f64 {
+    1.0 / (1u64 << level) as f64
+}
+
+/// The octree over a point set in unit-cube coordinates.
+///
+/// Built by sorting the points by Morton code and splitting ranges, so every node owns a
+/// contiguous range of the reordered points ([`order`](Self::order) maps back to the caller's
+/// indices). A node with more than one point is split into 8 children (all stored, empty ones
+/// too, so the 8 children of a node are consecutive ids) until [`MAX_DEPTH`] or the depth cap
+/// given to [`with_max_depth`](Self::with_max_depth). Points outside `[0, 1]^3` are clamped into
+/// the border cells.
+///
+/// # Examples
+/// ```
+/// use isoscatter_core::{Octree, Point3};
+/// let pts: Vec<Point3> = (0..100)
+///     .map(|i| Point3::new((i % 10) as f64 / 10.0, (i / 10) as f64 / 10.0, 0.5))
+///     .collect();
+/// let tree = Octree::new(&pts);
+/// assert!(tree.nodes().iter().filter(|n| n.is_leaf()).all(|n| n.count() <= 1));
+/// let mut found = Vec::new();
+/// tree.points_in_sphere(&Point3::new(0.0, 0.0, 0.5), 0.15, &mut found);
+/// assert_eq!(found.len(), 4); // (0,0), (0.1,0), (0,0.1), (0.1,0.1)
+/// ```
+///
+/// # Performance
+/// Construction is O(n log n) (a parallel sort); sphere queries visit only the nodes whose
+/// cube meets the sphere, and allocate nothing beyond the output.
+#[derive(Clone, Debug)]
+pub struct Octree {
+    nodes: Vec<Node>,
+    order: Vec<u32>,
+    points: Vec<Point3>,
+    codes: Vec<u64>,
+    max_depth: u8,
+}
+
+impl Octree {
+    /// Builds the octree with the depth cap [`MAX_DEPTH`].
+    pub fn new(points: &[Point3]) -> Self {
+        Self::with_max_depth(points, MAX_DEPTH)
+    }
+
+    /// Builds the octree, refining no deeper than `max_depth` (clamped to 1..=[`MAX_DEPTH`]).
+    pub fn with_max_depth(points: &[Point3], max_depth: u8) -> Self {
+        let max_depth = max_depth.clamp(1, MAX_DEPTH);
+        let mut keyed: Vec<(u64, u32)> = points
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let c = [0, 1, 2].map(|a| morton::lattice(p[a], MORTON_BITS));
+                (morton::encode(c), i as u32)
+            })
+            .collect();
+        keyed.par_sort_unstable();
+        let codes: Vec<u64> = keyed.iter().map(|k| k.0).collect();
+        let order: Vec<u32> = keyed.iter().map(|k| k.1).collect();
+        let sorted: Vec<Point3> = order.iter().map(|&i| points[i as usize]).collect();
+        let n = points.len() as u32;
+        let mut nodes = Vec::with_capacity(points.len() * 2 + 1);
+        nodes.push(Node {
+            level: 0,
+            cell: [0; 3],
+            start: 0,
+            end: n,
+            first_child: NO_CHILD,
+        });
+        let mut stack = vec![0u32];
+        while let Some(id) = stack.pop() {
+            let node = nodes[id as usize];
+            if node.count() <= 1 || node.level >= max_depth {
+                continue;
+            }
+            let first = nodes.len() as u32;
+            nodes[id as usize].first_child = first;
+            let range = &codes[node.range()];
+            let mut lo = 0usize;
+            for slot in 0..8 {
+                let hi = if slot == 7 {
+                    range.len()
+                } else {
+                    lo + range[lo..]
+                        .partition_point(|&c| morton::child_slot(c, node.level as u32) <= slot)
+                };
+                let cell = [0, 1, 2].map(|a| node.cell[a] * 2 + ((slot >> a) & 1) as u32);
+                nodes.push(Node {
+                    level: node.level + 1,
+                    cell,
+                    start: node.start + lo as u32,
+                    end: node.start + hi as u32,
+                    first_child: NO_CHILD,
+                });
+                lo = hi;
+            }
+            // Push in reverse so that slot 0 is refined first: ids follow a depth-first order.
+            for c in (first..first + 8).rev() {
+                if nodes[c as usize].count() > 1 {
+                    stack.push(c);
+                }
+            }
+        }
+        Self {
+            nodes,
+            order,
+            points: sorted,
+            codes,
+            max_depth,
+        }
+    }
+
+    /// All nodes; the root is node 0.
+    pub fn nodes(&self) -> &[Node] {
+        &self.nodes
+    }
+
+    /// The node `id`.
+    pub fn node(&self, id: NodeId) -> &Node {
+        &self.nodes[id as usize]
+    }
+
+    /// The root node's id (0).
+    pub fn root(&self) -> NodeId {
+        0
+    }
+
+    /// The depth cap this tree was built with.
+    pub fn max_depth(&self) -> u8 {
+        self.max_depth
+    }
+
+    /// The deepest level any node reaches.
+    pub fn depth(&self) -> u8 {
+        self.nodes.iter().map(|n| n.level).max().unwrap_or(0)
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether the tree holds no points.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// `order()[i]` is the caller's index of the point at octree position `i`.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// The points in octree order (unit-cube coordinates).
+    pub fn points(&self) -> &[Point3] {
+        &self.points
+    }
+
+    /// The Morton codes of the points, in octree order (sorted).
+    pub fn codes(&self) -> &[u64] {
+        &self.codes
+    }
+
+    /// The caller's indices of the points in node `id`.
+    pub fn node_indices(&self, id: NodeId) -> &[u32] {
+        &self.order[self.node(id).range()]
+    }
+
+    /// The positions of the points in node `id`.
+    pub fn node_points(&self, id: NodeId) -> &[Point3] {
+        &self.points[self.node(id).range()]
+    }
+
+    /// The leaf whose cube contains `p` (clamped into the root cube).
+    pub fn leaf_containing(&self, p: &Point3) -> NodeId {
+        let c = [0, 1, 2].map(|a| morton::lattice(p[a], MORTON_BITS));
+        let code = morton::encode(c);
+        let mut id = 0u32;
+        loop {
+            let n = &self.nodes[id as usize];
+            if n.is_leaf() {
+                return id;
+            }
+            id = n.first_child + morton::child_slot(code, n.level as u32) as u32;
+        }
+    }
+
+    /// Calls `f(i)` for the octree position `i` of every point within distance `radius` of
+    /// `center` (closed ball), in octree order.
+    pub fn for_each_in_sphere(&self, center: &Point3, radius: f64, mut f: impl FnMut(usize)) {
+        if self.points.is_empty() {
+            return;
+        }
+        let r2 = radius * radius;
+        // Depth-first with a fixed stack: at most 7 pending siblings per level.
+        let mut stack = [0u32; 8 * (MAX_DEPTH as usize + 1)];
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            let node = &self.nodes[stack[top] as usize];
+            if node.count() == 0 {
+                continue;
+            }
+            let cube = node.cube();
+            if cube.distance_squared(center) > r2 {
+                continue;
+            }
+            let far = farthest_corner_distance_squared(&cube, center);
+            if far <= r2 || node.is_leaf() {
+                let inside_all = far <= r2;
+                for i in node.range() {
+                    if inside_all || (self.points[i] - center).norm_squared() <= r2 {
+                        f(i);
+                    }
+                }
+                continue;
+            }
+            for c in (node.first_child..node.first_child + 8).rev() {
+                stack[top] = c;
+                top += 1;
+            }
+        }
+    }
+
+    /// Appends to `out` the caller's indices of the points within `radius` of `center`.
+    pub fn points_in_sphere(&self, center: &Point3, radius: f64, out: &mut Vec<u32>) {
+        self.for_each_in_sphere(center, radius, |i| out.push(self.order[i]));
+    }
+
+    /// The number of points within `radius` of `center`.
+    pub fn count_in_sphere(&self, center: &Point3, radius: f64) -> usize {
+        let mut n = 0;
+        self.for_each_in_sphere(center, radius, |_| n += 1);
+        n
+    }
+
+    /// The node ids in depth-first pre-order (children by slot).
+    pub fn depth_first(&self) -> DepthFirst<'_> {
+        DepthFirst {
+            tree: self,
+            stack: vec![0],
+        }
+    }
+}
+
+fn farthest_corner_distance_squared(b: &Aabb, p: &Point3) -> f64 {
+    let mut d2 = 0.0;
+    for a in 0..3 {
+        let d = (p[a] - b.min[a]).abs().max((b.max[a] - p[a]).abs());
+        d2 += d * d;
+    }
+    d2
+}
+
+/// Depth-first pre-order traversal of an [`Octree`], from [`Octree::depth_first`].
+#[derive(Debug)]
+pub struct DepthFirst<'a> {
+    tree: &'a Octree,
+    stack: Vec<NodeId>,
+}
+
+impl Iterator for DepthFirst<'_> {
+    type Item = NodeId;
+    fn next(&mut self) -> Option<NodeId> {
+        let id = self.stack.pop()?;
+        if let Some(ch) = self.tree.node(id).children() {
+            self.stack.extend(ch.rev());
+        }
+        Some(id)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn sphere_query_matches_brute_force() {
+        let mut s = 7;
+        let pts: Vec<Point3> = (0..3000)
+            .map(|_| Point3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s).powi(3)))
+            .collect();
+        let t = Octree::new(&pts);
+        for q in 0..50 {
+            let c = Point3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s));
+            let r = 0.02 + 0.3 * (q as f64 / 50.0);
+            let mut got = Vec::new();
+            t.points_in_sphere(&c, r, &mut got);
+            got.sort_unstable();
+            let want: Vec<u32> = (0..pts.len() as u32)
+                .filter(|&i| (pts[i as usize] - c).norm() <= r)
+                .collect();
+            assert_eq!(got, want);
+            assert_eq!(t.count_in_sphere(&c, r), want.len());
+        }
+    }
+
+    #[test]
+    fn leaf_containing_holds_the_point() {
+        let mut s = 3;
+        let pts: Vec<Point3> = (0..500)
+            .map(|_| Point3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s)))
+            .collect();
+        let t = Octree::new(&pts);
+        for (i, p) in pts.iter().enumerate() {
+            let leaf = t.leaf_containing(p);
+            assert!(t.node_indices(leaf).contains(&(i as u32)));
+        }
+        let df: Vec<_> = t.depth_first().collect();
+        assert_eq!(df.len(), t.nodes().len());
+        assert_eq!(df[0], 0);
+    }
+
+    #[test]
+    fn depth_cap_keeps_near_coincident_points_together() {
+        let mut pts = vec![
+            Point3::new(0.5, 0.5, 0.5),
+            Point3::new(0.5 + 1e-9, 0.5, 0.5),
+            Point3::new(0.1, 0.2, 0.3),
+            Point3::new(0.9, 0.2, 0.3),
+        ];
+        let t = Octree::new(&pts);
+        let leaf = t.leaf_containing(&pts[0]);
+        assert_eq!(t.node(leaf).level(), MAX_DEPTH);
+        assert_eq!(t.node(leaf).count(), 2);
+        pts[1].x = 0.5 + 1e-3;
+        let t = Octree::with_max_depth(&pts, 4);
+        assert!(t.depth() <= 4);
+    }
+}

@@ -1,0 +1,1 @@
+//! `isoscatter-interp`: work in progress; see the workspace README for the status.

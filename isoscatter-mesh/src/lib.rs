@@ -1,0 +1,1 @@
+//! `isoscatter-mesh`: work in progress; see the workspace README for the status.

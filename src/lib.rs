@@ -1,0 +1,3 @@
+//! `isoscatter`: the facade crate (work in progress).
+pub use isoscatter_core as core;
+pub use nalgebra;
