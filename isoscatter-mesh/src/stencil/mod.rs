@@ -1,0 +1,3 @@
+//! The marching stencil: windows of binning cells, regularization, local tetrahedrizations.
+//!
+//! (Work in progress.)
