@@ -1,1 +1,2 @@
+//! Benchmark placeholder (filled in by the stencils work).
 fn main() {}
