@@ -7,20 +7,32 @@ use crate::morton;
 use crate::octree::{cell_side, Octree, MAX_DEPTH};
 
 /// How the binning grid level `l_b` is chosen.
+///
+/// The paper's median rule balances interpolant evaluations (one per empty cell) against
+/// tetrahedrization cost (points per stencil), but it fails in two directions, so by default
+/// two documented guards adjust it:
+/// - **collapse** (hollow or flat data: a spherical shell, a slab): the median level is 0 to 2
+///   and a handful of stencils hold tens of thousands of points. While more than half of the
+///   points lie in cells holding more than [`max_points_per_cell`](Self::max_points_per_cell)
+///   points, the level is raised by one.
+/// - **explosion** (strongly clustered data): tight clusters pull the median deep, and the
+///   grid gets tens of millions of empty cells. While the grid would have more than
+///   [`max_cells`](Self::max_cells) cells, the level is lowered by one (never below
+///   [`min_level`](Self::min_level)); the collapse guard never raises past that bound either.
+///
+/// [`BinningRule::paper`] turns both guards off.
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct BinningRule {
-    /// `None`: the paper's median rule; `Some(l)`: the level `l` exactly (no guard applies).
+    /// `None`: the median rule with the guards; `Some(l)`: the level `l` exactly.
     pub level: Option<u8>,
-    /// The lowest level the median rule may give (default 2: a 4³ lattice). Hollow and flat
-    /// data collapse the median rule to 0 or 1 (see the crate docs).
+    /// The lowest level the median rule may give (default 2: a 4³ lattice).
     pub min_level: u8,
-    /// The collapse guard: while the fullest cell holds more than this many points, the level
-    /// is raised by one (default 64, so a 3×3×3 stencil holds at most about 27 × 64 points
-    /// where the data allow).
+    /// The collapse guard's bound on a typical cell (default 64 points, so that a typical
+    /// 3×3×3 stencil holds at most about 27 × 64 points).
     pub max_points_per_cell: usize,
-    /// The guard never raises the level past the point where the grid would have more than
-    /// this many cells (default 2^22 ≈ 4.2 M: each empty cell costs one interpolant evaluation).
+    /// The explosion guard's bound on the number of cells, the layer included (default
+    /// 2^22 ≈ 4.2 M: each empty cell costs one interpolant evaluation and one filler point).
     pub max_cells: usize,
 }
 
@@ -74,6 +86,51 @@ pub fn median_level(tree: &Octree) -> (u8, Vec<u8>) {
     (lb, levels)
 }
 
+/// The number of cells (layer included) of the grid at `level`.
+fn cells_at(lo: &Point3, hi: &Point3, level: u8) -> u128 {
+    (0..3)
+        .map(|a| {
+            let l = morton::lattice(lo[a], level as u32) as u128;
+            let h = morton::lattice(hi[a], level as u32) as u128;
+            h - l + 3
+        })
+        .product()
+}
+
+/// The number of points lying in cells of `level` that hold more than `k` points: cells are
+/// runs of equal prefixes in the sorted Morton codes, so no grid is allocated.
+fn crowded_points(codes: &[u64], level: u8, k: usize) -> usize {
+    let shift = 3 * (MAX_DEPTH as u32 - level as u32);
+    let mut crowded = 0;
+    let mut start = 0;
+    for i in 1..=codes.len() {
+        if i == codes.len() || codes[i] >> shift != codes[start] >> shift {
+            if i - start > k {
+                crowded += i - start;
+            }
+            start = i;
+        }
+    }
+    crowded
+}
+
+/// The median level adjusted by the floor and the two guards of [`BinningRule`].
+fn guarded_level(tree: &Octree, median: u8, rule: &BinningRule) -> u8 {
+    let b = Aabb::from_points(tree.points()).expect("non-empty octree");
+    let max_cells = rule.max_cells as u128;
+    let mut l = median.max(rule.min_level).min(MAX_DEPTH);
+    while l > rule.min_level && cells_at(&b.min, &b.max, l) > max_cells {
+        l -= 1;
+    }
+    while l < MAX_DEPTH
+        && 2 * crowded_points(tree.codes(), l, rule.max_points_per_cell) > tree.len()
+        && cells_at(&b.min, &b.max, l + 1) <= max_cells
+    {
+        l += 1;
+    }
+    l
+}
+
 /// The binning grid: cells of side `2^-l_b` (unit-cube units), exactly one layer of cells
 /// around the data's bounding box, and for every cell the points inside it (compressed rows).
 ///
@@ -118,7 +175,7 @@ impl BinningGrid {
     /// would not fit in memory (more than 2^31 cells).
     pub fn new(tree: &Octree, rule: &BinningRule) -> Result<Self, DataError> {
         let (median, listed) = median_level(tree);
-        let mut level = match rule.level {
+        let level = match rule.level {
             Some(l) if l > MAX_DEPTH => {
                 return Err(DataError::InvalidParameter {
                     name: "binning level",
@@ -127,19 +184,9 @@ impl BinningGrid {
                 })
             }
             Some(l) => l,
-            None => median.max(rule.min_level).min(MAX_DEPTH),
+            None => guarded_level(tree, median, rule),
         };
-        loop {
-            let g = Self::at_level(tree, level, median, &listed)?;
-            let guarded = rule.level.is_none()
-                && g.max_cell_count > rule.max_points_per_cell
-                && level < MAX_DEPTH
-                && g.cell_count().saturating_mul(8) <= rule.max_cells;
-            if !guarded {
-                return Ok(g);
-            }
-            level += 1;
-        }
+        Self::at_level(tree, level, median, &listed)
     }
 
     fn at_level(tree: &Octree, level: u8, median: u8, listed: &[u8]) -> Result<Self, DataError> {
@@ -332,6 +379,22 @@ mod tests {
     }
 
     #[test]
+    fn explosion_guard_bounds_the_cells() {
+        // Dense Gaussian clusters pull the median level deep (8 here: 258³ ≈ 17 M cells);
+        // the guard lowers it until the grid fits in `max_cells`.
+        let pts = crate::datasets::clustered_cube(345_452, 2);
+        let t = Octree::new(&pts);
+        let rule = BinningRule::default();
+        let g = BinningGrid::new(&t, &rule).unwrap();
+        assert!(g.median_level() >= 8, "median {}", g.median_level());
+        assert!(g.cell_count() <= rule.max_cells, "{}", g.cell_count());
+        assert!(g.level() < g.median_level());
+        let paper = BinningGrid::new(&t, &BinningRule::paper()).unwrap();
+        assert_eq!(paper.level(), paper.median_level());
+        assert!(paper.cell_count() > rule.max_cells);
+    }
+
+    #[test]
     fn median_of_one_point_per_octant() {
         // 8 points, one per octant: the root's children are all non-empty and all leaves,
         // so the list is eight 1s: l_b = 1.
@@ -415,8 +478,15 @@ mod tests {
         let t = Octree::new(&pts);
         let paper = BinningGrid::new(&t, &BinningRule::paper()).unwrap();
         let guarded = BinningGrid::new(&t, &BinningRule::default()).unwrap();
-        assert!(paper.max_cell_count() > 64, "{}", paper.max_cell_count());
-        assert!(guarded.max_cell_count() <= 64);
+        let crowded = |g: &BinningGrid| {
+            let cells = g.cell_count();
+            (0..cells)
+                .map(|c| g.count(c))
+                .filter(|&c| c > 64)
+                .sum::<usize>()
+        };
+        assert!(2 * crowded(&paper) > n, "{} of {n}", crowded(&paper));
+        assert!(2 * crowded(&guarded) <= n);
         assert!(guarded.level() > paper.level());
         let fixed = BinningGrid::new(&t, &BinningRule::fixed(1)).unwrap();
         assert_eq!(fixed.level(), 1);
