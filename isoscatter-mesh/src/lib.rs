@@ -5,7 +5,12 @@
 //! and the marching stencil: 3×3×3 windows of binning cells whose local tetrahedrizations
 //! provably cover the data's domain.
 //!
-//! (Work in progress: see the workspace README for the status.)
+//! ## Entry points
+//! - [`Stencils::new`]: the marching stencil over a [`BinningGrid`](isoscatter_core::BinningGrid):
+//!   the window plan ([`StencilPlan`]), the synthetic point values ([`Regularization`]), and per
+//!   stencil its points and tetrahedrization ([`Stencils::build`], [`Stencils::par_map`]). The
+//!   cover theorem and the ownership rule are stated in [`stencil`].
+//! - [`Delaunay3`]: the local tetrahedrizations.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -15,3 +20,7 @@ pub mod stencil;
 
 pub use delaunay::{Delaunay3, DelaunayError};
 pub use error::MeshError;
+pub use stencil::{
+    axis_windows, Regularization, Stencil, StencilPlan, StencilStats, StencilView,
+    StencilWorkspace, Stencils,
+};

@@ -1,48 +1,91 @@
-//! The marching stencil: windows of binning cells, regularization with filler points, and the
-//! local tetrahedrization of each window.
+//! The marching stencil (Co, Hamann, Joy et al. 2005, §3–4): windows of binning cells,
+//! regularization with filler points, and the local tetrahedrization of each window.
 //!
-//! INTERFACE STUB: the signatures below are the contract the contouring crate builds against;
-//! the implementation replaces the bodies (and may add items).
+//! # The cover theorem
+//! Work in binning-grid cell units: cell `k` is `[k, k + 1)` on each axis, cells `0` and
+//! `N − 1` form the surrounding layer, each layer cell holding exactly its centre point. After
+//! regularization (a filler point at the centre of every empty cell, see [`Regularization`])
+//! every cell holds at least one point. Let `T` be the box spanned by the layer's centre points
+//! ([`BinningGrid::covered_box`]); it contains the data's bounding box.
+//!
+//! **If every 2×2×2 block of cells lies inside at least one stencil, the union of the
+//! stencils' convex hulls covers `T`.** Proof: pick one point per cell and map the lattice of
+//! cell indices onto them, piecewise linearly over the Kuhn triangulation of each unit cube of
+//! the lattice of cell centres. Each image tetrahedron has its vertices in one 2×2×2 block,
+//! hence lies in the hull of a stencil holding that block. On the boundary of the lattice box
+//! the chosen points are the layer's centres, so the map is the identity onto `∂T` (the layer
+//! cells' points lie on `∂T`, and the map is affine on each boundary face); by Brouwer's
+//! no-retraction theorem its image is all of `T`. A Delaunay tetrahedrization covers exactly the
+//! hull of its points, so the stencils' local meshes cover `T`.
+//!
+//! The condition is also necessary for box-shaped stencils: cluster one block's 8 points
+//! next to their shared vertex and no stencil's hull reaches it (the negative control of the
+//! tests). Windows of `w` cells at stride `w − 1` ([`axis_windows`]) meet it, the last window
+//! along each axis truncated at the grid's last cell; `w = 3` is the paper's 3×3×3 stencil at
+//! alternate cells. [`StencilPlan::uncovered_block`] checks it.
+//!
+//! # Ownership
+//! Each stencil owns the box from the centre of its window's first corner cell to the centre of
+//! its last ([`StencilPlan::owned_box`]); along each axis consecutive windows share one cell, so
+//! these boxes tile `T`. A point on a shared face belongs to the upper box: per axis the box is
+//! half-open `[lo, hi)`, closed only on the far face of `T` ([`StencilPlan::owns`],
+//! [`StencilView::owns`]), so every point of `T` has exactly one owner. Each stencil also gets
+//! the 8 centres of its corner cells as synthetic points (an empty corner cell's filler already
+//! is that centre and is not added twice; neither is a centre that a data point sits on
+//! exactly), so its own tetrahedrization contains the box it owns: a stencil that emits only
+//! the samples in its owned box leaves no holes and no duplicates.
+//!
+//! # Memory and parallelism
+//! The synthetic values are evaluated once each, in parallel and deterministically, when
+//! [`Stencils::new`] runs (one `f64` per empty cell and per corner-lattice cell, see
+//! [`Regularization`]). A stencil's points and tetrahedra live in a per-thread
+//! [`StencilWorkspace`], reused from one stencil to the next; nothing of a stencil outlives its
+//! processing. [`Stencils::par_map`] runs a closure on every stencil with rayon and returns the
+//! results in stencil order, whatever the thread count.
+//!
+//! # Example
+//! ```
+//! use isoscatter_core::{analytic::SphereDistance, datasets, BinningGrid, Octree, Params, Point3};
+//! use isoscatter_mesh::stencil::{StencilWorkspace, Stencils};
+//!
+//! let pts = datasets::uniform_cube(2_000, 7);
+//! let field = SphereDistance { center: Point3::new(0.5, 0.5, 0.5), radius: 0.3 };
+//! let vals: Vec<f64> = pts.iter().map(|p| (p - field.center).norm() - field.radius).collect();
+//! let tree = Octree::new(&pts);
+//! let grid = BinningGrid::new(&tree, &Params::default().binning)?;
+//! let stencils = Stencils::new(&grid, &pts, &vals, &field, 3)?;
+//! assert!(stencils.plan().uncovered_block().is_none()); // the cover condition holds
+//!
+//! // Every point of T has exactly one owner, and its stencil holds the 8 corners of that box.
+//! let t = grid.covered_box();
+//! let q = t.center();
+//! let id = stencils.plan().owner_of(&q).expect("q lies in T");
+//! let mut ws = StencilWorkspace::new();
+//! stencils.gather(id, &mut ws)?;
+//! let owned = stencils.plan().owned_box(id);
+//! assert!(owned.contains(&q));
+//! assert!(ws.points.iter().any(|p| *p == owned.min) && ws.points.iter().any(|p| *p == owned.max));
+//!
+//! let stats = stencils.stats();
+//! assert!(stats.max_points < 27 * 64 + 8);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod plan;
+mod regularize;
+mod stats;
+
+pub use plan::{axis_windows, StencilPlan, DEFAULT_WIDTH};
+pub use regularize::Regularization;
+pub use stats::StencilStats;
 
 use crate::delaunay::Delaunay3;
 use crate::error::MeshError;
 use isoscatter_core::{Aabb, BinningGrid, Point3, ScalarField};
-use std::ops::Range;
+use rayon::prelude::*;
 
-/// The windows of cells (stencils) over a binning grid: width `w` at stride `w - 1`, the last
-/// window along an axis shifted or truncated so that every 2×2×2 block of cells lies inside
-/// at least one window (the cover condition, DESIGN.md).
-#[derive(Clone, Debug)]
-pub struct StencilPlan {
-    _private: (),
-}
-
-impl StencilPlan {
-    /// The plan for `grid` with windows of `width` cells (paper: 3).
-    pub fn new(grid: &BinningGrid, width: usize) -> Self {
-        let _ = (grid, width);
-        unimplemented!()
-    }
-    /// Number of stencils.
-    pub fn len(&self) -> usize {
-        unimplemented!()
-    }
-    /// Whether there is no stencil.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-    /// The cells of stencil `id`, as index ranges per axis.
-    pub fn window(&self, id: usize) -> [Range<usize>; 3] {
-        let _ = id;
-        unimplemented!()
-    }
-    /// The box stencil `id` owns (unit-cube coordinates): from the centre of its first corner
-    /// cell to the centre of its last. These boxes tile the covered box T.
-    pub fn owned_box(&self, id: usize) -> Aabb {
-        let _ = id;
-        unimplemented!()
-    }
-}
+/// The index in [`StencilWorkspace::indices`] of a synthetic point.
+pub const SYNTHETIC: u32 = u32::MAX;
 
 /// Per-thread scratch for building stencils: the Delaunay object and the point buffers.
 /// Reused across stencils so that the hot loop allocates nothing after warm-up.
@@ -56,6 +99,30 @@ pub struct StencilWorkspace {
     pub values: Vec<f64>,
     /// Whether each point is synthetic (a filler or owned-box corner point) rather than data.
     pub synthetic: Vec<bool>,
+    /// The caller's index of each data point ([`SYNTHETIC`] for a synthetic point).
+    pub indices: Vec<u32>,
+}
+
+impl StencilWorkspace {
+    /// An empty workspace.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn clear(&mut self) {
+        self.points.clear();
+        self.values.clear();
+        self.synthetic.clear();
+        self.indices.clear();
+    }
+
+    #[inline]
+    fn push(&mut self, p: Point3, v: f64, index: u32) {
+        self.points.push(p);
+        self.values.push(v);
+        self.synthetic.push(index == SYNTHETIC);
+        self.indices.push(index);
+    }
 }
 
 /// One stencil, borrowed from a [`StencilWorkspace`]: valid until the workspace is reused.
@@ -69,17 +136,92 @@ pub struct StencilView<'w> {
     pub values: &'w [f64],
     /// Whether each point is synthetic.
     pub synthetic: &'w [bool],
+    /// The caller's index of each data point ([`SYNTHETIC`] for synthetic points).
+    pub indices: &'w [u32],
     /// The tetrahedra, as indices into `points`, positively oriented.
     pub tets: &'w [[u32; 4]],
     /// The box this stencil owns.
     pub owned: Aabb,
+    /// Per axis, whether `owned` is closed at its upper face (the far face of `T`) rather than
+    /// half-open; see [`owns`](Self::owns).
+    pub owned_closed_max: [bool; 3],
+}
+
+impl StencilView<'_> {
+    /// Whether this stencil owns `p` by the half-open rule: `lo <= x < hi` per axis, `x == hi`
+    /// included only on the far face of `T`. Every point of `T` is owned by exactly one stencil.
+    #[inline]
+    pub fn owns(&self, p: &Point3) -> bool {
+        owns(&self.owned, self.owned_closed_max, p)
+    }
+
+    /// A copy that owns its buffers.
+    pub fn to_owned(&self) -> Stencil {
+        Stencil {
+            id: self.id,
+            points: self.points.to_vec(),
+            values: self.values.to_vec(),
+            synthetic: self.synthetic.to_vec(),
+            indices: self.indices.to_vec(),
+            tets: self.tets.to_vec(),
+            owned: self.owned,
+            owned_closed_max: self.owned_closed_max,
+        }
+    }
+}
+
+#[inline]
+fn owns(b: &Aabb, closed: [bool; 3], p: &Point3) -> bool {
+    (0..3).all(|a| b.min[a] <= p[a] && (p[a] < b.max[a] || (closed[a] && p[a] == b.max[a])))
+}
+
+/// One stencil with its own buffers (what [`Stencils::iter`] yields): the fields of a
+/// [`StencilView`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stencil {
+    /// The stencil's id.
+    pub id: usize,
+    /// Its points, unit-cube coordinates.
+    pub points: Vec<Point3>,
+    /// Their values.
+    pub values: Vec<f64>,
+    /// Whether each point is synthetic.
+    pub synthetic: Vec<bool>,
+    /// The caller's index of each data point ([`SYNTHETIC`] for synthetic points).
+    pub indices: Vec<u32>,
+    /// The tetrahedra, positively oriented.
+    pub tets: Vec<[u32; 4]>,
+    /// The box this stencil owns.
+    pub owned: Aabb,
+    /// Per axis, whether `owned` is closed at its upper face.
+    pub owned_closed_max: [bool; 3],
+}
+
+impl Stencil {
+    /// Whether this stencil owns `p`, as [`StencilView::owns`].
+    pub fn owns(&self, p: &Point3) -> bool {
+        owns(&self.owned, self.owned_closed_max, p)
+    }
 }
 
 /// The marching stencil over a binning grid: produces each stencil's points and local
 /// tetrahedrization on demand.
+///
+/// # Performance
+/// [`new`](Self::new) evaluates the field once per empty cell and per non-empty corner cell
+/// (in parallel); [`build`](Self::build) costs one Delaunay tetrahedrization of the stencil's
+/// points (27 cells of at most [`BinningRule::max_points_per_cell`] points each under the
+/// default rule) and allocates nothing once the workspace has grown.
+///
+/// [`BinningRule::max_points_per_cell`]: isoscatter_core::BinningRule
 pub struct Stencils<'a, F: ScalarField> {
-    _grid: &'a BinningGrid,
-    _field: &'a F,
+    grid: &'a BinningGrid,
+    positions: &'a [Point3],
+    values: &'a [f64],
+    field: &'a F,
+    plan: StencilPlan,
+    reg: Regularization,
+    corner_points: bool,
 }
 
 impl<'a, F: ScalarField> Stencils<'a, F> {
@@ -88,7 +230,9 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     /// `field` (unit-cube coordinates), windows of `width` cells.
     ///
     /// # Errors
-    /// [`MeshError`] when the input is inconsistent.
+    /// [`MeshError`] when the input is inconsistent: `values` and `positions` of different
+    /// lengths, a grid that names a point beyond `positions`, a width below 2, or a field that
+    /// is not finite at some synthetic point.
     pub fn new(
         grid: &'a BinningGrid,
         positions: &'a [Point3],
@@ -96,24 +240,279 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
         field: &'a F,
         width: usize,
     ) -> Result<Self, MeshError> {
-        let _ = (positions, values, width);
-        let _ = (grid, field);
-        unimplemented!()
+        if width < 2 {
+            return Err(MeshError::InvalidWidth(width));
+        }
+        Self::with_plan(
+            grid,
+            positions,
+            values,
+            field,
+            StencilPlan::new(grid, width),
+        )
     }
+
+    /// As [`new`](Self::new) with a given plan (for example one of
+    /// [`StencilPlan::from_windows`]).
+    ///
+    /// # Errors
+    /// As [`new`](Self::new).
+    pub fn with_plan(
+        grid: &'a BinningGrid,
+        positions: &'a [Point3],
+        values: &'a [f64],
+        field: &'a F,
+        plan: StencilPlan,
+    ) -> Result<Self, MeshError> {
+        if values.len() != positions.len() {
+            return Err(MeshError::LengthMismatch {
+                what: "values (one per position)",
+                expected: positions.len(),
+                got: values.len(),
+            });
+        }
+        if plan.dims() != grid.dims() {
+            return Err(MeshError::InvalidWindows {
+                axis: (0..3)
+                    .find(|&a| plan.dims()[a] != grid.dims()[a])
+                    .unwrap_or(0),
+                reason: "the plan was made for another grid",
+            });
+        }
+        let [nx, ny, nz] = grid.dims();
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    if let Some(&bad) = grid
+                        .cell_points([i, j, k])
+                        .iter()
+                        .find(|&&p| p as usize >= positions.len())
+                    {
+                        return Err(MeshError::PointIndexOutOfRange {
+                            index: bad as usize,
+                            len: positions.len(),
+                        });
+                    }
+                }
+            }
+        }
+        let reg = Regularization::new(grid, &plan, field)?;
+        Ok(Self {
+            grid,
+            positions,
+            values,
+            field,
+            plan,
+            reg,
+            corner_points: true,
+        })
+    }
+
+    /// The same stencils without the owned-box corner points: only data and filler points,
+    /// as in the paper. The cover theorem holds for them alone; the owned boxes are then not
+    /// guaranteed to lie inside their own stencil's tetrahedrization (the tests use this to
+    /// test the theorem itself).
+    pub fn without_corner_points(mut self) -> Self {
+        self.corner_points = false;
+        self
+    }
+
     /// The plan of windows.
     pub fn plan(&self) -> &StencilPlan {
-        unimplemented!()
+        &self.plan
     }
+    /// The binning grid.
+    pub fn grid(&self) -> &'a BinningGrid {
+        self.grid
+    }
+    /// The field that values the synthetic points.
+    pub fn field(&self) -> &'a F {
+        self.field
+    }
+    /// The synthetic values (the regularization stage).
+    pub fn regularization(&self) -> &Regularization {
+        &self.reg
+    }
+    /// Number of stencils.
+    pub fn len(&self) -> usize {
+        self.plan.len()
+    }
+    /// Whether there is no stencil.
+    pub fn is_empty(&self) -> bool {
+        self.plan.is_empty()
+    }
+
+    /// Whether corner cell `c` (non-empty) needs its centre added: not when a data point sits
+    /// on it exactly.
+    fn corner_needed(&self, c: [usize; 3]) -> Option<f64> {
+        let pts = self.grid.cell_points(c);
+        if pts.is_empty() {
+            return None;
+        }
+        let centre = self.grid.cell_center(c);
+        if pts.iter().any(|&i| self.positions[i as usize] == centre) {
+            return None;
+        }
+        self.reg.corner_value(c)
+    }
+
+    /// Collects stencil `id`'s points into `ws` without tetrahedrizing them: the data points
+    /// of its cells (cell by cell, x fastest, each cell's points in the grid's order), a filler
+    /// at the centre of each empty cell, then the centres of its non-empty corner cells.
+    ///
+    /// # Errors
+    /// [`MeshError::StencilOutOfRange`] for an id beyond the plan.
+    pub fn gather(&self, id: usize, ws: &mut StencilWorkspace) -> Result<(), MeshError> {
+        if id >= self.plan.len() {
+            return Err(MeshError::StencilOutOfRange {
+                id,
+                len: self.plan.len(),
+            });
+        }
+        ws.clear();
+        let [rx, ry, rz] = self.plan.window(id);
+        let empty = self.grid.empty_cells();
+        let filler = self.reg.filler_values();
+        for k in rz {
+            for j in ry.clone() {
+                let row = self.grid.index([rx.start, j, k]);
+                let mut e = empty.partition_point(|&c| (c as usize) < row);
+                for i in rx.clone() {
+                    let c = [i, j, k];
+                    let pts = self.grid.cell_points(c);
+                    if pts.is_empty() {
+                        debug_assert_eq!(empty[e] as usize, self.grid.index(c));
+                        ws.push(self.grid.cell_center(c), filler[e], SYNTHETIC);
+                        e += 1;
+                    } else {
+                        for &p in pts {
+                            let p = p as usize;
+                            ws.push(self.positions[p], self.values[p], p as u32);
+                        }
+                    }
+                }
+            }
+        }
+        if self.corner_points {
+            for c in self.plan.corner_cells(id) {
+                if let Some(v) = self.corner_needed(c) {
+                    ws.push(self.grid.cell_center(c), v, SYNTHETIC);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The number of points stencil `id` holds (what [`gather`](Self::gather) collects),
+    /// from the cell counts alone.
+    ///
+    /// # Panics
+    /// If `id >= self.len()`.
+    pub fn point_count(&self, id: usize) -> usize {
+        let [rx, ry, rz] = self.plan.window(id);
+        let mut n = 0;
+        for k in rz {
+            for j in ry.clone() {
+                let row = self.grid.index([rx.start, j, k]);
+                n += (row..row + rx.len())
+                    .map(|i| self.grid.count(i).max(1))
+                    .sum::<usize>();
+            }
+        }
+        if self.corner_points {
+            n += self
+                .plan
+                .corner_cells(id)
+                .into_iter()
+                .filter(|&c| self.corner_needed(c).is_some())
+                .count();
+        }
+        n
+    }
+
     /// Builds stencil `id` into `ws` and returns a view of it.
     ///
     /// # Errors
-    /// [`MeshError::Delaunay`] if the stencil cannot be tetrahedrized.
+    /// [`MeshError::Delaunay`] if the stencil cannot be tetrahedrized,
+    /// [`MeshError::StencilOutOfRange`] for an id beyond the plan.
     pub fn build<'w>(
         &self,
         id: usize,
         ws: &'w mut StencilWorkspace,
     ) -> Result<StencilView<'w>, MeshError> {
-        let _ = (id, ws);
-        unimplemented!()
+        self.gather(id, ws)?;
+        ws.delaunay
+            .triangulate(&ws.points)
+            .map_err(|source| MeshError::Delaunay {
+                stencil: id,
+                source,
+            })?;
+        Ok(StencilView {
+            id,
+            points: &ws.points,
+            values: &ws.values,
+            synthetic: &ws.synthetic,
+            indices: &ws.indices,
+            tets: ws.delaunay.tets(),
+            owned: self.plan.owned_box(id),
+            owned_closed_max: self.plan.owned_closed_max(id),
+        })
+    }
+
+    /// Every stencil in id order, each built in one workspace kept by the iterator and copied
+    /// out (one allocation per stencil; use [`for_each`](Self::for_each) or
+    /// [`par_map`](Self::par_map) to avoid it).
+    pub fn iter(&self) -> impl Iterator<Item = Result<Stencil, MeshError>> + '_ {
+        let mut ws = StencilWorkspace::new();
+        (0..self.len()).map(move |id| self.build(id, &mut ws).map(|v| v.to_owned()))
+    }
+
+    /// Every stencil as a rayon parallel iterator (one workspace per rayon job split), each
+    /// copied out; indexed, so `collect` keeps stencil order.
+    pub fn par_iter(&self) -> impl IndexedParallelIterator<Item = Result<Stencil, MeshError>> + '_ {
+        (0..self.len())
+            .into_par_iter()
+            .map_init(StencilWorkspace::new, move |ws, id| {
+                self.build(id, ws).map(|v| v.to_owned())
+            })
+    }
+
+    /// Runs `f` on every stencil in id order, in one workspace.
+    ///
+    /// # Errors
+    /// The first stencil that fails to build; `f` has then seen every stencil before it.
+    pub fn for_each(&self, mut f: impl FnMut(StencilView<'_>)) -> Result<(), MeshError> {
+        let mut ws = StencilWorkspace::new();
+        for id in 0..self.len() {
+            f(self.build(id, &mut ws)?);
+        }
+        Ok(())
+    }
+
+    /// Runs `f` on every stencil in parallel (rayon, one workspace per job split) and returns
+    /// the results in stencil order: deterministic whatever the thread count.
+    ///
+    /// # Errors
+    /// The failure of the lowest-numbered stencil that fails to build (also deterministic).
+    pub fn par_map<R, G>(&self, f: G) -> Result<Vec<R>, MeshError>
+    where
+        R: Send,
+        G: Fn(StencilView<'_>) -> R + Sync + Send,
+    {
+        let out: Vec<Result<R, MeshError>> = (0..self.len())
+            .into_par_iter()
+            .map_init(StencilWorkspace::new, |ws, id| self.build(id, ws).map(&f))
+            .collect();
+        out.into_iter().collect()
+    }
+
+    /// Sizes of the stencils (points per stencil, from the cell counts, no tetrahedrization)
+    /// and of the grid: what to check against the `l_b` collapse.
+    pub fn stats(&self) -> StencilStats {
+        let counts: Vec<usize> = (0..self.len())
+            .into_par_iter()
+            .map(|id| self.point_count(id))
+            .collect();
+        StencilStats::new(self.grid, &self.plan, &self.reg, &counts)
     }
 }
