@@ -1,0 +1,2 @@
+//! Benchmarks of the contouring stage.
+fn main() {}

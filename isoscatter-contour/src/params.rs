@@ -1,0 +1,107 @@
+//! [`ContourParams`]: the sampling spacing, the Newton projection's stop rule and limits.
+
+use crate::error::ContourError;
+
+/// The default sample spacing as a fraction of the binning cell side: `h = cell / 3`.
+///
+/// A 3×3×3 stencil's marching-tetrahedra triangles are about a cell across; at `cell / 3`
+/// each triangle receives a few samples, and the splats (radius ≈ `0.7 h` to `1.2 h`) cover
+/// the surface without holes. Halving `h` quadruples the samples (and the Newton work).
+pub const DEFAULT_SPACING_PER_CELL: f64 = 1.0 / 3.0;
+
+/// The default projection tolerance, unit-cube units: every emitted point satisfies
+/// `|F(x) - iso| <= 1e-6 * |∇F(x)|` (a first-order distance of one millionth of the data's
+/// longest side).
+///
+/// The paper's threshold (0.01, 1 % of the domain) is coarse: on a sphere of radius 0.3 it
+/// lets points sit 0.01 off the surface, a third of a cell of the paper's buckyball grid.
+/// Newton converges quadratically, so the tight default costs about one extra iteration per
+/// sample (measured on the analytic sphere: 2.1 evaluations per sample at 1e-2, 3.0 at 1e-6).
+pub const DEFAULT_TOLERANCE: f64 = 1e-6;
+
+/// The default iteration limit of the Newton projection.
+pub const DEFAULT_MAX_ITERATIONS: u32 = 20;
+
+/// The parameters of the contouring stage. Lengths are unit-cube units.
+///
+/// # Examples
+/// ```
+/// use isoscatter_contour::ContourParams;
+/// let p = ContourParams::for_cell_size(1.0 / 16.0);
+/// assert!((p.spacing - 1.0 / 48.0).abs() < 1e-15);
+/// p.validate()?;
+/// # Ok::<(), isoscatter_contour::ContourError>(())
+/// ```
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[non_exhaustive]
+pub struct ContourParams {
+    /// Target spacing `h` of the surface samples (see [`crate::sampling`]).
+    pub spacing: f64,
+    /// The projection's guarantee: an emitted point `x` satisfies
+    /// `|F(x) - iso| <= tolerance * |∇F(x)|`; Newton stops at the first iterate that does
+    /// (after at least one step), that is when the next step would be shorter than this.
+    pub tolerance: f64,
+    /// Newton steps before a sample is dropped as not converged.
+    pub max_iterations: u32,
+    /// A sample whose iterate moves farther than this from its start is dropped as diverged
+    /// (default: two binning cells; the triangles approximate the surface within about one).
+    pub max_travel: f64,
+    /// A sample meeting `|∇F| <= min_gradient` (or a non-finite value or gradient) is dropped
+    /// as a vanishing gradient. Units: value per unit-cube length; default 0.
+    pub min_gradient: f64,
+    /// Whether to also emit the marching-tetrahedra triangles with projected vertices.
+    pub triangles: bool,
+    /// Stencils processed per batch (the order of output never depends on it; it bounds the
+    /// memory held between the workers and the sink).
+    pub batch_size: usize,
+}
+
+impl ContourParams {
+    /// The defaults for a binning grid of cell side `cell` (unit-cube units):
+    /// `spacing = cell / 3`, `tolerance = 1e-6`, 20 iterations, `max_travel = 2 cell`.
+    pub fn for_cell_size(cell: f64) -> Self {
+        Self {
+            spacing: cell * DEFAULT_SPACING_PER_CELL,
+            tolerance: DEFAULT_TOLERANCE,
+            max_iterations: DEFAULT_MAX_ITERATIONS,
+            max_travel: 2.0 * cell,
+            min_gradient: 0.0,
+            triangles: false,
+            batch_size: 256,
+        }
+    }
+
+    /// Checks every parameter's range.
+    ///
+    /// # Errors
+    /// [`ContourError::InvalidParameter`] naming the first parameter out of range.
+    pub fn validate(&self) -> Result<(), ContourError> {
+        let bad = |name, value: f64, reason| {
+            Err(ContourError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if !positive(self.spacing) {
+            return bad("spacing", self.spacing, "a positive number");
+        }
+        if !positive(self.tolerance) {
+            return bad("tolerance", self.tolerance, "a positive number");
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations", 0.0, "at least 1");
+        }
+        if !positive(self.max_travel) {
+            return bad("max_travel", self.max_travel, "a positive number");
+        }
+        if !(self.min_gradient.is_finite() && self.min_gradient >= 0.0) {
+            return bad("min_gradient", self.min_gradient, "a number >= 0");
+        }
+        if self.batch_size == 0 {
+            return bad("batch_size", 0.0, "at least 1");
+        }
+        Ok(())
+    }
+}
