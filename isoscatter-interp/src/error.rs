@@ -1,0 +1,38 @@
+//! [`InterpError`]: what can go wrong when building an interpolant, and where.
+
+use isoscatter_core::DataError;
+
+/// An error building an interpolant. Evaluation never fails: a built field answers everywhere.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum InterpError {
+    /// The data or the parameters were refused by `isoscatter-core`'s validation.
+    #[error("invalid input: {0}")]
+    Data(#[from] DataError),
+    /// Points and values have different lengths.
+    #[error("{points} points but {values} values")]
+    LengthMismatch {
+        /// Number of points given.
+        points: usize,
+        /// Number of values given.
+        values: usize,
+    },
+    /// No points at all.
+    #[error("no data points: an interpolant needs at least one")]
+    Empty,
+    /// A point coordinate or a value is NaN or infinite.
+    #[error("point {index}: {what} is not finite")]
+    NonFinite {
+        /// The point's index (the caller's order).
+        index: usize,
+        /// `"coordinate"` or `"value"`.
+        what: &'static str,
+    },
+    /// A Hardy constant `c` that is not a positive finite number (or could not be derived
+    /// from the point spacing, e.g. for a single point under the nearest-neighbour rule).
+    #[error("Hardy constant c = {0} is not a positive finite number")]
+    BadHardyConstant(f64),
+    /// The evaluation domain box has no volume or is not finite.
+    #[error("the evaluation domain box is empty or not finite")]
+    BadDomain,
+}

@@ -1,0 +1,568 @@
+//! [`MpuField`]: local interpolants at octree interpolation nodes, blended by a partition of
+//! unity (the paper's §5, after MPU implicits).
+
+use crate::bspline::weight;
+use crate::error::InterpError;
+use crate::hardy::{fit_local, multiquadric_sum, HardyOptions};
+use crate::options::{LocalMethod, MpuOptions};
+use crate::placement::{dist2, place, CellKind, PlaceParams, Placement};
+use crate::shepard::shepard;
+use crate::solve::SolveStatus;
+use crate::stats::{MpuStats, Summary};
+use isoscatter_core::{
+    Aabb, BinningGrid, Normalization, Octree, Params, Point3, ScalarField, ScatteredData, Vector3,
+};
+use rayon::prelude::*;
+use std::time::Instant;
+
+const NO_LEAF: u32 = u32::MAX;
+
+/// A node of the flat evaluation hierarchy (depth-first order).
+#[derive(Clone, Copy, Debug)]
+struct HNode {
+    center: [f64; 3],
+    /// Squared reach: the node's sphere (leaf) or a bound on its descendants' spheres.
+    r2: f64,
+    /// Index of the next node outside this node's subtree.
+    skip: u32,
+    leaf: u32,
+}
+
+/// One interpolation node's local interpolant.
+#[derive(Clone, Copy, Debug)]
+struct Leaf {
+    radius: f64,
+    c2: f64,
+    offset: f64,
+    start: u32,
+    end: u32,
+    shepard: bool,
+}
+
+/// Checks points and values at the boundary: same length, non-empty, finite.
+pub(crate) fn validate(points: &[Point3], values: &[f64]) -> Result<(), InterpError> {
+    if points.len() != values.len() {
+        return Err(InterpError::LengthMismatch {
+            points: points.len(),
+            values: values.len(),
+        });
+    }
+    if points.is_empty() {
+        return Err(InterpError::Empty);
+    }
+    for (index, (p, v)) in points.iter().zip(values).enumerate() {
+        if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+            return Err(InterpError::NonFinite {
+                index,
+                what: "coordinate",
+            });
+        }
+        if !v.is_finite() {
+            return Err(InterpError::NonFinite {
+                index,
+                what: "value",
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The blended interpolant of the paper: Hardy multiquadrics fitted at interpolation nodes
+/// placed with the octree, blended by the partition of unity
+/// `F(x) = Σ w_i(x) H_i(x) / Σ w_i(x)`, `w_i(x) = b(3 |x - c_i| / (2 R_i))` with `b` the
+/// quadratic B-spline; the gradient is exact (quotient rule).
+///
+/// It works in **unit-cube coordinates** ([`Normalization`]): [`build`](Self::build)
+/// normalizes the data and keeps the map ([`normalization`](Self::normalization)); wrap the
+/// field in [`InWorld`](isoscatter_core::InWorld) to evaluate it in the data's coordinates.
+///
+/// # Guarantees
+/// - **Interpolation**: at every data point, `F` is the data value up to the solves'
+///   residual (checked: [`MpuOptions::solve_tolerance`] times the local value spread), since
+///   every local interpolant whose weight is nonzero there was fitted with that point.
+/// - **Coverage**: the nodes cover the domain box ([`MpuOptions::domain`], by default the
+///   binning grid's box, one cell beyond the data on every side): there the weights sum to
+///   a positive number and `F` is C¹. Outside that box `F` is the first-order extension from
+///   the nearest point `π(x)` of the box, `F(π(x)) + ∇F(π(x))·(x - π(x))`, with gradient
+///   `∇F(π(x))`: continuous everywhere, defined everywhere, never NaN.
+/// - **Determinism**: the parallel build gives the same field whatever the thread count.
+///
+/// # Examples
+/// ```
+/// use isoscatter_core::{datasets, InWorld, Params, Point3, ScalarField, ScatteredData};
+/// use isoscatter_interp::MpuField;
+///
+/// let pts: Vec<Point3> = datasets::uniform_cube(2_000, 7)
+///     .into_iter()
+///     .map(|p| Point3::from(p.coords * 10.0)) // world coordinates: a 10-unit cube
+///     .collect();
+/// let vals: Vec<f64> = pts.iter().map(|p| (p.x * 0.3).sin() + 0.1 * p.y).collect();
+/// let data = ScatteredData::new(pts.clone(), vals.clone())?;
+/// let field = MpuField::build(&data, &Params::default())?;
+/// assert!(field.stats().local_count > 0);
+/// let world = InWorld { field: &field, map: *field.normalization() };
+/// for (p, v) in pts.iter().zip(&vals).take(100) {
+///     assert!((world.value(p) - v).abs() < 1e-6);
+/// }
+/// # Ok::<(), isoscatter_interp::InterpError>(())
+/// ```
+///
+/// # Performance
+/// Building is parallel (rayon): sphere queries on the octree, then one dense O(n³) solve of
+/// at most `max_rbf_points` points per node. Evaluation descends the node hierarchy, pruning
+/// every subtree whose reach misses `x` (O(log m) nodes visited for m nodes), allocates
+/// nothing, and costs O(k n) for the k nodes whose sphere holds `x`.
+#[derive(Debug)]
+pub struct MpuField {
+    hier: Vec<HNode>,
+    leaves: Vec<Leaf>,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    zs: Vec<f64>,
+    ls: Vec<f64>,
+    domain: Aabb,
+    normalization: Normalization,
+    stats: MpuStats,
+}
+
+impl MpuField {
+    /// Normalizes `data` into the unit cube, builds its octree and the field with the default
+    /// [`MpuOptions`].
+    ///
+    /// # Errors
+    /// [`InterpError::Data`] for parameters out of range.
+    pub fn build(data: &ScatteredData, params: &Params) -> Result<Self, InterpError> {
+        Self::build_with(data, params, &MpuOptions::default())
+    }
+
+    /// As [`build`](Self::build), with `options`.
+    ///
+    /// # Errors
+    /// [`InterpError::Data`] for parameters out of range, [`InterpError::BadDomain`].
+    pub fn build_with(
+        data: &ScatteredData,
+        params: &Params,
+        options: &MpuOptions,
+    ) -> Result<Self, InterpError> {
+        let t0 = Instant::now();
+        let norm = Normalization::fit(&data.bounds());
+        let unit: Vec<Point3> = data.positions().iter().map(|p| norm.to_unit(p)).collect();
+        let tree = Octree::new(&unit);
+        let octree_time = t0.elapsed();
+        let mut field = Self::from_octree(&tree, data.values(), params, options)?;
+        field.normalization = norm;
+        field.stats.octree_time = octree_time;
+        Ok(field)
+    }
+
+    /// Builds the field over points already in unit-cube coordinates (`[0, 1]³`), values in
+    /// the same order. [`normalization`](Self::normalization) is the identity.
+    ///
+    /// # Errors
+    /// [`InterpError::LengthMismatch`], [`InterpError::Empty`], [`InterpError::NonFinite`],
+    /// [`InterpError::Data`] for a point outside the unit cube or parameters out of range.
+    pub fn from_unit_points(
+        points: &[Point3],
+        values: &[f64],
+        params: &Params,
+        options: &MpuOptions,
+    ) -> Result<Self, InterpError> {
+        validate(points, values)?;
+        for p in points {
+            for a in 0..3 {
+                if !(0.0..=1.0).contains(&p[a]) {
+                    return Err(InterpError::Data(
+                        isoscatter_core::DataError::InvalidParameter {
+                            name: "unit-cube point coordinate",
+                            value: p[a],
+                            reason: "in [0, 1] (normalize the data first)",
+                        },
+                    ));
+                }
+            }
+        }
+        let tree = Octree::new(points);
+        Self::from_octree(&tree, values, params, options)
+    }
+
+    /// Builds the field over the points of an existing octree (unit-cube coordinates), with
+    /// `values` in the caller's order (the order the octree was built from), so that a
+    /// pipeline builds the octree once for the binning grid and the interpolant.
+    ///
+    /// # Errors
+    /// As [`from_unit_points`](Self::from_unit_points).
+    pub fn from_octree(
+        tree: &Octree,
+        values: &[f64],
+        params: &Params,
+        options: &MpuOptions,
+    ) -> Result<Self, InterpError> {
+        params.validate()?;
+        if tree.len() != values.len() {
+            return Err(InterpError::LengthMismatch {
+                points: tree.len(),
+                values: values.len(),
+            });
+        }
+        if tree.is_empty() {
+            return Err(InterpError::Empty);
+        }
+        if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+            return Err(InterpError::NonFinite {
+                index,
+                what: "value",
+            });
+        }
+        let domain = match options.domain {
+            Some(d) => d,
+            None => default_domain(tree, params),
+        };
+        let ok = (0..3).all(|a| {
+            domain.min[a].is_finite()
+                && domain.max[a].is_finite()
+                && domain.min[a] < domain.max[a]
+                && domain.max[a] - domain.min[a] <= 64.0
+        });
+        if !ok {
+            return Err(InterpError::BadDomain);
+        }
+        let hardy = HardyOptions {
+            c: params.hardy_c,
+            constant_term: options.constant_term,
+            factorization: options.factorization,
+            tolerance: options.solve_tolerance,
+        };
+        // Validate the Hardy rule once, so that no fit fails later.
+        crate::hardy::hardy_c(hardy.c, &[[0.0; 3], [1.0; 3]])?;
+
+        let t1 = Instant::now();
+        let pp = PlaceParams {
+            alpha: params.alpha,
+            max_points: params.max_rbf_points,
+            min_points: params.min_rbf_points,
+            max_level: options.max_level,
+        };
+        let placement = place(tree, &domain, &pp);
+        let placement_time = t1.elapsed();
+
+        let t2 = Instant::now();
+        let pts = tree.points();
+        let order = tree.order();
+        let fits: Vec<NodeFit> = placement
+            .leaves
+            .par_iter()
+            .map_init(Vec::new, |buf: &mut Vec<[f64; 3]>, spec| {
+                buf.clear();
+                buf.extend(spec.positions.iter().map(|&i| {
+                    let p = &pts[i as usize];
+                    [p.x, p.y, p.z]
+                }));
+                let vals: Vec<f64> = spec
+                    .positions
+                    .iter()
+                    .map(|&i| values[order[i as usize] as usize])
+                    .collect();
+                match options.local {
+                    LocalMethod::ModifiedShepard => NodeFit {
+                        coef: vals,
+                        offset: 0.0,
+                        c: 0.0,
+                        status: None,
+                        residual: 0.0,
+                    },
+                    _ => {
+                        // The rule was validated above: fitting cannot fail.
+                        match fit_local(buf, &vals, &hardy) {
+                            Ok(f) if f.status != SolveStatus::Fallback => NodeFit {
+                                coef: f.lambdas,
+                                offset: f.offset,
+                                c: f.c,
+                                status: Some(f.status),
+                                residual: f.residual,
+                            },
+                            Ok(f) => NodeFit {
+                                coef: vals,
+                                offset: 0.0,
+                                c: f.c,
+                                status: Some(SolveStatus::Fallback),
+                                residual: f.residual,
+                            },
+                            Err(_) => NodeFit {
+                                coef: vals,
+                                offset: 0.0,
+                                c: 0.0,
+                                status: Some(SolveStatus::Fallback),
+                                residual: f64::INFINITY,
+                            },
+                        }
+                    }
+                }
+            })
+            .collect();
+        let fit_time = t2.elapsed();
+
+        let t3 = Instant::now();
+        let mut field = Self {
+            hier: Vec::with_capacity(placement.cells.len()),
+            leaves: Vec::with_capacity(placement.leaves.len()),
+            xs: Vec::new(),
+            ys: Vec::new(),
+            zs: Vec::new(),
+            ls: Vec::new(),
+            domain,
+            normalization: Normalization::identity(),
+            stats: MpuStats::default(),
+        };
+        let terms: usize = placement.leaves.iter().map(|l| l.positions.len()).sum();
+        field.xs.reserve_exact(terms);
+        field.ys.reserve_exact(terms);
+        field.zs.reserve_exact(terms);
+        field.ls.reserve_exact(terms);
+        for root in 0..placement.root_count {
+            field.lay_out(&placement, &fits, pts, root as u32);
+        }
+        let layout_time = t3.elapsed();
+        field.stats = stats(&placement, &fits, tree.len(), terms);
+        field.stats.placement_time = placement_time;
+        field.stats.fit_time = fit_time;
+        field.stats.layout_time = layout_time;
+        Ok(field)
+    }
+
+    /// Appends cell `id`'s subtree in depth-first order; returns its reach.
+    fn lay_out(&mut self, pl: &Placement, fits: &[NodeFit], pts: &[Point3], id: u32) -> f64 {
+        let cell = &pl.cells[id as usize];
+        let at = self.hier.len();
+        self.hier.push(HNode {
+            center: cell.center,
+            r2: 0.0,
+            skip: 0,
+            leaf: NO_LEAF,
+        });
+        let reach = match cell.kind {
+            CellKind::Leaf(l) => {
+                let spec = &pl.leaves[l as usize];
+                let fit = &fits[l as usize];
+                let start = self.xs.len() as u32;
+                for &i in &spec.positions {
+                    let p = &pts[i as usize];
+                    self.xs.push(p.x);
+                    self.ys.push(p.y);
+                    self.zs.push(p.z);
+                }
+                self.ls.extend_from_slice(&fit.coef);
+                self.hier[at].leaf = self.leaves.len() as u32;
+                self.hier[at].center = spec.center;
+                self.leaves.push(Leaf {
+                    radius: spec.radius,
+                    c2: fit.c * fit.c,
+                    offset: fit.offset,
+                    start,
+                    end: self.xs.len() as u32,
+                    shepard: fit.status.is_none_or(|s| s == SolveStatus::Fallback),
+                });
+                self.hier[at].r2 = spec.radius * spec.radius;
+                spec.radius
+            }
+            CellKind::Internal { first, count } => {
+                let mut reach = 0.0f64;
+                for child in first..first + count {
+                    let r = self.lay_out(pl, fits, pts, child);
+                    let cc = pl.cells[child as usize].center;
+                    reach = reach.max(dist2(&cc, &cell.center).sqrt() + r);
+                }
+                let reach = reach * (1.0 + 1e-9);
+                self.hier[at].r2 = reach * reach;
+                reach
+            }
+        };
+        self.hier[at].skip = self.hier.len() as u32;
+        reach
+    }
+
+    /// The world-to-unit map of the data ([`Normalization::identity`] for
+    /// [`from_unit_points`](Self::from_unit_points) and [`from_octree`](Self::from_octree)).
+    pub fn normalization(&self) -> &Normalization {
+        &self.normalization
+    }
+
+    /// What the build did: node counts, sizes, growths, solves, fallbacks, times.
+    pub fn stats(&self) -> &MpuStats {
+        &self.stats
+    }
+
+    /// The box (unit-cube coordinates) the nodes cover; outside it `F` is extended linearly.
+    pub fn domain(&self) -> &Aabb {
+        &self.domain
+    }
+
+    /// The sum of the partition-of-unity weights at `x` (unit-cube coordinates); positive
+    /// everywhere in [`domain`](Self::domain).
+    pub fn weight_sum(&self, x: &Point3) -> f64 {
+        let x = [x.x, x.y, x.z];
+        let mut sw = 0.0;
+        self.for_each_node(&x, |_, d, d2, r| sw += weight(d, d2, r).0);
+        sw
+    }
+
+    /// Calls `f(leaf, x - c, |x - c|², radius)` for every node whose open ball holds `x`, in
+    /// a fixed order.
+    #[inline]
+    fn for_each_node(&self, x: &[f64; 3], mut f: impl FnMut(&Leaf, &Vector3, f64, f64)) {
+        let n = self.hier.len();
+        let mut i = 0usize;
+        while i < n {
+            let node = &self.hier[i];
+            let d2 = dist2(x, &node.center);
+            if d2 < node.r2 {
+                if node.leaf != NO_LEAF {
+                    let leaf = &self.leaves[node.leaf as usize];
+                    let d = Vector3::new(
+                        x[0] - node.center[0],
+                        x[1] - node.center[1],
+                        x[2] - node.center[2],
+                    );
+                    f(leaf, &d, d2, leaf.radius);
+                }
+                i += 1;
+            } else {
+                i = node.skip as usize;
+            }
+        }
+    }
+
+    #[inline]
+    fn local(&self, leaf: &Leaf, x: &[f64; 3]) -> (f64, Vector3) {
+        let r = leaf.start as usize..leaf.end as usize;
+        let (xs, ys, zs, ls) = (
+            &self.xs[r.clone()],
+            &self.ys[r.clone()],
+            &self.zs[r.clone()],
+            &self.ls[r],
+        );
+        if leaf.shepard {
+            shepard(x, xs, ys, zs, ls, 2.0 * leaf.radius).unwrap_or((leaf.offset, Vector3::zeros()))
+        } else {
+            let (v, g) = multiquadric_sum(x, xs, ys, zs, ls, leaf.c2);
+            (leaf.offset + v, Vector3::from(g))
+        }
+    }
+
+    /// The blend at `x`, or `None` where no node's sphere holds `x`.
+    #[inline]
+    fn blend(&self, x: &[f64; 3]) -> Option<(f64, Vector3)> {
+        let (mut sw, mut swh) = (0.0, 0.0);
+        let (mut sgw, mut sg) = (Vector3::zeros(), Vector3::zeros());
+        self.for_each_node(x, |leaf, d, d2, r| {
+            let (w, gw) = weight(d, d2, r);
+            if w > 0.0 {
+                let (h, gh) = self.local(leaf, x);
+                sw += w;
+                swh += w * h;
+                sgw += gw;
+                sg += gw * h + gh * w;
+            }
+        });
+        if sw > 0.0 {
+            let v = swh / sw;
+            Some((v, (sg - sgw * v) / sw))
+        } else {
+            None
+        }
+    }
+
+    /// The local interpolant of the node whose sphere is nearest to `x` (outside all spheres:
+    /// never in the domain box; here so that the field answers regardless).
+    fn nearest_node(&self, x: &[f64; 3]) -> (f64, Vector3) {
+        let mut best = (f64::INFINITY, 0usize);
+        for node in &self.hier {
+            if node.leaf != NO_LEAF {
+                let leaf = &self.leaves[node.leaf as usize];
+                let gap = dist2(x, &node.center).sqrt() - leaf.radius;
+                if gap < best.0 {
+                    best = (gap, node.leaf as usize);
+                }
+            }
+        }
+        self.local(&self.leaves[best.1], x)
+    }
+
+    fn inside(&self, x: &[f64; 3]) -> (f64, Vector3) {
+        self.blend(x).unwrap_or_else(|| self.nearest_node(x))
+    }
+}
+
+/// The binning grid's box (falling back to the data box padded by 1/8 when no grid can be
+/// built with these parameters).
+fn default_domain(tree: &Octree, params: &Params) -> Aabb {
+    match BinningGrid::new(tree, &params.binning) {
+        Ok(g) => g.bounds(),
+        Err(_) => {
+            let b = Aabb::from_points(tree.points()).expect("non-empty");
+            let pad = nalgebra::Vector3::repeat(0.125);
+            Aabb::new(b.min - pad, b.max + pad)
+        }
+    }
+}
+
+/// One node's fit: coefficients (`λ`, or the values for Shepard nodes), offset, `c`, status
+/// (`None` for the Shepard method).
+struct NodeFit {
+    coef: Vec<f64>,
+    offset: f64,
+    c: f64,
+    status: Option<SolveStatus>,
+    residual: f64,
+}
+
+fn stats(pl: &Placement, fits: &[NodeFit], points: usize, terms: usize) -> MpuStats {
+    let sizes: Vec<f64> = pl.leaves.iter().map(|l| l.positions.len() as f64).collect();
+    let mut hist = vec![0usize; 12];
+    for l in &pl.leaves {
+        hist[(l.positions.len() / 10).min(11)] += 1;
+    }
+    let count = |s: SolveStatus| fits.iter().filter(|f| f.status == Some(s)).count();
+    let cs: Vec<f64> = fits
+        .iter()
+        .filter(|f| f.status.is_some())
+        .map(|f| f.c)
+        .collect();
+    let res: Vec<f64> = fits
+        .iter()
+        .filter(|f| matches!(f.status, Some(s) if s != SolveStatus::Fallback))
+        .map(|f| f.residual)
+        .collect();
+    MpuStats {
+        points,
+        local_count: pl.leaves.len(),
+        interior_local_count: pl.leaves.iter().filter(|l| l.interior).count(),
+        internal_count: pl.cells.len() - pl.leaves.len(),
+        max_level: pl.leaves.iter().map(|l| l.level).max().unwrap_or(0),
+        sizes: Summary::of(&sizes),
+        size_histogram: hist,
+        grown: pl.leaves.iter().filter(|l| l.grown).count(),
+        oversized: pl.leaves.iter().filter(|l| l.oversized).count(),
+        solved_direct: count(SolveStatus::Direct),
+        solved_refined: count(SolveStatus::Refined),
+        solved_rescued: count(SolveStatus::Rescued),
+        fallbacks: count(SolveStatus::Fallback),
+        hardy_c: Summary::of(&cs),
+        residual: Summary::of(&res),
+        stored_terms: terms,
+        ..MpuStats::default()
+    }
+}
+
+impl ScalarField for MpuField {
+    fn value_and_gradient(&self, p: &Point3) -> (f64, Vector3) {
+        let x = [p.x, p.y, p.z];
+        if self.domain.contains(p) {
+            return self.inside(&x);
+        }
+        // First-order extension from the nearest point of the covered box.
+        let q = [0, 1, 2].map(|a| p[a].clamp(self.domain.min[a], self.domain.max[a]));
+        let (v, g) = self.inside(&q);
+        let d = Vector3::new(x[0] - q[0], x[1] - q[1], x[2] - q[2]);
+        (v + g.dot(&d), g)
+    }
+}

@@ -1,0 +1,230 @@
+//! Placement of the interpolation nodes (MPU implicits, Ohtake et al. 2003; the paper's §5).
+//!
+//! Cells are cubes of the octree's lattice: level `l`, side `2^-l`, integer coordinates
+//! `ijk` (which may lie outside the unit cube, so that the nodes cover the binning grid's
+//! layer too). A cell's sphere of influence is centred at the cell centre with radius
+//! `alpha × diagonal`. A cell whose sphere holds more than `N` data points is subdivided into
+//! its 8 children (those that meet the domain box); otherwise it is an interpolation node. A
+//! node whose sphere holds fewer than `N_min` points grows its radius to the distance of its
+//! `N_min`-th nearest data point: the smallest radius with enough points, the limit of MPU's
+//! stepwise growth. The same radius is used to fit and to blend, and every data point in the
+//! closed ball is fitted, so the blend interpolates.
+//!
+//! Every point of the domain box lies in a leaf cell (the leaves partition the root cells
+//! that meet the box), and a cell lies strictly inside its own sphere (half-diagonal <
+//! `alpha` × diagonal for `alpha > 1/2`): the weights sum to a positive number everywhere in
+//! the box.
+
+use isoscatter_core::{Aabb, Octree, Point3};
+use rayon::prelude::*;
+
+/// One cell of the placement tree.
+#[derive(Clone, Debug)]
+pub(crate) struct CellRec {
+    pub center: [f64; 3],
+    pub kind: CellKind,
+}
+
+/// Internal cell (children are `first..first + count` in the cell arena) or leaf.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum CellKind {
+    Internal { first: u32, count: u32 },
+    Leaf(u32),
+}
+
+/// An interpolation node: its sphere and the octree positions of the data points in it.
+#[derive(Clone, Debug)]
+pub(crate) struct LeafSpec {
+    pub center: [f64; 3],
+    pub radius: f64,
+    pub positions: Vec<u32>,
+    pub level: u8,
+    pub grown: bool,
+    pub oversized: bool,
+    /// The cell lies inside the unit cube (the paper's octree); the others cover the layer.
+    pub interior: bool,
+}
+
+/// The placement: a forest of cells (roots first) and the leaves in BFS order.
+#[derive(Clone, Debug)]
+pub(crate) struct Placement {
+    pub cells: Vec<CellRec>,
+    pub root_count: usize,
+    pub leaves: Vec<LeafSpec>,
+}
+
+/// The parameters of [`place`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PlaceParams {
+    pub alpha: f64,
+    pub max_points: usize,
+    pub min_points: usize,
+    pub max_level: u8,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Cell {
+    level: u8,
+    ijk: [i64; 3],
+}
+
+impl Cell {
+    fn side(&self) -> f64 {
+        (-(self.level as f64)).exp2()
+    }
+    fn center(&self) -> [f64; 3] {
+        let s = self.side();
+        self.ijk.map(|k| (k as f64 + 0.5) * s)
+    }
+    fn aabb(&self) -> Aabb {
+        let s = self.side();
+        let min = self.ijk.map(|k| k as f64 * s);
+        Aabb::new(Point3::from(min), Point3::from(min.map(|m| m + s)))
+    }
+    fn interior(&self) -> bool {
+        let n = 1i64 << self.level.min(62);
+        self.ijk.iter().all(|&k| (0..n).contains(&k))
+    }
+}
+
+/// Whether the closed cube `a` and the box `b` share a part of positive volume.
+fn overlaps(a: &Aabb, b: &Aabb) -> bool {
+    (0..3).all(|k| a.min[k] < b.max[k] && a.max[k] > b.min[k])
+}
+
+/// `|p - c|²`, the one formula used for membership both here and in the evaluation.
+#[inline]
+pub(crate) fn dist2(p: &[f64; 3], c: &[f64; 3]) -> f64 {
+    let (x, y, z) = (p[0] - c[0], p[1] - c[1], p[2] - c[2]);
+    x * x + y * y + z * z
+}
+
+/// Appends the octree positions of the points with `dist2(p, c) <= r²`.
+fn collect(tree: &Octree, c: &[f64; 3], r: f64, out: &mut Vec<u32>) {
+    let r2 = r * r;
+    let pts = tree.points();
+    tree.for_each_in_sphere(&Point3::from(*c), r * (1.0 + 1e-9), |i| {
+        let p = &pts[i];
+        if dist2(&[p.x, p.y, p.z], c) <= r2 {
+            out.push(i as u32);
+        }
+    });
+}
+
+enum Decision {
+    Split,
+    Leaf(LeafSpec),
+}
+
+fn classify(tree: &Octree, cell: Cell, p: &PlaceParams) -> Decision {
+    let c = cell.center();
+    let r0 = p.alpha * cell.side() * 3f64.sqrt();
+    let count = tree.count_in_sphere(&Point3::from(c), r0);
+    if count > p.max_points && cell.level < p.max_level {
+        return Decision::Split;
+    }
+    let want = p.min_points.min(tree.len()).max(1);
+    let mut radius = r0;
+    let mut grown = false;
+    if count < want {
+        grown = true;
+        let mut r = r0;
+        for _ in 0..200 {
+            r *= 2.0;
+            if tree.count_in_sphere(&Point3::from(c), r) >= want {
+                break;
+            }
+        }
+        let mut d2: Vec<f64> = Vec::new();
+        let pts = tree.points();
+        tree.for_each_in_sphere(&Point3::from(c), r, |i| {
+            let q = &pts[i];
+            d2.push(dist2(&[q.x, q.y, q.z], &c));
+        });
+        let k = want.min(d2.len()).max(1) - 1;
+        let (_, kth, _) = d2.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
+        // The smallest radius whose closed ball holds `want` points (rounded up).
+        radius = (kth.sqrt() * (1.0 + 4.0 * f64::EPSILON)).max(r0);
+    }
+    let mut positions = Vec::with_capacity(count.max(p.min_points));
+    collect(tree, &c, radius, &mut positions);
+    Decision::Leaf(LeafSpec {
+        center: c,
+        radius,
+        oversized: positions.len() > p.max_points,
+        positions,
+        level: cell.level,
+        grown,
+        interior: cell.interior(),
+    })
+}
+
+/// Places the interpolation nodes over `domain` (unit-cube coordinates) for the points of
+/// `tree`. Deterministic: the parallel classification of each level is collected in order.
+pub(crate) fn place(tree: &Octree, domain: &Aabb, p: &PlaceParams) -> Placement {
+    let lo = [0, 1, 2].map(|a| domain.min[a].floor() as i64);
+    let hi = [0, 1, 2].map(|a| domain.max[a].ceil() as i64);
+    let mut frontier = Vec::new();
+    for k in lo[2]..hi[2].max(lo[2] + 1) {
+        for j in lo[1]..hi[1].max(lo[1] + 1) {
+            for i in lo[0]..hi[0].max(lo[0] + 1) {
+                let cell = Cell {
+                    level: 0,
+                    ijk: [i, j, k],
+                };
+                if overlaps(&cell.aabb(), domain) {
+                    frontier.push(cell);
+                }
+            }
+        }
+    }
+    let root_count = frontier.len();
+    let mut cells: Vec<CellRec> = frontier
+        .iter()
+        .map(|c| CellRec {
+            center: c.center(),
+            kind: CellKind::Leaf(u32::MAX),
+        })
+        .collect();
+    let mut ids: Vec<u32> = (0..root_count as u32).collect();
+    let mut leaves = Vec::new();
+    while !frontier.is_empty() {
+        let decisions: Vec<Decision> = frontier.par_iter().map(|&c| classify(tree, c, p)).collect();
+        let mut next = Vec::new();
+        let mut next_ids = Vec::new();
+        for ((cell, id), d) in frontier.iter().zip(&ids).zip(decisions) {
+            match d {
+                Decision::Leaf(spec) => {
+                    cells[*id as usize].kind = CellKind::Leaf(leaves.len() as u32);
+                    leaves.push(spec);
+                }
+                Decision::Split => {
+                    let first = cells.len() as u32;
+                    for slot in 0..8i64 {
+                        let child = Cell {
+                            level: cell.level + 1,
+                            ijk: [0, 1, 2].map(|a| cell.ijk[a] * 2 + ((slot >> a) & 1)),
+                        };
+                        if overlaps(&child.aabb(), domain) {
+                            next_ids.push(cells.len() as u32);
+                            cells.push(CellRec {
+                                center: child.center(),
+                                kind: CellKind::Leaf(u32::MAX),
+                            });
+                            next.push(child);
+                        }
+                    }
+                    let count = cells.len() as u32 - first;
+                    cells[*id as usize].kind = CellKind::Internal { first, count };
+                }
+            }
+        }
+        frontier = next;
+        ids = next_ids;
+    }
+    Placement {
+        cells,
+        root_count,
+        leaves,
+    }
+}
