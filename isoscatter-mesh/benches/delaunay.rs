@@ -1,2 +1,111 @@
-//! Benchmark placeholder (filled in by the delaunay work).
-fn main() {}
+//! Criterion benchmarks of `Delaunay3`: stencil-sized sets (30–300 random and voxel-centre
+//! points, reported as sets per second; tets per second are printed once per size) and large
+//! random sets (100,000 and 1,000,000 points).
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use isoscatter_core::datasets::{uniform_cube, Rng};
+use isoscatter_core::Point3;
+use isoscatter_mesh::Delaunay3;
+use std::hint::black_box;
+use std::time::Duration;
+
+/// Voxel centres `(i + ½)·0.1` of the smallest cube holding `n` of them, in scan order,
+/// truncated to `n`: nearly cospherical after rounding, the hard case for exact predicates.
+fn voxel_centres(n: usize) -> Vec<Point3> {
+    let side = (n as f64).cbrt().ceil() as usize;
+    let mut v = Vec::with_capacity(side.pow(3));
+    for k in 0..side {
+        for j in 0..side {
+            for i in 0..side {
+                v.push(Point3::new(
+                    (i as f64 + 0.5) * 0.1,
+                    (j as f64 + 0.5) * 0.1,
+                    (k as f64 + 0.5) * 0.1,
+                ));
+            }
+        }
+    }
+    v.truncate(n);
+    v
+}
+
+/// 64 different random sets of `n` points (so branch predictors cannot learn one).
+fn random_sets(n: usize) -> Vec<Vec<Point3>> {
+    (0..64).map(|s| uniform_cube(n, 1000 + s)).collect()
+}
+
+/// Voxel-centre sets with the points in a random order per set (stencils do not come sorted).
+fn voxel_sets(n: usize) -> Vec<Vec<Point3>> {
+    let base = voxel_centres(n);
+    (0..64)
+        .map(|s| {
+            let mut rng = Rng::new(77 + s);
+            let mut v = base.clone();
+            for i in (1..v.len()).rev() {
+                v.swap(i, rng.below(i + 1));
+            }
+            v
+        })
+        .collect()
+}
+
+fn small_sets(c: &mut Criterion) {
+    let mut g = c.benchmark_group("delaunay3_sets");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(3))
+        .warm_up_time(Duration::from_secs(1));
+    for &n in &[30usize, 50, 100, 300] {
+        for (name, sets) in [("random", random_sets(n)), ("voxel", voxel_sets(n))] {
+            let mut dt = Delaunay3::new();
+            let tets: usize = sets
+                .iter()
+                .map(|s| {
+                    dt.triangulate(s).unwrap();
+                    dt.tets().len()
+                })
+                .sum();
+            eprintln!(
+                "delaunay3 {name} n={n}: {:.1} tets per set",
+                tets as f64 / sets.len() as f64
+            );
+            g.throughput(Throughput::Elements(1));
+            let mut k = 0;
+            g.bench_with_input(BenchmarkId::new(name, n), &sets, |b, sets| {
+                b.iter(|| {
+                    k = (k + 1) % sets.len();
+                    dt.triangulate(black_box(&sets[k])).unwrap();
+                    black_box(dt.tets().len())
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+fn large_sets(c: &mut Criterion) {
+    let mut g = c.benchmark_group("delaunay3_large");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(5))
+        .warm_up_time(Duration::from_secs(1));
+    let pts = uniform_cube(100_000, 5);
+    let mut dt = Delaunay3::new();
+    g.throughput(Throughput::Elements(pts.len() as u64));
+    g.bench_function("random_100k", |b| {
+        b.iter(|| dt.triangulate(black_box(&pts)).unwrap())
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("delaunay3_1m");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(20))
+        .warm_up_time(Duration::from_secs(1));
+    let pts = uniform_cube(1_000_000, 6);
+    g.throughput(Throughput::Elements(pts.len() as u64));
+    g.bench_function("random_1m", |b| {
+        b.iter(|| dt.triangulate(black_box(&pts)).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, small_sets, large_sets);
+criterion_main!(benches);
