@@ -1,8 +1,16 @@
 //! Criterion benchmarks of `Delaunay3`: stencil-sized sets (30–300 random and voxel-centre
-//! points, reported as sets per second; tets per second are printed once per size) and large
-//! random sets (100,000 and 1,000,000 points).
+//! points, reported as sets per second; tets per set are printed once per size, so tets per
+//! second follow) and large random sets (100,000 and 1,000,000 points).
+//!
+//! Times are the benchmark thread's **CPU time** (`/proc/thread-self/schedstat`, on Linux;
+//! wall time elsewhere), because the build machine is shared: under load, wall time measures
+//! the neighbours. Samples are flat (equal iteration counts) so the scheduler's accounting
+//! granularity (a few ms) stays small against each sample.
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{
+    criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode, Throughput,
+};
 use isoscatter_core::datasets::{uniform_cube, Rng};
 use isoscatter_core::Point3;
 use isoscatter_mesh::Delaunay3;
@@ -49,8 +57,81 @@ fn voxel_sets(n: usize) -> Vec<Vec<Point3>> {
         .collect()
 }
 
-fn small_sets(c: &mut Criterion) {
+/// CPU time of the calling thread in nanoseconds.
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .unwrap_or_else(|| {
+            use std::sync::OnceLock;
+            static T0: OnceLock<std::time::Instant> = OnceLock::new();
+            T0.get_or_init(std::time::Instant::now).elapsed().as_nanos() as u64
+        })
+}
+
+/// Criterion measurement: thread CPU time.
+struct CpuTime;
+
+/// Formats nanoseconds and per-second throughputs.
+struct NsFormatter;
+
+impl ValueFormatter for NsFormatter {
+    fn scale_values(&self, ns: f64, values: &mut [f64]) -> &'static str {
+        let (f, u) = match ns {
+            x if x < 1e3 => (1.0, "ns"),
+            x if x < 1e6 => (1e-3, "µs"),
+            x if x < 1e9 => (1e-6, "ms"),
+            _ => (1e-9, "s"),
+        };
+        values.iter_mut().for_each(|v| *v *= f);
+        u
+    }
+    fn scale_throughputs(&self, typical: f64, t: &Throughput, values: &mut [f64]) -> &'static str {
+        let n = match *t {
+            Throughput::Elements(e) | Throughput::ElementsAndBytes { elements: e, .. } => e,
+            Throughput::Bytes(b) | Throughput::BytesDecimal(b) => b,
+            Throughput::Bits(b) => b,
+        } as f64;
+        let per_s = n * 1e9 / typical;
+        let (d, u) = match per_s {
+            x if x < 1e3 => (1.0, " elem/s"),
+            x if x < 1e6 => (1e3, "Kelem/s"),
+            _ => (1e6, "Melem/s"),
+        };
+        values.iter_mut().for_each(|v| *v = n * 1e9 / *v / d);
+        u
+    }
+    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+impl Measurement for CpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, i: u64) -> u64 {
+        thread_cpu_ns().saturating_sub(i)
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &NsFormatter
+    }
+}
+
+fn small_sets(c: &mut Criterion<CpuTime>) {
     let mut g = c.benchmark_group("delaunay3_sets");
+    g.sampling_mode(SamplingMode::Flat);
     g.sample_size(10)
         .measurement_time(Duration::from_secs(3))
         .warm_up_time(Duration::from_secs(1));
@@ -82,8 +163,9 @@ fn small_sets(c: &mut Criterion) {
     g.finish();
 }
 
-fn large_sets(c: &mut Criterion) {
+fn large_sets(c: &mut Criterion<CpuTime>) {
     let mut g = c.benchmark_group("delaunay3_large");
+    g.sampling_mode(SamplingMode::Flat);
     g.sample_size(10)
         .measurement_time(Duration::from_secs(5))
         .warm_up_time(Duration::from_secs(1));
@@ -96,6 +178,7 @@ fn large_sets(c: &mut Criterion) {
     g.finish();
 
     let mut g = c.benchmark_group("delaunay3_1m");
+    g.sampling_mode(SamplingMode::Flat);
     g.sample_size(10)
         .measurement_time(Duration::from_secs(20))
         .warm_up_time(Duration::from_secs(1));
@@ -107,5 +190,9 @@ fn large_sets(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, small_sets, large_sets);
+criterion_group! {
+    name = benches;
+    config = Criterion::default().with_measurement(CpuTime);
+    targets = small_sets, large_sets
+}
 criterion_main!(benches);

@@ -88,6 +88,7 @@
 
 mod build;
 mod check;
+mod exact;
 mod order;
 pub mod predicates;
 

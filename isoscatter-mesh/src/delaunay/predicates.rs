@@ -28,9 +28,87 @@ pub fn orient(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3]) -> f64 {
 
 /// For a positively oriented `(a, b, c, d)`: positive iff `e` lies strictly inside their
 /// circumsphere, zero iff the five points are cospherical. The sign is exact.
+///
+/// Evaluation: `robust`'s floating-point filter (its stage A, repeated here); when it cannot
+/// decide, the exact integer path of [`exact`](super::exact) when the coordinates allow it,
+/// else `robust`'s adaptive expansions.
 #[inline(always)]
 pub fn insphere(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> f64 {
-    -robust::insphere(c(a), c(b), c(cc), c(d), c(e))
+    let det = insphere_filter(a, b, cc, d, e);
+    if det != 0.0 {
+        return -det;
+    }
+    match super::exact::insphere_sign([a, b, cc, d, e]) {
+        Some(s) => -s,
+        None => -robust::insphere(c(a), c(b), c(cc), c(d), c(e)),
+    }
+}
+
+/// `robust::insphere`'s stage A: the floating-point determinant when its sign is certain,
+/// else `0.0`.
+#[inline(always)]
+fn insphere_filter(
+    pa: &[f64; 3],
+    pb: &[f64; 3],
+    pc: &[f64; 3],
+    pd: &[f64; 3],
+    pe: &[f64; 3],
+) -> f64 {
+    const EPS: f64 = f64::EPSILON / 2.0;
+    const ISPERRBOUND_A: f64 = (16.0 + 224.0 * EPS) * EPS;
+    let (aex, bex, cex, dex) = (pa[0] - pe[0], pb[0] - pe[0], pc[0] - pe[0], pd[0] - pe[0]);
+    let (aey, bey, cey, dey) = (pa[1] - pe[1], pb[1] - pe[1], pc[1] - pe[1], pd[1] - pe[1]);
+    let (aez, bez, cez, dez) = (pa[2] - pe[2], pb[2] - pe[2], pc[2] - pe[2], pd[2] - pe[2]);
+    let aexbey = aex * bey;
+    let bexaey = bex * aey;
+    let ab = aexbey - bexaey;
+    let bexcey = bex * cey;
+    let cexbey = cex * bey;
+    let bc = bexcey - cexbey;
+    let cexdey = cex * dey;
+    let dexcey = dex * cey;
+    let cd = cexdey - dexcey;
+    let dexaey = dex * aey;
+    let aexdey = aex * dey;
+    let da = dexaey - aexdey;
+    let aexcey = aex * cey;
+    let cexaey = cex * aey;
+    let ac = aexcey - cexaey;
+    let bexdey = bex * dey;
+    let dexbey = dex * bey;
+    let bd = bexdey - dexbey;
+    let abc = aez * bc - bez * ac + cez * ab;
+    let bcd = bez * cd - cez * bd + dez * bc;
+    let cda = cez * da + dez * ac + aez * cd;
+    let dab = dez * ab + aez * bd + bez * da;
+    let alift = aex * aex + aey * aey + aez * aez;
+    let blift = bex * bex + bey * bey + bez * bez;
+    let clift = cex * cex + cey * cey + cez * cez;
+    let dlift = dex * dex + dey * dey + dez * dez;
+    let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
+    let (aezp, bezp, cezp, dezp) = (aez.abs(), bez.abs(), cez.abs(), dez.abs());
+    let permanent = ((cexdey.abs() + dexcey.abs()) * bezp
+        + (dexbey.abs() + bexdey.abs()) * cezp
+        + (bexcey.abs() + cexbey.abs()) * dezp)
+        * alift
+        + ((dexaey.abs() + aexdey.abs()) * cezp
+            + (aexcey.abs() + cexaey.abs()) * dezp
+            + (cexdey.abs() + dexcey.abs()) * aezp)
+            * blift
+        + ((aexbey.abs() + bexaey.abs()) * dezp
+            + (bexdey.abs() + dexbey.abs()) * aezp
+            + (dexaey.abs() + aexdey.abs()) * bezp)
+            * clift
+        + ((bexcey.abs() + cexbey.abs()) * aezp
+            + (cexaey.abs() + aexcey.abs()) * bezp
+            + (aexbey.abs() + bexaey.abs()) * cezp)
+            * dlift;
+    let errbound = ISPERRBOUND_A * permanent;
+    if det > errbound || -det > errbound {
+        det
+    } else {
+        0.0
+    }
 }
 
 /// Whether three points are collinear (exactly): all three coordinate projections are.
@@ -116,6 +194,30 @@ mod tests {
         assert_eq!(insphere(&O, &X, &Y, &Z, &[1.0, 1.0, 1.0]), 0.0);
         // A point of a face (not a vertex) is strictly inside the circumsphere.
         assert!(insphere(&O, &X, &Y, &Z, &[0.3, 0.3, 0.0]) > 0.0);
+    }
+
+    #[test]
+    fn insphere_agrees_with_robust() {
+        let mut rng = isoscatter_core::datasets::Rng::new(9);
+        for trial in 0..100_000 {
+            let mut p = [[0.0; 3]; 5];
+            for q in p.iter_mut() {
+                for x in q.iter_mut() {
+                    *x = match trial % 3 {
+                        0 => rng.uniform(),
+                        1 => (rng.below(4) as f64 + 0.5) * 0.1,
+                        _ => (rng.below(3) as f64) * 1e-300 + rng.below(2) as f64,
+                    };
+                }
+            }
+            let ours = insphere(&p[0], &p[1], &p[2], &p[3], &p[4]);
+            let theirs = -robust::insphere(c(&p[0]), c(&p[1]), c(&p[2]), c(&p[3]), c(&p[4]));
+            assert_eq!(
+                ours.signum() * (ours != 0.0) as i32 as f64,
+                theirs.signum() * (theirs != 0.0) as i32 as f64,
+                "{p:?}"
+            );
+        }
     }
 
     #[test]
