@@ -4,6 +4,14 @@
 
 use crate::geometry::Point3;
 
+pub mod buckyball;
+pub mod head;
+pub mod silicium;
+
+pub use buckyball::Buckyball;
+pub use head::SheppLogan;
+pub use silicium::Silicium;
+
 /// SplitMix64: a small, fast, seedable generator (Steele, Lea & Flood 2014). Not for
 /// cryptography; here so that every crate's tests and benchmarks draw the same points.
 #[derive(Clone, Debug)]
