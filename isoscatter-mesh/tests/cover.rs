@@ -1,0 +1,454 @@
+//! Domain cover, tested by point queries (exact `orient3d`): on uniform, clustered,
+//! lattice-subset, slab, shell and adversarial data, 100,000 random points of T each lie
+//! - in at least one tetrahedron of some stencil built from data and filler points only (the
+//!   cover theorem itself), and
+//! - in exactly one owned box, whose stencil's tetrahedrization (with its corner points)
+//!   contains it (the ownership rule);
+//!
+//! plus the negative control: non-overlapping 2×2×2 blocks on a 4×4×4 grid with 8 points
+//! clustered at (2 ± 0.01)³ grid units leave points uncovered, and the same test sees it.
+
+use isoscatter_core::analytic::Gyroid;
+use isoscatter_core::datasets::{self, Rng};
+use isoscatter_core::{Aabb, BinningGrid, BinningRule, Octree, Point3, ScalarField};
+use isoscatter_mesh::stencil::{axis_windows, StencilPlan, Stencils};
+use rayon::prelude::*;
+use robust::{orient3d, Coord3D};
+
+const FIELD: Gyroid = Gyroid { period: 0.41 };
+const QUERIES: usize = 100_000;
+
+fn c3(p: &Point3) -> Coord3D<f64> {
+    Coord3D {
+        x: p.x,
+        y: p.y,
+        z: p.z,
+    }
+}
+
+/// Whether `q` lies in the closed tetrahedron `t` (exact; orientation-independent).
+fn in_tet(pts: &[Point3], t: &[u32; 4], q: &Point3) -> bool {
+    let v = t.map(|i| c3(&pts[i as usize]));
+    let o = orient3d(v[0], v[1], v[2], v[3]);
+    assert!(o != 0.0, "a flat tetrahedron");
+    let q = c3(q);
+    (0..4).all(|i| {
+        let mut w = v;
+        w[i] = q;
+        let s = orient3d(w[0], w[1], w[2], w[3]);
+        s == 0.0 || (s > 0.0) == (o > 0.0)
+    })
+}
+
+/// One built stencil, with a bucket grid over its tetrahedra for fast point location.
+struct Located {
+    points: Vec<Point3>,
+    tets: Vec<[u32; 4]>,
+    bounds: Aabb,
+    buckets: Vec<Vec<u32>>,
+}
+
+const B: usize = 5;
+
+impl Located {
+    fn new(points: Vec<Point3>, tets: Vec<[u32; 4]>) -> Self {
+        let bounds = Aabb::from_points(&points).unwrap();
+        let mut buckets = vec![Vec::new(); B * B * B];
+        for (ti, t) in tets.iter().enumerate() {
+            let tb = Aabb::from_points(t.iter().map(|&i| &points[i as usize])).unwrap();
+            let lo = Self::bucket(&bounds, &tb.min);
+            let hi = Self::bucket(&bounds, &tb.max);
+            for k in lo[2]..=hi[2] {
+                for j in lo[1]..=hi[1] {
+                    for i in lo[0]..=hi[0] {
+                        buckets[i + B * (j + B * k)].push(ti as u32);
+                    }
+                }
+            }
+        }
+        Self {
+            points,
+            tets,
+            bounds,
+            buckets,
+        }
+    }
+    fn bucket(b: &Aabb, p: &Point3) -> [usize; 3] {
+        [0, 1, 2].map(|a| {
+            let f = (p[a] - b.min[a]) / (b.max[a] - b.min[a]) * B as f64;
+            (f.floor().max(0.0) as usize).min(B - 1)
+        })
+    }
+    /// Whether some tetrahedron holds `q` (the bucket of `q` lists every tetrahedron whose
+    /// bounding box meets it; a point on a bucket boundary goes to one side, and every
+    /// tetrahedron holding it touches that side too).
+    fn contains(&self, q: &Point3) -> bool {
+        if !self.bounds.contains(q) {
+            return false;
+        }
+        let c = Self::bucket(&self.bounds, q);
+        self.buckets[c[0] + B * (c[1] + B * c[2])]
+            .iter()
+            .any(|&t| in_tet(&self.points, &self.tets[t as usize], q))
+    }
+}
+
+/// Every stencil of `st`, built and located.
+fn build_all<F: ScalarField>(st: &Stencils<'_, F>) -> Vec<Located> {
+    st.par_map(|v| Located::new(v.points.to_vec(), v.tets.to_vec()))
+        .expect("every stencil tetrahedrizes")
+}
+
+/// The stencils whose window holds a cell whose closed box holds `q`: every stencil whose
+/// hull can hold `q` (a hull lies in its window's cells).
+fn candidates(grid: &BinningGrid, plan: &StencilPlan, q: &Point3, out: &mut Vec<usize>) {
+    let s = grid.cell_size();
+    let o = grid.origin();
+    let mut per_axis = [[usize::MAX; 2]; 3];
+    for a in 0..3 {
+        let u = q[a] / s - o[a] as f64;
+        let k = u.floor() as usize;
+        per_axis[a][0] = k.min(grid.dims()[a] - 1);
+        if u == u.floor() && k > 0 {
+            per_axis[a][1] = k - 1;
+        }
+    }
+    out.clear();
+    let mut tmp = Vec::new();
+    for &i in &per_axis[0] {
+        for &j in &per_axis[1] {
+            for &k in &per_axis[2] {
+                if i == usize::MAX || j == usize::MAX || k == usize::MAX {
+                    continue;
+                }
+                plan.stencils_containing([i, j, k], &mut tmp);
+                out.extend_from_slice(&tmp);
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+}
+
+fn queries(t: &Aabb, n: usize, seed: u64) -> Vec<Point3> {
+    let mut r = Rng::new(seed);
+    (0..n)
+        .map(|_| Point3::from([0, 1, 2].map(|a| r.range(t.min[a], t.max[a]))))
+        .collect()
+}
+
+/// Queries on the owned boxes' shared faces, edges and corners, and on ∂T.
+fn boundary_queries(plan: &StencilPlan, t: &Aabb, n: usize, seed: u64) -> Vec<Point3> {
+    let mut r = Rng::new(seed);
+    let planes: [Vec<f64>; 3] = [0, 1, 2].map(|a| {
+        let mut v: Vec<f64> = (0..plan.counts()[a])
+            .map(|w| {
+                let mut c = [0usize; 3];
+                c[a] = w;
+                plan.owned_box(plan.id_of(c)).min[a]
+            })
+            .collect();
+        v.push(t.max[a]);
+        v
+    });
+    (0..n)
+        .map(|_| {
+            Point3::from([0, 1, 2].map(|a| {
+                if r.uniform() < 0.6 {
+                    planes[a][r.below(planes[a].len())]
+                } else {
+                    r.range(t.min[a], t.max[a])
+                }
+            }))
+        })
+        .collect()
+}
+
+/// Counts of the query points not covered by the cover stencils, and of those failing the
+/// ownership rule (with the indices of the uncovered queries, ascending).
+#[derive(Debug, Default, PartialEq)]
+struct Failures {
+    uncovered: usize,
+    no_single_owner: usize,
+    owner_misses: usize,
+}
+
+fn check_cover<F: ScalarField>(
+    grid: &BinningGrid,
+    cover: &Stencils<'_, F>,
+    owned: Option<&Stencils<'_, F>>,
+    qs: &[Point3],
+) -> (Failures, Vec<usize>) {
+    let bare = build_all(cover);
+    let with_corners = owned.map(build_all);
+    let plan = cover.plan();
+    let per_query: Vec<Failures> = qs
+        .par_iter()
+        .map_init(Vec::new, |cand, q| {
+            let mut f = Failures::default();
+            candidates(grid, plan, q, cand);
+            if !cand.iter().any(|&id| bare[id].contains(q)) {
+                f.uncovered = 1;
+            }
+            if let (Some(st), Some(built)) = (owned, &with_corners) {
+                let owners: Vec<usize> = cand
+                    .iter()
+                    .copied()
+                    .filter(|&id| st.plan().owns(id, q))
+                    .collect();
+                if owners.len() != 1 || st.plan().owner_of(q) != Some(owners[0]) {
+                    f.no_single_owner = 1;
+                } else if !built[owners[0]].contains(q) {
+                    f.owner_misses = 1;
+                }
+            }
+            f
+        })
+        .collect();
+    let total = per_query.iter().fold(Failures::default(), |a, b| Failures {
+        uncovered: a.uncovered + b.uncovered,
+        no_single_owner: a.no_single_owner + b.no_single_owner,
+        owner_misses: a.owner_misses + b.owner_misses,
+    });
+    let uncovered = (0..qs.len())
+        .filter(|&i| per_query[i].uncovered > 0)
+        .collect();
+    (total, uncovered)
+}
+
+fn run(name: &str, pts: &[Point3], rule: &BinningRule, width: usize, seed: u64) {
+    let tree = Octree::new(pts);
+    let grid = BinningGrid::new(&tree, rule).unwrap();
+    let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
+    let owned = Stencils::new(&grid, pts, &vals, &FIELD, width).unwrap();
+    let bare = Stencils::new(&grid, pts, &vals, &FIELD, width)
+        .unwrap()
+        .without_corner_points();
+    assert_eq!(owned.plan().uncovered_block(), None);
+    let t = grid.covered_box();
+    let mut qs = queries(&t, QUERIES, seed);
+    qs.extend(boundary_queries(owned.plan(), &t, QUERIES / 10, seed + 1));
+    let (f, _) = check_cover(&grid, &bare, Some(&owned), &qs);
+    eprintln!(
+        "{name} (w {width}): {}, {} queries: {f:?}",
+        owned.stats(),
+        qs.len()
+    );
+    assert_eq!(f, Failures::default(), "{name} w {width}");
+}
+
+#[test]
+fn uniform_is_covered() {
+    run(
+        "uniform",
+        &datasets::uniform_cube(4000, 1),
+        &BinningRule::default(),
+        3,
+        100,
+    );
+}
+
+#[test]
+fn clustered_is_covered() {
+    run(
+        "clustered",
+        &datasets::clustered_cube(4000, 2),
+        &BinningRule::default(),
+        3,
+        200,
+    );
+}
+
+#[test]
+fn slab_is_covered() {
+    run(
+        "slab",
+        &datasets::slab(4000, 0.02, 3),
+        &BinningRule::default(),
+        3,
+        300,
+    );
+}
+
+#[test]
+fn shell_is_covered() {
+    run(
+        "shell",
+        &datasets::shell(4000, 4),
+        &BinningRule::default(),
+        3,
+        400,
+    );
+}
+
+/// Cell centres of a 16³ lattice, a random 40 % kept: cospherical and coplanar everywhere,
+/// and the owned-box corner centres coincide with data points.
+#[test]
+fn lattice_subset_is_covered() {
+    let mut r = Rng::new(5);
+    let pts: Vec<Point3> = (0..16 * 16 * 16)
+        .filter(|_| r.uniform() < 0.4)
+        .map(|i| {
+            Point3::new(
+                ((i % 16) as f64 + 0.5) / 16.0,
+                ((i / 16 % 16) as f64 + 0.5) / 16.0,
+                ((i / 256) as f64 + 0.5) / 16.0,
+            )
+        })
+        .collect();
+    run("lattice subset", &pts, &BinningRule::fixed(4), 3, 500);
+    run("lattice subset", &pts, &BinningRule::fixed(4), 4, 501);
+}
+
+/// Points pushed onto and next to the corners, edges and faces of the level-3 cells (half of
+/// the cells empty): the clusters of the necessity argument, everywhere.
+#[test]
+fn adversarial_is_covered() {
+    let mut r = Rng::new(6);
+    let s = 1.0 / 8.0;
+    let pts: Vec<Point3> = (0..700)
+        .map(|_| {
+            let cell = [0, 1, 2].map(|_| r.below(8) as f64);
+            let kind = r.below(4); // 0: corner, 1: edge, 2: face, 3: near a corner
+            let pushed = r.below(3);
+            Point3::from([0, 1, 2].map(|a| {
+                let on_lattice = match kind {
+                    0 => true,
+                    1 => a != pushed,
+                    2 => a == pushed,
+                    _ => true,
+                };
+                let x = if on_lattice {
+                    let side = r.below(2) as f64;
+                    let eps = if kind == 3 {
+                        [1e-9, -1e-9, 1e-12][r.below(3)]
+                    } else {
+                        0.0
+                    };
+                    ((cell[a] + side) * s + eps).clamp(0.0, 1.0)
+                } else {
+                    (cell[a] + r.uniform()) * s
+                };
+                x
+            }))
+        })
+        .collect();
+    run("adversarial", &pts, &BinningRule::fixed(3), 3, 600);
+    run("adversarial", &pts, &BinningRule::fixed(3), 2, 601);
+}
+
+/// The negative control of the issue: on a 4×4×4 grid (one layer around 2×2×2 interior
+/// cells), 8 points at (2 ± 0.01)³ grid units, one per interior cell, and windows of
+/// non-overlapping 2×2×2 blocks. Each block's hull spans little more than the unit cube of its
+/// own cell centres; in particular no block holds a point with |x − 2| < 0.01, so the slabs
+/// 1.99 < x < 2.01 (and their siblings in y and z) are uncovered whatever else is. The same
+/// check that passes on the real plan must see it.
+#[test]
+fn negative_control_is_detected_as_uncovered() {
+    let s = 0.25; // level 2: grid units are quarter unit-cube units, origin 0
+    let pts: Vec<Point3> = (0..8)
+        .map(|b| {
+            Point3::from([0, 1, 2].map(|a| {
+                let sign = if b >> a & 1 == 1 { 1.0 } else { -1.0 };
+                (2.0 + 0.01 * sign) * s
+            }))
+        })
+        .collect();
+    let tree = Octree::new(&pts);
+    let grid = BinningGrid::new(&tree, &BinningRule::fixed(2)).unwrap();
+    assert_eq!(grid.dims(), [4, 4, 4]);
+    assert_eq!(grid.origin(), [0, 0, 0]);
+    assert_eq!(grid.interior_empty_count(), 0);
+    let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
+    let t = grid.covered_box();
+    let mut qs = queries(&t, QUERIES, 700);
+    // Make sure some queries fall in the slabs that must be uncovered.
+    let mut r = Rng::new(701);
+    for _ in 0..1000 {
+        let mut q = Point3::from([0, 1, 2].map(|a| r.range(t.min[a], t.max[a])));
+        q[r.below(3)] = (2.0 + r.range(-0.0099, 0.0099)) * s;
+        qs.push(q);
+    }
+    let in_slab = |q: &Point3| (0..3).any(|a| (q[a] / s - 2.0).abs() < 0.01);
+    let must_fail = qs.iter().filter(|q| in_slab(q)).count();
+    assert!(must_fail >= 1000);
+
+    let blocks = vec![0..2, 2..4];
+    let broken =
+        StencilPlan::from_windows(&grid, [blocks.clone(), blocks.clone(), blocks]).unwrap();
+    assert!(broken.uncovered_block().is_some());
+    for with_corners in [false, true] {
+        let mut st = Stencils::with_plan(&grid, &pts, &vals, &FIELD, broken.clone()).unwrap();
+        if !with_corners {
+            st = st.without_corner_points();
+        }
+        let (f, uncovered) = check_cover(&grid, &st, None, &qs);
+        eprintln!(
+            "negative control (corner points {with_corners}): {} of {} queries uncovered",
+            f.uncovered,
+            qs.len()
+        );
+        assert_eq!(f.uncovered, uncovered.len());
+        // Every query in the slabs is reported uncovered; and far more than those.
+        assert!(qs
+            .iter()
+            .enumerate()
+            .all(|(i, q)| !in_slab(q) || uncovered.binary_search(&i).is_ok()));
+        assert!(f.uncovered > qs.len() / 4, "{f:?}");
+    }
+    // The owned boxes of the broken plan leave gaps.
+    assert!(qs.iter().any(|q| broken.owner_of(q).is_none()));
+
+    // The real plan on the same grid and data: covered, also in the slabs.
+    assert_eq!(axis_windows(4, 3), vec![0..3, 2..4]);
+    let good = Stencils::new(&grid, &pts, &vals, &FIELD, 3).unwrap();
+    let bare = Stencils::new(&grid, &pts, &vals, &FIELD, 3)
+        .unwrap()
+        .without_corner_points();
+    assert_eq!(
+        check_cover(&grid, &bare, Some(&good), &qs).0,
+        Failures::default()
+    );
+}
+
+/// `par_map` gives the same tetrahedra whatever the thread count, every local
+/// tetrahedrization passes the Delaunay checker, and the owned box's corners are vertices.
+#[test]
+fn stencils_are_deterministic_and_sane() {
+    let pts = datasets::clustered_cube(3000, 9);
+    let tree = Octree::new(&pts);
+    let grid = BinningGrid::new(&tree, &BinningRule::default()).unwrap();
+    let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let st = Stencils::new(&grid, &pts, &vals, &FIELD, 3).unwrap();
+            st.par_map(|v| (v.points.to_vec(), v.tets.to_vec()))
+                .unwrap()
+        })
+    };
+    let a = run(1);
+    assert_eq!(a, run(3));
+    let st = Stencils::new(&grid, &pts, &vals, &FIELD, 3).unwrap();
+    let mut d = isoscatter_mesh::Delaunay3::new();
+    for (id, (points, tets)) in a.iter().enumerate().step_by(7) {
+        d.triangulate(points).unwrap();
+        assert_eq!(d.tets(), &tets[..]);
+        d.sanity_check(points).unwrap();
+        let b = st.plan().owned_box(id);
+        for corner in [b.min, b.max] {
+            let i = points.iter().position(|p| *p == corner).unwrap() as u32;
+            assert!(tets.iter().any(|t| t.contains(&i)));
+        }
+    }
+    // The sequential iterator yields the same stencils.
+    let seq: Vec<_> = st.iter().map(|s| s.unwrap()).collect();
+    assert_eq!(seq.len(), a.len());
+    assert!(seq
+        .iter()
+        .zip(&a)
+        .all(|(s, (p, t))| &s.points == p && &s.tets == t));
+}
