@@ -318,7 +318,7 @@ fn adversarial_is_covered() {
                     2 => a == pushed,
                     _ => true,
                 };
-                let x = if on_lattice {
+                if on_lattice {
                     let side = r.below(2) as f64;
                     let eps = if kind == 3 {
                         [1e-9, -1e-9, 1e-12][r.below(3)]
@@ -328,8 +328,7 @@ fn adversarial_is_covered() {
                     ((cell[a] + side) * s + eps).clamp(0.0, 1.0)
                 } else {
                     (cell[a] + r.uniform()) * s
-                };
-                x
+                }
             }))
         })
         .collect();
