@@ -133,11 +133,12 @@ fn to_int(x: f64, lo: i32) -> i64 {
     }
 }
 
-/// The exact sign of `robust::insphere(a, b, c, d, e)` (`1.0`, `-1.0` or `0.0`), or `None`
-/// when the coordinates span more than 62 bits.
-pub(crate) fn insphere_sign(pts: [&[f64; 3]; 5]) -> Option<f64> {
+/// The span of bits `(lowest set, highest)` over the nonzero coordinates, or `None` if all
+/// are zero.
+#[inline(always)]
+fn span(pts: &[&[f64; 3]]) -> Option<(i32, i32)> {
     let (mut lo, mut hi) = (i32::MAX, i32::MIN);
-    for p in &pts {
+    for p in pts {
         for &x in p.iter() {
             if x != 0.0 {
                 let (l, h) = bit_range(x);
@@ -146,9 +147,48 @@ pub(crate) fn insphere_sign(pts: [&[f64; 3]; 5]) -> Option<f64> {
             }
         }
     }
-    if lo == i32::MAX {
-        return Some(0.0); // all at the origin
+    (lo != i32::MAX).then_some((lo, hi))
+}
+
+/// The sign of a 384-bit integer as `1.0`, `-1.0` or `0.0`.
+#[inline(always)]
+fn sign(det: &W) -> f64 {
+    if (det[5] as i64) < 0 {
+        -1.0
+    } else if det.iter().all(|&l| l == 0) {
+        0.0
+    } else {
+        1.0
     }
+}
+
+/// The exact sign of `robust::orient3d(a, b, c, d)` (`1.0`, `-1.0` or `0.0`), or `None` when
+/// the coordinates span more than 62 bits.
+pub(crate) fn orient3d_sign(pts: [&[f64; 3]; 4]) -> Option<f64> {
+    let Some((lo, hi)) = span(&pts) else {
+        return Some(0.0);
+    };
+    if hi - lo > 61 {
+        return None;
+    }
+    let d = pts[3].map(|x| to_int(x, lo));
+    let row = |p: &[f64; 3]| {
+        let q = p.map(|x| to_int(x, lo));
+        [q[0] - d[0], q[1] - d[1], q[2] - d[2]]
+    };
+    let (a, b, c) = (row(pts[0]), row(pts[1]), row(pts[2]));
+    let m2 = |p: &[i64; 3], q: &[i64; 3]| p[0] as i128 * q[1] as i128 - q[0] as i128 * p[1] as i128;
+    // As robust: adz·(bdx·cdy − cdx·bdy) + bdz·(cdx·ady − adx·cdy) + cdz·(adx·bdy − bdx·ady).
+    let det = minor3(a[2], m2(&b, &c), -b[2], m2(&c, &a), c[2], m2(&a, &b));
+    Some(sign(&det))
+}
+
+/// The exact sign of `robust::insphere(a, b, c, d, e)` (`1.0`, `-1.0` or `0.0`), or `None`
+/// when the coordinates span more than 62 bits.
+pub(crate) fn insphere_sign(pts: [&[f64; 3]; 5]) -> Option<f64> {
+    let Some((lo, hi)) = span(&pts) else {
+        return Some(0.0); // all at the origin
+    };
     if hi - lo > 61 {
         return None;
     }
@@ -186,13 +226,7 @@ pub(crate) fn insphere_sign(pts: [&[f64; 3]; 5]) -> Option<f64> {
     let mut t = mul_u128_w(al, &bcd);
     neg(&mut t);
     add(&mut det, &t);
-    Some(if (det[5] as i64) < 0 {
-        -1.0
-    } else if det.iter().all(|&l| l == 0) {
-        0.0
-    } else {
-        1.0
-    })
+    Some(sign(&det))
 }
 
 #[cfg(test)]
@@ -248,6 +282,44 @@ mod tests {
             assert!(agree(p), "trial {trial}: {p:?}");
         }
         assert!(used > 150_000);
+    }
+
+    #[test]
+    fn orient3d_agrees_with_robust() {
+        let mut rng = Rng::new(6);
+        let c = |q: &[f64; 3]| Coord3D {
+            x: q[0],
+            y: q[1],
+            z: q[2],
+        };
+        let mut zeros = 0;
+        for trial in 0..200_000 {
+            let mut p = [[0.0; 3]; 4];
+            for q in p.iter_mut() {
+                for x in q.iter_mut() {
+                    *x = match trial % 3 {
+                        0 => rng.uniform(),
+                        1 => (rng.below(4) as f64 + 0.5) * 0.1,
+                        _ => rng.below(3) as f64 - 1.0,
+                    };
+                }
+            }
+            let s = orient3d_sign([&p[0], &p[1], &p[2], &p[3]]).expect("in range");
+            let r = robust::orient3d(c(&p[0]), c(&p[1]), c(&p[2]), c(&p[3]));
+            assert_eq!(
+                s,
+                if r > 0.0 {
+                    1.0
+                } else if r < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                },
+                "{p:?}"
+            );
+            zeros += (s == 0.0) as usize;
+        }
+        assert!(zeros > 1000);
     }
 
     #[test]

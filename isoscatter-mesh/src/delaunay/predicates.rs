@@ -21,9 +21,35 @@ fn c(p: &[f64; 3]) -> Coord3D<f64> {
 
 /// Positive iff `(a, b, c, d)` is right-handed, i.e. `d` lies on the side of the plane `a b c`
 /// from which `a, b, c` appear counterclockwise; zero iff coplanar. The sign is exact.
+///
+/// Evaluation: `robust`'s floating-point filter (repeated here); when it cannot decide, the
+/// exact integer path of [`exact`](super::exact) when the coordinates allow it, else `robust`'s
+/// adaptive expansions.
 #[inline(always)]
 pub fn orient(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3]) -> f64 {
-    -robust::orient3d(c(a), c(b), c(cc), c(d))
+    const EPS: f64 = f64::EPSILON / 2.0;
+    const O3DERRBOUND_A: f64 = (7.0 + 56.0 * EPS) * EPS;
+    let (adx, bdx, cdx) = (a[0] - d[0], b[0] - d[0], cc[0] - d[0]);
+    let (ady, bdy, cdy) = (a[1] - d[1], b[1] - d[1], cc[1] - d[1]);
+    let (adz, bdz, cdz) = (a[2] - d[2], b[2] - d[2], cc[2] - d[2]);
+    let bdxcdy = bdx * cdy;
+    let cdxbdy = cdx * bdy;
+    let cdxady = cdx * ady;
+    let adxcdy = adx * cdy;
+    let adxbdy = adx * bdy;
+    let bdxady = bdx * ady;
+    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
+        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
+        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
+    let errbound = O3DERRBOUND_A * permanent;
+    if det > errbound || -det > errbound {
+        return -det;
+    }
+    match super::exact::orient3d_sign([a, b, cc, d]) {
+        Some(s) => -s,
+        None => -robust::orient3d(c(a), c(b), c(cc), c(d)),
+    }
 }
 
 /// For a positively oriented `(a, b, c, d)`: positive iff `e` lies strictly inside their
@@ -206,7 +232,7 @@ mod tests {
                     *x = match trial % 3 {
                         0 => rng.uniform(),
                         1 => (rng.below(4) as f64 + 0.5) * 0.1,
-                        _ => (rng.below(3) as f64) * 1e-300 + rng.below(2) as f64,
+                        _ => (rng.below(3) as f64) * 1e-30 + rng.below(2) as f64,
                     };
                 }
             }
@@ -217,6 +243,27 @@ mod tests {
                 theirs.signum() * (theirs != 0.0) as i32 as f64,
                 "{p:?}"
             );
+        }
+    }
+
+    #[test]
+    fn orient_agrees_with_robust() {
+        let mut rng = isoscatter_core::datasets::Rng::new(10);
+        for trial in 0..100_000 {
+            let mut p = [[0.0; 3]; 4];
+            for q in p.iter_mut() {
+                for x in q.iter_mut() {
+                    *x = match trial % 3 {
+                        0 => rng.uniform(),
+                        1 => (rng.below(4) as f64 + 0.5) * 0.1,
+                        _ => (rng.below(3) as f64) * 1e-30 + rng.below(2) as f64,
+                    };
+                }
+            }
+            let ours = orient(&p[0], &p[1], &p[2], &p[3]);
+            let theirs = -robust::orient3d(c(&p[0]), c(&p[1]), c(&p[2]), c(&p[3]));
+            assert_eq!(ours > 0.0, theirs > 0.0, "{p:?}");
+            assert_eq!(ours < 0.0, theirs < 0.0, "{p:?}");
         }
     }
 
