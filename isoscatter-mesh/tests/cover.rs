@@ -217,13 +217,28 @@ fn check_cover<F: ScalarField>(
 }
 
 fn run(name: &str, pts: &[Point3], rule: &BinningRule, width: usize, seed: u64) {
+    run_capped(name, pts, rule, width, None, seed)
+}
+
+fn run_capped(
+    name: &str,
+    pts: &[Point3],
+    rule: &BinningRule,
+    width: usize,
+    cap: Option<usize>,
+    seed: u64,
+) {
     let tree = Octree::new(pts);
     let grid = BinningGrid::new(&tree, rule).unwrap();
     let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
-    let owned = Stencils::new(&grid, pts, &vals, &FIELD, width).unwrap();
-    let bare = Stencils::new(&grid, pts, &vals, &FIELD, width)
+    let mut owned = Stencils::new(&grid, pts, &vals, &FIELD, width).unwrap();
+    let mut bare = Stencils::new(&grid, pts, &vals, &FIELD, width)
         .unwrap()
         .without_corner_points();
+    if let Some(k) = cap {
+        owned = owned.with_max_points_per_cell(k);
+        bare = bare.with_max_points_per_cell(k);
+    }
     assert_eq!(owned.plan().uncovered_block(), None);
     let t = grid.covered_box();
     let mut qs = queries(&t, QUERIES, seed);
@@ -245,6 +260,19 @@ fn uniform_is_covered() {
         &BinningRule::default(),
         3,
         100,
+    );
+}
+
+#[test]
+fn clustered_and_thinned_is_covered() {
+    let pts = datasets::clustered_cube(4000, 2);
+    run_capped(
+        "clustered, thinned",
+        &pts,
+        &BinningRule::default(),
+        3,
+        Some(2),
+        201,
     );
 }
 
@@ -433,7 +461,27 @@ fn stencils_are_deterministic_and_sane() {
     assert_eq!(a, run(3));
     let st = Stencils::new(&grid, &pts, &vals, &FIELD, 3).unwrap();
     let mut d = isoscatter_mesh::Delaunay3::new();
+    let mut lattices = 0;
     for (id, (points, tets)) in a.iter().enumerate().step_by(7) {
+        let mut ws = isoscatter_mesh::StencilWorkspace::new();
+        let v = st.build(id, &mut ws).unwrap();
+        if v.synthetic.iter().all(|&s| s) {
+            // A lattice of fillers: the Kuhn template, which is Delaunay too; the same volume.
+            let shape = st.plan().window(id).map(|r| r.len());
+            assert_eq!(tets, &isoscatter_mesh::kuhn_lattice_tets(shape));
+            d.triangulate(points).unwrap();
+            let vol = |ts: &[[u32; 4]]| -> f64 {
+                ts.iter()
+                    .map(|t| {
+                        let [p, q, r, s] = t.map(|i| points[i as usize]);
+                        (q - p).dot(&(r - p).cross(&(s - p))) / 6.0
+                    })
+                    .sum()
+            };
+            approx::assert_relative_eq!(vol(tets), vol(d.tets()), max_relative = 1e-12);
+            lattices += 1;
+            continue;
+        }
         d.triangulate(points).unwrap();
         assert_eq!(d.tets(), &tets[..]);
         d.sanity_check(points).unwrap();
@@ -443,6 +491,7 @@ fn stencils_are_deterministic_and_sane() {
             assert!(tets.iter().any(|t| t.contains(&i)));
         }
     }
+    assert!(lattices > 0);
     // The sequential iterator yields the same stencils.
     let seq: Vec<_> = st.iter().map(|s| s.unwrap()).collect();
     assert_eq!(seq.len(), a.len());

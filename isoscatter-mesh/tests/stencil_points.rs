@@ -310,3 +310,81 @@ fn shell_and_slab_stencils_stay_local() {
         assert!(sp.max_points > 10_000, "{name}: {sp}");
     }
 }
+
+/// The Kuhn template for filler-only stencils: right-handed tetrahedra filling the lattice's
+/// box exactly, each with an empty circumsphere (exact `insphere`): a Delaunay
+/// tetrahedrization of the lattice.
+#[test]
+fn kuhn_template_is_a_delaunay_tetrahedrization_of_the_lattice() {
+    use isoscatter_mesh::stencil::kuhn_lattice_tets;
+    use robust::{insphere, orient3d, Coord3D};
+    for n in [[2, 2, 2], [3, 3, 3], [2, 3, 4], [4, 4, 2], [3, 2, 3]] {
+        let s = 0.0625;
+        let pts: Vec<Point3> = (0..n[0] * n[1] * n[2])
+            .map(|i| {
+                let c = [i % n[0], (i / n[0]) % n[1], i / (n[0] * n[1])];
+                Point3::from(c.map(|k| (k as f64 + 0.5) * s + 0.25))
+            })
+            .collect();
+        let tets = kuhn_lattice_tets(n);
+        assert_eq!(tets.len(), 6 * (n[0] - 1) * (n[1] - 1) * (n[2] - 1));
+        let mut volume = 0.0;
+        let c = |p: &Point3| Coord3D {
+            x: p.x,
+            y: p.y,
+            z: p.z,
+        };
+        for t in &tets {
+            let [a, b, cc, d] = t.map(|i| pts[i as usize]);
+            let v = (b - a).dot(&(cc - a).cross(&(d - a))) / 6.0;
+            assert!(v > 0.0, "{n:?}: {t:?} not right-handed");
+            volume += v;
+            // robust's insphere is positive inside for robust-positive (left-handed) order.
+            let (p0, p1, p2, p3) = (c(&a), c(&b), c(&d), c(&cc));
+            assert!(orient3d(p0, p1, p2, p3) > 0.0);
+            for e in &pts {
+                assert!(insphere(p0, p1, p2, p3, c(e)) <= 0.0, "{n:?}: {e:?} inside");
+            }
+        }
+        let box_volume: f64 = n.iter().map(|&k| (k - 1) as f64 * s).product();
+        approx::assert_relative_eq!(volume, box_volume, max_relative = 1e-12);
+    }
+}
+
+/// Thinning crowded cells keeps at most k points per cell, at least one, and point counts in
+/// step with what is gathered.
+#[test]
+fn thinning_caps_points_per_cell() {
+    let pts = datasets::clustered_cube(20_000, 8);
+    let (grid, vals) = setup(&pts, &BinningRule::default());
+    assert!(grid.max_cell_count() > 16);
+    let st = Stencils::new(&grid, &pts, &vals, &FIELD, 3)
+        .unwrap()
+        .with_max_points_per_cell(16);
+    let full = Stencils::new(&grid, &pts, &vals, &FIELD, 3).unwrap();
+    let mut ws = StencilWorkspace::new();
+    let mut max_data = 0;
+    for id in 0..st.len() {
+        st.gather(id, &mut ws).unwrap();
+        assert_eq!(ws.points.len(), st.point_count(id));
+        assert!(st.point_count(id) <= full.point_count(id));
+        let data = ws.synthetic.iter().filter(|&&s| !s).count();
+        let cells: usize = st.plan().window(id).iter().map(|r| r.len()).product();
+        assert!(data <= 16 * cells);
+        max_data = max_data.max(data);
+        // Distinct data points only.
+        let mut idx: Vec<u32> = ws
+            .indices
+            .iter()
+            .copied()
+            .filter(|&i| i != SYNTHETIC)
+            .collect();
+        idx.sort_unstable();
+        assert!(idx.windows(2).all(|w| w[0] < w[1]));
+    }
+    let s = st.stats();
+    assert!(s.thinned_points > 0);
+    assert_eq!(full.stats().thinned_points, 0);
+    assert!(s.max_points < full.stats().max_points);
+    assert!(max_data > 16);
+}

@@ -101,6 +101,10 @@ pub struct StencilWorkspace {
     pub synthetic: Vec<bool>,
     /// The caller's index of each data point ([`SYNTHETIC`] for a synthetic point).
     pub indices: Vec<u32>,
+    /// The tetrahedra of the current stencil when it holds no data point: its points are then
+    /// a cubic lattice of filler centres, tetrahedrized by the Kuhn template (see
+    /// [`Stencils::build`]) instead of by [`delaunay`](Self::delaunay).
+    pub lattice_tets: Vec<[u32; 4]>,
 }
 
 impl StencilWorkspace {
@@ -222,6 +226,48 @@ pub struct Stencils<'a, F: ScalarField> {
     plan: StencilPlan,
     reg: Regularization,
     corner_points: bool,
+    max_points_per_cell: Option<usize>,
+    /// Kuhn tetrahedrizations of the window shapes of the plan (cells per axis).
+    templates: Vec<([usize; 3], Vec<[u32; 4]>)>,
+}
+
+/// The Kuhn (Freudenthal) tetrahedrization of an `n[0] × n[1] × n[2]` lattice of points
+/// numbered x fastest: 6 tetrahedra per unit cube around its main diagonal, consistent across
+/// cubes, each right-handed (positively oriented in the convention of [`Delaunay3`]). The 8
+/// corners of a lattice cube are cospherical and its circumsphere holds no other lattice
+/// point, so this is a Delaunay tetrahedrization of the lattice.
+pub fn kuhn_lattice_tets(n: [usize; 3]) -> Vec<[u32; 4]> {
+    let id = |c: [usize; 3]| (c[0] + n[0] * (c[1] + n[1] * c[2])) as u32;
+    let perms = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ];
+    let mut out = Vec::new();
+    for k in 0..n[2].saturating_sub(1) {
+        for j in 0..n[1].saturating_sub(1) {
+            for i in 0..n[0].saturating_sub(1) {
+                for p in perms {
+                    let mut c = [i, j, k];
+                    let mut t = [id(c); 4];
+                    for (s, &a) in p.iter().enumerate() {
+                        c[a] += 1;
+                        t[s + 1] = id(c);
+                    }
+                    // det[e_p0; e_p1; e_p2] is the permutation's sign.
+                    let odd = (p[0] > p[1]) as u32 + (p[0] > p[2]) as u32 + (p[1] > p[2]) as u32;
+                    if odd % 2 == 1 {
+                        t.swap(2, 3);
+                    }
+                    out.push(t);
+                }
+            }
+        }
+    }
+    out
 }
 
 impl<'a, F: ScalarField> Stencils<'a, F> {
@@ -297,6 +343,15 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
             }
         }
         let reg = Regularization::new(grid, &plan, field)?;
+        let mut shapes: Vec<[usize; 3]> = (0..plan.len())
+            .map(|id| plan.window(id).map(|r| r.len()))
+            .collect();
+        shapes.sort_unstable();
+        shapes.dedup();
+        let templates = shapes
+            .into_iter()
+            .map(|n| (n, kuhn_lattice_tets(n)))
+            .collect();
         Ok(Self {
             grid,
             positions,
@@ -305,7 +360,33 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
             plan,
             reg,
             corner_points: true,
+            max_points_per_cell: None,
+            templates,
         })
+    }
+
+    /// Thins crowded cells: a cell with more than `k` data points (`k >= 1`) contributes only
+    /// `k` of them to each stencil, the points at positions `⌊i n / k⌋`, `i < k`, of its list
+    /// (the grid lists a cell's points in Morton order, so this is a spatially stratified
+    /// subset). Every cell still holds at least one point, so the cover theorem is unaffected;
+    /// the tetrahedrization of a tight cluster gets coarser, which only changes the starting
+    /// triangles of the contouring (the surface is the interpolant's, evaluated from all
+    /// data). Off by default (every data point is used, as in the paper); the guard for data
+    /// whose clusters the binning level cannot resolve (the grid is bounded by
+    /// [`BinningRule::max_cells`](isoscatter_core::BinningRule)).
+    pub fn with_max_points_per_cell(mut self, k: usize) -> Self {
+        self.max_points_per_cell = Some(k.max(1));
+        self
+    }
+
+    /// The cap of [`with_max_points_per_cell`](Self::with_max_points_per_cell), if any.
+    pub fn max_points_per_cell(&self) -> Option<usize> {
+        self.max_points_per_cell
+    }
+
+    #[inline]
+    fn kept(&self, n: usize) -> usize {
+        self.max_points_per_cell.map_or(n, |k| n.min(k))
     }
 
     /// The same stencils without the owned-box corner points: only data and filler points,
@@ -350,7 +431,8 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
             return None;
         }
         let centre = self.grid.cell_center(c);
-        if pts.iter().any(|&i| self.positions[i as usize] == centre) {
+        let (n, kept) = (pts.len(), self.kept(pts.len()));
+        if (0..kept).any(|t| self.positions[pts[t * n / kept] as usize] == centre) {
             return None;
         }
         self.reg.corner_value(c)
@@ -363,6 +445,11 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     /// # Errors
     /// [`MeshError::StencilOutOfRange`] for an id beyond the plan.
     pub fn gather(&self, id: usize, ws: &mut StencilWorkspace) -> Result<(), MeshError> {
+        self.gather_points(id, ws).map(|_| ())
+    }
+
+    /// [`gather`](Self::gather), returning whether the stencil holds a data point.
+    fn gather_points(&self, id: usize, ws: &mut StencilWorkspace) -> Result<bool, MeshError> {
         if id >= self.plan.len() {
             return Err(MeshError::StencilOutOfRange {
                 id,
@@ -373,6 +460,7 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
         let [rx, ry, rz] = self.plan.window(id);
         let empty = self.grid.empty_cells();
         let filler = self.reg.filler_values();
+        let mut has_data = false;
         for k in rz {
             for j in ry.clone() {
                 let row = self.grid.index([rx.start, j, k]);
@@ -385,8 +473,11 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
                         ws.push(self.grid.cell_center(c), filler[e], SYNTHETIC);
                         e += 1;
                     } else {
-                        for &p in pts {
-                            let p = p as usize;
+                        has_data = true;
+                        let n = pts.len();
+                        let kept = self.kept(n);
+                        for t in 0..kept {
+                            let p = pts[if kept == n { t } else { t * n / kept }] as usize;
                             ws.push(self.positions[p], self.values[p], p as u32);
                         }
                     }
@@ -400,7 +491,7 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
                 }
             }
         }
-        Ok(())
+        Ok(has_data)
     }
 
     /// The number of points stencil `id` holds (what [`gather`](Self::gather) collects),
@@ -409,14 +500,22 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     /// # Panics
     /// If `id >= self.len()`.
     pub fn point_count(&self, id: usize) -> usize {
+        self.sizes(id).0
+    }
+
+    /// (points, data points) of stencil `id`.
+    fn sizes(&self, id: usize) -> (usize, usize) {
         let [rx, ry, rz] = self.plan.window(id);
         let mut n = 0;
+        let mut data = 0;
         for k in rz {
             for j in ry.clone() {
                 let row = self.grid.index([rx.start, j, k]);
-                n += (row..row + rx.len())
-                    .map(|i| self.grid.count(i).max(1))
-                    .sum::<usize>();
+                for i in row..row + rx.len() {
+                    let kept = self.kept(self.grid.count(i));
+                    n += kept.max(1);
+                    data += kept;
+                }
             }
         }
         if self.corner_points {
@@ -427,10 +526,15 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
                 .filter(|&c| self.corner_needed(c).is_some())
                 .count();
         }
-        n
+        (n, data)
     }
 
-    /// Builds stencil `id` into `ws` and returns a view of it.
+    /// Builds stencil `id` into `ws` and returns a view of it: the points of
+    /// [`gather`](Self::gather) and their Delaunay tetrahedrization. A stencil without data
+    /// points (all its cells empty: a cubic lattice of filler centres, most stencils of
+    /// strongly clustered data) is tetrahedrized by the precomputed Kuhn template
+    /// ([`kuhn_lattice_tets`], also Delaunay) instead: lattices are the slowest input for exact
+    /// predicates.
     ///
     /// # Errors
     /// [`MeshError::Delaunay`] if the stencil cannot be tetrahedrized,
@@ -440,20 +544,33 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
         id: usize,
         ws: &'w mut StencilWorkspace,
     ) -> Result<StencilView<'w>, MeshError> {
-        self.gather(id, ws)?;
-        ws.delaunay
-            .triangulate(&ws.points)
-            .map_err(|source| MeshError::Delaunay {
-                stencil: id,
-                source,
-            })?;
+        let tets: &[[u32; 4]] = if self.gather_points(id, ws)? {
+            ws.delaunay
+                .triangulate(&ws.points)
+                .map_err(|source| MeshError::Delaunay {
+                    stencil: id,
+                    source,
+                })?;
+            ws.delaunay.tets()
+        } else {
+            let shape = self.plan.window(id).map(|r| r.len());
+            let t = &self
+                .templates
+                .iter()
+                .find(|(n, _)| *n == shape)
+                .expect("a template per window shape")
+                .1;
+            ws.lattice_tets.clear();
+            ws.lattice_tets.extend_from_slice(t);
+            &ws.lattice_tets
+        };
         Ok(StencilView {
             id,
             points: &ws.points,
             values: &ws.values,
             synthetic: &ws.synthetic,
             indices: &ws.indices,
-            tets: ws.delaunay.tets(),
+            tets,
             owned: self.plan.owned_box(id),
             owned_closed_max: self.plan.owned_closed_max(id),
         })
@@ -509,10 +626,20 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     /// Sizes of the stencils (points per stencil, from the cell counts, no tetrahedrization)
     /// and of the grid: what to check against the `l_b` collapse.
     pub fn stats(&self) -> StencilStats {
-        let counts: Vec<usize> = (0..self.len())
+        let sizes: Vec<(usize, usize)> = (0..self.len())
             .into_par_iter()
-            .map(|id| self.point_count(id))
+            .map(|id| self.sizes(id))
             .collect();
-        StencilStats::new(self.grid, &self.plan, &self.reg, &counts)
+        let counts: Vec<usize> = sizes.iter().map(|s| s.0).collect();
+        let lattice = sizes.iter().filter(|s| s.1 == 0).count();
+        let dropped = if self.max_points_per_cell.is_some() {
+            let total: usize = (0..self.grid.cell_count())
+                .map(|i| self.grid.count(i) - self.kept(self.grid.count(i)))
+                .sum();
+            total
+        } else {
+            0
+        };
+        StencilStats::new(self.grid, &self.plan, &self.reg, &counts, lattice, dropped)
     }
 }

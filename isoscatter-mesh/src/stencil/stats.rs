@@ -36,6 +36,12 @@ pub struct StencilStats {
     pub max_points: usize,
     /// Points summed over all stencils (each point counted once per stencil holding it).
     pub total_points: usize,
+    /// Stencils without data points (lattices of fillers, tetrahedrized by the Kuhn template).
+    pub lattice_stencils: usize,
+    /// Data points left out of the tetrahedrizations by
+    /// [`Stencils::with_max_points_per_cell`](crate::stencil::Stencils::with_max_points_per_cell)
+    /// (each counted once, however many stencils hold its cell).
+    pub thinned_points: usize,
 }
 
 impl StencilStats {
@@ -44,6 +50,8 @@ impl StencilStats {
         plan: &StencilPlan,
         reg: &Regularization,
         counts: &[usize],
+        lattice_stencils: usize,
+        thinned_points: usize,
     ) -> Self {
         let total: usize = counts.iter().sum();
         Self {
@@ -59,6 +67,8 @@ impl StencilStats {
             mean_points: total as f64 / counts.len().max(1) as f64,
             max_points: counts.iter().copied().max().unwrap_or(0),
             total_points: total,
+            lattice_stencils,
+            thinned_points,
         }
     }
 }
@@ -67,7 +77,7 @@ impl std::fmt::Display for StencilStats {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "l_b {} (median rule {}), {}×{}×{} cells, {} stencils of width {}, points per stencil min {} mean {:.1} max {}, {} fillers ({} interior), {} field evaluations",
+            "l_b {} (median rule {}), {}×{}×{} cells, {} stencils of width {}, points per stencil min {} mean {:.1} max {}, {} lattice stencils, {} fillers ({} interior), {} field evaluations, {} points thinned",
             self.level,
             self.median_level,
             self.dims[0],
@@ -78,9 +88,11 @@ impl std::fmt::Display for StencilStats {
             self.min_points,
             self.mean_points,
             self.max_points,
+            self.lattice_stencils,
             self.filler_points,
             self.interior_empty_cells,
-            self.evaluations
+            self.evaluations,
+            self.thinned_points
         )
     }
 }
