@@ -8,7 +8,8 @@
 //! determinant of the differences is then computed exactly in fixed 384-bit two's-complement
 //! integers (2×2 minors in `i128`, 3×3 minors in 193 bits, lifted terms in 322 bits), which is
 //! several times faster than Shewchuk's adaptive expansions with their large scratch arrays.
-//! Otherwise the caller falls back to `robust`.
+//! Otherwise the caller falls back to the arbitrary-range integers of
+//! [`bigint`](super::bigint).
 
 /// A 384-bit two's-complement integer, little-endian limbs.
 type W = [u64; 6];
@@ -94,17 +95,23 @@ fn minor3(x: i64, p: i128, y: i64, q: i128, z: i64, r: i128) -> W {
     s
 }
 
-/// The exponents of the lowest set bit and of the highest bit of `x != 0`.
+/// `|x| = m · 2^e` with the integer mantissa `m` (53 bits for normal numbers).
 #[inline(always)]
-fn bit_range(x: f64) -> (i32, i32) {
+pub(crate) fn mantissa(x: f64) -> (u64, i32) {
     let bits = x.to_bits();
     let e = ((bits >> 52) & 0x7ff) as i32;
     let frac = bits & ((1u64 << 52) - 1);
-    let (m, e0) = if e == 0 {
+    if e == 0 {
         (frac, -1074)
     } else {
         (frac | 1 << 52, e - 1075)
-    };
+    }
+}
+
+/// The exponents of the lowest set bit and of the highest bit of `x != 0`.
+#[inline(always)]
+fn bit_range(x: f64) -> (i32, i32) {
+    let (m, e0) = mantissa(x);
     let lo = e0 + m.trailing_zeros() as i32;
     let hi = e0 + 63 - m.leading_zeros() as i32;
     (lo, hi)
@@ -116,14 +123,7 @@ fn to_int(x: f64, lo: i32) -> i64 {
     if x == 0.0 {
         return 0;
     }
-    let bits = x.to_bits();
-    let e = ((bits >> 52) & 0x7ff) as i32;
-    let frac = bits & ((1u64 << 52) - 1);
-    let (m, e0) = if e == 0 {
-        (frac, -1074)
-    } else {
-        (frac | 1 << 52, e - 1075)
-    };
+    let (m, e0) = mantissa(x);
     let tz = m.trailing_zeros();
     let v = ((m >> tz) << (e0 + tz as i32 - lo)) as i64;
     if x < 0.0 {

@@ -86,6 +86,7 @@
 //! # Ok::<(), isoscatter_mesh::DelaunayError>(())
 //! ```
 
+mod bigint;
 mod build;
 mod check;
 mod exact;

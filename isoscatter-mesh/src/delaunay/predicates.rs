@@ -8,23 +8,14 @@
 //! both predicates below are negated so that positive means "positively oriented" and "strictly
 //! inside" for such tetrahedra. The unit tests pin both conventions.
 
-use robust::Coord3D;
-
-#[inline(always)]
-fn c(p: &[f64; 3]) -> Coord3D<f64> {
-    Coord3D {
-        x: p[0],
-        y: p[1],
-        z: p[2],
-    }
-}
-
 /// Positive iff `(a, b, c, d)` is right-handed, i.e. `d` lies on the side of the plane `a b c`
 /// from which `a, b, c` appear counterclockwise; zero iff coplanar. The sign is exact.
 ///
-/// Evaluation: `robust`'s floating-point filter (repeated here); when it cannot decide, the
-/// exact integer path of [`exact`](super::exact) when the coordinates allow it, else `robust`'s
-/// adaptive expansions.
+/// Evaluation: `robust`'s floating-point filter (its stage A, repeated here); when it cannot
+/// decide, exact integer arithmetic: 384-bit fixed-width when the coordinates of the call span
+/// at most 62 bits (lattices, cell centres, voxel centres, unit-cube data), else arbitrary
+/// range. Unlike `robust`'s adaptive expansions this cannot underflow, so the sign is exact for
+/// every finite input, subnormal numbers included.
 #[inline(always)]
 pub fn orient(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3]) -> f64 {
     const EPS: f64 = f64::EPSILON / 2.0;
@@ -48,7 +39,7 @@ pub fn orient(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3]) -> f64 {
     }
     match super::exact::orient3d_sign([a, b, cc, d]) {
         Some(s) => -s,
-        None => -robust::orient3d(c(a), c(b), c(cc), c(d)),
+        None => -super::bigint::orient3d_sign([a, b, cc, d]),
     }
 }
 
@@ -56,8 +47,7 @@ pub fn orient(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3]) -> f64 {
 /// circumsphere, zero iff the five points are cospherical. The sign is exact.
 ///
 /// Evaluation: `robust`'s floating-point filter (its stage A, repeated here); when it cannot
-/// decide, the exact integer path of [`exact`](super::exact) when the coordinates allow it,
-/// else `robust`'s adaptive expansions.
+/// decide, exact integer arithmetic (see [`orient`]).
 #[inline(always)]
 pub fn insphere(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> f64 {
     let det = insphere_filter(a, b, cc, d, e);
@@ -66,7 +56,7 @@ pub fn insphere(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3], e: &[f6
     }
     match super::exact::insphere_sign([a, b, cc, d, e]) {
         Some(s) => -s,
-        None => -robust::insphere(c(a), c(b), c(cc), c(d), c(e)),
+        None => -super::bigint::insphere_sign([a, b, cc, d, e]),
     }
 }
 
@@ -137,17 +127,23 @@ fn insphere_filter(
     }
 }
 
-/// Whether three points are collinear (exactly): all three coordinate projections are.
+/// Whether three points are collinear, exactly (integer arithmetic, any finite input).
 pub fn collinear(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3]) -> bool {
-    [(0, 1), (1, 2), (2, 0)].iter().all(|&(i, j)| {
-        let p = |q: &[f64; 3]| robust::Coord { x: q[i], y: q[j] };
-        robust::orient2d(p(a), p(b), p(cc)) == 0.0
-    })
+    super::bigint::collinear(a, b, cc)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use robust::Coord3D;
+
+    fn c(p: &[f64; 3]) -> Coord3D<f64> {
+        Coord3D {
+            x: p[0],
+            y: p[1],
+            z: p[2],
+        }
+    }
 
     const O: [f64; 3] = [0.0, 0.0, 0.0];
     const X: [f64; 3] = [1.0, 0.0, 0.0];

@@ -1,0 +1,49 @@
+//! Regression cases found by the `cargo fuzz` target `delaunay_small` (isoscatter-mesh/fuzz),
+//! kept as plain tests. The raw inputs are in `fuzz/regressions/delaunay_small/`.
+
+use isoscatter_core::Point3;
+use isoscatter_mesh::Delaunay3;
+
+fn check(pts: &[Point3]) {
+    let mut dt = Delaunay3::new();
+    if dt.triangulate(pts).is_ok() {
+        dt.sanity_check(pts)
+            .unwrap_or_else(|e| panic!("{e}: {pts:?}"));
+    }
+}
+
+/// A subnormal z (5e-324) next to coordinates near 1: `robust`'s adaptive `orient3d`
+/// underflows here and called a flat-looking hull inconsistent; the exact integer fallback
+/// does not.
+#[test]
+fn crash_9afb460c_subnormal_coordinate() {
+    let pts = [
+        Point3::new(0.0, 0.0, 0.0),
+        Point3::new(0.0, 0.7499999999999999, 0.0),
+        Point3::new(0.5000000000000001, 0.7499999999999999, 0.0),
+        Point3::new(0.75, 0.7499999999999999, 5e-324),
+    ];
+    check(&pts);
+    let mut dt = Delaunay3::new();
+    dt.triangulate(&pts).unwrap();
+    assert_eq!(dt.tets().len(), 1);
+}
+
+/// Huge and tiny coordinates in one set (the wide-range exact path everywhere).
+#[test]
+fn wide_exponent_range() {
+    let t = f64::from_bits(1);
+    let mut pts = Vec::new();
+    for k in 0..3 {
+        for j in 0..3 {
+            for i in 0..3 {
+                pts.push(Point3::new(
+                    i as f64 * 1e200,
+                    j as f64 * 1e200,
+                    k as f64 * t,
+                ));
+            }
+        }
+    }
+    check(&pts);
+}
