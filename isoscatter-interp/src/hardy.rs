@@ -1,6 +1,7 @@
 //! [`HardyRbf`]: Hardy's multiquadric interpolant over a small point set (the paper's §5),
 //! `H(x) = Σ λ_i sqrt(|x - p_i|² + c²) (+ a)`.
 
+use crate::block::{multiquadric, Soa};
 use crate::error::InterpError;
 use crate::shepard::shepard;
 use crate::solve::{solve_checked, Factorization, SolveStatus};
@@ -9,7 +10,6 @@ use isoscatter_core::{HardyConstant, Point3, ScalarField, Vector3};
 
 /// How a local multiquadric interpolant is fitted.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[non_exhaustive]
 pub struct HardyOptions {
     /// Hardy's constant `c`: fixed, or a factor of the mean nearest-neighbour distance of the
     /// fitted points. Unit-cube units.
@@ -186,10 +186,7 @@ pub(crate) fn fit_local(
 /// Fitting is O(n³) (one dense factorization); evaluation O(n).
 #[derive(Clone, Debug)]
 pub struct HardyRbf {
-    xs: Vec<f64>,
-    ys: Vec<f64>,
-    zs: Vec<f64>,
-    values: Vec<f64>,
+    points: Soa,
     lambdas: Vec<f64>,
     offset: f64,
     c: f64,
@@ -211,11 +208,15 @@ impl HardyRbf {
         crate::mpu::validate(points, values)?;
         let pts: Vec<[f64; 3]> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
         let fit = fit_local(&pts, values, opts)?;
+        let mut soa = Soa::default();
+        let coef = if fit.status == SolveStatus::Fallback {
+            values
+        } else {
+            &fit.lambdas[..]
+        };
+        soa.push(&pts, coef);
         Ok(Self {
-            xs: pts.iter().map(|p| p[0]).collect(),
-            ys: pts.iter().map(|p| p[1]).collect(),
-            zs: pts.iter().map(|p| p[2]).collect(),
-            values: values.to_vec(),
+            points: soa,
             lambdas: fit.lambdas,
             offset: fit.offset,
             c: fit.c,
@@ -246,84 +247,14 @@ impl HardyRbf {
     }
 }
 
-/// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))` for the multiquadric with `c2 = c²`. The points are in
-/// chunks of 4 with 4 accumulators so that the loop vectorizes; the order of summation is
-/// fixed, so the result is deterministic.
-#[inline]
-pub(crate) fn multiquadric_sum(
-    x: &[f64; 3],
-    xs: &[f64],
-    ys: &[f64],
-    zs: &[f64],
-    ls: &[f64],
-    c2: f64,
-) -> (f64, [f64; 3]) {
-    const L: usize = 4;
-    let mut v = [0.0f64; L];
-    let mut gx = [0.0f64; L];
-    let mut gy = [0.0f64; L];
-    let mut gz = [0.0f64; L];
-    let n = xs.len();
-    let full = n / L * L;
-    let (xs4, xsr) = xs.split_at(full);
-    let (ys4, ysr) = ys.split_at(full);
-    let (zs4, zsr) = zs.split_at(full);
-    let (ls4, lsr) = ls.split_at(full);
-    for (((cx, cy), cz), cl) in xs4
-        .chunks_exact(L)
-        .zip(ys4.chunks_exact(L))
-        .zip(zs4.chunks_exact(L))
-        .zip(ls4.chunks_exact(L))
-    {
-        for l in 0..L {
-            let dx = x[0] - cx[l];
-            let dy = x[1] - cy[l];
-            let dz = x[2] - cz[l];
-            let phi = (dx * dx + dy * dy + dz * dz + c2).sqrt();
-            let q = cl[l] / phi;
-            v[l] += cl[l] * phi;
-            gx[l] += q * dx;
-            gy[l] += q * dy;
-            gz[l] += q * dz;
-        }
-    }
-    for k in 0..xsr.len() {
-        let dx = x[0] - xsr[k];
-        let dy = x[1] - ysr[k];
-        let dz = x[2] - zsr[k];
-        let phi = (dx * dx + dy * dy + dz * dz + c2).sqrt();
-        let q = lsr[k] / phi;
-        v[k] += lsr[k] * phi;
-        gx[k] += q * dx;
-        gy[k] += q * dy;
-        gz[k] += q * dz;
-    }
-    let s = |a: [f64; L]| (a[0] + a[1]) + (a[2] + a[3]);
-    (s(v), [s(gx), s(gy), s(gz)])
-}
-
 impl ScalarField for HardyRbf {
     fn value_and_gradient(&self, p: &Point3) -> (f64, Vector3) {
         let x = [p.x, p.y, p.z];
         if self.status == SolveStatus::Fallback {
-            return shepard(
-                &x,
-                &self.xs,
-                &self.ys,
-                &self.zs,
-                &self.values,
-                f64::INFINITY,
-            )
-            .unwrap_or((self.offset, Vector3::zeros()));
+            return shepard(&x, self.points.get(0..self.points.len()), f64::INFINITY)
+                .unwrap_or((self.offset, Vector3::zeros()));
         }
-        let (v, g) = multiquadric_sum(
-            &x,
-            &self.xs,
-            &self.ys,
-            &self.zs,
-            &self.lambdas,
-            self.c * self.c,
-        );
+        let (v, g) = multiquadric(&x, self.points.get(0..self.points.len()), self.c * self.c);
         (self.offset + v, Vector3::from(g))
     }
 }

@@ -1,9 +1,10 @@
 //! [`MpuField`]: local interpolants at octree interpolation nodes, blended by a partition of
 //! unity (the paper's §5, after MPU implicits).
 
+use crate::block::{multiquadric, multiquadric_value, Soa};
 use crate::bspline::weight;
 use crate::error::InterpError;
-use crate::hardy::{fit_local, multiquadric_sum, HardyOptions};
+use crate::hardy::{fit_local, HardyOptions};
 use crate::options::{LocalMethod, MpuOptions};
 use crate::placement::{dist2, place, CellKind, PlaceParams, Placement};
 use crate::shepard::shepard;
@@ -34,6 +35,7 @@ struct Leaf {
     radius: f64,
     c2: f64,
     offset: f64,
+    /// Points `start..end` of the field's point arrays.
     start: u32,
     end: u32,
     shepard: bool,
@@ -116,10 +118,7 @@ pub(crate) fn validate(points: &[Point3], values: &[f64]) -> Result<(), InterpEr
 pub struct MpuField {
     hier: Vec<HNode>,
     leaves: Vec<Leaf>,
-    xs: Vec<f64>,
-    ys: Vec<f64>,
-    zs: Vec<f64>,
-    ls: Vec<f64>,
+    points: Soa,
     domain: Aabb,
     normalization: Normalization,
     stats: MpuStats,
@@ -305,21 +304,16 @@ impl MpuField {
         let mut field = Self {
             hier: Vec::with_capacity(placement.cells.len()),
             leaves: Vec::with_capacity(placement.leaves.len()),
-            xs: Vec::new(),
-            ys: Vec::new(),
-            zs: Vec::new(),
-            ls: Vec::new(),
+            points: Soa::default(),
             domain,
             normalization: Normalization::identity(),
             stats: MpuStats::default(),
         };
         let terms: usize = placement.leaves.iter().map(|l| l.positions.len()).sum();
-        field.xs.reserve_exact(terms);
-        field.ys.reserve_exact(terms);
-        field.zs.reserve_exact(terms);
-        field.ls.reserve_exact(terms);
+        field.points.reserve_exact(terms);
+        let mut scratch = Vec::new();
         for root in 0..placement.root_count {
-            field.lay_out(&placement, &fits, pts, root as u32);
+            field.lay_out(&placement, &fits, pts, root as u32, &mut scratch);
         }
         let layout_time = t3.elapsed();
         field.stats = stats(&placement, &fits, tree.len(), terms);
@@ -330,7 +324,14 @@ impl MpuField {
     }
 
     /// Appends cell `id`'s subtree in depth-first order; returns its reach.
-    fn lay_out(&mut self, pl: &Placement, fits: &[NodeFit], pts: &[Point3], id: u32) -> f64 {
+    fn lay_out(
+        &mut self,
+        pl: &Placement,
+        fits: &[NodeFit],
+        pts: &[Point3],
+        id: u32,
+        scratch: &mut Vec<[f64; 3]>,
+    ) -> f64 {
         let cell = &pl.cells[id as usize];
         let at = self.hier.len();
         self.hier.push(HNode {
@@ -343,14 +344,13 @@ impl MpuField {
             CellKind::Leaf(l) => {
                 let spec = &pl.leaves[l as usize];
                 let fit = &fits[l as usize];
-                let start = self.xs.len() as u32;
-                for &i in &spec.positions {
+                let start = self.points.len() as u32;
+                scratch.clear();
+                scratch.extend(spec.positions.iter().map(|&i| {
                     let p = &pts[i as usize];
-                    self.xs.push(p.x);
-                    self.ys.push(p.y);
-                    self.zs.push(p.z);
-                }
-                self.ls.extend_from_slice(&fit.coef);
+                    [p.x, p.y, p.z]
+                }));
+                self.points.push(scratch, &fit.coef);
                 self.hier[at].leaf = self.leaves.len() as u32;
                 self.hier[at].center = spec.center;
                 self.leaves.push(Leaf {
@@ -358,7 +358,7 @@ impl MpuField {
                     c2: fit.c * fit.c,
                     offset: fit.offset,
                     start,
-                    end: self.xs.len() as u32,
+                    end: self.points.len() as u32,
                     shepard: fit.status.is_none_or(|s| s == SolveStatus::Fallback),
                 });
                 self.hier[at].r2 = spec.radius * spec.radius;
@@ -367,7 +367,7 @@ impl MpuField {
             CellKind::Internal { first, count } => {
                 let mut reach = 0.0f64;
                 for child in first..first + count {
-                    let r = self.lay_out(pl, fits, pts, child);
+                    let r = self.lay_out(pl, fits, pts, child, scratch);
                     let cc = pl.cells[child as usize].center;
                     reach = reach.max(dist2(&cc, &cell.center).sqrt() + r);
                 }
@@ -394,6 +394,27 @@ impl MpuField {
     /// The box (unit-cube coordinates) the nodes cover; outside it `F` is extended linearly.
     pub fn domain(&self) -> &Aabb {
         &self.domain
+    }
+
+    /// The spheres of influence of the interpolation nodes, `(centre, radius)` in unit-cube
+    /// coordinates, in the evaluation order.
+    pub fn node_spheres(&self) -> impl Iterator<Item = (Point3, f64)> + '_ {
+        self.hier
+            .iter()
+            .filter(|n| n.leaf != NO_LEAF)
+            .map(|n| (Point3::from(n.center), self.leaves[n.leaf as usize].radius))
+    }
+
+    /// The cost of evaluating at `x` (unit-cube coordinates): the number of nodes whose
+    /// sphere holds `x` and the number of multiquadric terms they sum. For diagnostics.
+    pub fn evaluation_cost(&self, x: &Point3) -> (usize, usize) {
+        let x = [x.x, x.y, x.z];
+        let (mut nodes, mut terms) = (0, 0);
+        self.for_each_node(&x, |leaf, _, _, _| {
+            nodes += 1;
+            terms += (leaf.end - leaf.start) as usize;
+        });
+        (nodes, terms)
     }
 
     /// The sum of the partition-of-unity weights at `x` (unit-cube coordinates); positive
@@ -433,19 +454,37 @@ impl MpuField {
 
     #[inline]
     fn local(&self, leaf: &Leaf, x: &[f64; 3]) -> (f64, Vector3) {
-        let r = leaf.start as usize..leaf.end as usize;
-        let (xs, ys, zs, ls) = (
-            &self.xs[r.clone()],
-            &self.ys[r.clone()],
-            &self.zs[r.clone()],
-            &self.ls[r],
-        );
+        let pts = self.points.get(leaf.start as usize..leaf.end as usize);
         if leaf.shepard {
-            shepard(x, xs, ys, zs, ls, 2.0 * leaf.radius).unwrap_or((leaf.offset, Vector3::zeros()))
+            shepard(x, pts, 2.0 * leaf.radius).unwrap_or((leaf.offset, Vector3::zeros()))
         } else {
-            let (v, g) = multiquadric_sum(x, xs, ys, zs, ls, leaf.c2);
+            let (v, g) = multiquadric(x, pts, leaf.c2);
             (leaf.offset + v, Vector3::from(g))
         }
+    }
+
+    #[inline]
+    fn local_value(&self, leaf: &Leaf, x: &[f64; 3]) -> f64 {
+        if leaf.shepard {
+            self.local(leaf, x).0
+        } else {
+            let pts = self.points.get(leaf.start as usize..leaf.end as usize);
+            leaf.offset + multiquadric_value(x, pts, leaf.c2)
+        }
+    }
+
+    /// The blended value alone, or `None` where no node's sphere holds `x`.
+    #[inline]
+    fn blend_value(&self, x: &[f64; 3]) -> Option<f64> {
+        let (mut sw, mut swh) = (0.0, 0.0);
+        self.for_each_node(x, |leaf, d, d2, r| {
+            let (w, _) = weight(d, d2, r);
+            if w > 0.0 {
+                sw += w;
+                swh += w * self.local_value(leaf, x);
+            }
+        });
+        (sw > 0.0).then(|| swh / sw)
     }
 
     /// The blend at `x`, or `None` where no node's sphere holds `x`.
@@ -564,5 +603,15 @@ impl ScalarField for MpuField {
         let (v, g) = self.inside(&q);
         let d = Vector3::new(x[0] - q[0], x[1] - q[1], x[2] - q[2]);
         (v + g.dot(&d), g)
+    }
+
+    fn value(&self, p: &Point3) -> f64 {
+        let x = [p.x, p.y, p.z];
+        if self.domain.contains(p) {
+            return self
+                .blend_value(&x)
+                .unwrap_or_else(|| self.nearest_node(&x).0);
+        }
+        self.value_and_gradient(p).0
     }
 }

@@ -19,7 +19,6 @@ pub enum LocalMethod {
 
 /// Options of [`MpuField`](crate::MpuField) beyond [`Params`](isoscatter_core::Params).
 #[derive(Clone, Debug, PartialEq)]
-#[non_exhaustive]
 pub struct MpuOptions {
     /// The local interpolant.
     pub local: LocalMethod,

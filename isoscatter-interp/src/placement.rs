@@ -15,7 +15,7 @@
 //! `alpha` × diagonal for `alpha > 1/2`): the weights sum to a positive number everywhere in
 //! the box.
 
-use isoscatter_core::{Aabb, Octree, Point3};
+use isoscatter_core::{Aabb, Octree, Point3, MAX_DEPTH};
 use rayon::prelude::*;
 
 /// One cell of the placement tree.
@@ -111,6 +111,98 @@ fn collect(tree: &Octree, c: &[f64; 3], r: f64, out: &mut Vec<u32>) {
     });
 }
 
+/// The number of points with `|p - c| <= r`, counting whole octree nodes whose cube lies in
+/// the ball and stopping as soon as the count exceeds `cap` (then some number `> cap`).
+fn count_capped(tree: &Octree, c: &[f64; 3], r: f64, cap: usize) -> usize {
+    let r2 = r * r;
+    let cp = Point3::from(*c);
+    let mut stack = [0u32; 8 * (MAX_DEPTH as usize + 2)];
+    let mut top = 1usize;
+    let mut count = 0usize;
+    while top > 0 {
+        top -= 1;
+        let id = stack[top];
+        let node = tree.node(id);
+        if node.count() == 0 {
+            continue;
+        }
+        let cube = node.cube();
+        if cube.distance_squared(&cp) > r2 {
+            continue;
+        }
+        let mut far = 0.0;
+        for a in 0..3 {
+            let d = (c[a] - cube.min[a]).abs().max((cube.max[a] - c[a]).abs());
+            far += d * d;
+        }
+        if far <= r2 {
+            count += node.count();
+        } else if let Some(children) = node.children() {
+            for ch in children {
+                stack[top] = ch;
+                top += 1;
+            }
+            continue;
+        } else {
+            for p in tree.node_points(id) {
+                if dist2(&[p.x, p.y, p.z], c) <= r2 {
+                    count += 1;
+                }
+            }
+        }
+        if count > cap {
+            return count;
+        }
+    }
+    count
+}
+
+/// The squared distance from `c` to its `k`-th nearest point (`k >= 1`, at most the number of
+/// points): best-first descent of the octree, nearest node first.
+fn kth_nearest_d2(tree: &Octree, c: &[f64; 3], k: usize) -> f64 {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    #[derive(PartialEq, PartialOrd)]
+    struct Key(f64, u32);
+    impl Eq for Key {}
+    impl Ord for Key {
+        fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+            self.0.total_cmp(&o.0).then(self.1.cmp(&o.1))
+        }
+    }
+    let cp = Point3::from(*c);
+    let mut best: Vec<f64> = Vec::with_capacity(k + 1);
+    let mut heap = BinaryHeap::new();
+    heap.push(Reverse(Key(0.0, tree.root())));
+    while let Some(Reverse(Key(bd, id))) = heap.pop() {
+        if best.len() == k && bd > best[k - 1] {
+            break;
+        }
+        let node = tree.node(id);
+        match node.children() {
+            Some(children) => {
+                for ch in children {
+                    let n = tree.node(ch);
+                    if n.count() > 0 {
+                        heap.push(Reverse(Key(n.cube().distance_squared(&cp), ch)));
+                    }
+                }
+            }
+            None => {
+                for p in tree.node_points(id) {
+                    let d2 = dist2(&[p.x, p.y, p.z], c);
+                    if best.len() < k || d2 < best[k - 1] {
+                        let at = best.partition_point(|&b| b <= d2);
+                        best.insert(at, d2);
+                        best.truncate(k);
+                    }
+                }
+            }
+        }
+    }
+    best.last().copied().unwrap_or(0.0)
+}
+
 enum Decision {
     Split,
     Leaf(LeafSpec),
@@ -119,7 +211,7 @@ enum Decision {
 fn classify(tree: &Octree, cell: Cell, p: &PlaceParams) -> Decision {
     let c = cell.center();
     let r0 = p.alpha * cell.side() * 3f64.sqrt();
-    let count = tree.count_in_sphere(&Point3::from(c), r0);
+    let count = count_capped(tree, &c, r0, p.max_points);
     if count > p.max_points && cell.level < p.max_level {
         return Decision::Split;
     }
@@ -128,22 +220,7 @@ fn classify(tree: &Octree, cell: Cell, p: &PlaceParams) -> Decision {
     let mut grown = false;
     if count < want {
         grown = true;
-        let mut r = r0;
-        for _ in 0..200 {
-            r *= 2.0;
-            if tree.count_in_sphere(&Point3::from(c), r) >= want {
-                break;
-            }
-        }
-        let mut d2: Vec<f64> = Vec::new();
-        let pts = tree.points();
-        tree.for_each_in_sphere(&Point3::from(c), r, |i| {
-            let q = &pts[i];
-            d2.push(dist2(&[q.x, q.y, q.z], &c));
-        });
-        let k = want.min(d2.len()).max(1) - 1;
-        let (_, kth, _) = d2.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
-        // The smallest radius whose closed ball holds `want` points (rounded up).
+        let kth = kth_nearest_d2(tree, &c, want);
         radius = (kth.sqrt() * (1.0 + 4.0 * f64::EPSILON)).max(r0);
     }
     let mut positions = Vec::with_capacity(count.max(p.min_points));

@@ -6,28 +6,23 @@
 //! fallback of a node whose multiquadric system cannot be solved. Its gradient vanishes at the
 //! data points (the classic flat spots of Shepard's method).
 
+use crate::block::SoaRef;
 use isoscatter_core::Vector3;
 
-/// Evaluates the modified Shepard interpolant of the points `(xs, ys, zs)` with values `fs` at
-/// `x`, with support radius `rho` (use `f64::INFINITY` for the global method). Returns `None`
-/// when no point lies within `rho` of `x`.
+/// Evaluates the modified Shepard interpolant of the points of `s` (values in the
+/// coefficients) at `x`, with support radius `rho` (`f64::INFINITY` for the global
+/// method). Returns `None` when no point lies within `rho` of `x`.
 #[inline]
-pub(crate) fn shepard(
-    x: &[f64; 3],
-    xs: &[f64],
-    ys: &[f64],
-    zs: &[f64],
-    fs: &[f64],
-    rho: f64,
-) -> Option<(f64, Vector3)> {
+pub(crate) fn shepard(x: &[f64; 3], s: SoaRef<'_>, rho: f64) -> Option<(f64, Vector3)> {
     let inv_rho = 1.0 / rho;
     let (mut sw, mut swf) = (0.0, 0.0);
     let (mut gw, mut gwf) = (Vector3::zeros(), Vector3::zeros());
-    for k in 0..xs.len() {
-        let d = Vector3::new(x[0] - xs[k], x[1] - ys[k], x[2] - zs[k]);
+    for k in 0..s.x.len() {
+        let fk = s.l[k];
+        let d = Vector3::new(x[0] - s.x[k], x[1] - s.y[k], x[2] - s.z[k]);
         let d2 = d.norm_squared();
         if d2 == 0.0 {
-            return Some((fs[k], Vector3::zeros()));
+            return Some((fk, Vector3::zeros()));
         }
         let dist = d2.sqrt();
         let u = 1.0 / dist - inv_rho;
@@ -38,9 +33,9 @@ pub(crate) fn shepard(
         // ∇w = 2u ∇(1/d) = -2u d / |d|³.
         let g = d * (-2.0 * u / (d2 * dist));
         sw += w;
-        swf += w * fs[k];
+        swf += w * fk;
         gw += g;
-        gwf += g * fs[k];
+        gwf += g * fk;
     }
     if sw <= 0.0 {
         return None;
@@ -60,21 +55,23 @@ mod tests {
         let ys = [0.0, 0.0, 1.0, 0.4];
         let zs = [0.0, 0.2, 0.1, 0.9];
         let fs = [1.0, -2.0, 0.5, 3.0];
+        let pts: Vec<[f64; 3]> = (0..4).map(|k| [xs[k], ys[k], zs[k]]).collect();
+        let mut b = crate::block::Soa::default();
+        b.push(&pts, &fs);
+        let sh = |p: &[f64; 3]| shepard(p, b.get(0..4), 3.0);
         for k in 0..4 {
-            let (v, _) = shepard(&[xs[k], ys[k], zs[k]], &xs, &ys, &zs, &fs, 3.0).unwrap();
+            let (v, _) = sh(&[xs[k], ys[k], zs[k]]).unwrap();
             assert_eq!(v, fs[k]);
         }
         let p = [0.4, 0.3, 0.35];
-        let (_, g) = shepard(&p, &xs, &ys, &zs, &fs, 3.0).unwrap();
+        let (_, g) = sh(&p).unwrap();
         for a in 0..3 {
             let (mut q, mut r) = (p, p);
             q[a] += 1e-6;
             r[a] -= 1e-6;
-            let fd = (shepard(&q, &xs, &ys, &zs, &fs, 3.0).unwrap().0
-                - shepard(&r, &xs, &ys, &zs, &fs, 3.0).unwrap().0)
-                / 2e-6;
+            let fd = (sh(&q).unwrap().0 - sh(&r).unwrap().0) / 2e-6;
             assert_relative_eq!(fd, g[a], epsilon = 1e-6, max_relative = 1e-6);
         }
-        assert!(shepard(&[10.0, 0.0, 0.0], &xs, &ys, &zs, &fs, 3.0).is_none());
+        assert!(sh(&[10.0, 0.0, 0.0]).is_none());
     }
 }

@@ -1,0 +1,109 @@
+//! Criterion benchmarks of `isoscatter-interp`: the local factorizations, the construction of
+//! the blended field on the paper-sized data sets, and evaluation throughput.
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use isoscatter_core::analytic::Gyroid;
+use isoscatter_core::datasets::{clustered_cube, uniform_cube, Rng};
+use isoscatter_core::{Params, Point3, ScalarField, ScatteredData};
+use isoscatter_interp::{Factorization, HardyOptions, HardyRbf, MpuField};
+use rayon::prelude::*;
+use std::hint::black_box;
+use std::time::Duration;
+
+fn data(pts: Vec<Point3>) -> ScatteredData {
+    let g = Gyroid { period: 0.25 };
+    let vals = pts.iter().map(|p| g.value(p)).collect();
+    ScatteredData::new(pts, vals).unwrap()
+}
+
+/// Local systems as the MPU builds them: points of a ball, at the densities of the data sets.
+fn factorization(c: &mut Criterion) {
+    let mut g = c.benchmark_group("factorization");
+    g.sample_size(10).measurement_time(Duration::from_secs(3));
+    for n in [30usize, 60, 100] {
+        let mut r = Rng::new(n as u64);
+        let pts: Vec<Point3> = (0..n)
+            .map(|_| Point3::new(r.range(0.0, 0.1), r.range(0.0, 0.1), r.range(0.0, 0.1)))
+            .collect();
+        let vals: Vec<f64> = pts.iter().map(|p| (20.0 * p.x).sin() + p.y).collect();
+        for f in [
+            Factorization::Lblt,
+            Factorization::PartialPivLu,
+            Factorization::FullPivLu,
+        ] {
+            let o = HardyOptions {
+                factorization: f,
+                ..HardyOptions::default()
+            };
+            g.bench_function(format!("{f:?}/{n}"), |b| {
+                b.iter(|| HardyRbf::fit(black_box(&pts), black_box(&vals), &o).unwrap())
+            });
+        }
+    }
+    g.finish();
+}
+
+fn construction(c: &mut Criterion) {
+    let mut g = c.benchmark_group("construction");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    let uniform = data(uniform_cube(20_000, 1));
+    let clustered = data(clustered_cube(345_452, 1));
+    let p = Params::default();
+    g.bench_function("uniform_20000", |b| {
+        b.iter(|| MpuField::build(black_box(&uniform), &p).unwrap())
+    });
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    g.bench_function("clustered_345452", |b| {
+        b.iter_batched(
+            || (),
+            |_| MpuField::build(&clustered, &p).unwrap(),
+            BatchSize::PerIteration,
+        )
+    });
+    g.finish();
+}
+
+fn evaluation(c: &mut Criterion) {
+    let mut g = c.benchmark_group("evaluation");
+    g.sample_size(10).measurement_time(Duration::from_secs(4));
+    for (name, pts) in [
+        ("uniform_20000", uniform_cube(20_000, 1)),
+        ("clustered_345452", clustered_cube(345_452, 1)),
+    ] {
+        let m = MpuField::build(&data(pts), &Params::default()).unwrap();
+        let d = *m.domain();
+        let mut r = Rng::new(5);
+        let q: Vec<Point3> = (0..200_000)
+            .map(|_| {
+                Point3::new(
+                    r.range(d.min.x, d.max.x),
+                    r.range(d.min.y, d.max.y),
+                    r.range(d.min.z, d.max.z),
+                )
+            })
+            .collect();
+        g.throughput(Throughput::Elements(q.len() as u64));
+        for threads in [1usize, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            g.bench_function(format!("{name}/threads_{threads}"), |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        q.par_iter()
+                            .map(|p| {
+                                let (v, gr) = m.value_and_gradient(p);
+                                v + gr.x
+                            })
+                            .sum::<f64>()
+                    })
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, factorization, construction, evaluation);
+criterion_main!(benches);
