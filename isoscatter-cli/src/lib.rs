@@ -1,1 +1,55 @@
-//! `isoscatter-cli`: the `isoscatter` command (work in progress).
+//! # isoscatter-cli
+//!
+//! The `isoscatter` command: scattered data files in, isosurfaces and pictures out. It is also
+//! a library, so that tests (and other programs) run it in process with [`run`].
+//!
+//! ```text
+//! isoscatter extract INPUT --iso V [--iso V2 ...] -o OUT.ply [options for every parameter]
+//! isoscatter demo [-o DIR]
+//! isoscatter render SURFACE.ply -o OUT.png [--size WxH] [--view DIR] [--color normal|value|uniform]
+//! isoscatter info INPUT
+//! ```
+//!
+//! ## Files
+//! - Input ([`input`]), by extension or `--format`: CSV/TSV with a header (`--columns`),
+//!   whitespace `.xyz`, PLY ascii and binary (`--value NAME`, read with `ply-rs-bw`), legacy
+//!   VTK point data (read by hand: see [`input`]).
+//! - Output ([`output`]): binary little-endian PLY with `x y z nx ny nz radius value`
+//!   (`float`), streamed to a temporary file and renamed when complete; PNG pictures
+//!   ([`render`]).
+//!
+//! ## Exit codes
+//! 0 done, 1 failure (unreadable or invalid input, failed write, failed extraction), 2 usage.
+//!
+//! ## Example
+//! ```
+//! let dir = std::env::temp_dir().join(format!("isoscatter-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir)?;
+//! let csv = dir.join("pts.csv");
+//! let mut text = String::from("x,y,z,value\n");
+//! for i in 0..64 {
+//!     let (x, y, z) = ((i % 4) as f64, ((i / 4) % 4) as f64, (i / 16) as f64);
+//!     text.push_str(&format!("{x},{y},{z},{}\n", x + y + z));
+//! }
+//! std::fs::write(&csv, text)?;
+//! let code = isoscatter_cli::run(["isoscatter", "-q", "info", csv.to_str().unwrap()]);
+//! assert_eq!(code, 0);
+//! assert_eq!(isoscatter_cli::run(["isoscatter", "info"]), 2); // missing INPUT: usage error
+//! # std::fs::remove_dir_all(&dir)?;
+//! # Ok::<(), std::io::Error>(())
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod cli;
+pub mod error;
+pub mod info;
+pub mod input;
+pub mod output;
+pub mod pipeline;
+pub mod progress;
+pub mod render;
+pub mod surface;
+
+pub use cli::{run, run_with};
+pub use error::CliError;

@@ -1,5 +1,4 @@
-//! The `isoscatter` binary.
+//! The `isoscatter` binary: see the `isoscatter_cli` library for the commands.
 fn main() {
-    eprintln!("isoscatter: the command line is not built yet");
-    std::process::exit(1);
+    std::process::exit(isoscatter_cli::run(std::env::args_os()));
 }

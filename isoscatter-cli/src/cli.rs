@@ -1,0 +1,645 @@
+//! The command line: argument definitions (clap) and [`run`].
+
+use std::ffi::OsString;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Parser, Subcommand};
+
+use isoscatter::core::{
+    datasets, DuplicatePolicy, HardyConstant, Normalization, Params, ScatteredData,
+};
+
+use crate::error::CliError;
+use crate::info::DataInfo;
+use crate::input::{read_points, Format, ReadOptions};
+use crate::render::{parse_size, parse_view, render, ColorMode, RenderOptions};
+use crate::surface::SurfaceCloud;
+use crate::{pipeline, progress};
+
+/// Isosurfaces from large 3D scattered data (Co, Hamann, Joy et al. 2005): local
+/// tetrahedrizations that cover the domain, point-based contouring of MPU-blended Hardy RBFs.
+#[derive(Debug, Parser)]
+#[command(name = "isoscatter", version, about, long_about = None)]
+pub struct Cli {
+    /// Print nothing but errors.
+    #[arg(short, long, global = true)]
+    pub quiet: bool,
+    /// Print more (repeat for more).
+    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    pub verbose: u8,
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Extract the isosurface of each isovalue into a PLY file of points with normals.
+    Extract(ExtractArgs),
+    /// Generate the buckyball data set, extract its surface, render it, print the Table 1 row.
+    Demo(DemoArgs),
+    /// Render a point-based surface (PLY with normals) into a PNG picture.
+    Render(RenderArgs),
+    /// Describe a data file: points, extent, values, duplicates, binning grid.
+    Info(InfoArgs),
+}
+
+/// How to read an input file.
+#[derive(Debug, Args)]
+pub struct InputArgs {
+    /// The data file (.csv, .tsv, .xyz, .ply, .vtk).
+    pub input: PathBuf,
+    /// The format, overriding the extension: csv, tsv, xyz, ply, vtk.
+    #[arg(long, value_name = "FORMAT")]
+    pub format: Option<String>,
+    /// CSV/TSV: the x, y, z and value columns by header name [default: x,y,z,value].
+    #[arg(long, value_name = "X,Y,Z,VALUE")]
+    pub columns: Option<String>,
+    /// PLY/VTK: the vertex property or point-data array holding the values.
+    #[arg(long, value_name = "NAME")]
+    pub value: Option<String>,
+    /// Points with equal coordinates and different values: average, first, or error.
+    #[arg(long, value_name = "POLICY", default_value = "average")]
+    pub duplicates: String,
+}
+
+/// The method's parameters (defaults: the paper's).
+#[derive(Debug, Args, Clone)]
+pub struct ParamArgs {
+    /// Sphere of influence radius, times the interpolation node's diagonal.
+    #[arg(long, default_value_t = 0.75)]
+    pub alpha: f64,
+    /// Hardy's multiquadric constant c, unit-cube units.
+    #[arg(long, default_value_t = 0.025, conflicts_with = "hardy_nn")]
+    pub hardy_c: f64,
+    /// Choose c per node as FACTOR × the mean nearest-neighbour distance (Hardy: 0.815).
+    #[arg(long, value_name = "FACTOR")]
+    pub hardy_nn: Option<f64>,
+    /// N: subdivide an interpolation node until its sphere holds at most N points.
+    #[arg(long, default_value_t = 100)]
+    pub max_rbf_points: usize,
+    /// Grow a node's sphere until it holds at least this many points.
+    #[arg(long, default_value_t = 15)]
+    pub min_rbf_points: usize,
+    /// Newton projection stops when a step is shorter than this (unit-cube units).
+    #[arg(long, default_value_t = 0.01)]
+    pub newton_tol: f64,
+    /// Newton projection gives up after this many steps (the sample is dropped and counted).
+    #[arg(long, default_value_t = 20)]
+    pub newton_max_iterations: u32,
+    /// Binning grid level l_b [default: the median rule].
+    #[arg(long, value_name = "LEVEL")]
+    pub binning_level: Option<u8>,
+    /// The lowest level the median rule may give.
+    #[arg(long, default_value_t = 2)]
+    pub binning_min_level: u8,
+    /// Collapse guard: raise l_b while a cell holds more points than this.
+    #[arg(long, default_value_t = 64)]
+    pub max_points_per_cell: usize,
+    /// The guard never makes a grid of more cells than this.
+    #[arg(long, default_value_t = 1 << 22)]
+    pub max_cells: usize,
+    /// The paper's binning rule exactly: median level, no floor, no guard.
+    #[arg(long, conflicts_with_all = ["binning_level"])]
+    pub paper_binning: bool,
+    /// Stencil width in cells (the paper: 3).
+    #[arg(long, default_value_t = 3)]
+    pub stencil_width: usize,
+    /// Output point spacing, in the input's units [default: tied to the binning cell size].
+    #[arg(long, value_name = "H")]
+    pub spacing: Option<f64>,
+}
+
+/// `extract`.
+#[derive(Debug, Args)]
+pub struct ExtractArgs {
+    /// Input.
+    #[command(flatten)]
+    pub input: InputArgs,
+    /// An isovalue (repeat for several: one output file each, OUT-iso<V>.ply).
+    #[arg(
+        long = "iso",
+        required = true,
+        value_name = "V",
+        allow_negative_numbers = true
+    )]
+    pub iso: Vec<f64>,
+    /// The output PLY file.
+    #[arg(short, long, value_name = "OUT.ply")]
+    pub output: PathBuf,
+    /// Also write the projected triangle soup here.
+    #[arg(long, value_name = "MESH.ply")]
+    pub mesh: Option<PathBuf>,
+    /// Write the report (Table 1 timings, all counts) as JSON here.
+    #[arg(long, value_name = "REPORT.json")]
+    pub report: Option<PathBuf>,
+    /// Worker threads [default: all cores].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Parameters.
+    #[command(flatten)]
+    pub params: ParamArgs,
+}
+
+/// `demo`.
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Folder for bucky.ply, bucky.png and report.json.
+    #[arg(short, long, default_value = "isoscatter-demo")]
+    pub output: PathBuf,
+    /// Worker threads [default: all cores].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Seed of the data set.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+/// `render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The surface (PLY with x y z and, for shading, nx ny nz; radius if present).
+    pub surface: PathBuf,
+    /// The PNG file to write.
+    #[arg(short, long, value_name = "OUT.png")]
+    pub output: PathBuf,
+    /// Image size.
+    #[arg(long, default_value = "800x600", value_name = "WxH")]
+    pub size: String,
+    /// Direction toward the viewer: x, -y, iso, … or X,Y,Z.
+    #[arg(
+        long,
+        default_value = "1,-1.6,0.9",
+        value_name = "DIR",
+        allow_hyphen_values = true
+    )]
+    pub view: String,
+    /// Colouring: normal, value or uniform.
+    #[arg(long, default_value = "normal")]
+    pub color: String,
+    /// The vertex property used by --color value.
+    #[arg(long, default_value = "value", value_name = "NAME")]
+    pub value: String,
+}
+
+/// `info`.
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// Input.
+    #[command(flatten)]
+    pub input: InputArgs,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Where messages go, and how many.
+struct Out<'a> {
+    out: &'a mut dyn Write,
+    err: &'a mut dyn Write,
+    quiet: bool,
+    verbose: u8,
+}
+
+impl Out<'_> {
+    fn say(&mut self, s: &str) {
+        if !self.quiet {
+            let _ = writeln!(self.out, "{s}");
+        }
+    }
+    fn note(&mut self, s: &str) {
+        if !self.quiet && self.verbose > 0 {
+            let _ = writeln!(self.err, "{s}");
+        }
+    }
+    fn warn(&mut self, s: &str) {
+        if !self.quiet {
+            let _ = writeln!(self.err, "isoscatter: warning: {s}");
+        }
+    }
+}
+
+/// Runs the command line `args` (the first item is the program name) with the process's
+/// stdout and stderr; returns the exit code (0 done, 1 failure, 2 usage).
+pub fn run<I, T>(args: I) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let (mut o, mut e) = (std::io::stdout(), std::io::stderr());
+    run_with(args, &mut o, &mut e)
+}
+
+/// [`run`] with the messages written to `out` and `err`.
+pub fn run_with<I, T>(args: I, out: &mut dyn Write, err: &mut dyn Write) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let text = e.render().ansi().to_string();
+            let _ = if code == 0 {
+                write!(out, "{text}")
+            } else {
+                write!(err, "{text}")
+            };
+            return code;
+        }
+    };
+    let mut o = Out {
+        out,
+        err,
+        quiet: cli.quiet,
+        verbose: cli.verbose,
+    };
+    match dispatch(cli.command, &mut o) {
+        Ok(()) => 0,
+        Err(e) => {
+            let _ = writeln!(o.err, "isoscatter: error: {e}");
+            let mut src = std::error::Error::source(&e);
+            // `transparent` and message-carrying variants already print their cause
+            if matches!(e, CliError::Input(_)) {
+                src = None;
+            }
+            while let Some(s) = src {
+                let _ = writeln!(o.err, "  caused by: {s}");
+                src = s.source();
+            }
+            e.exit_code()
+        }
+    }
+}
+
+fn dispatch(cmd: Command, o: &mut Out<'_>) -> Result<(), CliError> {
+    match cmd {
+        Command::Info(a) => info(a, o),
+        Command::Render(a) => render_cmd(a, o),
+        Command::Extract(a) => extract(a, o),
+        Command::Demo(a) => demo(a, o),
+    }
+}
+
+fn read_options(a: &InputArgs) -> Result<ReadOptions, CliError> {
+    let format = match &a.format {
+        Some(f) => Some(Format::from_name(f).ok_or_else(|| {
+            CliError::Usage(format!("--format {f}: expected csv, tsv, xyz, ply or vtk"))
+        })?),
+        None => None,
+    };
+    let columns = match &a.columns {
+        Some(c) => {
+            let v: Vec<String> = c.split(',').map(|s| s.trim().to_string()).collect();
+            let arr: [String; 4] = v.try_into().map_err(|_| {
+                CliError::Usage(format!("--columns {c}: expected four names X,Y,Z,VALUE"))
+            })?;
+            Some(arr)
+        }
+        None => None,
+    };
+    Ok(ReadOptions {
+        format,
+        columns,
+        value: a.value.clone(),
+    })
+}
+
+fn duplicate_policy(s: &str) -> Result<DuplicatePolicy, CliError> {
+    match s.to_ascii_lowercase().as_str() {
+        "average" | "mean" => Ok(DuplicatePolicy::Average),
+        "first" | "keep-first" => Ok(DuplicatePolicy::KeepFirst),
+        "error" => Ok(DuplicatePolicy::Error),
+        _ => Err(CliError::Usage(format!(
+            "--duplicates {s}: expected average, first or error"
+        ))),
+    }
+}
+
+/// Reads and validates the data of an input file.
+fn load(a: &InputArgs, o: &mut Out<'_>) -> Result<ScatteredData, CliError> {
+    let opts = read_options(a)?;
+    let policy = duplicate_policy(&a.duplicates)?;
+    let sp = progress::spinner(progress::enabled(o.quiet), "reading");
+    let t = std::time::Instant::now();
+    let table = read_points(&a.input, &opts);
+    sp.finish_and_clear();
+    let table = table?;
+    o.note(&format!(
+        "read {} points (values: `{}`) from {} in {:.2} s",
+        table.positions.len(),
+        table.value_name,
+        a.input.display(),
+        t.elapsed().as_secs_f64()
+    ));
+    let data = ScatteredData::with_policy(table.positions, table.values, policy).map_err(|e| {
+        CliError::Data {
+            path: a.input.clone(),
+            source: e,
+        }
+    })?;
+    let d = data.duplicates();
+    if d.merged > 0 {
+        o.warn(&format!(
+            "{}: {} duplicate points merged ({} groups with differing values, largest spread {})",
+            a.input.display(),
+            d.merged,
+            d.conflicting_groups,
+            d.max_value_spread
+        ));
+    }
+    Ok(data)
+}
+
+fn info(a: InfoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
+    let data = load(&a.input, o)?;
+    let i = DataInfo::new(&data, &Params::default()).map_err(CliError::Params)?;
+    if a.json {
+        let s = serde_json::to_string_pretty(&i).expect("plain data serializes");
+        let _ = writeln!(o.out, "{s}");
+    } else {
+        let _ = write!(o.out, "{}", i.to_text());
+    }
+    Ok(())
+}
+
+fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
+    let (width, height) =
+        parse_size(&a.size).map_err(|e| CliError::Usage(format!("--size {e}")))?;
+    let view = parse_view(&a.view).map_err(|e| CliError::Usage(format!("--view {e}")))?;
+    let color: ColorMode = a
+        .color
+        .parse()
+        .map_err(|e| CliError::Usage(format!("--color {e}")))?;
+    let cloud = SurfaceCloud::read_ply(&a.surface, &a.value)?;
+    if cloud.normals.is_none() {
+        o.warn(&format!(
+            "{}: no nx ny nz: drawn without shading",
+            a.surface.display()
+        ));
+    }
+    if color == ColorMode::Value && cloud.values.is_none() {
+        o.warn(&format!(
+            "{}: no vertex property `{}`: one colour for all",
+            a.surface.display(),
+            a.value
+        ));
+    }
+    let img = render(
+        &cloud,
+        &RenderOptions {
+            width,
+            height,
+            view,
+            color,
+            ..Default::default()
+        },
+    );
+    img.write_png(&a.output)
+        .map_err(|e| CliError::write(&a.output, e))?;
+    o.say(&format!(
+        "{}: {} points rendered, {width}×{height}",
+        a.output.display(),
+        cloud.len()
+    ));
+    Ok(())
+}
+
+/// The method's parameters from the command line; `spacing` converted from the input's
+/// units into unit-cube units with `norm`.
+fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, CliError> {
+    let mut p = Params::default();
+    p.alpha = a.alpha;
+    p.hardy_c = match a.hardy_nn {
+        Some(f) => HardyConstant::NearestNeighbour(f),
+        None => HardyConstant::Fixed(a.hardy_c),
+    };
+    p.max_rbf_points = a.max_rbf_points;
+    p.min_rbf_points = a.min_rbf_points;
+    p.newton_tol = a.newton_tol;
+    p.newton_max_iterations = a.newton_max_iterations;
+    if a.paper_binning {
+        p.binning = isoscatter::core::BinningRule::paper();
+    } else {
+        p.binning.level = a.binning_level;
+        p.binning.min_level = a.binning_min_level;
+        p.binning.max_points_per_cell = a.max_points_per_cell;
+        p.binning.max_cells = a.max_cells;
+    }
+    p.stencil_width = a.stencil_width;
+    p.spacing = a.spacing.map(|h| norm.length_to_unit(h));
+    if let Some(h) = a.spacing {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(CliError::Usage(format!("--spacing {h}: a positive number")));
+        }
+    }
+    p.validate().map_err(|e| CliError::Usage(format!("{e}")))?;
+    Ok(p)
+}
+
+/// The output path of isovalue number `k` of `n`: `out` itself for one isovalue, else
+/// `STEM-iso<V>.EXT`.
+pub fn output_path(out: &Path, iso: f64, n: usize) -> PathBuf {
+    if n == 1 {
+        return out.to_path_buf();
+    }
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "surface".into());
+    let ext = out
+        .extension()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "ply".into());
+    out.with_file_name(format!("{stem}-iso{iso}.{ext}"))
+}
+
+fn with_threads<R: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> R + Send,
+) -> Result<R, CliError> {
+    match threads {
+        None => Ok(f()),
+        Some(0) => Err(CliError::Usage("--threads 0: at least 1".into())),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| CliError::Pipeline(format!("cannot start {n} threads: {e}")))?;
+            Ok(pool.install(f))
+        }
+    }
+}
+
+fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
+    let mut isos = a.iso.clone();
+    if let Some(v) = isos.iter().find(|v| !v.is_finite()) {
+        return Err(CliError::Usage(format!("--iso {v}: not a finite number")));
+    }
+    isos.sort_by(f64::total_cmp);
+    if isos.windows(2).any(|w| w[0] == w[1]) {
+        return Err(CliError::Usage("the same --iso is given twice".into()));
+    }
+    let data = load(&a.input, o)?;
+    let norm = Normalization::fit(&data.bounds());
+    let params = params(&a.params, &norm)?;
+    let (lo, hi) = data.value_range();
+    for v in &a.iso {
+        if *v < lo || *v > hi {
+            o.warn(&format!(
+                "isovalue {v} is outside the data's value range [{lo}, {hi}]: its surface is \
+                 empty"
+            ));
+        }
+    }
+    let n = a.iso.len();
+    let job = pipeline::Job {
+        data: &data,
+        isovalues: a.iso.clone(),
+        outputs: a
+            .iso
+            .iter()
+            .map(|&v| output_path(&a.output, v, n))
+            .collect(),
+        mesh: a.mesh.clone(),
+        params,
+        progress: progress::enabled(o.quiet),
+    };
+    let outcome = with_threads(a.threads, || pipeline::run(&job))??;
+    if let Some(r) = &a.report {
+        write_json(r, &outcome.report)?;
+    }
+    for (path, (v, k)) in job
+        .outputs
+        .iter()
+        .zip(job.isovalues.iter().zip(&outcome.points))
+    {
+        o.say(&format!(
+            "{}: {k} points on the isosurface {v}",
+            path.display()
+        ));
+    }
+    o.note(&outcome.table1);
+    Ok(())
+}
+
+fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), CliError> {
+    let mut f = crate::output::AtomicFile::create(path).map_err(|e| CliError::write(path, e))?;
+    let s = serde_json::to_string_pretty(v).expect("JSON values serialize");
+    f.file()
+        .write_all(s.as_bytes())
+        .and_then(|_| f.file().write_all(b"\n"))
+        .map_err(|e| CliError::write(path, e))?;
+    f.commit().map_err(|e| CliError::write(path, e))
+}
+
+fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
+    std::fs::create_dir_all(&a.output).map_err(|e| CliError::write(&a.output, e))?;
+    let data = datasets::buckyball::generate(a.seed);
+    let iso = datasets::buckyball::ISOVALUE;
+    let ply = a.output.join("bucky.ply");
+    let job = pipeline::Job {
+        data: &data,
+        isovalues: vec![iso],
+        outputs: vec![ply.clone()],
+        mesh: None,
+        params: Params::default(),
+        progress: progress::enabled(o.quiet),
+    };
+    let outcome = with_threads(a.threads, || pipeline::run(&job))??;
+    write_json(&a.output.join("report.json"), &outcome.report)?;
+    let cloud = SurfaceCloud::read_ply(&ply, "value")?;
+    let png = a.output.join("bucky.png");
+    render(&cloud, &RenderOptions::default())
+        .write_png(&png)
+        .map_err(|e| CliError::write(&png, e))?;
+    o.say(&outcome.table1);
+    o.say(&format!(
+        "wrote {} ({} points), {} and {}",
+        ply.display(),
+        outcome.points[0],
+        png.display(),
+        a.output.join("report.json").display()
+    ));
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn several_isovalues_get_predictable_names() {
+        let p = Path::new("out/surf.ply");
+        assert_eq!(output_path(p, 0.5, 1), PathBuf::from("out/surf.ply"));
+        assert_eq!(output_path(p, 0.5, 2), PathBuf::from("out/surf-iso0.5.ply"));
+        assert_eq!(output_path(p, -1.0, 2), PathBuf::from("out/surf-iso-1.ply"));
+    }
+
+    #[test]
+    fn every_param_reaches_params() {
+        let cli = Cli::try_parse_from([
+            "isoscatter",
+            "extract",
+            "a.csv",
+            "--iso",
+            "-0.5",
+            "-o",
+            "o.ply",
+            "--alpha",
+            "0.8",
+            "--hardy-nn",
+            "0.815",
+            "--max-rbf-points",
+            "60",
+            "--min-rbf-points",
+            "10",
+            "--newton-tol",
+            "0.001",
+            "--newton-max-iterations",
+            "30",
+            "--binning-level",
+            "5",
+            "--stencil-width",
+            "4",
+            "--spacing",
+            "2",
+        ])
+        .unwrap();
+        let Command::Extract(a) = cli.command else {
+            panic!("extract expected")
+        };
+        assert_eq!(a.iso, vec![-0.5]);
+        let norm = Normalization {
+            origin: isoscatter::core::Point3::origin(),
+            scale: 0.25,
+        };
+        let p = params(&a.params, &norm).unwrap();
+        assert_eq!(p.alpha, 0.8);
+        assert_eq!(p.hardy_c, HardyConstant::NearestNeighbour(0.815));
+        assert_eq!(p.max_rbf_points, 60);
+        assert_eq!(p.min_rbf_points, 10);
+        assert_eq!(p.newton_tol, 0.001);
+        assert_eq!(p.newton_max_iterations, 30);
+        assert_eq!(p.binning.level, Some(5));
+        assert_eq!(p.stencil_width, 4);
+        assert_eq!(p.spacing, Some(0.5), "2 input units at scale 0.25");
+        let d = Cli::try_parse_from([
+            "isoscatter",
+            "extract",
+            "a.csv",
+            "--iso",
+            "1",
+            "-o",
+            "o.ply",
+        ])
+        .unwrap();
+        let Command::Extract(d) = d.command else {
+            panic!("extract expected")
+        };
+        assert_eq!(params(&d.params, &norm).unwrap(), Params::default());
+    }
+}

@@ -1,0 +1,63 @@
+//! [`CliError`]: everything the command can fail with, and its exit code.
+
+use std::path::PathBuf;
+
+use isoscatter::core::DataError;
+
+use crate::input::InputError;
+
+/// A failure of a command. [`exit_code`](Self::exit_code) is 2 for usage errors, 1 otherwise.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CliError {
+    /// The command line is wrong (exit code 2).
+    #[error("{0}")]
+    Usage(String),
+    /// An input file could not be read.
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// The data in a file is not usable (too few points, coplanar, …).
+    #[error("{}: {source}", path.display())]
+    Data {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: DataError,
+    },
+    /// A parameter is out of range.
+    #[error("{0}")]
+    Params(DataError),
+    /// An output file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The isosurface pipeline failed.
+    #[error("isosurface extraction failed: {0}")]
+    Pipeline(String),
+    /// A feature this build does not have yet.
+    #[error("{0}")]
+    NotAvailable(String),
+}
+
+impl CliError {
+    /// The process exit code: 2 for usage errors, 1 for every other failure.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Usage(_) => 2,
+            _ => 1,
+        }
+    }
+
+    pub(crate) fn write(path: &std::path::Path, source: std::io::Error) -> Self {
+        CliError::Write {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}

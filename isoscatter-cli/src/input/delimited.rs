@@ -1,0 +1,102 @@
+//! CSV and TSV with a header line, read with the `csv` crate.
+
+use std::path::Path;
+
+use isoscatter::core::Point3;
+
+use super::{parse_finite, InputError, Location, PointTable};
+
+const DEFAULT_COLUMNS: [&str; 4] = ["x", "y", "z", "value"];
+
+/// Reads a delimited file whose header names the columns; `columns` picks x, y, z and the
+/// value by name (case-insensitive), default `x,y,z,value`. Lines starting with `#` are
+/// comments; fields are trimmed.
+pub(super) fn read(
+    path: &Path,
+    delimiter: u8,
+    columns: Option<&[String; 4]>,
+) -> Result<PointTable, InputError> {
+    let file = std::fs::File::open(path).map_err(|e| InputError::io(path, e))?;
+    let mut rdr = csv::ReaderBuilder::new()
+        .delimiter(delimiter)
+        .has_headers(true)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_reader(std::io::BufReader::new(file));
+    let header = rdr.headers().map_err(|e| csv_error(path, e))?.clone();
+    let wanted: Vec<String> = match columns {
+        Some(c) => c.to_vec(),
+        None => DEFAULT_COLUMNS.iter().map(|s| s.to_string()).collect(),
+    };
+    let mut idx = [0usize; 4];
+    for (k, name) in wanted.iter().enumerate() {
+        idx[k] = header
+            .iter()
+            .position(|h| h.eq_ignore_ascii_case(name))
+            .ok_or_else(|| {
+                let have: Vec<&str> = header.iter().collect();
+                InputError::malformed(
+                    path,
+                    Location::Line(1),
+                    format!(
+                        "no column `{name}` in the header (columns: {}); choose them with \
+                         --columns X,Y,Z,VALUE",
+                        have.join(", ")
+                    ),
+                )
+            })?;
+    }
+    let mut table = PointTable {
+        value_name: header[idx[3]].to_string(),
+        ..Default::default()
+    };
+    let mut rec = csv::StringRecord::new();
+    loop {
+        match rdr.read_record(&mut rec) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(e) => return Err(csv_error(path, e)),
+        }
+        let line = rec.position().map_or(0, |p| p.line());
+        let mut v = [0.0; 4];
+        for k in 0..4 {
+            let field = rec.get(idx[k]).unwrap_or("");
+            v[k] = parse_finite(field).map_err(|what| {
+                InputError::malformed(
+                    path,
+                    Location::Field(line, idx[k] + 1),
+                    format!("column `{}`: {what}", wanted[k]),
+                )
+            })?;
+        }
+        table.positions.push(Point3::new(v[0], v[1], v[2]));
+        table.values.push(v[3]);
+    }
+    Ok(table)
+}
+
+fn csv_error(path: &Path, e: csv::Error) -> InputError {
+    let line = e.position().map(|p| p.line());
+    match e.into_kind() {
+        csv::ErrorKind::Io(io) => InputError::io(path, io),
+        csv::ErrorKind::UnequalLengths {
+            pos,
+            expected_len,
+            len,
+        } => InputError::malformed(
+            path,
+            Location::Line(pos.map_or(line.unwrap_or(0), |p| p.line())),
+            format!("{len} fields where the header has {expected_len}"),
+        ),
+        csv::ErrorKind::Utf8 { pos, err } => InputError::malformed(
+            path,
+            Location::Line(pos.map_or(line.unwrap_or(0), |p| p.line())),
+            format!("not UTF-8 text ({err})"),
+        ),
+        other => InputError::malformed(
+            path,
+            Location::Line(line.unwrap_or(0)),
+            format!("{other:?}"),
+        ),
+    }
+}
