@@ -136,8 +136,16 @@ fn small_sets(c: &mut Criterion<CpuTime>) {
         .measurement_time(Duration::from_secs(3))
         .warm_up_time(Duration::from_secs(1));
     for &n in &[30usize, 50, 100, 300] {
-        for (name, sets) in [("random", random_sets(n)), ("voxel", voxel_sets(n))] {
+        let variants = [
+            ("random", random_sets(n), usize::MAX),
+            ("voxel", voxel_sets(n), usize::MAX),
+            // The same random sets inserted in BRIO/Morton order, to choose the default
+            // `spatial_sort_threshold`.
+            ("random_brio", random_sets(n), 0),
+        ];
+        for (name, sets, threshold) in variants {
             let mut dt = Delaunay3::new();
+            dt.set_spatial_sort_threshold(threshold);
             let tets: usize = sets
                 .iter()
                 .map(|s| {

@@ -29,6 +29,23 @@ fn crash_9afb460c_subnormal_coordinate() {
     assert_eq!(dt.tets().len(), 1);
 }
 
+/// Another subnormal coordinate: the floating-point filter itself is invalid when products
+/// underflow (its error bound underflows with them), so inputs with coordinates outside
+/// `[2^-120, 2^120]` skip it.
+#[test]
+fn crash_48a891b6_filter_underflow() {
+    let pts = [
+        Point3::new(0.0, 5e-324, 0.0),
+        Point3::new(0.7499999999999999, 1.25, 0.0),
+        Point3::new(0.75, 0.25000000000000006, 5e-324),
+        Point3::new(0.25, 0.5000000000000001, 0.0),
+    ];
+    check(&pts);
+    let mut dt = Delaunay3::new();
+    dt.triangulate(&pts).unwrap();
+    assert_eq!(dt.tets().len(), 1);
+}
+
 /// Huge and tiny coordinates in one set (the wide-range exact path everywhere).
 #[test]
 fn wide_exponent_range() {

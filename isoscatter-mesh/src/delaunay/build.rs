@@ -1,6 +1,8 @@
 //! The incremental construction: initial simplex, point location, cavity, re-triangulation.
 
-use super::predicates::{collinear, insphere, orient};
+use super::predicates::{
+    collinear, coordinate_in_range, insphere, insphere_in_range, orient, orient_in_range,
+};
 use super::{order, Boundary, Delaunay3, DelaunayError, Slot, Tet, DEAD, INF, MAX_POINTS};
 use isoscatter_core::{Degeneracy, Point3};
 
@@ -40,6 +42,26 @@ fn hash(key: u64) -> usize {
 }
 
 impl Delaunay3 {
+    /// [`orient`] of four points, filtered when the input allows it.
+    #[inline(always)]
+    fn o4(&self, w: &[[f64; 3]; 4]) -> f64 {
+        if self.in_range {
+            orient_in_range(&w[0], &w[1], &w[2], &w[3])
+        } else {
+            orient(&w[0], &w[1], &w[2], &w[3])
+        }
+    }
+
+    /// [`insphere`] of `q` and `p`, filtered when the input allows it.
+    #[inline(always)]
+    fn is5(&self, q: &[[f64; 3]; 4], p: &[f64; 3]) -> f64 {
+        if self.in_range {
+            insphere_in_range(&q[0], &q[1], &q[2], &q[3], p)
+        } else {
+            insphere(&q[0], &q[1], &q[2], &q[3], p)
+        }
+    }
+
     #[inline]
     fn xy(&self, v: u32) -> &[f64; 3] {
         &self.verts[v as usize]
@@ -103,6 +125,9 @@ impl Delaunay3 {
         {
             return Err(DelaunayError::NonFinite { index });
         }
+        self.in_range = points.iter().all(|p| {
+            coordinate_in_range(p.x) && coordinate_in_range(p.y) && coordinate_in_range(p.z)
+        });
         self.verts.clear();
         self.vert_input.clear();
         self.input_vertex.clear();
@@ -228,7 +253,7 @@ impl Delaunay3 {
                 }
                 let mut w = q;
                 w[i] = *p;
-                if orient(&w[0], &w[1], &w[2], &w[3]) < 0.0 {
+                if self.o4(&w) < 0.0 {
                     prev = t;
                     t = u;
                     steps += 1;
@@ -294,7 +319,7 @@ impl Delaunay3 {
         let c = match slot_of_inf(&tv) {
             None => {
                 let q = tv.map(|v| *self.xy(v));
-                insphere(&q[0], &q[1], &q[2], &q[3], p) > 0.0
+                self.is5(&q, p) > 0.0
             }
             Some(k) => {
                 let mut w = [*p; 4];
@@ -303,7 +328,7 @@ impl Delaunay3 {
                         w[i] = *self.xy(tv[i]);
                     }
                 }
-                let o = orient(&w[0], &w[1], &w[2], &w[3]);
+                let o = self.o4(&w);
                 if o > 0.0 {
                     true
                 } else if o < 0.0 {

@@ -104,8 +104,9 @@ pub(crate) const DEAD: u32 = u32::MAX - 1;
 /// tetrahedron records address `2^30` tetrahedra, about 6.5 per point).
 pub const MAX_POINTS: usize = 1 << 26;
 
-/// Sets of at least this many points are inserted in BRIO/Morton order by default.
-pub const DEFAULT_SPATIAL_SORT_THRESHOLD: usize = 512;
+/// Sets of at least this many points are inserted in BRIO/Morton order by default (measured:
+/// 3-5 % faster than input order for random sets of 100-300 points, neutral at 30-50).
+pub const DEFAULT_SPATIAL_SORT_THRESHOLD: usize = 100;
 
 /// Why a point set could not be tetrahedrized.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -174,6 +175,8 @@ pub struct Delaunay3 {
     out: Vec<[u32; 4]>,
     n_input: usize,
     valid: bool,
+    /// Every coordinate of the input passes the floating-point filters' range check.
+    in_range: bool,
     epoch: u32,
     rng: u32,
     hint: u32,
@@ -198,6 +201,7 @@ impl Default for Delaunay3 {
             out: Vec::new(),
             n_input: 0,
             valid: false,
+            in_range: false,
             epoch: 2,
             rng: 1,
             hint: 0,

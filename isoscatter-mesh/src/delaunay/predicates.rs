@@ -11,13 +11,59 @@
 /// Positive iff `(a, b, c, d)` is right-handed, i.e. `d` lies on the side of the plane `a b c`
 /// from which `a, b, c` appear counterclockwise; zero iff coplanar. The sign is exact.
 ///
-/// Evaluation: `robust`'s floating-point filter (its stage A, repeated here); when it cannot
-/// decide, exact integer arithmetic: 384-bit fixed-width when the coordinates of the call span
+/// Evaluation: `robust`'s floating-point filter (its stage A, repeated here), only when every
+/// coordinate passes [`coordinate_in_range`] (the filter's error bound assumes no underflow);
+/// when it cannot decide, exact integer arithmetic: 384-bit fixed-width when the coordinates of the call span
 /// at most 62 bits (lattices, cell centres, voxel centres, unit-cube data), else arbitrary
 /// range. Unlike `robust`'s adaptive expansions this cannot underflow, so the sign is exact for
 /// every finite input, subnormal numbers included.
-#[inline(always)]
+#[inline]
 pub fn orient(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3]) -> f64 {
+    if in_range(&[a, b, cc, d]) {
+        orient_in_range(a, b, cc, d)
+    } else {
+        -orient_exact(a, b, cc, d)
+    }
+}
+
+/// The exact sign of `robust::orient3d`, without a filter.
+fn orient_exact(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3]) -> f64 {
+    match super::exact::orient3d_sign([a, b, cc, d]) {
+        Some(s) => s,
+        None => super::bigint::orient3d_sign([a, b, cc, d]),
+    }
+}
+
+/// The exact sign of `robust::insphere`, without a filter.
+fn insphere_exact(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> f64 {
+    match super::exact::insphere_sign([a, b, cc, d, e]) {
+        Some(s) => s,
+        None => super::bigint::insphere_sign([a, b, cc, d, e]),
+    }
+}
+
+/// The smallest and largest magnitudes of nonzero coordinates for which the floating-point
+/// filters are valid: no intermediate value of `insphere` (degree 5 in coordinate
+/// differences, which then lie in `{0} ∪ [2^-173, 2^121]`) underflows or overflows.
+pub const FILTER_MIN: f64 = f64::from_bits((1023 - 120) << 52); // 2^-120
+/// See [`FILTER_MIN`].
+pub const FILTER_MAX: f64 = f64::from_bits((1023 + 120) << 52); // 2^120
+
+/// Whether a coordinate is zero or within [`FILTER_MIN`, `FILTER_MAX`] in magnitude.
+#[inline(always)]
+pub fn coordinate_in_range(x: f64) -> bool {
+    x == 0.0 || (FILTER_MIN..=FILTER_MAX).contains(&x.abs())
+}
+
+#[inline(always)]
+fn in_range(pts: &[&[f64; 3]]) -> bool {
+    pts.iter()
+        .all(|p| p.iter().all(|&x| coordinate_in_range(x)))
+}
+
+/// [`orient`] for coordinates that satisfy [`coordinate_in_range`] (the caller checked them).
+#[inline(always)]
+pub(crate) fn orient_in_range(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3]) -> f64 {
     const EPS: f64 = f64::EPSILON / 2.0;
     const O3DERRBOUND_A: f64 = (7.0 + 56.0 * EPS) * EPS;
     let (adx, bdx, cdx) = (a[0] - d[0], b[0] - d[0], cc[0] - d[0]);
@@ -37,10 +83,7 @@ pub fn orient(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3]) -> f64 {
     if det > errbound || -det > errbound {
         return -det;
     }
-    match super::exact::orient3d_sign([a, b, cc, d]) {
-        Some(s) => -s,
-        None => -super::bigint::orient3d_sign([a, b, cc, d]),
-    }
+    -orient_exact(a, b, cc, d)
 }
 
 /// For a positively oriented `(a, b, c, d)`: positive iff `e` lies strictly inside their
@@ -48,16 +91,29 @@ pub fn orient(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3]) -> f64 {
 ///
 /// Evaluation: `robust`'s floating-point filter (its stage A, repeated here); when it cannot
 /// decide, exact integer arithmetic (see [`orient`]).
-#[inline(always)]
+#[inline]
 pub fn insphere(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> f64 {
+    if in_range(&[a, b, cc, d, e]) {
+        insphere_in_range(a, b, cc, d, e)
+    } else {
+        -insphere_exact(a, b, cc, d, e)
+    }
+}
+
+/// [`insphere`] for coordinates that satisfy [`coordinate_in_range`] (the caller checked them).
+#[inline(always)]
+pub(crate) fn insphere_in_range(
+    a: &[f64; 3],
+    b: &[f64; 3],
+    cc: &[f64; 3],
+    d: &[f64; 3],
+    e: &[f64; 3],
+) -> f64 {
     let det = insphere_filter(a, b, cc, d, e);
     if det != 0.0 {
         return -det;
     }
-    match super::exact::insphere_sign([a, b, cc, d, e]) {
-        Some(s) => -s,
-        None => -super::bigint::insphere_sign([a, b, cc, d, e]),
-    }
+    -insphere_exact(a, b, cc, d, e)
 }
 
 /// `robust::insphere`'s stage A: the floating-point determinant when its sign is certain,
@@ -261,6 +317,29 @@ mod tests {
             assert_eq!(ours > 0.0, theirs > 0.0, "{p:?}");
             assert_eq!(ours < 0.0, theirs < 0.0, "{p:?}");
         }
+    }
+
+    #[test]
+    fn filter_range_constants() {
+        assert_eq!(FILTER_MIN, 2f64.powi(-120));
+        assert_eq!(FILTER_MAX, 2f64.powi(120));
+        assert!(coordinate_in_range(0.0) && coordinate_in_range(-0.0));
+        assert!(!coordinate_in_range(f64::from_bits(1)));
+    }
+
+    #[test]
+    fn subnormal_input_skips_the_filter() {
+        // Found by cargo fuzz: the filter's error bound underflows here and it returned a wrong
+        // sign. Exact: a = (0, t, 0), b, c, d with t = 2^-1074.
+        let t = f64::from_bits(1);
+        let (a, b) = ([0.0, t, 0.0], [0.7499999999999999, 1.25, 0.0]);
+        let (cc, d) = (
+            [0.75, 0.25000000000000006, t],
+            [0.25, 0.5000000000000001, 0.0],
+        );
+        let exact = -super::super::bigint::orient3d_sign([&a, &b, &cc, &d]);
+        assert_ne!(exact, 0.0);
+        assert_eq!(orient(&a, &b, &cc, &d).signum(), exact);
     }
 
     #[test]
