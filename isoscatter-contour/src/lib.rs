@@ -38,7 +38,7 @@
 //!                  &mut surface, None)?;
 //! assert_eq!(report.projected as usize, surface.len());
 //! for p in &surface.points {
-//!     assert!(((p.position - sphere.center).norm() - 0.3).abs() <= 1e-6);
+//!     assert!(((p.position - sphere.center).norm() - 0.3).abs() <= params.tolerance);
 //! }
 //! # Ok::<(), isoscatter_contour::ContourError>(())
 //! ```

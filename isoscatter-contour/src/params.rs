@@ -10,14 +10,17 @@ use crate::error::ContourError;
 pub const DEFAULT_SPACING_PER_CELL: f64 = 1.0 / 3.0;
 
 /// The default projection tolerance, unit-cube units: every emitted point satisfies
-/// `|F(x) - iso| <= 1e-6 * |∇F(x)|` (a first-order distance of one millionth of the data's
-/// longest side).
+/// `|F(x) - iso| <= 1e-5 * |∇F(x)|`, a first-order distance of 1e-5 of the data's longest
+/// side to the interpolant's surface.
 ///
-/// The paper's threshold (0.01, 1 % of the domain) is coarse: on a sphere of radius 0.3 it
-/// lets points sit 0.01 off the surface, a third of a cell of the paper's buckyball grid.
-/// Newton converges quadratically, so the tight default costs about one extra iteration per
-/// sample (measured on the analytic sphere: 2.1 evaluations per sample at 1e-2, 3.0 at 1e-6).
-pub const DEFAULT_TOLERANCE: f64 = 1e-6;
+/// The paper's threshold (0.01, 1 % of the domain, a sixth of a binning cell of its
+/// buckyball) is coarse as a guarantee. Newton converges quadratically from the triangles, so
+/// the tight default is cheap. Measured on the buckyball analog (20,000 points, MpuField,
+/// 6,244 samples): Newton steps per emitted point 1.00 at 1e-2 and 1e-3, 1.08 at 1e-4, 1.45 at
+/// 1e-5, 1.79 at 1e-6, 1.97 at 1e-7 (one more field evaluation each for the normal); the
+/// distance to the generator's true surface is then the interpolant's own error (rms 1.14e-3,
+/// unchanged below 1e-4; 1.16e-3 at 1e-2).
+pub const DEFAULT_TOLERANCE: f64 = 1e-5;
 
 /// The default iteration limit of the Newton projection.
 pub const DEFAULT_MAX_ITERATIONS: u32 = 20;
@@ -58,7 +61,7 @@ pub struct ContourParams {
 
 impl ContourParams {
     /// The defaults for a binning grid of cell side `cell` (unit-cube units):
-    /// `spacing = cell / 3`, `tolerance = 1e-6`, 20 iterations, `max_travel = 2 cell`.
+    /// `spacing = cell / 3`, `tolerance = 1e-5`, 20 iterations, `max_travel = 2 cell`.
     pub fn for_cell_size(cell: f64) -> Self {
         Self {
             spacing: cell * DEFAULT_SPACING_PER_CELL,

@@ -1,0 +1,235 @@
+//! The one-call pipeline: `ScatteredData` → `Normalization::fit` → unit positions → `Octree`
+//! → `BinningGrid` → `MpuField` → `Stencils` → contour → the caller's coordinates.
+
+use crate::error::Error;
+use crate::report::{Report, Timings};
+use isoscatter_contour::{run, ContourParams, ProgressFn, Sink, Surface};
+use isoscatter_core::{
+    BinningGrid, InUnitCube, Normalization, Octree, Params, Point3, ScalarField, ScatteredData,
+};
+use isoscatter_interp::{MpuField, MpuOptions};
+use isoscatter_mesh::stencil::Stencils;
+use std::time::Instant;
+
+/// Options of a run beyond the method's [`Params`].
+#[derive(Default)]
+#[non_exhaustive]
+pub struct Options<'a> {
+    /// Also emit the marching-tetrahedra triangles with projected vertices.
+    pub triangles: bool,
+    /// Called after each batch of stencils; return `ControlFlow::Break(())` to cancel.
+    pub progress: Option<&'a mut ProgressFn<'a>>,
+    /// Contour parameters replacing the ones derived from [`Params`] (spacing, tolerance,
+    /// limits); lengths in unit-cube units.
+    pub contour: Option<ContourParams>,
+}
+
+impl std::fmt::Debug for Options<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Options")
+            .field("triangles", &self.triangles)
+            .field("progress", &self.progress.is_some())
+            .field("contour", &self.contour)
+            .finish()
+    }
+}
+
+/// Extracts the isosurfaces `F = iso` for every `iso` of `isovalues` from `data` by the
+/// paper's method, into memory.
+///
+/// # Errors
+/// [`Error`] from the stage that failed: parameters out of range, the interpolant, the domain
+/// cover, or the contouring. An isovalue outside the data's range is not an error: its
+/// surface is empty and [`Report::messages`] says why.
+///
+/// # Examples
+/// ```
+/// use isoscatter::{core::datasets, Params, Point3, ScatteredData};
+/// let pts = datasets::uniform_cube(3000, 1);
+/// let vals = pts.iter().map(|p| (p - Point3::new(0.5, 0.5, 0.5)).norm()).collect();
+/// let data = ScatteredData::new(pts, vals)?;
+/// let (surface, report) = isoscatter::extract(&data, &[0.3], &Params::default())?;
+/// assert!(surface.len() > 100);
+/// assert_eq!(report.data_points, 3000);
+/// # Ok::<(), isoscatter::Error>(())
+/// ```
+pub fn extract(
+    data: &ScatteredData,
+    isovalues: &[f64],
+    params: &Params,
+) -> Result<(Surface, Report), Error> {
+    let mut surface = Surface::new();
+    let report = extract_into(data, isovalues, params, &mut surface, Options::default())?;
+    Ok((surface, report))
+}
+
+/// As [`extract`], streaming the surface into `sink` in a fixed order (independent of the
+/// number of threads), with [`Options`].
+///
+/// # Errors
+/// As [`extract`]; the sink's own errors and cancellation come as [`Error::Contour`].
+pub fn extract_into<S: Sink + ?Sized>(
+    data: &ScatteredData,
+    isovalues: &[f64],
+    params: &Params,
+    sink: &mut S,
+    options: Options<'_>,
+) -> Result<Report, Error> {
+    params.validate()?;
+    let t0 = Instant::now();
+    let pre = Prepared::new(data, params)?;
+    let t1 = Instant::now();
+    let field = MpuField::from_octree(&pre.tree, data.values(), params, &MpuOptions::default())?;
+    let rbf = t1.elapsed().as_secs_f64();
+    let local_rbfs = field.stats().local_count;
+    let mut report = pre.contour(data, &field, isovalues, params, sink, options)?;
+    report.local_rbfs = local_rbfs;
+    report.timings.local_rbf = rbf;
+    report.timings.preprocess += rbf;
+    report.timings.total = t0.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+/// As [`extract_into`] with the caller's own field instead of the paper's interpolant:
+/// `field` is in the caller's coordinates (it is seen from the unit cube through
+/// [`InUnitCube`]). The data still give the binning grid, the stencils' points and their
+/// values (the tetrahedra's vertex values); `field` values the filler points and carries the
+/// projection.
+///
+/// # Errors
+/// As [`extract_into`].
+///
+/// # Examples
+/// ```
+/// use isoscatter::{core::analytic::SphereDistance, core::datasets, Params, Point3, ScatteredData, Surface};
+/// let sphere = SphereDistance { center: Point3::new(0.5, 0.5, 0.5), radius: 0.3 };
+/// let pts = datasets::uniform_cube(2000, 3);
+/// let vals = pts.iter().map(|p| isoscatter::ScalarField::value(&sphere, p)).collect();
+/// let data = ScatteredData::new(pts, vals)?;
+/// let mut surface = Surface::new();
+/// isoscatter::extract_with_field(&data, &sphere, &[0.0], &Params::default(), &mut surface,
+///                                Default::default())?;
+/// for p in &surface.points {
+///     assert!(((p.position - sphere.center).norm() - 0.3).abs() < 1e-5);
+/// }
+/// # Ok::<(), isoscatter::Error>(())
+/// ```
+pub fn extract_with_field<F: ScalarField, S: Sink + ?Sized>(
+    data: &ScatteredData,
+    field: &F,
+    isovalues: &[f64],
+    params: &Params,
+    sink: &mut S,
+    options: Options<'_>,
+) -> Result<Report, Error> {
+    params.validate()?;
+    let t0 = Instant::now();
+    let pre = Prepared::new(data, params)?;
+    let unit_field = InUnitCube {
+        field,
+        map: pre.norm,
+    };
+    let mut report = pre.contour(data, &unit_field, isovalues, params, sink, options)?;
+    report.timings.total = t0.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+/// The data normalized, its octree and binning grid.
+struct Prepared {
+    norm: Normalization,
+    unit: Vec<Point3>,
+    tree: Octree,
+    grid: BinningGrid,
+    octree_seconds: f64,
+}
+
+impl Prepared {
+    fn new(data: &ScatteredData, params: &Params) -> Result<Self, Error> {
+        let t = Instant::now();
+        let norm = Normalization::fit(&data.bounds());
+        let unit: Vec<Point3> = data.positions().iter().map(|p| norm.to_unit(p)).collect();
+        let tree = Octree::new(&unit);
+        let grid = BinningGrid::new(&tree, &params.binning)?;
+        Ok(Self {
+            norm,
+            unit,
+            tree,
+            grid,
+            octree_seconds: t.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// Regularization and the marching stencil with `field` (unit-cube coordinates).
+    fn contour<F: ScalarField, S: Sink + ?Sized>(
+        &self,
+        data: &ScatteredData,
+        field: &F,
+        isovalues: &[f64],
+        params: &Params,
+        sink: &mut S,
+        options: Options<'_>,
+    ) -> Result<Report, Error> {
+        let grid = &self.grid;
+        let t = Instant::now();
+        let stencils = Stencils::new(grid, &self.unit, data.values(), field, params.stencil_width)?;
+        let regularization = t.elapsed().as_secs_f64();
+        let (lo, hi) = data.value_range();
+        let cp = options.contour.unwrap_or_else(|| {
+            let mut cp = ContourParams::for_cell_size(grid.cell_size());
+            if let Some(h) = params.spacing {
+                cp.spacing = h;
+            }
+            cp.tolerance = params.newton_tol;
+            cp.max_iterations = params.newton_max_iterations;
+            // A gradient a trillionth of the data's range per unit length is no gradient.
+            cp.min_gradient = 1e-12 * (hi - lo);
+            cp
+        });
+        let mut cp = cp;
+        cp.triangles |= options.triangles;
+        let mut messages = Vec::new();
+        for &iso in isovalues {
+            if iso.is_finite() && !(lo..=hi).contains(&iso) {
+                messages.push(format!(
+                    "isovalue {iso} lies outside the data's range [{lo}, {hi}]: its surface is empty"
+                ));
+            }
+        }
+        let t = Instant::now();
+        let contour = run(
+            &stencils,
+            field,
+            isovalues,
+            &cp,
+            &self.norm,
+            sink,
+            options.progress,
+        )?;
+        let isosurface = t.elapsed().as_secs_f64();
+        let preprocess = self.octree_seconds + regularization;
+        Ok(Report {
+            timings: Timings {
+                octree: self.octree_seconds,
+                local_rbf: 0.0,
+                regularization,
+                preprocess,
+                isosurface,
+                total: 0.0,
+            },
+            data_points: data.len(),
+            duplicates_merged: data.duplicates().merged,
+            local_rbfs: 0,
+            empty_cells: grid.interior_empty_count(),
+            regularization_evaluations: stencils.regularization().evaluations(),
+            binning_level: grid.level(),
+            median_level: grid.median_level(),
+            grid_dims: grid.dims(),
+            cell_size: grid.cell_size(),
+            spacing: cp.spacing,
+            tolerance: cp.tolerance,
+            isovalues: isovalues.to_vec(),
+            contour,
+            messages,
+        })
+    }
+}

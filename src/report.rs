@@ -1,0 +1,63 @@
+//! [`Report`]: the paper's Table 1 for one run, and every count of the pipeline.
+
+use isoscatter_contour::ContourReport;
+
+/// The timings of the paper's Table 1, wall-clock seconds.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Timings {
+    /// Normalization, octree and binning grid ("octree construction").
+    pub octree: f64,
+    /// The interpolant: node placement, local RBF fits, evaluation layout ("local RBF
+    /// construction"); 0 for a field given by the caller.
+    pub local_rbf: f64,
+    /// Stencil plan and the interpolated values of the filler and corner points
+    /// ("regularization").
+    pub regularization: f64,
+    /// The sum of the three ("preprocess total").
+    pub preprocess: f64,
+    /// Building, tetrahedrizing, contouring and projecting every stencil, and the sink
+    /// ("isosurface generation").
+    pub isosurface: f64,
+    /// Everything.
+    pub total: f64,
+}
+
+/// What a run did: the paper's Table 1 (timings and counts), the binning grid and stencil
+/// sizes, and every count of the contouring (samples, projected points, drops by reason).
+/// Plain public fields, serializable (serde) so that a tool can write it as JSON.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[non_exhaustive]
+pub struct Report {
+    /// The timings.
+    pub timings: Timings,
+    /// Data points after merging duplicates ("number of data points").
+    pub data_points: usize,
+    /// Points removed by merging duplicate coordinates.
+    pub duplicates_merged: usize,
+    /// Local interpolants ("number of local RBFs"); 0 for a field given by the caller.
+    pub local_rbfs: usize,
+    /// Empty cells inside the layer, each filled with an interpolated point ("number of
+    /// empty cells").
+    pub empty_cells: usize,
+    /// Interpolant evaluations made by the regularization (fillers and corner points).
+    pub regularization_evaluations: usize,
+    /// The binning level `l_b` in use.
+    pub binning_level: u8,
+    /// The level the median rule gave (before the guards).
+    pub median_level: u8,
+    /// Binning cells per axis, the layer included.
+    pub grid_dims: [usize; 3],
+    /// The binning cell side, unit-cube units.
+    pub cell_size: f64,
+    /// The sample spacing `h` used, unit-cube units.
+    pub spacing: f64,
+    /// The projection tolerance used, unit-cube units.
+    pub tolerance: f64,
+    /// The isovalues.
+    pub isovalues: Vec<f64>,
+    /// The contouring's counts (stencils, stencil sizes, tetrahedra, triangles, samples,
+    /// projected points, drops by reason) and its worker-time split.
+    pub contour: ContourReport,
+    /// Notes for the user (an isovalue outside the data's range, for instance).
+    pub messages: Vec<String>,
+}

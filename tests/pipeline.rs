@@ -1,0 +1,250 @@
+//! End-to-end tests of the facade: scattered data → MpuField → stencils → surface, measured
+//! against the true surfaces (sphere, Marschner–Lobb), the guarantee against the interpolant
+//! itself, determinism across thread counts, the user-field form, errors and the report.
+
+use isoscatter::core::analytic::{MarschnerLobb, TorusDistance};
+use isoscatter::core::datasets::{self, Rng};
+use isoscatter::{
+    extract, extract_into, extract_with_field, Error, InWorld, MpuField, Options, Params, Point3,
+    ScalarField, ScatteredData, Surface, Vector3,
+};
+use std::ops::ControlFlow;
+
+fn sphere_data(n: usize, seed: u64) -> ScatteredData {
+    let c = Point3::new(0.5, 0.5, 0.5);
+    let pts = datasets::uniform_cube(n, seed);
+    let vals = pts.iter().map(|p| (p - c).norm()).collect();
+    ScatteredData::new(pts, vals).unwrap()
+}
+
+fn rms_p99(mut d: Vec<f64>) -> (f64, f64) {
+    d.sort_by(f64::total_cmp);
+    let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
+    (rms, d[d.len() * 99 / 100])
+}
+
+#[test]
+fn sphere_from_scattered_samples() {
+    let data = sphere_data(20_000, 1);
+    let params = Params::default();
+    let (surf, rep) = extract(&data, &[0.3], &params).unwrap();
+    let c = Point3::new(0.5, 0.5, 0.5);
+    assert!(surf.len() > 2000, "{}", surf.len());
+    let (rms, p99) = rms_p99(
+        surf.points
+            .iter()
+            .map(|p| ((p.position - c).norm() - 0.3).abs())
+            .collect(),
+    );
+    eprintln!("sphere: rms {rms:.2e} p99 {p99:.2e}, {} points", surf.len());
+    // The interpolant's own error dominates (the projection is exact to newton_tol).
+    assert!(rms < 1e-3 && p99 < 3e-3, "rms {rms}, p99 {p99}");
+    // Normals agree with the sphere's.
+    for p in &surf.points {
+        assert!(p.normal.dot(&(p.position - c).normalize()) > 0.99);
+    }
+    // Every point carries the guarantee on the interpolant itself (unit-cube units).
+    let field = MpuField::build(&data, &params).unwrap();
+    let map = *field.normalization();
+    for p in &surf.points {
+        let (f, g) = field.value_and_gradient(&map.to_unit(&p.position));
+        assert!((f - 0.3).abs() <= params.newton_tol * g.norm() * (1.0 + 1e-9));
+    }
+    // No holes: 20 000 points on the true sphere each have an output point within 2h.
+    let h = rep.spacing; // unit-cube units = world units here (data span ~1)
+    let h_world = map.length_to_world(h);
+    let mut r = Rng::new(5);
+    let pts: Vec<Point3> = surf.points.iter().map(|p| p.position).collect();
+    let cell = 2.0 * h_world;
+    let mut grid = std::collections::HashMap::<[i64; 3], Vec<Point3>>::new();
+    let key = |p: &Point3| [0, 1, 2].map(|a| (p[a] / cell).floor() as i64);
+    for p in &pts {
+        grid.entry(key(p)).or_default().push(*p);
+    }
+    for _ in 0..20_000 {
+        let d = Vector3::new(r.normal(), r.normal(), r.normal()).normalize();
+        let t = c + d * 0.3;
+        let k = key(&t);
+        let mut found = false;
+        'o: for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(v) = grid.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
+                        if v.iter().any(|q| (q - t).norm() <= cell) {
+                            found = true;
+                            break 'o;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(found, "hole near {t:?}");
+    }
+    assert_eq!(rep.contour.dropped.total(), 0, "{:?}", rep.contour.dropped);
+}
+
+#[test]
+fn marschner_lobb_from_scattered_samples() {
+    // 60 000 uniform samples of Marschner–Lobb on [-1, 1]³, isovalue 0.5.
+    let ml = MarschnerLobb::default();
+    let pts: Vec<Point3> = datasets::uniform_cube(60_000, 3)
+        .iter()
+        .map(|p| Point3::from(p.coords * 2.0 - Vector3::repeat(1.0)))
+        .collect();
+    let vals = pts.iter().map(|p| ml.value(p)).collect();
+    let data = ScatteredData::new(pts, vals).unwrap();
+    let (surf, rep) = extract(&data, &[0.5], &Params::default()).unwrap();
+    assert!(surf.len() > 2000);
+    let (rms, p99) = rms_p99(
+        surf.points
+            .iter()
+            .map(|p| {
+                let (f, g) = ml.value_and_gradient(&p.position);
+                (f - 0.5).abs() / g.norm()
+            })
+            .collect(),
+    );
+    eprintln!(
+        "ML: rms {rms:.2e} p99 {p99:.2e} (world units, domain side 2), {} points, {:?}",
+        surf.len(),
+        rep.contour.dropped
+    );
+    // Measured rms 2.0e-2, p99 9.3e-2: 60 000 samples resolve the ripples (wavelength 1/6)
+    // with about three samples per wavelength, so the interpolant's surface is rough.
+    assert!(rms < 0.03 && p99 < 0.14, "rms {rms}, p99 {p99}");
+}
+
+fn bits(s: &Surface) -> Vec<u64> {
+    s.points
+        .iter()
+        .flat_map(|p| {
+            [
+                p.position.x,
+                p.position.y,
+                p.position.z,
+                p.normal.x,
+                p.normal.y,
+                p.normal.z,
+                p.radius,
+            ]
+            .map(f64::to_bits)
+        })
+        .collect()
+}
+
+#[test]
+fn one_and_two_threads_give_identical_output() {
+    let data = sphere_data(8_000, 9);
+    let pool = |k| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(k)
+            .build()
+            .unwrap()
+    };
+    let run = || extract(&data, &[0.2, 0.35], &Params::default()).unwrap();
+    let (a, ra) = pool(1).install(run);
+    let (b, rb) = pool(2).install(run);
+    assert!(!a.is_empty());
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(ra.contour.samples, rb.contour.samples);
+    assert_eq!(ra.contour.dropped, rb.contour.dropped);
+}
+
+#[test]
+fn a_user_field_is_used_for_projection() {
+    let t = TorusDistance {
+        center: Point3::new(2.0, -1.0, 0.5),
+        major: 1.0,
+        minor: 0.35,
+    };
+    let mut r = Rng::new(4);
+    let pts: Vec<Point3> = (0..8000)
+        .map(|_| Point3::new(r.range(0.5, 3.5), r.range(-2.5, 0.5), r.range(-0.5, 1.5)))
+        .collect();
+    let vals = pts.iter().map(|p| t.value(p)).collect();
+    let data = ScatteredData::new(pts, vals).unwrap();
+    let params = Params::default();
+    let mut surf = Surface::new();
+    let mut o = Options::default();
+    o.triangles = true;
+    let rep = extract_with_field(&data, &t, &[0.0], &params, &mut surf, o).unwrap();
+    assert_eq!(rep.local_rbfs, 0);
+    assert!(surf.len() > 1000 && !surf.triangles.is_empty());
+    // World span 3: the unit-cube tolerance is 3 × newton_tol in world units.
+    for p in &surf.points {
+        assert!(t.value(&p.position).abs() <= 3.0 * params.newton_tol * (1.0 + 1e-9));
+    }
+    for tri in &surf.triangles {
+        for v in &tri.vertices {
+            assert!(t.value(v).abs() <= 3.0 * params.newton_tol * (1.0 + 1e-9));
+        }
+    }
+}
+
+#[test]
+fn errors_messages_and_cancellation() {
+    let data = sphere_data(3000, 2);
+    let mut bad = Params::default();
+    bad.newton_tol = -1.0;
+    assert!(matches!(extract(&data, &[0.3], &bad), Err(Error::Data(_))));
+    let e = extract(&data, &[f64::NAN], &Params::default()).unwrap_err();
+    assert!(matches!(e, Error::Contour(_)));
+    assert!(std::error::Error::source(&e).is_some());
+    // Outside the range: empty, with a message.
+    let (s, rep) = extract(&data, &[7.0], &Params::default()).unwrap();
+    assert!(s.is_empty());
+    assert_eq!(rep.messages.len(), 1);
+    // Cancellation from the progress callback.
+    let mut cb = |_: &isoscatter::Progress| ControlFlow::Break(());
+    let mut o = Options::default();
+    o.progress = Some(&mut cb);
+    let mut c = isoscatter::contour::ContourParams::for_cell_size(0.1);
+    c.batch_size = 1;
+    o.contour = Some(c);
+    let r = extract_into(&data, &[0.3], &Params::default(), &mut Surface::new(), o);
+    assert!(
+        matches!(
+            r,
+            Err(Error::Contour(
+                isoscatter::contour::ContourError::Cancelled { .. }
+            ))
+        ),
+        "{r:?}"
+    );
+}
+
+#[test]
+fn the_report_has_table_1_and_serializes() {
+    let data = sphere_data(5000, 8);
+    let (s, rep) = extract(&data, &[0.3], &Params::default()).unwrap();
+    assert_eq!(rep.data_points, 5000);
+    assert!(rep.local_rbfs > 0);
+    assert_eq!(rep.contour.projected as usize, s.len());
+    assert_eq!(
+        rep.contour.samples,
+        rep.contour.projected + rep.contour.dropped.total()
+    );
+    assert!(rep.contour.stencils > 0 && rep.contour.tets > 0 && rep.contour.triangles > 0);
+    let t = &rep.timings;
+    assert!((t.preprocess - (t.octree + t.local_rbf + t.regularization)).abs() < 1e-9);
+    let json = serde_json::to_value(&rep).unwrap();
+    for k in [
+        "timings",
+        "data_points",
+        "local_rbfs",
+        "empty_cells",
+        "binning_level",
+        "contour",
+    ] {
+        assert!(json.get(k).is_some(), "{k}");
+    }
+    assert!(json["contour"]["dropped"].get("not_converged").is_some());
+    // InWorld is re-exported for users who evaluate the interpolant themselves.
+    let f = MpuField::build(&data, &Params::default()).unwrap();
+    let w = InWorld {
+        field: &f,
+        map: *f.normalization(),
+    };
+    let v = w.value(&data.positions()[0]);
+    assert!((v - data.values()[0]).abs() < 1e-6);
+}
