@@ -17,7 +17,8 @@ pub enum HardyConstant {
 /// The parameters of the method. Lengths are in unit-cube units (the data's longest side is
 /// 1, see [`Normalization`](crate::Normalization)) unless a field says otherwise.
 ///
-/// `Params::default()` and [`Params::paper`] give the paper's values where the paper gives one.
+/// [`Params::paper`] gives the paper's values where the paper gives one; `Params::default()` the same
+/// except a tighter Newton tolerance (`newton_tol` 1e-5: the paper's 0.01 is 1 % of the domain).
 ///
 /// # Examples
 /// ```
@@ -39,7 +40,9 @@ pub struct Params {
     /// A node whose sphere holds fewer points grows its radius until it holds this many
     /// (MPU: 15).
     pub min_rbf_points: usize,
-    /// Newton projection stops when a step moves less than this (paper: 0.01).
+    /// Newton projection stops when the next step would move less than this: every emitted
+    /// point `x` satisfies `|F(x) - iso| <= newton_tol * |grad F(x)|` (paper: 0.01, coarse;
+    /// default 1e-5, see the contouring crate's `DEFAULT_TOLERANCE`).
     pub newton_tol: f64,
     /// Newton projection gives up (and drops the sample) after this many steps.
     pub newton_max_iterations: u32,
@@ -53,8 +56,12 @@ pub struct Params {
 }
 
 impl Default for Params {
+    /// The paper's parameters, except a tighter Newton tolerance (1e-5 instead of 0.01).
     fn default() -> Self {
-        Self::paper()
+        Self {
+            newton_tol: 1e-5,
+            ..Self::paper()
+        }
     }
 }
 
