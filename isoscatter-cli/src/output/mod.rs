@@ -1,8 +1,12 @@
 //! Writing results: files written under a temporary name and renamed when complete, and the
-//! streaming PLY writer of surface points.
+//! streaming PLY writers of surface points and triangle soups, and the pipeline's sink.
 
 mod atomic;
+mod mesh;
 mod ply;
+mod sink;
 
 pub use atomic::AtomicFile;
+pub use mesh::PlyMeshWriter;
 pub use ply::{PlyPointWriter, SurfacePoint, PLY_PROPERTIES};
+pub use sink::PlySink;

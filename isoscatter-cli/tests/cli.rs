@@ -1,0 +1,184 @@
+//! The command line run in process with `run_with` (messages captured), and through the real
+//! binary for the demo and an error path.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use isoscatter::core::datasets;
+use isoscatter_cli::output::{PlyPointWriter, SurfacePoint};
+use isoscatter_cli::run_with;
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("isoscatter-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs the command line; returns (exit code, stdout, stderr).
+fn cli(args: &[&str]) -> (i32, String, String) {
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let mut all = vec!["isoscatter"];
+    all.extend_from_slice(args);
+    let code = run_with(all, &mut out, &mut err);
+    (
+        code,
+        String::from_utf8(out).unwrap(),
+        String::from_utf8(err).unwrap(),
+    )
+}
+
+fn bucky_csv(d: &std::path::Path, n: usize) -> PathBuf {
+    let data = datasets::Buckyball::new().sample(n, 3);
+    let mut s = String::from("x,y,z,rho\n");
+    for (p, v) in data.positions().iter().zip(data.values()) {
+        s.push_str(&format!("{},{},{},{}\n", p.x, p.y, p.z, v));
+    }
+    let path = d.join("bucky.csv");
+    std::fs::write(&path, s).unwrap();
+    path
+}
+
+#[test]
+fn info_describes_the_data() {
+    let d = dir("info");
+    let csv = bucky_csv(&d, 3000);
+    let (code, out, err) = cli(&["info", csv.to_str().unwrap(), "--columns", "x,y,z,rho"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("points               3000 (3000 given)"),
+        "{out}"
+    );
+    assert!(out.contains("binning level"), "{out}");
+    let (code, out, _) = cli(&[
+        "info",
+        csv.to_str().unwrap(),
+        "--columns",
+        "x,y,z,rho",
+        "--json",
+    ]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["points"], 3000);
+    assert!(v["value_range"][1].as_f64().unwrap() > datasets::buckyball::ISOVALUE);
+}
+
+#[test]
+fn usage_errors_exit_2_and_failures_exit_1() {
+    let d = dir("errors");
+    let (code, _, err) = cli(&["extract", "x.csv", "-o", "y.ply"]);
+    assert_eq!(code, 2, "missing --iso");
+    assert!(err.contains("--iso"), "{err}");
+    assert_eq!(cli(&["frobnicate"]).0, 2);
+    assert_eq!(cli(&["--help"]).0, 0);
+    let bad = d.join("bad.csv");
+    std::fs::write(&bad, "x,y,z,value\n0,0,0,1\n1,0,0,1\n0,1,0,oops\n").unwrap();
+    let (code, _, err) = cli(&["info", bad.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("bad.csv: line 4, field 4: column `value`: `oops` is not a number"),
+        "{err}"
+    );
+    let flat = d.join("flat.xyz");
+    std::fs::write(&flat, "0 0 0 1\n1 0 0 2\n0 1 0 3\n1 1 0 4\n").unwrap();
+    let (code, _, err) = cli(&["info", flat.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(err.contains("coplanar"), "{err}");
+    let few = d.join("few.xyz");
+    std::fs::write(&few, "0 0 0 1\n1 0 0 2\n0 1 0 3\n").unwrap();
+    let (code, _, err) = cli(&["info", few.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(err.contains("at least 4"), "{err}");
+    let (code, _, err) = cli(&["info", "/nonexistent/data.csv"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("/nonexistent/data.csv"), "{err}");
+    let (code, _, err) = cli(&["info", few.to_str().unwrap(), "--format", "xls"]);
+    assert_eq!(code, 2, "{err}");
+}
+
+#[test]
+fn render_command_writes_a_png() {
+    let d = dir("render");
+    let ply = d.join("s.ply");
+    let mut w = PlyPointWriter::create(&ply, &[]).unwrap();
+    for i in 0..4000 {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / 4000.0;
+        let s = (1.0 - z * z).sqrt();
+        let t = 2.39996 * i as f64;
+        let n = [s * t.cos(), s * t.sin(), z];
+        w.push(&SurfacePoint {
+            position: n,
+            normal: n,
+            radius: 0.04,
+            value: 0.0,
+        })
+        .unwrap();
+    }
+    w.finish().unwrap();
+    let png = d.join("s.png");
+    let (code, out, err) = cli(&[
+        "render",
+        ply.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "120x90",
+        "--view",
+        "-z",
+        "--color",
+        "uniform",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("4000 points"), "{out}");
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+    let r = dec.read_info().unwrap();
+    assert_eq!((r.info().width, r.info().height), (120, 90));
+    assert_eq!(
+        cli(&[
+            "render",
+            ply.to_str().unwrap(),
+            "-o",
+            "x.png",
+            "--size",
+            "12"
+        ])
+        .0,
+        2
+    );
+    assert_eq!(
+        cli(&[
+            "render",
+            ply.to_str().unwrap(),
+            "-o",
+            "x.png",
+            "--color",
+            "red"
+        ])
+        .0,
+        2
+    );
+}
+
+#[test]
+fn binary_reports_errors_with_exit_code_1() {
+    let d = dir("bin");
+    let bad = d.join("bad.ply");
+    std::fs::write(
+        &bad,
+        "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n\
+         property float z\nproperty float value\nend_header\n1 2 3 4\n",
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_isoscatter"))
+        .args(["info", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.ply") && err.contains("line"), "{err}");
+    assert!(out.stdout.is_empty());
+    let out = Command::new(env!("CARGO_BIN_EXE_isoscatter"))
+        .args(["render"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
