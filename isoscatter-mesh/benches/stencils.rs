@@ -6,7 +6,8 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use isoscatter_core::analytic::Gyroid;
 use isoscatter_core::{datasets, BinningGrid, Octree, Params, Point3, ScalarField};
-use isoscatter_mesh::stencil::Stencils;
+use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
+use rayon::prelude::*;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -49,6 +50,23 @@ fn report(c: &Case, width: usize) {
         tets.iter().max().unwrap(),
         t_reg.as_secs_f64(),
         t_tet.as_secs_f64(),
+    );
+    // Only the stencils that marching tetrahedra needs for the isovalue 0.
+    let t2 = Instant::now();
+    let kept = (0..st.len())
+        .into_par_iter()
+        .map_init(StencilWorkspace::new, |ws, id| {
+            st.build_if(id, ws, |w| straddles(&w.values, &[0.0]))
+                .unwrap()
+                .map_or(0, |v| v.tets.len())
+        })
+        .collect::<Vec<usize>>();
+    eprintln!(
+        "{} w {width}: straddling iso 0: {} stencils, {} tets, {:.3} s (one run)",
+        c.name,
+        kept.iter().filter(|&&n| n > 0).count(),
+        kept.iter().sum::<usize>(),
+        t2.elapsed().as_secs_f64()
     );
 }
 

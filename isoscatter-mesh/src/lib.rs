@@ -21,6 +21,6 @@ pub mod stencil;
 pub use delaunay::{Delaunay3, DelaunayError};
 pub use error::MeshError;
 pub use stencil::{
-    axis_windows, kuhn_lattice_tets, Regularization, Stencil, StencilPlan, StencilStats,
+    axis_windows, kuhn_lattice_tets, straddles, Regularization, Stencil, StencilPlan, StencilStats,
     StencilView, StencilWorkspace, Stencils,
 };

@@ -500,3 +500,38 @@ fn stencils_are_deterministic_and_sane() {
         .zip(&a)
         .all(|(s, (p, t))| &s.points == p && &s.tets == t));
 }
+
+/// `build_if` tetrahedrizes exactly the stencils its predicate keeps, as `build` would, and
+/// `straddles` follows the `>= iso` tie rule.
+#[test]
+fn build_if_skips_what_it_is_told_to() {
+    use isoscatter_mesh::stencil::{straddles, StencilWorkspace};
+    assert!(straddles(&[0.0, 1.0], &[1.0]));
+    assert!(!straddles(&[1.0, 1.0], &[1.0]));
+    assert!(!straddles(&[0.0, 0.5], &[1.0]));
+    assert!(straddles(&[0.0, 0.5], &[1.0, 0.25]));
+    assert!(!straddles(&[], &[0.0]));
+    let pts = datasets::clustered_cube(3000, 10);
+    let tree = Octree::new(&pts);
+    let grid = BinningGrid::new(&tree, &BinningRule::default()).unwrap();
+    let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
+    let st = Stencils::new(&grid, &pts, &vals, &FIELD, 3).unwrap();
+    let (mut a, mut b) = (StencilWorkspace::new(), StencilWorkspace::new());
+    let mut kept = 0;
+    for id in 0..st.len() {
+        let full = st.build(id, &mut a).unwrap();
+        let keep = straddles(full.values, &[0.3]);
+        match st
+            .build_if(id, &mut b, |w| straddles(&w.values, &[0.3]))
+            .unwrap()
+        {
+            Some(v) => {
+                assert!(keep);
+                assert_eq!((v.points, v.tets), (full.points, full.tets));
+                kept += 1;
+            }
+            None => assert!(!keep),
+        }
+    }
+    assert!(kept > 0 && kept < st.len());
+}

@@ -66,6 +66,13 @@
 //! assert!(owned.contains(&q));
 //! assert!(ws.points.iter().any(|p| *p == owned.min) && ws.points.iter().any(|p| *p == owned.max));
 //!
+//! // Its local tetrahedrization (right-handed tetrahedra indexing `points`).
+//! let view = stencils.build(id, &mut ws)?;
+//! assert!(view.owns(&q) && !view.tets.is_empty());
+//!
+//! // All stencils in parallel, results in stencil order whatever the thread count.
+//! let tets: Vec<usize> = stencils.par_map(|v| v.tets.len())?;
+//! assert_eq!(tets.len(), stencils.len());
 //! let stats = stencils.stats();
 //! assert!(stats.max_points < 27 * 64 + 8);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -229,6 +236,19 @@ pub struct Stencils<'a, F: ScalarField> {
     max_points_per_cell: Option<usize>,
     /// Kuhn tetrahedrizations of the window shapes of the plan (cells per axis).
     templates: Vec<([usize; 3], Vec<[u32; 4]>)>,
+}
+
+/// Whether marching tetrahedra can find any isosurface among points with these `values`: for
+/// some isovalue, some value is `>= iso` and some `< iso` (the contouring's tie rule: a vertex
+/// is inside when its value is `>= iso`). When it is false, no tetrahedron over these points
+/// meets any of the isosurfaces.
+pub fn straddles(values: &[f64], isovalues: &[f64]) -> bool {
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            (l.min(v), h.max(v))
+        });
+    isovalues.iter().any(|&iso| lo < iso && hi >= iso)
 }
 
 /// The Kuhn (Freudenthal) tetrahedrization of an `n[0] × n[1] × n[2]` lattice of points
@@ -544,7 +564,58 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
         id: usize,
         ws: &'w mut StencilWorkspace,
     ) -> Result<StencilView<'w>, MeshError> {
-        let tets: &[[u32; 4]] = if self.gather_points(id, ws)? {
+        let has_data = self.gather_points(id, ws)?;
+        self.tetrahedrize(id, has_data, ws)
+    }
+
+    /// Gathers stencil `id` and tetrahedrizes it only if `keep` accepts its points: the
+    /// tetrahedrization is most of a stencil's cost, and a caller often knows from the values
+    /// alone that it needs none (see [`straddles`]: no tetrahedron of a stencil whose values
+    /// all lie on one side of every isovalue meets the isosurface).
+    ///
+    /// # Errors
+    /// As [`build`](Self::build).
+    ///
+    /// # Examples
+    /// ```
+    /// # use isoscatter_core::{analytic::SphereDistance, datasets, BinningGrid, Octree, Params, Point3};
+    /// # use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
+    /// # let pts = datasets::uniform_cube(2_000, 7);
+    /// # let field = SphereDistance { center: Point3::new(0.5, 0.5, 0.5), radius: 0.3 };
+    /// # let vals: Vec<f64> = pts.iter().map(|p| (p - field.center).norm() - field.radius).collect();
+    /// # let grid = BinningGrid::new(&Octree::new(&pts), &Params::default().binning)?;
+    /// let stencils = Stencils::new(&grid, &pts, &vals, &field, 3)?;
+    /// let mut ws = StencilWorkspace::new();
+    /// let mut built = 0;
+    /// for id in 0..stencils.len() {
+    ///     if let Some(view) = stencils.build_if(id, &mut ws, |w| straddles(&w.values, &[0.0]))? {
+    ///         built += 1;
+    ///         assert!(!view.tets.is_empty());
+    ///     }
+    /// }
+    /// assert!(0 < built && built < stencils.len());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn build_if<'w>(
+        &self,
+        id: usize,
+        ws: &'w mut StencilWorkspace,
+        keep: impl FnOnce(&StencilWorkspace) -> bool,
+    ) -> Result<Option<StencilView<'w>>, MeshError> {
+        let has_data = self.gather_points(id, ws)?;
+        if !keep(ws) {
+            return Ok(None);
+        }
+        self.tetrahedrize(id, has_data, ws).map(Some)
+    }
+
+    fn tetrahedrize<'w>(
+        &self,
+        id: usize,
+        has_data: bool,
+        ws: &'w mut StencilWorkspace,
+    ) -> Result<StencilView<'w>, MeshError> {
+        let tets: &[[u32; 4]] = if has_data {
             ws.delaunay
                 .triangulate(&ws.points)
                 .map_err(|source| MeshError::Delaunay {
