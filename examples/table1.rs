@@ -2,6 +2,7 @@
 //! accuracy of the surface against the generators' exact fields.
 //!
 //! `cargo run --release --example table1 -- [buckyball|silicium|head|all] [newton_tol] [spacing_per_cell]`
+//! (environment `STENCIL_WIDTH=4` for wider stencils)
 //!
 //! Accuracy is the first-order distance `|F(x) − iso| / |∇F(x)|` of each emitted point to the
 //! true isosurface of the generator's field `F`, in units of the data's longest side.
@@ -20,6 +21,9 @@ fn run(
 ) {
     let mut params = Params::default();
     params.newton_tol = tol;
+    if let Some(w) = std::env::var("STENCIL_WIDTH").ok().and_then(|s| s.parse().ok()) {
+        params.stencil_width = w;
+    }
     let t = Instant::now();
     let mut report;
     let surface;

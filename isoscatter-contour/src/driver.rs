@@ -115,6 +115,7 @@ pub type ProgressFn<'a> = dyn FnMut(&Progress) -> ControlFlow<()> + 'a;
 #[derive(Debug, Default)]
 pub struct ContourScratch {
     triangles: Vec<McTriangle>,
+    near: Vec<u32>,
     projected: HashMap<(u32, u32), Option<Point3>>,
 }
 
@@ -165,11 +166,29 @@ pub fn contour_stencil<F: ScalarField + ?Sized>(
     rep.synthetic_points += view.synthetic as u64;
     rep.max_stencil_points = rep.max_stencil_points.max(view.points.len() as u64);
     rep.tets += view.tets.len() as u64;
+    // Only tetrahedra that touch the owned box can hold owned samples (a sample lies on a
+    // triangle inside its tetrahedron) or owned triangle centroids.
+    let ob = &owned.aabb;
+    scratch.near.clear();
+    for (t, tet) in view.tets.iter().enumerate() {
+        let touches = (0..3).all(|a| {
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for &v in tet {
+                let x = view.points[v as usize][a];
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+            hi >= ob.min[a] && lo <= ob.max[a]
+        });
+        if touches {
+            scratch.near.push(t as u32);
+        }
+    }
     for (ii, &iso) in isovalues.iter().enumerate() {
         let tris = &mut scratch.triangles;
         tris.clear();
-        for tet in view.tets {
-            march_tet(tet, view.points, view.values, iso, tris);
+        for &t in &scratch.near {
+            march_tet(&view.tets[t as usize], view.points, view.values, iso, tris);
         }
         rep.triangles += tris.len() as u64;
         for tri in tris.iter() {

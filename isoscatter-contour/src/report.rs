@@ -52,7 +52,8 @@ pub struct ContourReport {
     pub max_stencil_points: u64,
     /// Tetrahedra of all local tetrahedrizations.
     pub tets: u64,
-    /// Marching-tetrahedra triangles (all isovalues).
+    /// Marching-tetrahedra triangles (all isovalues) of the tetrahedra that touch their
+    /// stencil's owned box (the others cannot hold an owned sample and are skipped).
     pub triangles: u64,
     /// Samples taken on the triangles inside the owned boxes.
     pub samples: u64,

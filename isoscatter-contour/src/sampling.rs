@@ -25,7 +25,16 @@
 //! # Ownership
 //! Only samples inside the stencil's owned box are kept, by the half-open rule of
 //! [`OwnedBox`]: the owned boxes tile the covered box T, so every point of space is sampled
-//! by exactly one stencil.
+//! by exactly one stencil. The rule is the mesh crate's (`StencilView::owns`: `lo <= x < hi`,
+//! `x == hi` only on the far face of T); here the closed faces are found from the union of
+//! the owned boxes, which is T.
+//!
+//! One measure-zero case escapes: a piece of surface lying exactly *on* a shared face of two
+//! owned boxes, made of triangles whose vertices all sit exactly at the isovalue (a field that
+//! is exactly `iso` on a plane through cell centres). The triangles belong to the stencil on
+//! the low side of the face (the tie rule puts the tied vertices inside), but the face is
+//! owned by the stencil on the high side, which has no triangle there. Moving the plane off
+//! the face, by any amount, restores the cover.
 
 use isoscatter_core::{Aabb, Point3};
 use robust::Coord;
