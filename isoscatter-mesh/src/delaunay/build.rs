@@ -67,6 +67,17 @@ impl Delaunay3 {
         &self.verts[v as usize]
     }
 
+    /// The coordinates of the four (finite) vertices `v`.
+    #[inline(always)]
+    fn coords(&self, v: &[u32; 4]) -> [[f64; 3]; 4] {
+        [
+            *self.xy(v[0]),
+            *self.xy(v[1]),
+            *self.xy(v[2]),
+            *self.xy(v[3]),
+        ]
+    }
+
     #[inline]
     fn next_random(&mut self) -> u32 {
         // xorshift32: deterministic, reset at every call of `build`.
@@ -243,7 +254,7 @@ impl Delaunay3 {
             if tv.contains(&INF) {
                 return Located::Outside(t);
             }
-            let q = tv.map(|v| *self.xy(v));
+            let q = self.coords(&tv);
             let start = (self.next_random() >> 7) as usize;
             for kk in 0..4 {
                 let i = (start + kk) & 3;
@@ -318,7 +329,7 @@ impl Delaunay3 {
         let tv = self.tets[u as usize].v;
         let c = match slot_of_inf(&tv) {
             None => {
-                let q = tv.map(|v| *self.xy(v));
+                let q = self.coords(&tv);
                 self.is5(&q, p) > 0.0
             }
             Some(k) => {
@@ -393,6 +404,9 @@ impl Delaunay3 {
                     out: nb,
                 });
             }
+        }
+        if self.tets.len() + self.boundary.len() >= 1 << 30 {
+            return Err(DelaunayError::TooManyTetrahedra);
         }
         // Delete the cavity, then fill it with the new tetrahedra.
         for k in 0..self.cavity.len() {

@@ -117,6 +117,12 @@ fn bit_range(x: f64) -> (i32, i32) {
     (lo, hi)
 }
 
+/// The three coordinates of `p` as integers in units of `2^lo`.
+#[inline(always)]
+fn to_ints(p: &[f64; 3], lo: i32) -> [i64; 3] {
+    [to_int(p[0], lo), to_int(p[1], lo), to_int(p[2], lo)]
+}
+
 /// `x` as an integer in units of `2^lo` (the caller guarantees exactness and range).
 #[inline(always)]
 fn to_int(x: f64, lo: i32) -> i64 {
@@ -171,9 +177,9 @@ pub(crate) fn orient3d_sign(pts: [&[f64; 3]; 4]) -> Option<f64> {
     if hi - lo > 61 {
         return None;
     }
-    let d = pts[3].map(|x| to_int(x, lo));
+    let d = to_ints(pts[3], lo);
     let row = |p: &[f64; 3]| {
-        let q = p.map(|x| to_int(x, lo));
+        let q = to_ints(p, lo);
         [q[0] - d[0], q[1] - d[1], q[2] - d[2]]
     };
     let (a, b, c) = (row(pts[0]), row(pts[1]), row(pts[2]));
@@ -192,9 +198,9 @@ pub(crate) fn insphere_sign(pts: [&[f64; 3]; 5]) -> Option<f64> {
     if hi - lo > 61 {
         return None;
     }
-    let e = pts[4].map(|x| to_int(x, lo));
+    let e = to_ints(pts[4], lo);
     let row = |p: &[f64; 3]| {
-        let q = p.map(|x| to_int(x, lo));
+        let q = to_ints(p, lo);
         let d = [q[0] - e[0], q[1] - e[1], q[2] - e[2]];
         let lift = (d[0] as i128 * d[0] as i128) as u128
             + (d[1] as i128 * d[1] as i128) as u128

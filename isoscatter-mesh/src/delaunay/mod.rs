@@ -29,8 +29,12 @@
 //! order.
 //!
 //! # Degeneracy rules, and why they give a valid Delaunay tetrahedrization
-//! No symbolic perturbation is used; every sign is exact (Shewchuk's adaptive predicates from
-//! `robust`, see [`predicates`] for the sign convention).
+//! No symbolic perturbation is used; every sign is exact. `robust`'s floating-point filter
+//! (stage A of Shewchuk's predicates) decides almost every call; the undecided ones, which are
+//! most calls on lattices and voxel centres, go to exact integer arithmetic (384-bit
+//! fixed-width when the call's coordinates span at most 62 bits, arbitrary range otherwise),
+//! which unlike floating-point expansions cannot underflow. See [`predicates`] for the sign
+//! convention and the filter's input range.
 //! - A finite tetrahedron is in conflict with `p` iff `insphere > 0`: `p` strictly inside its
 //!   circumsphere. Cospherical is *not* in conflict.
 //! - An infinite tetrahedron with hull triangle `f` is in conflict iff `orient3d(f, p) > 0`
@@ -65,6 +69,13 @@
 //! curve). Memory: 36 bytes per tetrahedron (about 6.5 per point for uniform data) plus 32 bytes
 //! per point. One object per thread: after warm-up, [`Delaunay3::triangulate`] allocates nothing
 //! for point sets no larger than before.
+//!
+//! # Performance
+//! CPU time on the 2-core build machine (criterion, `benches/delaunay.rs`, medians): sets of
+//! 50 random points 90 µs (11,000 sets/s, 2.4 M tets/s), of 50 voxel centres 118 µs; of 300
+//! random points 0.85 ms, of 300 voxel centres 1.1 ms; 100,000 random points 0.45 s,
+//! 1,000,000 random points 5.0 s. Voxel-centre sets are 1.3× slower than random ones (most
+//! of their `insphere` calls are nearly cospherical and take the exact integer path).
 //!
 //! # Example
 //! ```
@@ -125,6 +136,10 @@ pub enum DelaunayError {
     /// More points than [`MAX_POINTS`].
     #[error("{0} points: at most 2^26 are supported")]
     TooManyPoints(usize),
+    /// The tetrahedrization needs more than `2^30` tetrahedron records (only for adversarial
+    /// input: about 6.5 per point on ordinary data).
+    #[error("more than 2^30 tetrahedra")]
+    TooManyTetrahedra,
     /// An internal invariant broke (a bug: please report it with the input).
     #[error("internal error: {0}")]
     Internal(&'static str),

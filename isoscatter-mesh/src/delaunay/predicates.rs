@@ -90,7 +90,7 @@ pub(crate) fn orient_in_range(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f6
 /// circumsphere, zero iff the five points are cospherical. The sign is exact.
 ///
 /// Evaluation: `robust`'s floating-point filter (its stage A, repeated here); when it cannot
-/// decide, exact integer arithmetic (see [`orient`]).
+/// decide, exact integer arithmetic (as [`orient`]).
 #[inline]
 pub fn insphere(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> f64 {
     if in_range(&[a, b, cc, d, e]) {
