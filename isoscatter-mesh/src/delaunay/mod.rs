@@ -30,8 +30,8 @@
 //!
 //! # Degeneracy rules, and why they give a valid Delaunay tetrahedrization
 //! No symbolic perturbation is used; every sign is exact. `robust`'s floating-point filter
-//! (stage A of Shewchuk's predicates) decides almost every call; the undecided ones, which are
-//! most calls on lattices and voxel centres, go to exact integer arithmetic (384-bit
+//! (stage A of Shewchuk's predicates) decides almost every call on random data; the undecided
+//! ones (many on lattices and voxel centres) go to exact integer arithmetic (384-bit
 //! fixed-width when the call's coordinates span at most 62 bits, arbitrary range otherwise),
 //! which unlike floating-point expansions cannot underflow. See [`predicates`] for the sign
 //! convention and the filter's input range.
@@ -66,8 +66,8 @@
 //! # Complexity
 //! Expected `O(n log n)` time for points in BRIO order with bounded density (the walk is short
 //! and the cavity has a constant expected size), `O(n²)` in the worst case (points on a moment
-//! curve). Memory: 36 bytes per tetrahedron (about 6.5 per point for uniform data) plus 32 bytes
-//! per point. One object per thread: after warm-up, [`Delaunay3::triangulate`] allocates nothing
+//! curve). Memory: 36 bytes per tetrahedron record (about 6.5 per point for uniform data), 16
+//! per output tetrahedron, and about 50 bytes per point. One object per thread: after warm-up, [`Delaunay3::triangulate`] allocates nothing
 //! for point sets no larger than before.
 //!
 //! # Performance
