@@ -535,3 +535,38 @@ fn build_if_skips_what_it_is_told_to() {
     }
     assert!(kept > 0 && kept < st.len());
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+    /// Small random data on a coarse lattice of coordinates (exact ties with cell faces,
+    /// corners and centres, and near-ties), random level and width: covered, one owner each.
+    #[test]
+    fn random_small_data_is_covered(
+        raw in proptest::collection::vec((0u32..33, 0u32..33, 0u32..33, 0u32..3), 4..80),
+        level in 2u8..4,
+        width in 2usize..5,
+        seed in 0u64..1000,
+    ) {
+        let nudge = [0.0, 1e-9, -1e-12];
+        let pts: Vec<Point3> = raw
+            .iter()
+            .map(|&(x, y, z, e)| {
+                let c = |k: u32| (k as f64 / 32.0 + nudge[e as usize]).clamp(0.0, 1.0);
+                Point3::new(c(x), c(y), c(z))
+            })
+            .collect();
+        let tree = Octree::new(&pts);
+        let grid = BinningGrid::new(&tree, &BinningRule::fixed(level)).unwrap();
+        let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
+        let owned = Stencils::new(&grid, &pts, &vals, &FIELD, width).unwrap();
+        let bare = Stencils::new(&grid, &pts, &vals, &FIELD, width)
+            .unwrap()
+            .without_corner_points();
+        let t = grid.covered_box();
+        let mut qs = queries(&t, 1500, seed);
+        qs.extend(boundary_queries(owned.plan(), &t, 300, seed + 1));
+        qs.extend(pts.iter().copied().filter(|p| t.contains(p)));
+        let (f, _) = check_cover(&grid, &bare, Some(&owned), &qs);
+        proptest::prop_assert_eq!(f, Failures::default());
+    }
+}

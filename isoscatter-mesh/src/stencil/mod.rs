@@ -35,6 +35,26 @@
 //! exactly), so its own tetrahedrization contains the box it owns: a stencil that emits only
 //! the samples in its owned box leaves no holes and no duplicates.
 //!
+//! # Lattice stencils and crowded cells
+//! A stencil with no data point is a cubic lattice of filler centres: the slowest input for
+//! exact predicates (everything cospherical), and most stencils of strongly clustered data
+//! (65 % of them on 345,452 clustered points at width 3). [`Stencils::build`] gives it the
+//! precomputed Kuhn tetrahedrization ([`kuhn_lattice_tets`], Delaunay as well) instead of
+//! running [`Delaunay3`]. [`Stencils::build_if`] with [`straddles`] skips the tetrahedrization
+//! of stencils that no isosurface crosses. Tight clusters that the binning level cannot
+//! resolve (the grid is bounded by `BinningRule::max_cells`) give stencils of thousands of
+//! points; [`Stencils::with_max_points_per_cell`] thins such cells (the cover theorem needs
+//! only one point per cell). [`Stencils::stats`] reports the sizes.
+//!
+//! # Choosing the width
+//! Measured with `benches/stencils.rs` (fillers + every tetrahedrization, 2 shared cores, one
+//! run each, ratios within a run): on 20,000 uniform points width 4 takes 0.74–0.78× the time
+//! of width 3 (216 stencils of 228 points, 280 k tetrahedra, against 729 of 103 points, 387 k
+//! tetrahedra); on 345,452 clustered points it takes 1.2–1.85× (79,507 stencils of 73 points,
+//! 36 % lattice stencils, 18.7 M tetrahedra, against 274,625 of 31 points, 65 % lattice
+//! stencils, 20.9 M tetrahedra). Large clustered data is what the method is for, so the
+//! default stays the paper's [`DEFAULT_WIDTH`] = 3.
+//!
 //! # Memory and parallelism
 //! The synthetic values are evaluated once each, in parallel and deterministically, when
 //! [`Stencils::new`] runs (one `f64` per empty cell and per corner-lattice cell, see
