@@ -75,8 +75,8 @@ fn run(
         report.grid_dims
     );
     println!(
-        "  stencils {} (points mean {:.1}, max {}) | tets {} | triangles {} | samples {} | projected {} | dropped {:?} | Newton steps/point {:.2}",
-        c.stencils, c.mean_stencil_points(), c.max_stencil_points, c.tets, c.triangles, c.samples, c.projected, c.dropped,
+        "  stencils {} ({} skipped; points mean {:.1}, max {}) | tets {} | triangles {} | samples {} | projected {} | dropped {:?} | Newton steps/point {:.2}",
+        c.stencils, c.stencils_skipped, c.mean_stencil_points(), c.max_stencil_points, c.tets, c.triangles, c.samples, c.projected, c.dropped,
         c.newton_iterations as f64 / c.projected.max(1) as f64
     );
     println!(

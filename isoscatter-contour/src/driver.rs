@@ -20,7 +20,7 @@ use crate::report::ContourReport;
 use crate::sampling::{sample_triangle, OwnedBox};
 use crate::sink::{Sink, SurfaceInfo, SurfacePoint, Triangle};
 use isoscatter_core::{Aabb, Normalization, Point3, ScalarField};
-use isoscatter_mesh::stencil::{StencilWorkspace, Stencils};
+use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
 use isoscatter_mesh::MeshError;
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -61,12 +61,19 @@ pub trait StencilSource: Sync {
     fn owned_box(&self, id: usize) -> Aabb;
     /// A fresh workspace.
     fn workspace(&self) -> Self::Workspace;
-    /// Builds stencil `id` in `ws`.
+    /// Builds stencil `id` in `ws`, or returns `None` when no isosurface of `isovalues` can
+    /// cross it: its point values all lie on one side of every isovalue (by the tie rule of
+    /// [`crate::marching`]: none `>= iso` or none `< iso`), so that no tetrahedrization is
+    /// needed.
     ///
     /// # Errors
     /// [`MeshError`] when the stencil cannot be built.
-    fn build<'w>(&self, id: usize, ws: &'w mut Self::Workspace)
-        -> Result<LocalMesh<'w>, MeshError>;
+    fn build<'w>(
+        &self,
+        id: usize,
+        ws: &'w mut Self::Workspace,
+        isovalues: &[f64],
+    ) -> Result<Option<LocalMesh<'w>>, MeshError>;
 }
 
 impl<F: ScalarField> StencilSource for Stencils<'_, F> {
@@ -84,16 +91,17 @@ impl<F: ScalarField> StencilSource for Stencils<'_, F> {
         &self,
         id: usize,
         ws: &'w mut StencilWorkspace,
-    ) -> Result<LocalMesh<'w>, MeshError> {
-        let v = Stencils::build(self, id, ws)?;
-        Ok(LocalMesh {
+        isovalues: &[f64],
+    ) -> Result<Option<LocalMesh<'w>>, MeshError> {
+        let v = self.build_if(id, ws, |w| straddles(&w.values, isovalues))?;
+        Ok(v.map(|v| LocalMesh {
             id: v.id,
             points: v.points,
             values: v.values,
             tets: v.tets,
             owned: v.owned,
             synthetic: v.synthetic.iter().filter(|&&s| s).count(),
-        })
+        }))
     }
 }
 
@@ -352,8 +360,13 @@ where
                 };
                 out.clear(isovalues.len());
                 let t0 = Instant::now();
-                match source.build(base + slot, ws) {
-                    Ok(view) => {
+                match source.build(base + slot, ws, isovalues) {
+                    Ok(None) => {
+                        out.report.stencils = 1;
+                        out.report.stencils_skipped = 1;
+                        out.report.build_seconds = t0.elapsed().as_secs_f64();
+                    }
+                    Ok(Some(view)) => {
                         let t1 = Instant::now();
                         contour_stencil(
                             &view, field, isovalues, params, &covered, to_world, scratch, out,

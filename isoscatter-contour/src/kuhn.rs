@@ -108,7 +108,12 @@ impl StencilSource for KuhnStencils {
         KuhnWorkspace::default()
     }
 
-    fn build<'w>(&self, id: usize, ws: &'w mut KuhnWorkspace) -> Result<LocalMesh<'w>, MeshError> {
+    fn build<'w>(
+        &self,
+        id: usize,
+        ws: &'w mut KuhnWorkspace,
+        isovalues: &[f64],
+    ) -> Result<Option<LocalMesh<'w>>, MeshError> {
         let r = self.block_range(id);
         let n = [0, 1, 2].map(|a| r[a].len() + 1);
         ws.points.clear();
@@ -124,6 +129,9 @@ impl StencilSource for KuhnStencils {
                 }
             }
         }
+        if !isoscatter_mesh::stencil::straddles(&ws.values, isovalues) {
+            return Ok(None);
+        }
         let local = |i: usize, j: usize, k: usize| (i + n[0] * (j + n[1] * k)) as u32;
         for k in 0..n[2] - 1 {
             for j in 0..n[1] - 1 {
@@ -135,13 +143,13 @@ impl StencilSource for KuhnStencils {
                 }
             }
         }
-        Ok(LocalMesh {
+        Ok(Some(LocalMesh {
             id,
             points: &ws.points,
             values: &ws.values,
             synthetic: 0,
             tets: &ws.tets,
             owned: self.owned_box(id),
-        })
+        }))
     }
 }

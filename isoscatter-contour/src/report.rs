@@ -44,7 +44,10 @@ impl DropCounts {
 pub struct ContourReport {
     /// Stencils processed.
     pub stencils: u64,
-    /// Points of all stencils (data and synthetic, counted once per stencil).
+    /// Of those, stencils skipped without a tetrahedrization: no isovalue lies within their
+    /// values (none `>= iso` or none `< iso`), so no isosurface crosses them.
+    pub stencils_skipped: u64,
+    /// Points of all tetrahedrized stencils (data and synthetic, counted once per stencil).
     pub stencil_points: u64,
     /// Synthetic points (filler and owned-box corners) of all stencils.
     pub synthetic_points: u64,
@@ -78,17 +81,19 @@ pub struct ContourReport {
 }
 
 impl ContourReport {
-    /// The mean number of points per stencil.
+    /// The mean number of points per tetrahedrized stencil.
     pub fn mean_stencil_points(&self) -> f64 {
-        if self.stencils == 0 {
+        let built = self.stencils - self.stencils_skipped;
+        if built == 0 {
             0.0
         } else {
-            self.stencil_points as f64 / self.stencils as f64
+            self.stencil_points as f64 / built as f64
         }
     }
 
     pub(crate) fn merge_stencil(&mut self, o: &ContourReport) {
         self.stencils += o.stencils;
+        self.stencils_skipped += o.stencils_skipped;
         self.stencil_points += o.stencil_points;
         self.synthetic_points += o.synthetic_points;
         self.max_stencil_points = self.max_stencil_points.max(o.max_stencil_points);

@@ -432,4 +432,6 @@ fn an_isovalue_outside_the_range_gives_an_empty_surface() {
     assert!(surf.is_empty());
     assert_eq!(rep.triangles, 0);
     assert_eq!(rep.stencils, 1728);
+    assert_eq!(rep.stencils_skipped, 1728);
+    assert_eq!(rep.tets, 0);
 }
