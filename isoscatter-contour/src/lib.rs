@@ -24,6 +24,23 @@
 //! - The owned boxes tile the covered box with a half-open rule ([`sampling::OwnedBox`]):
 //!   no sample is taken twice by overlapping stencils and none is missed between them.
 //!
+//! - A stencil whose values all lie on one side of every isovalue (none `>= iso` or none
+//!   `< iso`) cannot meet the surface and is skipped before its tetrahedrization.
+//!
+//! ## Measurements (2-core machine, shared and loaded; `examples/table1.rs` of the root package)
+//! Points to surface, the whole pipeline, default parameters:
+//!
+//! | data set | points | l_b | stencils (skipped) | tets | samples | total | peak RSS |
+//! |---|---|---|---|---|---|---|---|
+//! | buckyball analog | 20,000 | 4 | 729 (457) | 0.20 M | 6,257 | 0.63 s | 18 MB |
+//! | silicium analog | 17,532 | 4 | 144 (1) | 0.35 M | 7,527 | 0.58 s | 19 MB |
+//! | head analog | 345,452 | 5 | 4,913 (3,730) | 5.1 M | 31,290 | 14.1 s | 257 MB |
+//!
+//! On analytic fields over Kuhn stencils (tests/analytic.rs): every point within the
+//! tolerance of the exact sphere and torus, every true surface point within `2h` of an
+//! output point, 0.25 % (sphere) and 0.52 % (torus) of the points with a neighbour closer
+//! than `h/10` (where the projection axis changes between neighbouring triangles).
+//!
 //! ## Example
 //! ```
 //! use isoscatter_contour::{run, ContourParams, KuhnStencils, Surface};

@@ -153,6 +153,11 @@ fn check_cover_and_duplicates(surf: &Surface, truth: &[Point3], h: f64) {
         }
     }
     let frac = close as f64 / surf.len() as f64;
+    eprintln!(
+        "{} points, {close} with a neighbour closer than h/10 ({:.2} %)",
+        surf.len(),
+        100.0 * frac
+    );
     assert!(
         frac < 0.02,
         "{close} of {} points have a neighbour closer than h/10",
