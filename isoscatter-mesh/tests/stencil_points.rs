@@ -60,7 +60,9 @@ fn stencil_points_are_data_fillers_and_corners() {
     for (name, pts) in data_sets() {
         let (grid, vals) = setup(&pts, &BinningRule::default());
         for w in [2, 3, 4] {
-            let st = Stencils::new(&grid, &pts, &vals, &FIELD, w).unwrap();
+            let st = Stencils::new(&grid, &pts, &vals, &FIELD, w)
+                .unwrap()
+                .without_thinning();
             let plan = st.plan();
             let mut ws = StencilWorkspace::new();
             let mut seen = vec![0usize; pts.len()];
@@ -305,9 +307,17 @@ fn shell_and_slab_stencils_stay_local() {
         let (paper, _) = setup(&pts, &BinningRule::paper());
         let sp = Stencils::new(&paper, &pts, &vals, &FIELD, 3)
             .unwrap()
+            .without_thinning()
             .stats();
         eprintln!("{name}, paper rule: {sp}");
         assert!(sp.max_points > 10_000, "{name}: {sp}");
+        // Even then the default thinning bounds the stencils.
+        let st = Stencils::new(&paper, &pts, &vals, &FIELD, 3)
+            .unwrap()
+            .stats();
+        eprintln!("{name}, paper rule, thinned: {st}");
+        let k = isoscatter_mesh::stencil::DEFAULT_MAX_POINTS_PER_CELL;
+        assert!(st.max_points <= 27 * k + 8, "{name}: {st}");
     }
 }
 
@@ -361,7 +371,9 @@ fn thinning_caps_points_per_cell() {
     let st = Stencils::new(&grid, &pts, &vals, &FIELD, 3)
         .unwrap()
         .with_max_points_per_cell(16);
-    let full = Stencils::new(&grid, &pts, &vals, &FIELD, 3).unwrap();
+    let full = Stencils::new(&grid, &pts, &vals, &FIELD, 3)
+        .unwrap()
+        .without_thinning();
     let mut ws = StencilWorkspace::new();
     let mut max_data = 0;
     for id in 0..st.len() {
@@ -387,4 +399,33 @@ fn thinning_caps_points_per_cell() {
     assert_eq!(full.stats().thinned_points, 0);
     assert!(s.max_points < full.stats().max_points);
     assert!(max_data > 16);
+}
+
+/// The default cap: cells above it are thinned to it, the others untouched.
+#[test]
+fn default_thinning_touches_only_crowded_cells() {
+    use isoscatter_mesh::stencil::DEFAULT_MAX_POINTS_PER_CELL as K;
+    let pts = datasets::clustered_cube(60_000, 14);
+    let (grid, vals) = setup(&pts, &BinningRule::fixed(4));
+    let st = Stencils::new(&grid, &pts, &vals, &FIELD, 3).unwrap();
+    assert_eq!(st.max_points_per_cell(), Some(K));
+    assert!(grid.max_cell_count() > K, "{}", grid.max_cell_count());
+    let expected: usize = (0..grid.cell_count())
+        .map(|i| grid.count(i).saturating_sub(K))
+        .sum();
+    assert_eq!(st.stats().thinned_points, expected);
+    let mut ws = StencilWorkspace::new();
+    for id in (0..st.len()).step_by(5) {
+        st.gather(id, &mut ws).unwrap();
+        let win = st.plan().window(id);
+        for k in win[2].clone() {
+            for j in win[1].clone() {
+                for i in win[0].clone() {
+                    let cp = grid.cell_points([i, j, k]);
+                    let got = cp.iter().filter(|&&p| ws.indices.contains(&p)).count();
+                    assert_eq!(got, cp.len().min(K));
+                }
+            }
+        }
+    }
 }

@@ -43,8 +43,10 @@
 //! running [`Delaunay3`]. [`Stencils::build_if`] with [`straddles`] skips the tetrahedrization
 //! of stencils that no isosurface crosses. Tight clusters that the binning level cannot
 //! resolve (the grid is bounded by `BinningRule::max_cells`) give stencils of thousands of
-//! points; [`Stencils::with_max_points_per_cell`] thins such cells (the cover theorem needs
-//! only one point per cell). [`Stencils::stats`] reports the sizes.
+//! points (15,542 on 345,452 clustered points); by default a stencil takes at most
+//! [`DEFAULT_MAX_POINTS_PER_CELL`] points of a cell, a stratified subset
+//! ([`Stencils::with_max_points_per_cell`]; the cover theorem needs only one point per cell).
+//! [`Stencils::stats`] reports the sizes and the points left out.
 //!
 //! # Choosing the width
 //! Measured with `benches/stencils.rs` (fillers + every tetrahedrization, 2 shared cores, one
@@ -110,6 +112,14 @@ use crate::delaunay::Delaunay3;
 use crate::error::MeshError;
 use isoscatter_core::{Aabb, BinningGrid, Point3, ScalarField};
 use rayon::prelude::*;
+
+/// The default cap on data points per cell in a stencil (see
+/// [`Stencils::with_max_points_per_cell`]): 4 × the 64 points per typical cell that
+/// [`BinningRule`](isoscatter_core::BinningRule)'s collapse guard aims for, so a 3×3×3 stencil
+/// holds at most 27 × 256 + 8 = 6,920 points. On 345,452 clustered points it halves the
+/// tetrahedrization time of the 367 stencils above 500 points (5.0 s to 2.5 s, one core) and
+/// takes 3.2 M of their 6.3 M tetrahedra away; data with fewer points per cell is unaffected.
+pub const DEFAULT_MAX_POINTS_PER_CELL: usize = 256;
 
 /// The index in [`StencilWorkspace::indices`] of a synthetic point.
 pub const SYNTHETIC: u32 = u32::MAX;
@@ -400,7 +410,7 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
             plan,
             reg,
             corner_points: true,
-            max_points_per_cell: None,
+            max_points_per_cell: Some(DEFAULT_MAX_POINTS_PER_CELL),
             templates,
         })
     }
@@ -410,12 +420,21 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     /// (the grid lists a cell's points in Morton order, so this is a spatially stratified
     /// subset). Every cell still holds at least one point, so the cover theorem is unaffected;
     /// the tetrahedrization of a tight cluster gets coarser, which only changes the starting
-    /// triangles of the contouring (the surface is the interpolant's, evaluated from all
-    /// data). Off by default (every data point is used, as in the paper); the guard for data
-    /// whose clusters the binning level cannot resolve (the grid is bounded by
-    /// [`BinningRule::max_cells`](isoscatter_core::BinningRule)).
+    /// triangles of the contouring (the surface is the interpolant's, evaluated from all data;
+    /// a thinned cell still holds `k` points, finer than the sampling). This is the guard for
+    /// clusters the binning level cannot resolve (the grid is bounded by
+    /// [`BinningRule::max_cells`](isoscatter_core::BinningRule)): a stencil of `c` cells then
+    /// holds at most `c k + 8` points. On by default with [`DEFAULT_MAX_POINTS_PER_CELL`];
+    /// [`without_thinning`](Self::without_thinning) uses every data point, as the paper does.
     pub fn with_max_points_per_cell(mut self, k: usize) -> Self {
         self.max_points_per_cell = Some(k.max(1));
+        self
+    }
+
+    /// Uses every data point of every cell (no cap on points per cell; see
+    /// [`with_max_points_per_cell`](Self::with_max_points_per_cell)).
+    pub fn without_thinning(mut self) -> Self {
+        self.max_points_per_cell = None;
         self
     }
 
