@@ -56,10 +56,14 @@ pub struct Params {
 }
 
 impl Default for Params {
-    /// The paper's parameters, except a tighter Newton tolerance (1e-5 instead of 0.01).
+    /// The paper's parameters, except a tighter Newton tolerance (1e-5 instead of 0.01) and
+    /// Hardy's c from the local point spacing (`NearestNeighbour(3.0)` instead of `Fixed(0.025)`).
     fn default() -> Self {
         Self {
             newton_tol: 1e-5,
+            // Measured in isoscatter-interp (crate docs): lower RMS error than Fixed(0.025) and
+            // than Hardy's 0.815 on uniform and clustered data, and no failed local solves.
+            hardy_c: HardyConstant::NearestNeighbour(3.0),
             ..Self::paper()
         }
     }
