@@ -71,6 +71,7 @@ fn accuracy(sizes: &[usize]) {
             for (cname, c) in [
                 ("fixed0.025", HardyConstant::Fixed(0.025)),
                 ("nn0.815", HardyConstant::NearestNeighbour(0.815)),
+                ("nn3.0", HardyConstant::NearestNeighbour(3.0)),
             ] {
                 for constant_term in [false, true] {
                     let mut params = Params::default();
@@ -114,6 +115,65 @@ fn accuracy(sizes: &[usize]) {
                 hi - lo,
                 m.stats().local_count
             );
+        }
+    }
+}
+
+/// Hardy-constant rules on uniform and on clustered data: accuracy where the data is, and
+/// solve failures.
+fn c_rules() {
+    let g = Gyroid { period: 0.25 };
+    let ml = MarschnerLobb::default();
+    println!("data,field,c_rule,rms,max,fallbacks,refined,rescued,locals");
+    for (dname, pts, test) in [
+        (
+            "uniform200k",
+            uniform_cube(200_000, 1),
+            uniform_cube(100_000, 2),
+        ),
+        (
+            "clustered345k",
+            clustered_cube(345_452, 1),
+            clustered_cube(100_000, 2),
+        ),
+    ] {
+        for (fname, f) in [("gyroid0.25", &g as &dyn ScalarField), ("ml", &ml)] {
+            // Marschner–Lobb on [-1, 1]³: map the unit cube there.
+            let world = |p: &Point3| {
+                if fname == "ml" {
+                    Point3::from(p.coords * 2.0 - nalgebra::Vector3::repeat(1.0))
+                } else {
+                    *p
+                }
+            };
+            let vals: Vec<f64> = pts.iter().map(|p| f.value(&world(p))).collect();
+            let data = ScatteredData::new(pts.clone(), vals).unwrap();
+            let factors: Vec<f64> = std::env::var("FACTORS")
+                .unwrap_or("0.815,1.6,3.0".into())
+                .split(',')
+                .map(|x| x.parse().unwrap())
+                .collect();
+            let mut rules = vec![("fixed0.025".to_string(), HardyConstant::Fixed(0.025))];
+            for f in factors {
+                rules.push((format!("nn{f}"), HardyConstant::NearestNeighbour(f)));
+            }
+            for (cname, c) in rules {
+                let mut params = Params::default();
+                params.hardy_c = c;
+                let m = MpuField::build(&data, &params).unwrap();
+                let n = m.normalization();
+                let e: Vec<f64> = test
+                    .par_iter()
+                    .map(|p| (m.value(&n.to_unit(p)) - f.value(&world(p))).abs())
+                    .collect();
+                let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
+                let max = e.iter().cloned().fold(0.0, f64::max);
+                let s = m.stats();
+                println!(
+                    "{dname},{fname},{cname},{rms:.3e},{max:.3e},{},{},{},{}",
+                    s.fallbacks, s.solved_refined, s.solved_rescued, s.local_count
+                );
+            }
         }
     }
 }
@@ -210,6 +270,9 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let all = args.is_empty();
     let has = |s: &str| all || args.iter().any(|a| a == s);
+    if args.iter().any(|a| a == "crules") {
+        c_rules();
+    }
     if has("accuracy") {
         accuracy(&[20_000, 200_000]);
     }

@@ -27,7 +27,7 @@ impl Default for HardyOptions {
     fn default() -> Self {
         Self {
             c: isoscatter_core::Params::default().hardy_c,
-            constant_term: true,
+            constant_term: false,
             factorization: Factorization::default(),
             tolerance: 1e-9,
         }
@@ -308,8 +308,14 @@ mod tests {
     #[test]
     fn constant_term_reproduces_constants_exactly() {
         let pts = cloud(30, 2, 0.1);
-        let h = HardyRbf::fit(&pts, &[4.5; 30], &HardyOptions::default()).unwrap();
-        assert_eq!(h.value(&Point3::new(0.3, 0.2, 0.9)), 4.5);
+        for constant_term in [false, true] {
+            let o = HardyOptions {
+                constant_term,
+                ..HardyOptions::default()
+            };
+            let h = HardyRbf::fit(&pts, &[4.5; 30], &o).unwrap();
+            assert_eq!(h.value(&Point3::new(0.3, 0.2, 0.9)), 4.5);
+        }
     }
 
     #[test]

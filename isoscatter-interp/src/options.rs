@@ -22,8 +22,10 @@ pub enum LocalMethod {
 pub struct MpuOptions {
     /// The local interpolant.
     pub local: LocalMethod,
-    /// Fit each multiquadric with a constant term and `Σ λ = 0` (default: yes; chosen from
-    /// the accuracy measurements in the crate docs).
+    /// Fit each multiquadric with a constant term and `Σ λ = 0`. Default: no (the node's
+    /// mean value is the offset instead, which also reproduces constants exactly); the two
+    /// differ by 1–4 % in RMS error, in favour of no constant term on 6 of 8 measured cases
+    /// (crate docs).
     pub constant_term: bool,
     /// The dense factorization of the local systems.
     pub factorization: Factorization,
@@ -44,7 +46,7 @@ impl Default for MpuOptions {
     fn default() -> Self {
         Self {
             local: LocalMethod::Hardy,
-            constant_term: true,
+            constant_term: false,
             factorization: Factorization::Lblt,
             solve_tolerance: 1e-9,
             domain: None,

@@ -162,9 +162,18 @@ fn count_capped(tree: &Octree, c: &[f64; 3], r: f64, cap: usize) -> usize {
 fn kth_nearest_d2(tree: &Octree, c: &[f64; 3], k: usize) -> f64 {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
-    #[derive(PartialEq, PartialOrd)]
     struct Key(f64, u32);
+    impl PartialEq for Key {
+        fn eq(&self, o: &Self) -> bool {
+            self.cmp(o).is_eq()
+        }
+    }
     impl Eq for Key {}
+    impl PartialOrd for Key {
+        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+            Some(self.cmp(o))
+        }
+    }
     impl Ord for Key {
         fn cmp(&self, o: &Self) -> std::cmp::Ordering {
             self.0.total_cmp(&o.0).then(self.1.cmp(&o.1))

@@ -296,10 +296,9 @@ fn node_placement_matches_the_paper_on_uniform_data() {
     assert_eq!(s.fallbacks, 0);
 }
 
-type Case = (&'static str, Box<dyn ScalarField>, f64, f64);
+type Case = (&'static str, Box<dyn ScalarField>);
 
-/// The analytic fields on [-1, 1]³ with the measured RMS and max error bounds at 20,000
-/// points (about 1.5× the measured values; see the crate docs for the numbers).
+/// The analytic fields on [-1, 1]³.
 fn cases() -> Vec<Case> {
     vec![
         (
@@ -308,8 +307,6 @@ fn cases() -> Vec<Case> {
                 center: Point3::origin(),
                 radius: 0.6,
             }),
-            SPHERE.0,
-            SPHERE.1,
         ),
         (
             "torus",
@@ -318,35 +315,33 @@ fn cases() -> Vec<Case> {
                 major: 0.5,
                 minor: 0.2,
             }),
-            TORUS.0,
-            TORUS.1,
         ),
-        (
-            "gyroid",
-            Box::new(Gyroid { period: 1.0 }),
-            GYROID.0,
-            GYROID.1,
-        ),
-        (
-            "marschner-lobb",
-            Box::new(MarschnerLobb::default()),
-            ML.0,
-            ML.1,
-        ),
+        ("gyroid", Box::new(Gyroid { period: 1.0 })),
+        ("marschner-lobb", Box::new(MarschnerLobb::default())),
     ]
 }
 
-const SPHERE: (f64, f64) = (1.0, 1.0);
-const TORUS: (f64, f64) = (1.0, 1.0);
-const GYROID: (f64, f64) = (1.0, 1.0);
-const ML: (f64, f64) = (1.0, 1.0);
+/// RMS and max error measured with the default parameters (example `measure`), per field in
+/// the order of [`cases`]; the tests assert 1.5 times these.
+const MEASURED_20K: [(f64, f64); 4] = [
+    (4.010e-4, 2.776e-2),
+    (7.050e-4, 2.480e-2),
+    (5.711e-3, 1.591e-1),
+    (7.517e-2, 6.364e-1),
+];
+const MEASURED_200K: [(f64, f64); 4] = [
+    (1.291e-4, 4.401e-3),
+    (1.828e-4, 9.168e-3),
+    (1.185e-3, 4.876e-2),
+    (6.239e-3, 1.115e-1),
+];
 
-fn accuracy(n: usize, scale: f64) {
+fn accuracy(n: usize, measured: &[(f64, f64); 4]) {
     let mut r = Rng::new(99);
     let test: Vec<Point3> = (0..100_000)
         .map(|_| Point3::new(r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0)))
         .collect();
-    for (name, f, rms_bound, max_bound) in cases() {
+    for ((name, f), &(rms_bound, max_bound)) in cases().into_iter().zip(measured) {
         let pts: Vec<Point3> = uniform_cube(n, 1)
             .into_iter()
             .map(|p| Point3::from(p.coords * 2.0 - Vector3::repeat(1.0)))
@@ -365,18 +360,17 @@ fn accuracy(n: usize, scale: f64) {
         let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
         let max = e.iter().cloned().fold(0.0, f64::max);
         println!("{name} n={n}: rms {rms:.3e} max {max:.3e}");
-        assert!(rms < rms_bound * scale, "{name}: rms {rms}");
-        assert!(max < max_bound * scale, "{name}: max {max}");
+        assert!(rms < 1.5 * rms_bound, "{name}: rms {rms}");
+        assert!(max < 1.5 * max_bound, "{name}: max {max}");
     }
 }
 
 #[test]
 fn accuracy_on_analytic_fields_20k() {
-    accuracy(20_000, 1.0);
+    accuracy(20_000, &MEASURED_20K);
 }
 
 #[test]
-#[ignore = "about a minute in release mode; run with --ignored"]
 fn accuracy_on_analytic_fields_200k() {
-    accuracy(200_000, 1.0);
+    accuracy(200_000, &MEASURED_200K);
 }
