@@ -64,6 +64,19 @@ fn in_range(pts: &[&[f64; 3]]) -> bool {
 /// [`orient`] for coordinates that satisfy [`coordinate_in_range`] (the caller checked them).
 #[inline(always)]
 pub(crate) fn orient_in_range(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3]) -> f64 {
+    let s = orient_filter(a, b, cc, d);
+    if s != 0.0 {
+        s
+    } else {
+        -orient_exact(a, b, cc, d)
+    }
+}
+
+/// `robust::orient3d`'s stage A in our sign convention: the floating-point value when its sign
+/// is certain, else `0.0` (also for exactly coplanar points). Requires coordinates that satisfy
+/// [`coordinate_in_range`].
+#[inline(always)]
+fn orient_filter(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f64; 3]) -> f64 {
     const EPS: f64 = f64::EPSILON / 2.0;
     const O3DERRBOUND_A: f64 = (7.0 + 56.0 * EPS) * EPS;
     let (adx, bdx, cdx) = (a[0] - d[0], b[0] - d[0], cc[0] - d[0]);
@@ -81,9 +94,10 @@ pub(crate) fn orient_in_range(a: &[f64; 3], b: &[f64; 3], cc: &[f64; 3], d: &[f6
         + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
     let errbound = O3DERRBOUND_A * permanent;
     if det > errbound || -det > errbound {
-        return -det;
+        -det
+    } else {
+        0.0
     }
-    -orient_exact(a, b, cc, d)
 }
 
 /// For a positively oriented `(a, b, c, d)`: positive iff `e` lies strictly inside their
