@@ -149,6 +149,13 @@ impl Delaunay3 {
         self.out.clear();
         self.n_input = n;
         self.rng = 0x2545_f491;
+        // Scratch space in proportion to the set, so that degenerate data (large cavities)
+        // after a warm-up on random data does not allocate either.
+        for v in [&mut self.stack, &mut self.cavity] {
+            v.reserve((n + 64).saturating_sub(v.len()));
+        }
+        self.boundary
+            .reserve((2 * n + 64).saturating_sub(self.boundary.len()));
         if n >= self.spatial_sort_threshold {
             order::brio(points, order, &mut self.keys);
         } else {

@@ -171,7 +171,9 @@ pub(crate) struct Slot {
 }
 
 /// A reusable 3D Delaunay tetrahedrization. One object per thread: after warm-up,
-/// [`triangulate`](Self::triangulate) allocates nothing for point sets no larger than before.
+/// [`triangulate`](Self::triangulate) allocates nothing for point sets no larger than before
+/// (scratch space is reserved in proportion to the set size; only adversarial input, with a
+/// single insertion's cavity larger than the whole set, could outgrow it).
 ///
 /// See the [module documentation](self) for the algorithm, the degeneracy rules and the
 /// complexity.
@@ -305,5 +307,50 @@ impl Delaunay3 {
     /// A message naming the first broken invariant.
     pub fn sanity_check(&self, points: &[Point3]) -> Result<(), String> {
         check::check(self, points)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use isoscatter_core::datasets::uniform_cube;
+
+    /// The capacities of every buffer: a `Vec` that does not grow did not allocate.
+    fn capacities(d: &Delaunay3) -> [usize; 13] {
+        [
+            d.verts.capacity(),
+            d.vert_input.capacity(),
+            d.input_vertex.capacity(),
+            d.tets.capacity(),
+            d.mark.capacity(),
+            d.free.capacity(),
+            d.out.capacity(),
+            d.order.capacity(),
+            d.keys.capacity(),
+            d.stack.capacity(),
+            d.cavity.capacity(),
+            d.boundary.capacity(),
+            d.table.capacity(),
+        ]
+    }
+
+    #[test]
+    fn no_allocation_after_warm_up() {
+        let mut d = Delaunay3::new();
+        // Warm up on a larger set (random and lattice-like, BRIO and input order).
+        d.triangulate(&uniform_cube(1000, 1)).unwrap();
+        let before = capacities(&d);
+        for seed in 0..30 {
+            let n = 30 + 10 * seed as usize;
+            d.triangulate(&uniform_cube(n, seed)).unwrap();
+            let voxels: Vec<Point3> = (0..n)
+                .map(|i| {
+                    let c = |k: usize| (k as f64 + 0.5) * 0.1;
+                    Point3::new(c(i % 4), c(i / 4 % 4), c(i / 16))
+                })
+                .collect();
+            d.triangulate(&voxels).unwrap();
+        }
+        assert_eq!(capacities(&d), before);
     }
 }
