@@ -49,18 +49,20 @@
 //! [`Stencils::stats`] reports the sizes and the points left out.
 //!
 //! # Choosing the width
-//! Measured with `benches/stencils.rs` (fillers + every tetrahedrization, 2 shared cores, one
-//! run each, ratios within a run): on 20,000 uniform points width 4 takes 0.74–0.78× the time
-//! of width 3 (216 stencils of 228 points, 280 k tetrahedra, against 729 of 103 points, 387 k
-//! tetrahedra); on 345,452 clustered points it takes 1.2–1.85× (79,507 stencils of 73 points,
-//! 36 % lattice stencils, 18.7 M tetrahedra, against 274,625 of 31 points, 65 % lattice
-//! stencils, 20.9 M tetrahedra). Large clustered data is what the method is for, so the
-//! default stays the paper's [`DEFAULT_WIDTH`] = 3.
+//! Measured with `benches/stencils.rs` (fillers + every tetrahedrization, criterion medians on
+//! 2 cores shared with other jobs, so compare ratios): on 20,000 uniform points width 4 takes
+//! 0.79× the time of width 3 (382 ms against 484 ms; 216 stencils of 228 points and 280 k
+//! tetrahedra against 729 stencils of 103 points and 387 k); on 345,452 clustered points it
+//! takes 1.44× (24.4 s against 16.9 s; 79,507 stencils of 69 points, 36 % of them lattice
+//! stencils, 16.8 M tetrahedra, against 274,625 of 29 points, 65 % lattice, 17.8 M). Large
+//! clustered data is what the method is for, so the default stays the paper's
+//! [`DEFAULT_WIDTH`] = 3.
 //!
 //! # Memory and parallelism
 //! The synthetic values are evaluated once each, in parallel and deterministically, when
 //! [`Stencils::new`] runs (one `f64` per empty cell and per corner-lattice cell, see
-//! [`Regularization`]). A stencil's points and tetrahedra live in a per-thread
+//! [`Regularization`]: 19 MB for the 2.15 M empty cells of 345,452 clustered points, bounded
+//! through `BinningRule::max_cells` like the grid itself). A stencil's points and tetrahedra live in a per-thread
 //! [`StencilWorkspace`], reused from one stencil to the next; nothing of a stencil outlives its
 //! processing. [`Stencils::par_map`] runs a closure on every stencil with rayon and returns the
 //! results in stencil order, whatever the thread count.
