@@ -35,6 +35,7 @@ pub struct Cli {
 
 /// The commands.
 #[derive(Debug, Subcommand)]
+#[allow(clippy::large_enum_variant)] // parsed once per process
 pub enum Command {
     /// Extract the isosurface of each isovalue into a PLY file of points with normals.
     Extract(ExtractArgs),
@@ -65,48 +66,53 @@ pub struct InputArgs {
     pub duplicates: String,
 }
 
-/// The method's parameters (defaults: the paper's).
+/// The method's parameters. Every option left out keeps the value of `Params::default()`
+/// (the paper's, except a Newton tolerance of 1e-5), or of `Params::paper()` with `--paper`.
 #[derive(Debug, Args, Clone)]
 pub struct ParamArgs {
-    /// Sphere of influence radius, times the interpolation node's diagonal.
-    #[arg(long, default_value_t = 0.75)]
-    pub alpha: f64,
-    /// Hardy's multiquadric constant c, unit-cube units.
-    #[arg(long, default_value_t = 0.025, conflicts_with = "hardy_nn")]
-    pub hardy_c: f64,
+    /// Start from the paper's parameters exactly (Newton tolerance 0.01, the median rule
+    /// without floor or guard).
+    #[arg(long)]
+    pub paper: bool,
+    /// Sphere of influence radius, times the interpolation node's diagonal [default: 0.75].
+    #[arg(long, value_name = "A")]
+    pub alpha: Option<f64>,
+    /// Hardy's multiquadric constant c, unit-cube units [default: 0.025].
+    #[arg(long, value_name = "C", conflicts_with = "hardy_nn")]
+    pub hardy_c: Option<f64>,
     /// Choose c per node as FACTOR × the mean nearest-neighbour distance (Hardy: 0.815).
     #[arg(long, value_name = "FACTOR")]
     pub hardy_nn: Option<f64>,
-    /// N: subdivide an interpolation node until its sphere holds at most N points.
-    #[arg(long, default_value_t = 100)]
-    pub max_rbf_points: usize,
-    /// Grow a node's sphere until it holds at least this many points.
-    #[arg(long, default_value_t = 15)]
-    pub min_rbf_points: usize,
-    /// Newton projection stops when a step is shorter than this (unit-cube units).
-    #[arg(long, default_value_t = 0.01)]
-    pub newton_tol: f64,
-    /// Newton projection gives up after this many steps (the sample is dropped and counted).
-    #[arg(long, default_value_t = 20)]
-    pub newton_max_iterations: u32,
+    /// N: subdivide an interpolation node until its sphere holds at most N points
+    /// [default: 100].
+    #[arg(long, value_name = "N")]
+    pub max_rbf_points: Option<usize>,
+    /// Grow a node's sphere until it holds at least this many points [default: 15].
+    #[arg(long, value_name = "N")]
+    pub min_rbf_points: Option<usize>,
+    /// Projection tolerance: every point x satisfies |F(x) - iso| <= T |grad F(x)|, unit-cube
+    /// units [default: 1e-5; the paper: 0.01].
+    #[arg(long, value_name = "T")]
+    pub newton_tol: Option<f64>,
+    /// Newton projection gives up after this many steps (the sample is dropped and counted)
+    /// [default: 20].
+    #[arg(long, value_name = "K")]
+    pub newton_max_iterations: Option<u32>,
     /// Binning grid level l_b [default: the median rule].
     #[arg(long, value_name = "LEVEL")]
     pub binning_level: Option<u8>,
-    /// The lowest level the median rule may give.
-    #[arg(long, default_value_t = 2)]
-    pub binning_min_level: u8,
-    /// Collapse guard: raise l_b while a cell holds more points than this.
-    #[arg(long, default_value_t = 64)]
-    pub max_points_per_cell: usize,
-    /// The guard never makes a grid of more cells than this.
-    #[arg(long, default_value_t = 1 << 22)]
-    pub max_cells: usize,
-    /// The paper's binning rule exactly: median level, no floor, no guard.
-    #[arg(long, conflicts_with_all = ["binning_level"])]
-    pub paper_binning: bool,
-    /// Stencil width in cells (the paper: 3).
-    #[arg(long, default_value_t = 3)]
-    pub stencil_width: usize,
+    /// The lowest level the median rule may give [default: 2].
+    #[arg(long, value_name = "LEVEL")]
+    pub binning_min_level: Option<u8>,
+    /// Collapse guard: raise l_b while a cell holds more points than this [default: 64].
+    #[arg(long, value_name = "N")]
+    pub max_points_per_cell: Option<usize>,
+    /// The guard never makes a grid of more cells than this [default: 4194304].
+    #[arg(long, value_name = "N")]
+    pub max_cells: Option<usize>,
+    /// Stencil width in cells [default: 3, the paper's].
+    #[arg(long, value_name = "W")]
+    pub stencil_width: Option<usize>,
     /// Output point spacing, in the input's units [default: tied to the binning cell size].
     #[arg(long, value_name = "H")]
     pub spacing: Option<f64>,
@@ -118,7 +124,7 @@ pub struct ExtractArgs {
     /// Input.
     #[command(flatten)]
     pub input: InputArgs,
-    /// An isovalue (repeat for several: one output file each, OUT-iso<V>.ply).
+    /// An isovalue (repeat for several: one output file each, `OUT-iso<V>.ply`).
     #[arg(
         long = "iso",
         required = true,
@@ -179,6 +185,9 @@ pub struct RenderArgs {
     /// Colouring: normal, value or uniform.
     #[arg(long, default_value = "normal")]
     pub color: String,
+    /// Multiply the splat radii by this (larger closes gaps between splats).
+    #[arg(long, default_value_t = 1.4, value_name = "S")]
+    pub splat_scale: f64,
     /// The vertex property used by --color value.
     #[arg(long, default_value = "value", value_name = "NAME")]
     pub value: String,
@@ -261,13 +270,15 @@ where
         Ok(()) => 0,
         Err(e) => {
             let _ = writeln!(o.err, "isoscatter: error: {e}");
+            // the whole cause chain, skipping causes already spelled out by the line before
+            let mut last = e.to_string();
             let mut src = std::error::Error::source(&e);
-            // `transparent` and message-carrying variants already print their cause
-            if matches!(e, CliError::Input(_)) {
-                src = None;
-            }
             while let Some(s) = src {
-                let _ = writeln!(o.err, "  caused by: {s}");
+                let text = s.to_string();
+                if !last.contains(&text) {
+                    let _ = writeln!(o.err, "  caused by: {text}");
+                }
+                last = text;
                 src = s.source();
             }
             e.exit_code()
@@ -374,6 +385,12 @@ fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         .color
         .parse()
         .map_err(|e| CliError::Usage(format!("--color {e}")))?;
+    if !(a.splat_scale.is_finite() && a.splat_scale > 0.0) {
+        return Err(CliError::Usage(format!(
+            "--splat-scale {}: a positive number",
+            a.splat_scale
+        )));
+    }
     let cloud = SurfaceCloud::read_ply(&a.surface, &a.value)?;
     if cloud.normals.is_none() {
         o.warn(&format!(
@@ -395,6 +412,7 @@ fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
             height,
             view,
             color,
+            splat_scale: a.splat_scale,
             ..Default::default()
         },
     );
@@ -411,30 +429,51 @@ fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
 /// The method's parameters from the command line; `spacing` converted from the input's
 /// units into unit-cube units with `norm`.
 fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, CliError> {
-    let mut p = Params::default();
-    p.alpha = a.alpha;
-    p.hardy_c = match a.hardy_nn {
-        Some(f) => HardyConstant::NearestNeighbour(f),
-        None => HardyConstant::Fixed(a.hardy_c),
-    };
-    p.max_rbf_points = a.max_rbf_points;
-    p.min_rbf_points = a.min_rbf_points;
-    p.newton_tol = a.newton_tol;
-    p.newton_max_iterations = a.newton_max_iterations;
-    if a.paper_binning {
-        p.binning = isoscatter::core::BinningRule::paper();
+    let mut p = if a.paper {
+        Params::paper()
     } else {
-        p.binning.level = a.binning_level;
-        p.binning.min_level = a.binning_min_level;
-        p.binning.max_points_per_cell = a.max_points_per_cell;
-        p.binning.max_cells = a.max_cells;
+        Params::default()
+    };
+    if let Some(v) = a.alpha {
+        p.alpha = v;
     }
-    p.stencil_width = a.stencil_width;
-    p.spacing = a.spacing.map(|h| norm.length_to_unit(h));
+    if let Some(f) = a.hardy_nn {
+        p.hardy_c = HardyConstant::NearestNeighbour(f);
+    } else if let Some(c) = a.hardy_c {
+        p.hardy_c = HardyConstant::Fixed(c);
+    }
+    if let Some(v) = a.max_rbf_points {
+        p.max_rbf_points = v;
+    }
+    if let Some(v) = a.min_rbf_points {
+        p.min_rbf_points = v;
+    }
+    if let Some(v) = a.newton_tol {
+        p.newton_tol = v;
+    }
+    if let Some(v) = a.newton_max_iterations {
+        p.newton_max_iterations = v;
+    }
+    if let Some(v) = a.binning_level {
+        p.binning.level = Some(v);
+    }
+    if let Some(v) = a.binning_min_level {
+        p.binning.min_level = v;
+    }
+    if let Some(v) = a.max_points_per_cell {
+        p.binning.max_points_per_cell = v;
+    }
+    if let Some(v) = a.max_cells {
+        p.binning.max_cells = v;
+    }
+    if let Some(v) = a.stencil_width {
+        p.stencil_width = v;
+    }
     if let Some(h) = a.spacing {
         if !(h.is_finite() && h > 0.0) {
             return Err(CliError::Usage(format!("--spacing {h}: a positive number")));
         }
+        p.spacing = Some(norm.length_to_unit(h));
     }
     p.validate().map_err(|e| CliError::Usage(format!("{e}")))?;
     Ok(p)
@@ -468,61 +507,87 @@ fn with_threads<R: Send>(
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
-                .map_err(|e| CliError::Pipeline(format!("cannot start {n} threads: {e}")))?;
+                .map_err(|e| CliError::Threads(format!("{n} threads: {e}")))?;
             Ok(pool.install(f))
         }
     }
 }
 
 fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
-    let mut isos = a.iso.clone();
-    if let Some(v) = isos.iter().find(|v| !v.is_finite()) {
+    if let Some(v) = a.iso.iter().find(|v| !v.is_finite()) {
         return Err(CliError::Usage(format!("--iso {v}: not a finite number")));
     }
-    isos.sort_by(f64::total_cmp);
-    if isos.windows(2).any(|w| w[0] == w[1]) {
+    let mut sorted = a.iso.clone();
+    sorted.sort_by(f64::total_cmp);
+    if sorted.windows(2).any(|w| w[0] == w[1]) {
         return Err(CliError::Usage("the same --iso is given twice".into()));
     }
     let data = load(&a.input, o)?;
     let norm = Normalization::fit(&data.bounds());
     let params = params(&a.params, &norm)?;
-    let (lo, hi) = data.value_range();
-    for v in &a.iso {
-        if *v < lo || *v > hi {
-            o.warn(&format!(
-                "isovalue {v} is outside the data's value range [{lo}, {hi}]: its surface is \
-                 empty"
-            ));
-        }
-    }
     let n = a.iso.len();
+    let name = a
+        .input
+        .input
+        .file_stem()
+        .map_or_else(|| "data".into(), |s| s.to_string_lossy().into_owned());
     let job = pipeline::Job {
         data: &data,
+        name,
         isovalues: a.iso.clone(),
         outputs: a
             .iso
             .iter()
             .map(|&v| output_path(&a.output, v, n))
             .collect(),
-        mesh: a.mesh.clone(),
+        meshes: a
+            .mesh
+            .as_ref()
+            .map(|m| a.iso.iter().map(|&v| output_path(m, v, n)).collect()),
         params,
         progress: progress::enabled(o.quiet),
     };
     let outcome = with_threads(a.threads, || pipeline::run(&job))??;
-    if let Some(r) = &a.report {
-        write_json(r, &outcome.report)?;
+    for m in &outcome.report.messages {
+        o.warn(m);
     }
-    for (path, (v, k)) in job
-        .outputs
-        .iter()
-        .zip(job.isovalues.iter().zip(&outcome.points))
-    {
-        o.say(&format!(
-            "{}: {k} points on the isosurface {v}",
-            path.display()
-        ));
+    if let Some(r) = &a.report {
+        write_json(r, &outcome.json)?;
     }
     o.note(&outcome.table1);
+    let c = &outcome.report.contour;
+    o.note(&format!(
+        "binning level {} ({} × {} × {} cells), {} stencils (at most {} points), {} tetrahedra, \
+         {} triangles, {} samples, {} dropped",
+        outcome.report.binning_level,
+        outcome.report.grid_dims[0],
+        outcome.report.grid_dims[1],
+        outcome.report.grid_dims[2],
+        c.stencils,
+        c.max_stencil_points,
+        c.tets,
+        c.triangles,
+        c.samples,
+        c.dropped.total()
+    ));
+    for (i, path) in job.outputs.iter().enumerate() {
+        let mut line = format!(
+            "{}: {} points on the isosurface {}",
+            path.display(),
+            outcome.points[i],
+            job.isovalues[i]
+        );
+        if let (Some(m), Some(t)) = (&job.meshes, outcome.triangles.get(i)) {
+            line.push_str(&format!("; {}: {t} triangles", m[i].display()));
+        }
+        o.say(&line);
+    }
+    o.say(&format!(
+        "done in {:.2} s ({} data points, {} dropped samples)",
+        outcome.report.timings.total,
+        outcome.report.data_points,
+        c.dropped.total()
+    ));
     Ok(())
 }
 
@@ -538,19 +603,27 @@ fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), CliError> {
 
 fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     std::fs::create_dir_all(&a.output).map_err(|e| CliError::write(&a.output, e))?;
+    let t = std::time::Instant::now();
     let data = datasets::buckyball::generate(a.seed);
+    o.note(&format!(
+        "generated the buckyball: {} samples of a C60 density in [0, 128]³ ({:.2} s)",
+        data.len(),
+        t.elapsed().as_secs_f64()
+    ));
     let iso = datasets::buckyball::ISOVALUE;
     let ply = a.output.join("bucky.ply");
     let job = pipeline::Job {
         data: &data,
+        name: "buckyball".into(),
         isovalues: vec![iso],
         outputs: vec![ply.clone()],
-        mesh: None,
+        meshes: None,
         params: Params::default(),
         progress: progress::enabled(o.quiet),
     };
     let outcome = with_threads(a.threads, || pipeline::run(&job))??;
-    write_json(&a.output.join("report.json"), &outcome.report)?;
+    let report = a.output.join("report.json");
+    write_json(&report, &outcome.json)?;
     let cloud = SurfaceCloud::read_ply(&ply, "value")?;
     let png = a.output.join("bucky.png");
     render(&cloud, &RenderOptions::default())
@@ -558,11 +631,11 @@ fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         .map_err(|e| CliError::write(&png, e))?;
     o.say(&outcome.table1);
     o.say(&format!(
-        "wrote {} ({} points), {} and {}",
+        "wrote {} ({} points at isovalue {iso}), {} and {}",
         ply.display(),
         outcome.points[0],
         png.display(),
-        a.output.join("report.json").display()
+        report.display()
     ));
     Ok(())
 }
@@ -641,5 +714,20 @@ mod tests {
             panic!("extract expected")
         };
         assert_eq!(params(&d.params, &norm).unwrap(), Params::default());
+        let d = Cli::try_parse_from([
+            "isoscatter",
+            "extract",
+            "a.csv",
+            "--iso",
+            "1",
+            "-o",
+            "o.ply",
+            "--paper",
+        ])
+        .unwrap();
+        let Command::Extract(d) = d.command else {
+            panic!("extract expected")
+        };
+        assert_eq!(params(&d.params, &norm).unwrap(), Params::paper());
     }
 }

@@ -38,8 +38,11 @@ pub enum CliError {
         source: std::io::Error,
     },
     /// The isosurface pipeline failed.
-    #[error("isosurface extraction failed: {0}")]
-    Pipeline(String),
+    #[error("isosurface extraction failed")]
+    Pipeline(#[source] isoscatter::Error),
+    /// Threads could not be started.
+    #[error("cannot start the worker threads: {0}")]
+    Threads(String),
     /// A feature this build does not have yet.
     #[error("{0}")]
     NotAvailable(String),

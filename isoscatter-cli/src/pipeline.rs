@@ -1,23 +1,29 @@
-//! The bridge to the isosurface pipeline (`isoscatter::extract`): data and parameters in,
-//! streamed PLY files, a report and a Table 1 row out.
+//! The bridge to the isosurface pipeline ([`isoscatter::extract_into`]): data and parameters
+//! in; streamed PLY files, a machine-readable report and the paper's Table 1 row out.
 
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use isoscatter::core::{Params, ScatteredData};
+use isoscatter::{Options, Progress, Report};
 
 use crate::error::CliError;
+use crate::output::PlySink;
+use crate::progress;
 
 /// One extraction: the data, the isovalues and where each surface goes.
 #[derive(Debug)]
 pub struct Job<'a> {
     /// The validated data.
     pub data: &'a ScatteredData,
+    /// A name for the data in the Table 1 row (the file stem, say).
+    pub name: String,
     /// The isovalues, one output file each.
     pub isovalues: Vec<f64>,
     /// One output path per isovalue.
     pub outputs: Vec<PathBuf>,
-    /// Where to write the projected triangle soup, if asked.
-    pub mesh: Option<PathBuf>,
+    /// One triangle-soup path per isovalue, when asked for.
+    pub meshes: Option<Vec<PathBuf>>,
     /// The method's parameters.
     pub params: Params,
     /// Draw progress bars.
@@ -29,22 +35,119 @@ pub struct Job<'a> {
 pub struct Outcome {
     /// Points written per isovalue.
     pub points: Vec<u64>,
-    /// The pipeline's report, machine readable.
-    pub report: serde_json::Value,
-    /// The paper's Table 1 columns for this run, as one line of text.
+    /// Triangles written per isovalue (empty without meshes).
+    pub triangles: Vec<u64>,
+    /// The pipeline's report.
+    pub report: Report,
+    /// The report with the outputs, machine readable.
+    pub json: serde_json::Value,
+    /// The paper's Table 1 columns for this run: a header line and a row.
     pub table1: String,
 }
 
-/// Runs the pipeline.
+/// Runs the pipeline, streaming each isovalue's points into its PLY file.
 ///
 /// # Errors
-/// [`CliError::NotAvailable`] until the contouring pipeline (`isoscatter::extract`) exists in
-/// this build; afterwards pipeline and write errors.
+/// [`CliError::Pipeline`] with the failing stage's error (a sink's write error names the file).
 pub fn run(job: &Job<'_>) -> Result<Outcome, CliError> {
-    let _ = job;
-    Err(CliError::NotAvailable(
-        "isosurface extraction is not available yet in this build: the contouring pipeline \
-         (isoscatter::extract) has not landed; `info` and `render` work"
-            .into(),
-    ))
+    let mut comments = vec![format!("data {}", job.name)];
+    comments.push(format!("points {}", job.data.len()));
+    let mut sink = PlySink::new(job.outputs.clone(), job.meshes.clone(), comments);
+    let bar = progress::bar(job.progress, 1, "stencils");
+    let mut on_progress = |p: &Progress| {
+        bar.set_length(p.stencils_total as u64);
+        bar.set_position(p.stencils_done as u64);
+        ControlFlow::Continue(())
+    };
+    let mut opts = Options::default();
+    opts.triangles = job.meshes.is_some();
+    opts.progress = Some(&mut on_progress);
+    let result = isoscatter::extract_into(job.data, &job.isovalues, &job.params, &mut sink, opts);
+    bar.finish_and_clear();
+    let report = result.map_err(CliError::Pipeline)?;
+    let points = sink.counts().to_vec();
+    let triangles = if job.meshes.is_some() {
+        sink.triangle_counts().to_vec()
+    } else {
+        Vec::new()
+    };
+    let mut json = serde_json::to_value(&report).expect("the report serializes");
+    let outputs: Vec<serde_json::Value> = job
+        .outputs
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let mut o = serde_json::json!({
+                "isovalue": job.isovalues[i],
+                "path": p.display().to_string(),
+                "points": points.get(i).copied().unwrap_or(0),
+            });
+            if let Some(m) = &job.meshes {
+                o["mesh"] = m[i].display().to_string().into();
+                o["triangles"] = triangles.get(i).copied().unwrap_or(0).into();
+            }
+            o
+        })
+        .collect();
+    json["outputs"] = outputs.into();
+    json["data_set"] = job.name.clone().into();
+    json["threads"] = rayon::current_num_threads().into();
+    let table1 = table1(&job.name, &report);
+    Ok(Outcome {
+        points,
+        triangles,
+        report,
+        json,
+        table1,
+    })
+}
+
+/// The paper's Table 1 columns for one run: a header line and a row, aligned.
+pub fn table1(name: &str, r: &Report) -> String {
+    let t = &r.timings;
+    let s = |x: f64| format!("{x:.2} s");
+    let head = [
+        "data set",
+        "octree",
+        "local RBFs",
+        "regularization",
+        "preprocess",
+        "isosurface",
+        "data points",
+        "local RBFs",
+        "empty cells",
+        "surface points",
+    ];
+    let row = [
+        name.to_string(),
+        s(t.octree),
+        s(t.local_rbf),
+        s(t.regularization),
+        s(t.preprocess),
+        s(t.isosurface),
+        r.data_points.to_string(),
+        r.local_rbfs.to_string(),
+        r.empty_cells.to_string(),
+        r.contour.projected.to_string(),
+    ];
+    let w: Vec<usize> = head
+        .iter()
+        .zip(&row)
+        .map(|(h, v)| h.len().max(v.len()))
+        .collect();
+    let line = |cells: Vec<&str>| {
+        cells
+            .iter()
+            .zip(&w)
+            .map(|(c, w)| format!("{c:<w$}"))
+            .collect::<Vec<_>>()
+            .join("  ")
+            .trim_end()
+            .to_string()
+    };
+    format!(
+        "{}\n{}",
+        line(head.to_vec()),
+        line(row.iter().map(String::as_str).collect())
+    )
 }

@@ -182,3 +182,139 @@ fn binary_reports_errors_with_exit_code_1() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn extract_several_isovalues_with_mesh_and_report() {
+    let d = dir("extract");
+    let csv = bucky_csv(&d, 4000);
+    let out = d.join("surf.ply");
+    let mesh = d.join("mesh.ply");
+    let report = d.join("report.json");
+    let (code, stdout, err) = cli(&[
+        "extract",
+        csv.to_str().unwrap(),
+        "--columns",
+        "x,y,z,rho",
+        "--iso",
+        "0.4",
+        "--iso",
+        "0.6",
+        "-o",
+        out.to_str().unwrap(),
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--threads",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["data_points"], 4000);
+    assert_eq!(r["outputs"].as_array().unwrap().len(), 2);
+    for (k, iso) in ["0.4", "0.6"].iter().enumerate() {
+        let p = d.join(format!("surf-iso{iso}.ply"));
+        let m = d.join(format!("mesh-iso{iso}.ply"));
+        let s = isoscatter_cli::surface::SurfaceCloud::read_ply(&p, "value").unwrap();
+        assert!(s.len() > 100, "{iso}: {} points", s.len());
+        assert_eq!(r["outputs"][k]["points"], s.len() as u64);
+        let want: f64 = iso.parse().unwrap();
+        assert!(s.values.unwrap().iter().all(|&v| v == want as f32 as f64));
+        // every point near its isosurface of the true field (the interpolant is close)
+        let f = datasets::Buckyball::new();
+        let vals: Vec<f64> = s
+            .positions
+            .iter()
+            .map(|q| isoscatter::ScalarField::value(&f, &isoscatter::Point3::from(*q)))
+            .collect();
+        let mean = vals.iter().sum::<f64>() / vals.len() as f64;
+        assert!((mean - want).abs() < 0.1, "{iso}: mean true value {mean}");
+        let c = isoscatter_cli::input::read_ply_columns(&m, &["x"]).unwrap();
+        let tris = r["outputs"][k]["triangles"].as_u64().unwrap();
+        assert!(tris > 0);
+        assert_eq!(
+            c.count as u64,
+            3 * tris,
+            "a soup: three vertices per triangle"
+        );
+        assert!(stdout.contains(&format!("surf-iso{iso}.ply")), "{stdout}");
+    }
+}
+
+#[test]
+fn extract_is_deterministic_across_thread_counts() {
+    let d = dir("determinism");
+    let csv = bucky_csv(&d, 3000);
+    let run = |t: &str| {
+        let out = d.join(format!("t{t}.ply"));
+        let (code, _, err) = cli(&[
+            "-q",
+            "extract",
+            csv.to_str().unwrap(),
+            "--columns",
+            "x,y,z,rho",
+            "--iso",
+            "0.5",
+            "-o",
+            out.to_str().unwrap(),
+            "--threads",
+            t,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        std::fs::read(out).unwrap()
+    };
+    assert_eq!(run("1"), run("2"), "byte-identical output");
+}
+
+#[test]
+fn isovalue_outside_the_range_warns_and_writes_an_empty_surface() {
+    let d = dir("outside");
+    let csv = bucky_csv(&d, 2000);
+    let out = d.join("none.ply");
+    let (code, stdout, err) = cli(&[
+        "extract",
+        csv.to_str().unwrap(),
+        "--columns",
+        "x,y,z,rho",
+        "--iso",
+        "7",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("warning") && err.contains("outside"), "{err}");
+    assert!(stdout.contains("0 points"), "{stdout}");
+    let c = isoscatter_cli::input::read_ply_columns(&out, &["x"]).unwrap();
+    assert_eq!(c.count, 0);
+}
+
+#[test]
+fn demo_through_the_binary() {
+    let d = dir("demo");
+    let out = Command::new(env!("CARGO_BIN_EXE_isoscatter"))
+        .args(["demo", "-o", d.to_str().unwrap(), "--threads", "2"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("octree") && stdout.contains("buckyball"),
+        "{stdout}"
+    );
+    for f in ["bucky.ply", "bucky.png", "report.json"] {
+        assert!(d.join(f).exists(), "{f}");
+    }
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
+    assert_eq!(r["data_points"], 20_000);
+    let pts = r["outputs"][0]["points"].as_u64().unwrap();
+    assert!(pts > 1000, "{pts}");
+    let s = isoscatter_cli::surface::SurfaceCloud::read_ply(&d.join("bucky.ply"), "value").unwrap();
+    assert_eq!(s.len() as u64, pts);
+}

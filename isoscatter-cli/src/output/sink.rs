@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use isoscatter_contour::{Sink, SinkError, SurfaceInfo, SurfacePoint as Emitted, Triangle};
+use isoscatter::{Sink, SinkError, SurfaceInfo, SurfacePoint as Emitted, Triangle};
 
 use super::{PlyMeshWriter, PlyPointWriter, SurfacePoint};
 

@@ -50,6 +50,10 @@ pub struct RenderOptions {
     pub color: ColorMode,
     /// Background colour.
     pub background: [u8; 3],
+    /// Splat radii are multiplied by this (larger closes gaps, smaller sharpens). The default
+    /// 1.4 closes the pinholes that the pipeline's radii leave between disks seen at grazing
+    /// angles.
+    pub splat_scale: f64,
 }
 
 impl Default for RenderOptions {
@@ -60,6 +64,7 @@ impl Default for RenderOptions {
             view: [1.0, -1.6, 0.9],
             color: ColorMode::Normal,
             background: [255, 255, 255],
+            splat_scale: 1.4,
         }
     }
 }
@@ -195,6 +200,47 @@ impl Camera {
         }
     }
 
+    /// The camera looking along `-view`, fitted tightly to the projection of `points` (6 %
+    /// margin): a round object fills the picture, where a box fit would leave it small.
+    pub fn fit_points(view: V3, points: &[V3], width: u32, height: u32) -> Self {
+        let mut cam = Self::fit(view, [0.0; 3], [0.0; 3], width, height);
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in points {
+            let s = [dot(*p, cam.right), dot(*p, cam.up)];
+            for a in 0..2 {
+                lo[a] = lo[a].min(s[a]);
+                hi[a] = hi[a].max(s[a]);
+            }
+        }
+        if points.is_empty() {
+            return cam;
+        }
+        let mid = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+        let along: f64 =
+            points.iter().map(|p| dot(*p, cam.back)).sum::<f64>() / points.len() as f64;
+        cam.center = add(
+            add(cam.right.map(|c| c * mid[0]), cam.up, mid[1]),
+            cam.back,
+            along,
+        );
+        let (ex, ey) = (0.5 * (hi[0] - lo[0]), 0.5 * (hi[1] - lo[1]));
+        let sx = if ex > 0.0 {
+            0.5 * width as f64 / ex
+        } else {
+            f64::INFINITY
+        };
+        let sy = if ey > 0.0 {
+            0.5 * height as f64 / ey
+        } else {
+            f64::INFINITY
+        };
+        cam.scale = 0.94 * sx.min(sy);
+        if !cam.scale.is_finite() {
+            cam.scale = 1.0;
+        }
+        cam
+    }
+
     /// Pixel coordinates (x right, y down) and depth (larger is nearer) of `p`.
     pub fn project(&self, p: V3, width: u32, height: u32) -> (f64, f64, f64) {
         let d = add(p, self.center, -1.0);
@@ -233,7 +279,28 @@ fn default_radius(n: usize, lo: V3, hi: V3) -> f64 {
     0.75 * (area.max(1e-300) / n.max(1) as f64).sqrt()
 }
 
+/// One splat prepared for rasterization.
+struct Splat {
+    x: f64,
+    y: f64,
+    z: f64,
+    /// Radius, pixels.
+    r: f64,
+    /// Depth slope per pixel along screen x and y (oriented splats), in world units.
+    dzdx: f64,
+    dzdy: f64,
+    /// The normal in screen axes (right, up, back), facing the viewer; zero without normals.
+    n: V3,
+    color: V3,
+}
+
 /// Renders `cloud` into an image.
+///
+/// Two passes over the splats, as surface splatting does: the first fills a depth buffer
+/// with each splat's oriented disk (its plane, clipped to its radius); the second blends,
+/// per pixel, the normals and colours of every splat within a depth tolerance of the
+/// nearest, weighted by a Gaussian of the distance to the splat's centre; the pixel is then
+/// shaded from the blended normal. Without normals the splats are flat screen disks.
 pub fn render(cloud: &SurfaceCloud, opts: &RenderOptions) -> Image {
     let ss = 2u32; // supersampling factor
     let (w, h) = (opts.width * ss, opts.height * ss);
@@ -249,7 +316,7 @@ pub fn render(cloud: &SurfaceCloud, opts: &RenderOptions) -> Image {
             hi[a] = hi[a].max(p[a]);
         }
     }
-    let cam = Camera::fit(opts.view, lo, hi, w, h);
+    let cam = Camera::fit_points(opts.view, &cloud.positions, w, h);
     let fallback_r = default_radius(cloud.len(), lo, hi);
     let (vmin, vmax) = cloud
         .values
@@ -261,69 +328,133 @@ pub fn render(cloud: &SurfaceCloud, opts: &RenderOptions) -> Image {
                 })
         })
         .unwrap_or((0.0, 1.0));
-    let light = normalize(add(add(cam.back, cam.up, 0.6), cam.right, -0.4));
-    let half = normalize(add(light, cam.back, 1.0));
+    let splats: Vec<Splat> = cloud
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let r = cloud.radii.as_ref().map_or(fallback_r, |r| r[i]).max(0.0);
+            let rp = (r * opts.splat_scale * cam.scale).clamp(0.75, 64.0);
+            let (x, y, z) = cam.project(*p, w, h);
+            let color = match opts.color {
+                ColorMode::Normal => cloud.normals.as_ref().map_or([0.7, 0.7, 0.7], |n| {
+                    n[i].map(|c| 0.2 + 0.65 * (c + 1.0) / 2.0)
+                }),
+                ColorMode::Value => {
+                    let v = cloud.values.as_ref().map_or(0.5, |v| v[i]);
+                    let t = if vmax > vmin {
+                        (v - vmin) / (vmax - vmin)
+                    } else {
+                        0.5
+                    };
+                    viridis(t)
+                }
+                ColorMode::Uniform => [0.80, 0.82, 0.88],
+            };
+            let (mut n, mut dzdx, mut dzdy) = ([0.0; 3], 0.0, 0.0);
+            if let Some(ns) = &cloud.normals {
+                let m = ns[i];
+                let mut sn = [dot(m, cam.right), dot(m, cam.up), dot(m, cam.back)];
+                if sn[2] < 0.0 {
+                    sn = sn.map(|c| -c); // two-sided
+                }
+                n = sn;
+                // plane n · (u, v, t) = 0 in screen axes; pixel y grows downward
+                let nz = sn[2].max(0.25);
+                dzdx = -sn[0] / nz / cam.scale;
+                dzdy = sn[1] / nz / cam.scale;
+            }
+            Splat {
+                x,
+                y,
+                z,
+                r: rp,
+                dzdx,
+                dzdy,
+                n,
+                color,
+            }
+        })
+        .collect();
+    let rmean = splats.iter().map(|s| s.r).sum::<f64>() / splats.len() as f64 / cam.scale;
     let mut depth = vec![f64::NEG_INFINITY; (w * h) as usize];
-    let mut radius_px_sum = 0.0;
-    for (i, p) in cloud.positions.iter().enumerate() {
-        let r = cloud.radii.as_ref().map_or(fallback_r, |r| r[i]).max(0.0);
-        let rp = (r * cam.scale).clamp(0.75, 64.0);
-        radius_px_sum += rp;
-        let (x, y, z) = cam.project(*p, w, h);
-        let n = cloud.normals.as_ref().map(|n| n[i]);
-        let base = match opts.color {
-            ColorMode::Normal => {
-                n.map_or([0.7, 0.7, 0.7], |n| n.map(|c| 0.15 + 0.7 * (c + 1.0) / 2.0))
-            }
-            ColorMode::Value => {
-                let v = cloud.values.as_ref().map_or(0.5, |v| v[i]);
-                let t = if vmax > vmin {
-                    (v - vmin) / (vmax - vmin)
-                } else {
-                    0.5
-                };
-                viridis(t)
-            }
-            ColorMode::Uniform => [0.78, 0.80, 0.86],
-        };
-        let shade = match n {
-            Some(n) => {
-                let d = dot(n, light).abs();
-                let s = dot(n, half).abs().powi(40);
-                (0.22 + 0.78 * d, 0.3 * s)
-            }
-            None => (1.0, 0.0),
-        };
-        let rgb = base.map(|c| ((c * shade.0 + shade.1).min(1.0) * 255.0).round() as u8);
+    let visit = |s: &Splat, f: &mut dyn FnMut(usize, f64, f64)| {
         let (x0, x1) = (
-            (x - rp).floor().max(0.0),
-            (x + rp).ceil().min(w as f64 - 1.0),
+            (s.x - s.r).floor().max(0.0),
+            (s.x + s.r).ceil().min(w as f64 - 1.0),
         );
         let (y0, y1) = (
-            (y - rp).floor().max(0.0),
-            (y + rp).ceil().min(h as f64 - 1.0),
+            (s.y - s.r).floor().max(0.0),
+            (s.y + s.r).ceil().min(h as f64 - 1.0),
         );
         if x0 > x1 || y0 > y1 {
-            continue;
+            return;
         }
-        let r2 = rp * rp;
+        let r2 = s.r * s.r;
         for py in y0 as u32..=y1 as u32 {
-            let dy = py as f64 + 0.5 - y;
+            let dy = py as f64 + 0.5 - s.y;
             for px in x0 as u32..=x1 as u32 {
-                let dx = px as f64 + 0.5 - x;
-                if dx * dx + dy * dy > r2 {
-                    continue;
-                }
-                let k = (py * w + px) as usize;
-                if z > depth[k] {
-                    depth[k] = z;
-                    img.set(px, py, rgb);
+                let dx = px as f64 + 0.5 - s.x;
+                let z = s.z + s.dzdx * dx + s.dzdy * dy;
+                // the disk in its own plane: in-plane distance² = screen² + depth offset²
+                let dz = (z - s.z) * cam.scale;
+                let d2 = dx * dx + dy * dy + dz * dz;
+                if d2 <= r2 {
+                    f((py * w + px) as usize, z, d2 / r2);
                 }
             }
+        }
+    };
+    for s in &splats {
+        visit(s, &mut |k, z, _| {
+            if z > depth[k] {
+                depth[k] = z;
+            }
+        });
+    }
+    // blend everything within the tolerance of the nearest surface
+    let tol = 1.5 * rmean;
+    let mut acc = vec![[0.0f64; 7]; (w * h) as usize];
+    for s in &splats {
+        visit(s, &mut |k, z, q| {
+            if z >= depth[k] - tol {
+                let wgt = (-2.5 * q).exp();
+                let a = &mut acc[k];
+                for c in 0..3 {
+                    a[c] += wgt * s.n[c];
+                    a[3 + c] += wgt * s.color[c];
+                }
+                a[6] += wgt;
+            }
+        });
+    }
+    let light = normalize([-0.4, 0.6, 1.0]); // screen axes: left, up, toward the viewer
+    let half = normalize(add(light, [0.0, 0.0, 1.0], 1.0));
+    let has_normals = cloud.normals.is_some();
+    for py in 0..h {
+        for px in 0..w {
+            let a = acc[(py * w + px) as usize];
+            if a[6] <= 0.0 {
+                continue;
+            }
+            let base = [a[3] / a[6], a[4] / a[6], a[5] / a[6]];
+            let (diffuse, spec) = if has_normals {
+                let n = normalize([a[0], a[1], a[2]]);
+                (
+                    0.22 + 0.78 * dot(n, light).max(0.0),
+                    0.25 * dot(n, half).max(0.0).powi(40),
+                )
+            } else {
+                (1.0, 0.0)
+            };
+            img.set(
+                px,
+                py,
+                base.map(|c| ((c * diffuse + spec).min(1.0) * 255.0).round() as u8),
+            );
         }
     }
     // outlines where depth jumps by more than a few splat radii
-    let rmean = radius_px_sum / cloud.len() as f64 / cam.scale;
     let jump = 4.0 * rmean;
     let mut dark = Vec::new();
     for py in 1..h - 1 {
