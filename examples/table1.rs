@@ -2,7 +2,8 @@
 //! accuracy of the surface against the generators' exact fields.
 //!
 //! `cargo run --release --example table1 -- [buckyball|silicium|head|all] [newton_tol] [spacing_per_cell]`
-//! (environment `STENCIL_WIDTH=4` for wider stencils)
+//! (environment `STENCIL_WIDTH=4` for wider stencils; `PLY_DIR=dir` writes each surface as an
+//! ASCII PLY point cloud with normals and splat radii, for ParaView or MeshLab)
 //!
 //! Accuracy is the first-order distance `|F(x) − iso| / |∇F(x)|` of each emitted point to the
 //! true isosurface of the generator's field `F`, in units of the data's longest side.
@@ -21,7 +22,10 @@ fn run(
 ) {
     let mut params = Params::default();
     params.newton_tol = tol;
-    if let Some(w) = std::env::var("STENCIL_WIDTH").ok().and_then(|s| s.parse().ok()) {
+    if let Some(w) = std::env::var("STENCIL_WIDTH")
+        .ok()
+        .and_then(|s| s.parse().ok())
+    {
         params.stencil_width = w;
     }
     let t = Instant::now();
@@ -84,6 +88,32 @@ fn run(
         c.build_seconds, c.contour_seconds, d.last().copied().unwrap_or(0.0)
     );
     report.messages.clear();
+    if let Ok(dir) = std::env::var("PLY_DIR") {
+        let path = std::path::Path::new(&dir).join(format!("{name}.ply"));
+        write_ply(&path, &surface).expect("write PLY");
+        println!("  wrote {}", path.display());
+    }
+}
+
+fn write_ply(path: &std::path::Path, s: &isoscatter::Surface) -> std::io::Result<()> {
+    use std::io::Write;
+    let tmp = path.with_extension("ply.part");
+    let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+    writeln!(w, "ply\nformat ascii 1.0\nelement vertex {}", s.len())?;
+    for p in ["x", "y", "z", "nx", "ny", "nz", "radius"] {
+        writeln!(w, "property double {p}")?;
+    }
+    writeln!(w, "end_header")?;
+    for p in &s.points {
+        let (x, n) = (p.position, p.normal);
+        writeln!(
+            w,
+            "{} {} {} {} {} {} {}",
+            x.x, x.y, x.z, n.x, n.y, n.z, p.radius
+        )?;
+    }
+    w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+    std::fs::rename(tmp, path)
 }
 
 fn main() {
