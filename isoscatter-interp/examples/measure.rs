@@ -2,12 +2,13 @@
 //! the analytic fields for each Hardy-constant rule and with/without the constant term, node
 //! statistics on the paper-sized data sets, and evaluation throughput.
 //!
-//! `cargo run --release -p isoscatter-interp --example measure -- [accuracy] [build] [eval]`
+//! `cargo run --release -p isoscatter-interp --example measure -- [accuracy] [build] [eval] [crules]`
+//! (environment: `FACT=lblt|lu|full` for `build`/`eval`, `FACTORS=0.815,3.0` for `crules`)
 
 use isoscatter_core::analytic::{Gyroid, MarschnerLobb, SphereDistance, TorusDistance};
 use isoscatter_core::datasets::{clustered_cube, uniform_cube, Rng};
 use isoscatter_core::{HardyConstant, InWorld, Params, Point3, ScalarField, ScatteredData};
-use isoscatter_interp::{LocalMethod, MpuField, MpuOptions};
+use isoscatter_interp::{Factorization, LocalMethod, MpuField, MpuOptions};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -184,9 +185,21 @@ fn build_report(label: &str, pts: Vec<Point3>, params: &Params) -> MpuField {
     let data = ScatteredData::new(pts, vals).unwrap();
     let t = Instant::now();
     let cpu = cpu_seconds();
-    let m = MpuField::build(&data, params).unwrap();
+    let factorization = match std::env::var("FACT").as_deref() {
+        Ok("lblt") => Factorization::Lblt,
+        Ok("full") => Factorization::FullPivLu,
+        _ => Factorization::PartialPivLu,
+    };
+    let opts = MpuOptions {
+        factorization,
+        ..MpuOptions::default()
+    };
+    let m = MpuField::build_with(&data, params, &opts).unwrap();
     let s = m.stats();
-    println!("{label}: build cpu {:.2}s", cpu_seconds() - cpu);
+    println!(
+        "{label} ({factorization:?}): build cpu {:.2}s",
+        cpu_seconds() - cpu
+    );
     println!(
         "{label}: n={} total={:.2}s (octree {:.2}s placement {:.2}s fit {:.2}s layout {:.2}s)",
         s.points,
@@ -248,6 +261,16 @@ fn eval(m: &MpuField, label: &str) {
         nodes as f64 / 1e4,
         terms as f64 / 1e4
     );
+    {
+        let t = Instant::now();
+        let cpu = cpu_seconds();
+        let s: f64 = q.iter().map(|p| m.weight_sum(p)).sum();
+        println!(
+            "  {label} traversal only (weight_sum), 1 thread: {:.0} /s wall, {:.0} per cpu-second ({s:.1})",
+            q.len() as f64 / t.elapsed().as_secs_f64(),
+            q.len() as f64 / (cpu_seconds() - cpu)
+        );
+    }
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -284,7 +307,7 @@ fn main() {
                 HardyConstant::NearestNeighbour(0.815),
             ]
         } else {
-            vec![HardyConstant::NearestNeighbour(0.815)]
+            vec![Params::default().hardy_c]
         };
         for c in rules {
             params.hardy_c = c;

@@ -3,9 +3,116 @@
 //! The interpolant of [isoscatter](https://docs.rs/isoscatter) (Co, Hamann, Joy et al. 2005,
 //! §5): local Hardy multiquadric RBFs ([`HardyRbf`]) at interpolation nodes placed with the
 //! octree as in MPU implicits (Ohtake et al. 2003), blended by a partition of unity into one
-//! [`ScalarField`](isoscatter_core::ScalarField), the [`MpuField`].
+//! [`ScalarField`](isoscatter_core::ScalarField), the [`MpuField`]. Nothing downstream depends
+//! on the RBFs: [`LocalMethod::ModifiedShepard`] puts local modified Shepard interpolants at the
+//! same nodes, behind the same trait.
 //!
-//! TODO: measurements.
+//! ## Entry points
+//! - [`MpuField::build`] (`&ScatteredData`, `&Params`): normalizes the data into the unit cube
+//!   (kept as [`MpuField::normalization`]), builds the octree and the field;
+//!   [`MpuField::build_with`] takes [`MpuOptions`]; [`MpuField::from_octree`] and
+//!   [`MpuField::from_unit_points`] start from unit-cube data (a pipeline reuses its octree).
+//! - The field is a `ScalarField` in **unit-cube coordinates**; wrap it in
+//!   [`InWorld`](isoscatter_core::InWorld) for the data's coordinates.
+//! - [`MpuField::stats`]: node counts, size distribution, radius growths, solve outcomes and
+//!   fallbacks, build time split ([`MpuStats`]).
+//! - [`HardyRbf::fit`]: one local multiquadric interpolant.
+//!
+//! ## Example
+//! ```
+//! use isoscatter_core::{analytic::Gyroid, datasets, InWorld, Params, ScalarField, ScatteredData};
+//! use isoscatter_interp::MpuField;
+//!
+//! let gyroid = Gyroid { period: 0.5 };
+//! let pts = datasets::clustered_cube(5_000, 3);
+//! let vals: Vec<f64> = pts.iter().map(|p| gyroid.value(p)).collect();
+//! let data = ScatteredData::new(pts, vals)?;
+//! let field = MpuField::build(&data, &Params::default())?;
+//! let world = InWorld { field: &field, map: *field.normalization() };
+//! // It interpolates the data ...
+//! for (p, v) in data.positions().iter().zip(data.values()).take(200) {
+//!     assert!((world.value(p) - v).abs() < 1e-6);
+//! }
+//! // ... and answers anywhere, with its exact gradient.
+//! let (v, g) = world.value_and_gradient(&isoscatter_core::Point3::new(0.3, 0.5, 0.7));
+//! assert!(v.is_finite() && g.norm().is_finite());
+//! let s = field.stats();
+//! println!("{} local RBFs, {} to {} points", s.local_count, s.sizes.min, s.sizes.max);
+//! # Ok::<(), isoscatter_interp::InterpError>(())
+//! ```
+//!
+//! ## The method
+//! - **Nodes** ([`MpuField`]): cells of the octree's lattice, sphere of influence centred at
+//!   the cell centre with radius `alpha ×` diagonal (0.75). A cell whose sphere holds more than
+//!   `N = max_rbf_points` (100) data points is subdivided (beyond the octree's leaves too: the
+//!   cells are the lattice's, the octree answers the sphere queries). A node whose sphere holds
+//!   fewer than `min_rbf_points` (15) grows its radius to its 15th nearest data point (the
+//!   limit of MPU's stepwise growth); that radius both fits and blends. Each local RBF is
+//!   fitted with **all** data points of its closed ball, so the blend interpolates. Filler
+//!   points never enter.
+//! - **Coverage**: the root cells are the level-0 cells meeting the domain box (by default the
+//!   binning grid's box, which reaches one cell beyond the data), and only cells meeting the box
+//!   are kept. Every point of the box lies in a leaf cell, strictly inside that cell's sphere,
+//!   so the weights sum to a positive number on the whole box (tested on random points, the
+//!   corners and every layer-cell centre). Outside the box, `F` is the first-order extension
+//!   from the nearest point of the box (continuous, tested).
+//! - **Blend**: `w_i = b(3 r / (2 R_i))` with the quadratic B-spline; `F = Σ w_i H_i / Σ w_i`,
+//!   exact gradient by the quotient rule; C¹ (tested across sphere boundaries).
+//! - **Evaluation** walks a flat depth-first array with skip links, pruning every subtree whose
+//!   reach misses `x`: no stack, no allocation, `Sync`. The points of each node are stored as a
+//!   structure of arrays; square roots and divisions vectorize.
+//! - **Solves**: dense, faer 0.24, checked: residual `max |f - Aλ|` at most
+//!   `solve_tolerance` (1e-9) × the node's value spread; otherwise one step of iterative
+//!   refinement, then full-pivoting LU, then a local modified Shepard fallback (still
+//!   interpolating), counted in [`MpuStats::fallbacks`]; never NaN.
+//!
+//! ## Choices, from measurements
+//! Accuracy at 100,000 uniform test points in `[-1, 1]³`, data uniform in `[-1, 1]³` (example
+//! `measure`, rows "20k / 200k points", RMS error; value ranges: sphere 1.6, torus 1.3,
+//! gyroid 3.0, Marschner–Lobb 1.0):
+//!
+//! | c rule | sphere | torus | gyroid | Marschner–Lobb |
+//! |---|---|---|---|---|
+//! | Fixed(0.025) (paper)       | 1.06e-3 / 1.80e-4 | 1.22e-3 / 2.21e-4 | 1.39e-2 / 1.59e-3 | 6.54e-2 / 7.27e-3 |
+//! | NearestNeighbour(0.815) (Hardy) | 1.24e-3 / 4.23e-4 | 1.40e-3 / 4.44e-4 | 1.64e-2 / 3.46e-3 | 6.45e-2 / 1.34e-2 |
+//! | **NearestNeighbour(3.0)** (default) | **4.01e-4 / 1.29e-4** | **7.05e-4 / 1.83e-4** | **5.71e-3 / 1.19e-3** | 7.52e-2 / **6.24e-3** |
+//! | modified Shepard           | 1.43e-2 / 5.36e-3 | 1.43e-2 / 5.38e-3 | 1.26e-1 / 4.29e-2 | 6.35e-2 / 3.92e-2 |
+//!
+//! Max errors (same order, default rule): 2.8e-2 / 4.4e-3, 2.5e-2 / 9.2e-3, 0.16 / 4.9e-2,
+//! 0.64 / 0.11 (Marschner–Lobb is under-resolved at 20k points: there every rule is poor and
+//! the larger c overshoots most). On 345,452 **clustered** points
+//! (`datasets::clustered_cube`, test points from the same distribution), gyroid of period
+//! 0.25 / Marschner–Lobb: Fixed(0.025) fails the solve check in 43,031 / 47,079 of 118,869
+//! nodes (36–40 % Shepard fallbacks; the points are far denser than c); RMS 1.94e-2 / 3.67e-2.
+//! NearestNeighbour(0.815): no failure, RMS 2.85e-2 / 4.07e-2. NearestNeighbour(3.0): no
+//! failure (one refined solve), RMS 1.09e-2 / 3.27e-2 (max 0.28 / 0.33). Larger factors are
+//! more accurate still on uniform data but start failing solves on clustered data (4.5: 2
+//! fallbacks; 6.0: 17). Hence the default `NearestNeighbour(3.0)` (set in
+//! `isoscatter_core::Params::default`; `Params::paper()` keeps `Fixed(0.025)`).
+//!
+//! The constant term (`Σ λ = 0`) changes the RMS error by 1–4 %, in favour of *no* constant
+//! term in 6 of the 8 cases above (the node mean is then the offset, which reproduces
+//! constants exactly too): default off ([`MpuOptions::constant_term`]).
+//!
+//! The factorization (benchmark group `factorization`: a whole `HardyRbf::fit` of 30, 60 and
+//! 100 points in a ball, medians; loaded machine, so compare ratios): faer 0.24's
+//! Bunch–Kaufman `LBLᵀ` 62.8 / 223 / 530 µs, partial-pivoting LU 50.7 / 186 / 424 µs,
+//! full-pivoting LU 85.2 / 251 / 737 µs. Over the 118,869 nodes of the clustered set
+//! (Hardy's c rule), the relative residuals are median 2.1e-14 / max 1.8e-12 with `LBLᵀ` and
+//! median 4.0e-16 / max 1.7e-13 with partial-pivoting LU. Hence the default
+//! [`Factorization::PartialPivLu`]: about 20 % faster and 10–50× smaller residuals;
+//! full-pivoting LU is the rescue of a failed check.
+//!
+//! ## Node counts against the paper (Table 1)
+//! - 20,000 uniform points (the paper's buckyball: 4,096 local RBFs): **4,096** nodes inside
+//!   the unit cube (16³ cells of level 4, tested), plus 486 covering the binning grid's layer;
+//!   sizes 15–98 points, median 42, mean 43.
+//! - 345,452 clustered points (the paper's HighResHead, different data, 92,022 local RBFs):
+//!   118,869 nodes (117,349 inside the unit cube), levels down to 12, 32,863 grown to 15
+//!   points; sizes 15–100, median 21, mean 29.6, p90 61.
+//!
+//! ## Performance
+//! See the `interp` benchmark (criterion): `construction/*` and `evaluation/*`.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 

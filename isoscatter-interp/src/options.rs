@@ -47,7 +47,7 @@ impl Default for MpuOptions {
         Self {
             local: LocalMethod::Hardy,
             constant_term: false,
-            factorization: Factorization::Lblt,
+            factorization: Factorization::PartialPivLu,
             solve_tolerance: 1e-9,
             domain: None,
             max_level: 40,

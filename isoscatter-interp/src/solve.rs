@@ -4,7 +4,8 @@
 //! positive eigenvalue, the others negative: Micchelli 1986), and so is the system bordered by
 //! the constant term. A Cholesky factorization does not apply; Bunch–Kaufman `LBLᵀ`
 //! ([`Factorization::Lblt`]) exploits the symmetry, partial- and full-pivoting LU do not. The
-//! default is chosen by the benchmark `factorization` of this crate (see the crate docs).
+//! default, partial-pivoting LU, was chosen by measurement (benchmark `factorization` and the
+//! residuals over all nodes; see the crate docs).
 
 use faer::linalg::solvers::{FullPivLu, Lblt, PartialPivLu, Solve};
 use faer::{Mat, Side};
@@ -13,10 +14,11 @@ use faer::{Mat, Side};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Factorization {
-    /// Bunch–Kaufman `LBLᵀ` with partial (diagonal) pivoting, symmetric: the default.
-    #[default]
+    /// Bunch–Kaufman `LBLᵀ` (faer's default pivoting), exploiting the symmetry.
     Lblt,
-    /// LU with partial (row) pivoting.
+    /// LU with partial (row) pivoting: the default (faster than faer's `LBLᵀ` at these sizes,
+    /// with smaller residuals; see the crate docs).
+    #[default]
     PartialPivLu,
     /// LU with full pivoting (slowest, most robust; also the rescue of the other two).
     FullPivLu,
