@@ -374,3 +374,38 @@ fn accuracy_on_analytic_fields_20k() {
 fn accuracy_on_analytic_fields_200k() {
     accuracy(200_000, &MEASURED_200K);
 }
+
+#[test]
+fn the_field_is_send_and_sync() {
+    fn assert_sync<T: Send + Sync>() {}
+    assert_sync::<MpuField>();
+    assert_sync::<isoscatter_interp::HardyRbf>();
+}
+
+#[test]
+fn near_coincident_points_are_counted_and_never_nan() {
+    let mut pts = uniform_cube(400, 11);
+    let vals: Vec<f64> = pts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| smooth(p) + if i == 1 { 5.0 } else { 0.0 })
+        .collect();
+    // Point 1 almost on top of point 0, with a very different value: a hopeless local system.
+    pts[1] = pts[0] + Vector3::new(1e-13, 0.0, 0.0);
+    let m = MpuField::from_unit_points(&pts, &vals, &Params::default(), &MpuOptions::default())
+        .unwrap();
+    let s = m.stats();
+    assert!(
+        s.fallbacks + s.solved_refined + s.solved_rescued > 0,
+        "{s:?}"
+    );
+    let mut r = Rng::new(12);
+    for _ in 0..5000 {
+        let (v, g) = m.value_and_gradient(&random_in(m.domain(), &mut r));
+        assert!(v.is_finite() && g.iter().all(|x| x.is_finite()));
+    }
+    // The fallback still interpolates.
+    for (p, v) in pts.iter().zip(&vals) {
+        assert!((m.value(p) - v).abs() < 1e-6 * 8.0, "{p:?}");
+    }
+}
