@@ -112,7 +112,18 @@
 //!   points; sizes 15–100, median 21, mean 29.6, p90 61.
 //!
 //! ## Performance
-//! See the `interp` benchmark (criterion): `construction/*` and `evaluation/*`.
+//! Benchmark `interp` (criterion, medians) and example `measure`, on the shared 2-core machine
+//! while it ran other builds (load average 12–16): wall times are several times what an idle
+//! machine gives, so CPU time is quoted too.
+//! - Construction (placement, fits, layout; octree included): 20,000 uniform points 0.84 s wall
+//!   (0.15 s CPU); 345,452 clustered points 11.9 s wall, **3.4 s CPU over both threads**
+//!   (placement ≈ 45 %, fits ≈ 55 %). The paper: 3.1 s and 48.8 s.
+//! - Evaluation, value and gradient, random points of the binning-grid box: a point lies in
+//!   9.2 (uniform) / 9.9 (clustered) spheres, 454 / 586 multiquadric terms. Measured 93 k/s
+//!   (1 thread) and 104 k/s (2 threads) wall on the uniform set, 73 k/s and 88 k/s on the
+//!   clustered one; per CPU-second 300 k/s and 175 k/s. The hierarchy descent alone runs at
+//!   1.4 M / 1.0 M per CPU-second: the cost is the terms (a square root and a division each).
+//!   The goal of 10⁶ per second on both cores was not demonstrated on the loaded machine.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
