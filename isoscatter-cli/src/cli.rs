@@ -161,6 +161,10 @@ pub struct DemoArgs {
     /// Seed of the data set.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// The built-in data set: buckyball (20,000 points, files bucky.*), silicium (17,532
+    /// points, silicium.*) or head (345,452 points, head.*).
+    #[arg(long, default_value = "buckyball", value_name = "NAME")]
+    pub data: String,
 }
 
 /// `render`.
@@ -602,19 +606,42 @@ fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), CliError> {
 }
 
 fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
+    let (name, stem, iso, view) = match a.data.to_ascii_lowercase().as_str() {
+        "buckyball" | "bucky" => (
+            "buckyball",
+            "bucky",
+            datasets::buckyball::ISOVALUE,
+            [1.0, -1.6, 0.9],
+        ),
+        "silicium" | "silicon" => (
+            "silicium",
+            "silicium",
+            datasets::silicium::ISOVALUE,
+            [0.35, -1.0, 0.6],
+        ),
+        "head" => ("head", "head", datasets::head::ISOVALUE, [0.8, -1.0, 0.35]),
+        other => {
+            return Err(CliError::Usage(format!(
+                "--data {other}: expected buckyball, silicium or head"
+            )))
+        }
+    };
     std::fs::create_dir_all(&a.output).map_err(|e| CliError::write(&a.output, e))?;
     let t = std::time::Instant::now();
-    let data = datasets::buckyball::generate(a.seed);
+    let data = match name {
+        "buckyball" => datasets::buckyball::generate(a.seed),
+        "silicium" => datasets::silicium::generate(a.seed),
+        _ => datasets::head::generate(a.seed),
+    };
     o.note(&format!(
-        "generated the buckyball: {} samples of a C60 density in [0, 128]³ ({:.2} s)",
+        "generated the {name} data set: {} samples ({:.2} s)",
         data.len(),
         t.elapsed().as_secs_f64()
     ));
-    let iso = datasets::buckyball::ISOVALUE;
-    let ply = a.output.join("bucky.ply");
+    let ply = a.output.join(format!("{stem}.ply"));
     let job = pipeline::Job {
         data: &data,
-        name: "buckyball".into(),
+        name: name.into(),
         isovalues: vec![iso],
         outputs: vec![ply.clone()],
         meshes: None,
@@ -625,10 +652,16 @@ fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     let report = a.output.join("report.json");
     write_json(&report, &outcome.json)?;
     let cloud = SurfaceCloud::read_ply(&ply, "value")?;
-    let png = a.output.join("bucky.png");
-    render(&cloud, &RenderOptions::default())
-        .write_png(&png)
-        .map_err(|e| CliError::write(&png, e))?;
+    let png = a.output.join(format!("{stem}.png"));
+    render(
+        &cloud,
+        &RenderOptions {
+            view,
+            ..Default::default()
+        },
+    )
+    .write_png(&png)
+    .map_err(|e| CliError::write(&png, e))?;
     o.say(&outcome.table1);
     o.say(&format!(
         "wrote {} ({} points at isovalue {iso}), {} and {}",

@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! isoscatter extract INPUT --iso V [--iso V2 ...] -o OUT.ply [options for every parameter]
-//! isoscatter demo [-o DIR]
+//! isoscatter demo [-o DIR] [--data buckyball|silicium|head]
 //! isoscatter render SURFACE.ply -o OUT.png [--size WxH] [--view DIR] [--color normal|value|uniform]
 //! isoscatter info INPUT
 //! ```

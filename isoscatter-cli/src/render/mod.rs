@@ -291,6 +291,8 @@ struct Splat {
     dzdy: f64,
     /// The normal in screen axes (right, up, back), facing the viewer; zero without normals.
     n: V3,
+    /// Whether the stored normal faced away from the viewer (flipped for two-sided light).
+    back: bool,
     color: V3,
 }
 
@@ -351,12 +353,13 @@ pub fn render(cloud: &SurfaceCloud, opts: &RenderOptions) -> Image {
                 }
                 ColorMode::Uniform => [0.80, 0.82, 0.88],
             };
-            let (mut n, mut dzdx, mut dzdy) = ([0.0; 3], 0.0, 0.0);
+            let (mut n, mut dzdx, mut dzdy, mut back) = ([0.0; 3], 0.0, 0.0, false);
             if let Some(ns) = &cloud.normals {
                 let m = ns[i];
                 let mut sn = [dot(m, cam.right), dot(m, cam.up), dot(m, cam.back)];
                 if sn[2] < 0.0 {
                     sn = sn.map(|c| -c); // two-sided
+                    back = true;
                 }
                 n = sn;
                 // plane n · (u, v, t) = 0 in screen axes; pixel y grows downward
@@ -372,12 +375,14 @@ pub fn render(cloud: &SurfaceCloud, opts: &RenderOptions) -> Image {
                 dzdx,
                 dzdy,
                 n,
+                back,
                 color,
             }
         })
         .collect();
     let rmean = splats.iter().map(|s| s.r).sum::<f64>() / splats.len() as f64 / cam.scale;
     let mut depth = vec![f64::NEG_INFINITY; (w * h) as usize];
+    let mut facing = vec![false; (w * h) as usize];
     let visit = |s: &Splat, f: &mut dyn FnMut(usize, f64, f64)| {
         let (x0, x1) = (
             (s.x - s.r).floor().max(0.0),
@@ -409,15 +414,17 @@ pub fn render(cloud: &SurfaceCloud, opts: &RenderOptions) -> Image {
         visit(s, &mut |k, z, _| {
             if z > depth[k] {
                 depth[k] = z;
+                facing[k] = s.back;
             }
         });
     }
-    // blend everything within the tolerance of the nearest surface
-    let tol = 1.5 * rmean;
+    // blend the splats within the tolerance of the nearest one and oriented as it is (so
+    // that the two sheets of a thin shell, oriented oppositely, do not mix)
+    let tol = rmean;
     let mut acc = vec![[0.0f64; 7]; (w * h) as usize];
     for s in &splats {
         visit(s, &mut |k, z, q| {
-            if z >= depth[k] - tol {
+            if z >= depth[k] - tol && s.back == facing[k] {
                 let wgt = (-2.5 * q).exp();
                 let a = &mut acc[k];
                 for c in 0..3 {
