@@ -53,8 +53,22 @@ pub fn run(job: &Job<'_>) -> Result<Outcome, CliError> {
     let mut comments = vec![format!("data {}", job.name)];
     comments.push(format!("points {}", job.data.len()));
     let mut sink = PlySink::new(job.outputs.clone(), job.meshes.clone(), comments);
-    let bar = progress::bar(job.progress, 1, "stencils");
+    // the interpolant is built before the first stencil: a spinner until then
+    let spin = progress::spinner(job.progress, "octree, local RBFs, regularization");
+    let bar = progress::bar(false, 1, "stencils");
+    let mut started = false;
     let mut on_progress = |p: &Progress| {
+        if !started {
+            started = true;
+            spin.finish_and_clear();
+            if job.progress {
+                bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                bar.set_message("stencils");
+                if let Ok(st) = indicatif::ProgressStyle::with_template(progress::BAR_TEMPLATE) {
+                    bar.set_style(st.progress_chars("=> "));
+                }
+            }
+        }
         bar.set_length(p.stencils_total as u64);
         bar.set_position(p.stencils_done as u64);
         ControlFlow::Continue(())
@@ -63,6 +77,7 @@ pub fn run(job: &Job<'_>) -> Result<Outcome, CliError> {
     opts.triangles = job.meshes.is_some();
     opts.progress = Some(&mut on_progress);
     let result = isoscatter::extract_into(job.data, &job.isovalues, &job.params, &mut sink, opts);
+    spin.finish_and_clear();
     bar.finish_and_clear();
     let report = result.map_err(CliError::Pipeline)?;
     let points = sink.counts().to_vec();

@@ -5,6 +5,9 @@ use std::io::IsTerminal;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+/// The template of the bars.
+pub const BAR_TEMPLATE: &str = "{msg:>12} [{bar:40}] {pos}/{len} ({elapsed}, eta {eta})";
+
 /// Whether progress bars are drawn: stderr is a terminal and not `-q`.
 pub fn enabled(quiet: bool) -> bool {
     !quiet && std::io::stderr().is_terminal()
@@ -16,9 +19,7 @@ pub fn bar(show: bool, len: u64, msg: &str) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let pb = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
-    if let Ok(style) =
-        ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} ({elapsed}, eta {eta})")
-    {
+    if let Ok(style) = ProgressStyle::with_template(BAR_TEMPLATE) {
         pb.set_style(style.progress_chars("=> "));
     }
     pb.set_message(msg.to_string());
