@@ -77,10 +77,12 @@ pub struct ParamArgs {
     /// Sphere of influence radius, times the interpolation node's diagonal [default: 0.75].
     #[arg(long, value_name = "A")]
     pub alpha: Option<f64>,
-    /// Hardy's multiquadric constant c, unit-cube units [default: 0.025].
+    /// A fixed Hardy multiquadric constant c for every node, unit-cube units (the paper:
+    /// 0.025) [default: per node, see --hardy-nn].
     #[arg(long, value_name = "C", conflicts_with = "hardy_nn")]
     pub hardy_c: Option<f64>,
-    /// Choose c per node as FACTOR × the mean nearest-neighbour distance (Hardy: 0.815).
+    /// Choose c per node as FACTOR × the mean nearest-neighbour distance of its points
+    /// (Hardy: 0.815) [default: 3.0, measured more accurate and better conditioned].
     #[arg(long, value_name = "FACTOR")]
     pub hardy_nn: Option<f64>,
     /// N: subdivide an interpolation node until its sphere holds at most N points
@@ -104,10 +106,12 @@ pub struct ParamArgs {
     /// The lowest level the median rule may give [default: 2].
     #[arg(long, value_name = "LEVEL")]
     pub binning_min_level: Option<u8>,
-    /// Collapse guard: raise l_b while a cell holds more points than this [default: 64].
+    /// Collapse guard: raise l_b while more than half of the points lie in cells holding more
+    /// than this many points [default: 64].
     #[arg(long, value_name = "N")]
     pub max_points_per_cell: Option<usize>,
-    /// The guard never makes a grid of more cells than this [default: 4194304].
+    /// Explosion guard: lower l_b while the grid has more cells than this (and never raise
+    /// past it) [default: 4194304].
     #[arg(long, value_name = "N")]
     pub max_cells: Option<usize>,
     /// Stencil width in cells [default: 3, the paper's].
