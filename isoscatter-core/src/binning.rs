@@ -18,7 +18,10 @@ use crate::octree::{cell_side, Octree, MAX_DEPTH};
 /// - **explosion** (strongly clustered data): tight clusters pull the median deep, and the
 ///   grid gets tens of millions of empty cells. While the grid would have more than
 ///   [`max_cells`](Self::max_cells) cells, the level is lowered by one (never below
-///   [`min_level`](Self::min_level)); the collapse guard never raises past that bound either.
+///   [`min_level`](Self::min_level)); the collapse guard never raises past that bound either,
+///   nor past a grid of more than [`max_cells_per_point`](Self::max_cells_per_point) cells
+///   per data point (tight clusters look crowded at every level: splitting them only
+///   multiplies empty cells).
 ///
 /// [`BinningRule::paper`] turns both guards off.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,6 +37,9 @@ pub struct BinningRule {
     /// The explosion guard's bound on the number of cells, the layer included (default
     /// 2^22 ≈ 4.2 M: each empty cell costs one interpolant evaluation and one filler point).
     pub max_cells: usize,
+    /// The collapse guard never raises the level to a grid of more than this many cells per
+    /// data point (default 8; the paper's HighResHead had about 5 filler points per data point).
+    pub max_cells_per_point: f64,
 }
 
 impl Default for BinningRule {
@@ -43,6 +49,7 @@ impl Default for BinningRule {
             min_level: 2,
             max_points_per_cell: 64,
             max_cells: 1 << 22,
+            max_cells_per_point: 8.0,
         }
     }
 }
@@ -55,6 +62,7 @@ impl BinningRule {
             min_level: 0,
             max_points_per_cell: usize::MAX,
             max_cells: usize::MAX,
+            max_cells_per_point: f64::INFINITY,
         }
     }
 
@@ -122,9 +130,11 @@ fn guarded_level(tree: &Octree, median: u8, rule: &BinningRule) -> u8 {
     while l > rule.min_level && cells_at(&b.min, &b.max, l) > max_cells {
         l -= 1;
     }
+    let per_point = (rule.max_cells_per_point * tree.len() as f64).max(4096.0);
+    let raise_bound = max_cells.min(per_point.min(u128::MAX as f64) as u128);
     while l < MAX_DEPTH
         && 2 * crowded_points(tree.codes(), l, rule.max_points_per_cell) > tree.len()
-        && cells_at(&b.min, &b.max, l + 1) <= max_cells
+        && cells_at(&b.min, &b.max, l + 1) <= raise_bound
     {
         l += 1;
     }
@@ -376,6 +386,22 @@ mod tests {
 
     fn p(x: f64, y: f64, z: f64) -> Point3 {
         Point3::new(x, y, z)
+    }
+
+    #[test]
+    fn collapse_guard_does_not_split_tight_clusters_forever() {
+        // 20,000 clustered points look crowded at every level; without the per-point bound
+        // the guard raised l_b from 3 to 7 (2.1 M empty cells for 20,000 points).
+        let pts = crate::datasets::clustered_cube(20_000, 2);
+        let t = Octree::new(&pts);
+        let rule = BinningRule::default();
+        let g = BinningGrid::new(&t, &rule).unwrap();
+        assert!(
+            g.cell_count() as f64 <= rule.max_cells_per_point * 20_000.0,
+            "{}",
+            g.cell_count()
+        );
+        assert!(g.level() >= g.median_level());
     }
 
     #[test]
