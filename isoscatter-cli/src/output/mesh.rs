@@ -29,16 +29,7 @@ impl PlyMeshWriter {
     /// When the file cannot be created or written.
     pub fn create(path: &Path, comments: &[String]) -> io::Result<Self> {
         let mut file = AtomicFile::create(path)?;
-        let mut h = String::from("ply\nformat binary_little_endian 1.0\n");
-        h.push_str(&format!(
-            "comment written by isoscatter {}\n",
-            env!("CARGO_PKG_VERSION")
-        ));
-        for c in comments {
-            h.push_str("comment ");
-            h.push_str(&c.replace(['\n', '\r'], " "));
-            h.push('\n');
-        }
+        let mut h = super::ply::header_start(comments);
         h.push_str("element vertex ");
         let vertex_count_at = h.len() as u64;
         h.push_str(&"0".repeat(COUNT_WIDTH));

@@ -59,17 +59,7 @@ impl PlyPointWriter {
     /// When the file cannot be created or written.
     pub fn create(path: &Path, comments: &[String]) -> io::Result<Self> {
         let mut file = AtomicFile::create(path)?;
-        let mut h = String::from("ply\nformat binary_little_endian 1.0\n");
-        h.push_str(&format!(
-            "comment written by isoscatter {}\n",
-            env!("CARGO_PKG_VERSION")
-        ));
-        for c in comments {
-            // one line each: a newline inside a comment would break the header
-            h.push_str("comment ");
-            h.push_str(&c.replace(['\n', '\r'], " "));
-            h.push('\n');
-        }
+        let mut h = header_start(comments);
         h.push_str("element vertex ");
         let count_offset = h.len() as u64;
         h.push_str(&"0".repeat(COUNT_WIDTH));
@@ -144,4 +134,20 @@ impl PlyPointWriter {
         self.file.commit()?;
         Ok(n)
     }
+}
+
+/// The start of a binary little-endian PLY header: the format line, our version and the
+/// caller's `comments` (one line each: a newline inside a comment would break the header).
+pub(crate) fn header_start(comments: &[String]) -> String {
+    let mut h = String::from("ply\nformat binary_little_endian 1.0\n");
+    h.push_str(&format!(
+        "comment written by isoscatter {}\n",
+        env!("CARGO_PKG_VERSION")
+    ));
+    for c in comments {
+        h.push_str("comment ");
+        h.push_str(&c.replace(['\n', '\r'], " "));
+        h.push('\n');
+    }
+    h
 }
