@@ -51,6 +51,7 @@ pub mod morton;
 pub mod normalize;
 pub mod octree;
 pub mod params;
+pub mod plane;
 
 pub use binning::{BinningGrid, BinningRule};
 pub use data::{DuplicatePolicy, DuplicateReport, ScatteredData};
