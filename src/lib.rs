@@ -50,6 +50,7 @@
 
 mod error;
 mod pipeline;
+pub mod plane;
 mod report;
 
 pub use error::Error;

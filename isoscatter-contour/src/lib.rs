@@ -67,6 +67,7 @@ pub mod error;
 pub mod kuhn;
 pub mod marching;
 pub mod params;
+pub mod plane;
 pub mod projection;
 pub mod report;
 pub mod sampling;

@@ -133,6 +133,7 @@ pub mod error;
 pub mod hardy;
 pub mod mpu;
 pub mod options;
+pub mod plane;
 mod placement;
 mod shepard;
 pub mod solve;

@@ -16,6 +16,7 @@
 
 pub mod delaunay;
 pub mod error;
+pub mod plane;
 pub mod stencil;
 
 pub use delaunay::{Delaunay3, DelaunayError};

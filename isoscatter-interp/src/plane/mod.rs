@@ -1,0 +1,1 @@
+//! The plane: the MPU blend of local 2D Hardy multiquadrics, a `ScalarField2`.
