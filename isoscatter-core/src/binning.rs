@@ -80,13 +80,28 @@ impl BinningRule {
 /// `l_b` is the median of the list (the lower median for an even count, the coarser choice,
 /// since the paper found finer grids too fine). Returns `(l_b, the listed levels sorted)`.
 pub fn median_level(tree: &Octree) -> (u8, Vec<u8>) {
+    median_rule(
+        tree.root(),
+        |id| tree.node(id).level(),
+        |id| tree.node(id).children(),
+        |id| tree.node(id).count(),
+    )
+}
+
+/// The median rule over any tree with 2^d children per inner node (shared by the octree and
+/// the plane's quadtree): `level`, `children` and `count` describe node `id`.
+pub(crate) fn median_rule(
+    root: u32,
+    level: impl Fn(u32) -> u8,
+    children: impl Fn(u32) -> Option<std::ops::Range<u32>>,
+    count: impl Fn(u32) -> usize,
+) -> (u8, Vec<u8>) {
     let mut levels = Vec::new();
-    let mut stack = vec![tree.root()];
+    let mut stack = vec![root];
     while let Some(id) = stack.pop() {
-        let node = tree.node(id);
-        match node.children() {
-            Some(ch) if ch.clone().all(|c| tree.node(c).count() > 0) => stack.extend(ch),
-            _ => levels.push(node.level()),
+        match children(id) {
+            Some(ch) if ch.clone().all(|c| count(c) > 0) => stack.extend(ch),
+            _ => levels.push(level(id)),
         }
     }
     levels.sort_unstable();
@@ -106,9 +121,10 @@ fn cells_at(lo: &Point3, hi: &Point3, level: u8) -> u128 {
 }
 
 /// The number of points lying in cells of `level` that hold more than `k` points: cells are
-/// runs of equal prefixes in the sorted Morton codes, so no grid is allocated.
-fn crowded_points(codes: &[u64], level: u8, k: usize) -> usize {
-    let shift = 3 * (MAX_DEPTH as u32 - level as u32);
+/// runs of equal prefixes in the sorted Morton codes (`bits` bits per level: 3 in space, 2 in
+/// the plane; `depth` levels in a code), so no grid is allocated.
+pub(crate) fn crowded_points(codes: &[u64], bits: u32, depth: u8, level: u8, k: usize) -> usize {
+    let shift = bits * (depth as u32 - level as u32);
     let mut crowded = 0;
     let mut start = 0;
     for i in 1..=codes.len() {
@@ -125,17 +141,35 @@ fn crowded_points(codes: &[u64], level: u8, k: usize) -> usize {
 /// The median level adjusted by the floor and the two guards of [`BinningRule`].
 fn guarded_level(tree: &Octree, median: u8, rule: &BinningRule) -> u8 {
     let b = Aabb::from_points(tree.points()).expect("non-empty octree");
+    guard_level(
+        median,
+        rule,
+        tree.len(),
+        MAX_DEPTH,
+        |l| cells_at(&b.min, &b.max, l),
+        |l| crowded_points(tree.codes(), 3, MAX_DEPTH, l, rule.max_points_per_cell),
+    )
+}
+
+/// The floor and the two guards of [`BinningRule`] in any dimension (shared with the plane's
+/// binning grid): `cells(l)` is the number of cells of the grid at level `l`, the layer
+/// included; `crowded(l)` the number of points in cells of more than `max_points_per_cell`.
+pub(crate) fn guard_level(
+    median: u8,
+    rule: &BinningRule,
+    points: usize,
+    max_depth: u8,
+    cells: impl Fn(u8) -> u128,
+    crowded: impl Fn(u8) -> usize,
+) -> u8 {
     let max_cells = rule.max_cells as u128;
-    let mut l = median.max(rule.min_level).min(MAX_DEPTH);
-    while l > rule.min_level && cells_at(&b.min, &b.max, l) > max_cells {
+    let mut l = median.max(rule.min_level).min(max_depth);
+    while l > rule.min_level && cells(l) > max_cells {
         l -= 1;
     }
-    let per_point = (rule.max_cells_per_point * tree.len() as f64).max(4096.0);
+    let per_point = (rule.max_cells_per_point * points as f64).max(4096.0);
     let raise_bound = max_cells.min(per_point.min(u128::MAX as f64) as u128);
-    while l < MAX_DEPTH
-        && 2 * crowded_points(tree.codes(), l, rule.max_points_per_cell) > tree.len()
-        && cells_at(&b.min, &b.max, l + 1) <= raise_bound
-    {
+    while l < max_depth && 2 * crowded(l) > points && cells(l + 1) <= raise_bound {
         l += 1;
     }
     l

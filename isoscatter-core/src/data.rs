@@ -105,7 +105,7 @@ impl ScatteredData {
             }
         }
         let given = positions.len();
-        let (positions, values, duplicates) = merge_duplicates(positions, values, policy)?;
+        let (positions, values, duplicates) = merge_duplicates(positions, values, policy, key)?;
         if positions.len() < 4 {
             return Err(DataError::TooFewPoints {
                 given,
@@ -191,13 +191,16 @@ fn key(p: &Point3) -> [u64; 3] {
     [0, 1, 2].map(|a| (p[a] + 0.0).to_bits())
 }
 
-type Merged = (Vec<Point3>, Vec<f64>, DuplicateReport);
+type Merged<P> = (Vec<P>, Vec<f64>, DuplicateReport);
 
-fn merge_duplicates(
-    positions: Vec<Point3>,
+/// Merges points of equal `key` by `policy` (shared by the 3D and the 2D data): groups of equal
+/// keys are found by a sort, each keeps its first occurrence, in the caller's order.
+pub(crate) fn merge_duplicates<P, K: Ord>(
+    positions: Vec<P>,
     values: Vec<f64>,
     policy: DuplicatePolicy,
-) -> Result<Merged, DataError> {
+    key: impl Fn(&P) -> K,
+) -> Result<Merged<P>, DataError> {
     let n = positions.len();
     let mut order: Vec<u32> = (0..n as u32).collect();
     order.sort_unstable_by_key(|&i| (key(&positions[i as usize]), i));

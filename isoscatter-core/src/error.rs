@@ -63,6 +63,19 @@ pub enum DataError {
     /// The points do not span 3D.
     #[error("the data has no 3D extent: {0}")]
     Degenerate(Degeneracy),
+    /// Fewer than 3 distinct points: no 2D domain (the plane's
+    /// [`ScatteredData2`](crate::plane::ScatteredData2)).
+    #[error("{distinct} distinct points ({given} given): at least 3 are needed for a 2D domain")]
+    TooFewPoints2 {
+        /// Points given.
+        given: usize,
+        /// Distinct points after merging duplicates.
+        distinct: usize,
+    },
+    /// The points do not span the plane (all coincident or collinear; the plane's
+    /// [`ScatteredData2`](crate::plane::ScatteredData2)).
+    #[error("the data has no 2D extent: {0}")]
+    Degenerate2(Degeneracy),
     /// Two points share their coordinates but not their values, under
     /// [`DuplicatePolicy::Error`](crate::DuplicatePolicy::Error).
     #[error("points {first} and {second} share coordinates but have values {first_value} and {second_value}")]

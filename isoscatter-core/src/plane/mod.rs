@@ -5,7 +5,20 @@
 //! triangulations, marching triangles and Newton projection onto the isoline of a
 //! [`ScalarField2`]. This module holds the geometry ([`Point2`], [`Aabb2`]), the map into the
 //! unit square ([`Normalization2`]), the field trait and analytic 2D fields
-//! ([`analytic`]: circle and Franke's function).
+//! ([`analytic`]: circle and Franke's function), and the data structures of §3 in the plane:
+//! [`ScatteredData2`] (validated data), [`Quadtree`] (≤ 1 point per leaf, Morton order),
+//! [`BinningGrid2`] (the median rule and its guards, shared with 3D through
+//! [`BinningRule`](crate::BinningRule), one layer of empty cells), and seeded [`datasets`].
+//!
+//! ```
+//! use isoscatter_core::plane::{datasets, BinningGrid2, Quadtree};
+//! use isoscatter_core::BinningRule;
+//! let pts = datasets::uniform_square(10_000, 1);
+//! let tree = Quadtree::new(&pts);
+//! let grid = BinningGrid2::new(&tree, &BinningRule::default())?;
+//! assert!(pts.iter().all(|p| !grid.is_layer(grid.cell_of(p).unwrap())));
+//! # Ok::<(), isoscatter_core::DataError>(())
+//! ```
 //!
 //! ```
 //! use isoscatter_core::plane::{analytic::CircleDistance, Point2, ScalarField2};
@@ -14,10 +27,18 @@
 //! ```
 
 pub mod analytic;
+pub mod binning;
+pub mod data;
+pub mod datasets;
 pub mod field;
 pub mod geometry;
+pub mod morton;
 pub mod normalize;
+pub mod quadtree;
 
+pub use binning::{median_level2, BinningGrid2};
+pub use data::ScatteredData2;
 pub use field::{InUnitSquare, InWorld2, ScalarField2};
 pub use geometry::{Aabb2, Point2, Vector2};
 pub use normalize::Normalization2;
+pub use quadtree::{QuadId, QuadNode, Quadtree, QUADTREE_MAX_DEPTH};
