@@ -1,1 +1,39 @@
-//! The plane: marching triangles, samples along the isoline segments, Newton projection onto the isoline, and polylines joined across stencils.
+//! # The plane: isolines of 2D scattered data
+//!
+//! The 2D twin of the crate's point-based isosurface: over each stencil's local Delaunay
+//! triangulation, [marching triangles](marching) give an initial segment approximation of
+//! `F = iso`; the segments are [sampled](sampling) where they cross a global lattice of lines
+//! of spacing `h`, only the samples in the stencil's owned box are kept (the half-open rule
+//! of 3D), and each is [projected](projection) onto the isoline of any
+//! [`ScalarField2`](isoscatter_core::plane::ScalarField2) by Newton's method (the 3D stop
+//! rule). The segments are oriented (higher values on the left) and chained within each
+//! stencil; the chains are cut at the owned box into [pieces](pieces), and the pieces of
+//! neighbouring stencils are [joined](join) into [polylines](Polyline), open or closed.
+//!
+//! ## Entry points
+//! - [`run`]: the marching stencil over any [`StencilSource2`] (the mesh crate's
+//!   `Stencils2`, or a hand-made source), into [`Isolines`] and an [`IsolineReport`].
+//! - [`IsolineParams::for_cell_size`]: the defaults tied to the binning cell size.
+//!
+//! ## Guarantees
+//! - Every emitted point `x` satisfies `|F(x) − iso| <= tolerance · |∇F(x)|` (unit-square
+//!   units); samples that do not get there are dropped and counted by reason.
+//! - The owned boxes tile the covered box with the half-open rule: no sample is taken twice
+//!   by overlapping stencils, none is missed between them.
+//! - Every point is in exactly one polyline; polylines run with the higher values on their
+//!   left; the output does not depend on the number of threads.
+
+pub mod driver;
+pub mod join;
+pub mod marching;
+pub mod output;
+pub mod params;
+pub mod pieces;
+pub mod projection;
+pub mod report;
+pub mod sampling;
+
+pub use driver::{covered_box2, run, straddles2, LocalMesh2, StencilSource2};
+pub use output::{IsoPoint, Isolines, Polyline};
+pub use params::IsolineParams;
+pub use report::IsolineReport;
