@@ -1,0 +1,467 @@
+//! The plane's domain cover, tested by point queries (exact `orient2d`): on uniform, clustered,
+//! ring, lattice-subset and adversarial data, random points of T (and points on the owned
+//! rectangles' shared sides and corners) each lie
+//! - in at least one triangle of some stencil built from data and filler points only (the
+//!   cover theorem itself), and
+//! - in exactly one owned rectangle, whose stencil's triangulation (with its corner points)
+//!   contains it (the ownership rule);
+//!
+//! plus the negative controls: non-overlapping 2×2 blocks (no alternate-cell overlap) with 4
+//! points clustered at (2 ± 0.01)² grid units, and the "odd centres only" rule that drops the
+//! last window on an even side, both leave points uncovered and the same test sees it; and
+//! without the corner points, owned rectangles stick out of their own stencil's triangulation.
+
+use isoscatter_core::plane::analytic::Franke;
+use isoscatter_core::plane::datasets::{self, Rng};
+use isoscatter_core::plane::{Aabb2, BinningGrid2, Point2, Quadtree, ScalarField2};
+use isoscatter_core::BinningRule;
+use isoscatter_mesh::plane::{axis_windows, StencilPlan2, Stencils2};
+use rayon::prelude::*;
+use robust::{orient2d, Coord};
+
+const FIELD: Franke = Franke;
+const QUERIES: usize = 60_000;
+
+fn c2(p: &Point2) -> Coord<f64> {
+    Coord { x: p.x, y: p.y }
+}
+
+/// Whether `q` lies in the closed triangle `t` (exact; orientation-independent).
+fn in_triangle(pts: &[Point2], t: &[u32; 3], q: &Point2) -> bool {
+    let v = t.map(|i| c2(&pts[i as usize]));
+    let o = orient2d(v[0], v[1], v[2]);
+    assert!(o > 0.0, "a flat or clockwise triangle");
+    let q = c2(q);
+    (0..3).all(|i| {
+        let mut w = v;
+        w[i] = q;
+        orient2d(w[0], w[1], w[2]) >= 0.0
+    })
+}
+
+/// One built stencil with a bucket grid over its triangles for fast point location.
+struct Located {
+    points: Vec<Point2>,
+    triangles: Vec<[u32; 3]>,
+    bounds: Aabb2,
+    buckets: Vec<Vec<u32>>,
+}
+
+const B: usize = 6;
+
+impl Located {
+    fn new(points: Vec<Point2>, triangles: Vec<[u32; 3]>) -> Self {
+        let bounds = Aabb2::from_points(&points).unwrap();
+        let mut buckets = vec![Vec::new(); B * B];
+        for (ti, t) in triangles.iter().enumerate() {
+            let tb = Aabb2::from_points(t.iter().map(|&i| &points[i as usize])).unwrap();
+            let lo = Self::bucket(&bounds, &tb.min);
+            let hi = Self::bucket(&bounds, &tb.max);
+            for j in lo[1]..=hi[1] {
+                for i in lo[0]..=hi[0] {
+                    buckets[i + B * j].push(ti as u32);
+                }
+            }
+        }
+        Self {
+            points,
+            triangles,
+            bounds,
+            buckets,
+        }
+    }
+    fn bucket(b: &Aabb2, p: &Point2) -> [usize; 2] {
+        [0, 1].map(|a| {
+            let f = (p[a] - b.min[a]) / (b.max[a] - b.min[a]) * B as f64;
+            (f.floor().max(0.0) as usize).min(B - 1)
+        })
+    }
+    /// Whether some triangle holds `q` (the bucket of `q` lists every triangle whose bounding
+    /// box meets it; a point on a bucket boundary goes to one side, and every triangle holding
+    /// it touches that side too).
+    fn contains(&self, q: &Point2) -> bool {
+        if !self.bounds.contains(q) {
+            return false;
+        }
+        let c = Self::bucket(&self.bounds, q);
+        self.buckets[c[0] + B * c[1]]
+            .iter()
+            .any(|&t| in_triangle(&self.points, &self.triangles[t as usize], q))
+    }
+}
+
+fn build_all<F: ScalarField2>(st: &Stencils2<'_, F>) -> Vec<Located> {
+    st.par_map(|v| Located::new(v.points.to_vec(), v.triangles.to_vec()))
+        .expect("every stencil triangulates")
+}
+
+/// The stencils whose window holds a cell whose closed square holds `q`: every stencil whose
+/// hull can hold `q`.
+fn candidates(grid: &BinningGrid2, plan: &StencilPlan2, q: &Point2, out: &mut Vec<usize>) {
+    let s = grid.cell_size();
+    let o = grid.origin();
+    let mut per_axis = [[usize::MAX; 2]; 2];
+    for a in 0..2 {
+        let u = q[a] / s - o[a] as f64;
+        let k = u.floor() as usize;
+        per_axis[a][0] = k.min(grid.dims()[a] - 1);
+        if u == u.floor() && k > 0 {
+            per_axis[a][1] = k - 1;
+        }
+    }
+    out.clear();
+    let mut tmp = Vec::new();
+    for &i in &per_axis[0] {
+        for &j in &per_axis[1] {
+            if i == usize::MAX || j == usize::MAX {
+                continue;
+            }
+            plan.stencils_containing([i, j], &mut tmp);
+            out.extend_from_slice(&tmp);
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+}
+
+fn queries(t: &Aabb2, n: usize, seed: u64) -> Vec<Point2> {
+    let mut r = Rng::new(seed);
+    (0..n)
+        .map(|_| Point2::new(r.range(t.min.x, t.max.x), r.range(t.min.y, t.max.y)))
+        .collect()
+}
+
+/// Queries on the owned rectangles' shared sides and corners, and on ∂T.
+fn boundary_queries(plan: &StencilPlan2, t: &Aabb2, n: usize, seed: u64) -> Vec<Point2> {
+    let mut r = Rng::new(seed);
+    let lines: [Vec<f64>; 2] = [0, 1].map(|a| {
+        let mut v: Vec<f64> = (0..plan.counts()[a])
+            .map(|w| {
+                let mut c = [0usize; 2];
+                c[a] = w;
+                plan.owned_box(plan.id_of(c)).min[a]
+            })
+            .collect();
+        v.push(t.max[a]);
+        v
+    });
+    (0..n)
+        .map(|_| {
+            Point2::from([0, 1].map(|a| {
+                if r.uniform() < 0.6 {
+                    lines[a][r.below(lines[a].len())]
+                } else {
+                    r.range(t.min[a], t.max[a])
+                }
+            }))
+        })
+        .collect()
+}
+
+#[derive(Debug, Default, PartialEq)]
+struct Failures {
+    uncovered: usize,
+    no_single_owner: usize,
+    owner_misses: usize,
+}
+
+/// Checks every query against the stencils of `cover` (coverage) and, when given, the
+/// ownership rule on the stencils of `owned`; returns the counts and the uncovered queries.
+fn check_cover<F: ScalarField2>(
+    grid: &BinningGrid2,
+    cover: &Stencils2<'_, F>,
+    owned: Option<&Stencils2<'_, F>>,
+    qs: &[Point2],
+) -> (Failures, Vec<usize>) {
+    let bare = build_all(cover);
+    let with_corners = owned.map(build_all);
+    let plan = cover.plan();
+    let per_query: Vec<Failures> = qs
+        .par_iter()
+        .map_init(Vec::new, |cand, q| {
+            let mut f = Failures::default();
+            candidates(grid, plan, q, cand);
+            if !cand.iter().any(|&id| bare[id].contains(q)) {
+                f.uncovered = 1;
+            }
+            if let (Some(st), Some(built)) = (owned, &with_corners) {
+                let owners: Vec<usize> = cand
+                    .iter()
+                    .copied()
+                    .filter(|&id| st.plan().owns(id, q))
+                    .collect();
+                if owners.len() != 1 || st.plan().owner_of(q) != Some(owners[0]) {
+                    f.no_single_owner = 1;
+                } else if !built[owners[0]].contains(q) {
+                    f.owner_misses = 1;
+                }
+            }
+            f
+        })
+        .collect();
+    let total = per_query.iter().fold(Failures::default(), |a, b| Failures {
+        uncovered: a.uncovered + b.uncovered,
+        no_single_owner: a.no_single_owner + b.no_single_owner,
+        owner_misses: a.owner_misses + b.owner_misses,
+    });
+    let uncovered = (0..qs.len())
+        .filter(|&i| per_query[i].uncovered > 0)
+        .collect();
+    (total, uncovered)
+}
+
+fn run(
+    name: &str,
+    pts: &[Point2],
+    rule: &BinningRule,
+    width: usize,
+    cap: Option<usize>,
+    seed: u64,
+) {
+    let tree = Quadtree::new(pts);
+    let grid = BinningGrid2::new(&tree, rule).unwrap();
+    let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
+    let mut owned = Stencils2::new(&grid, pts, &vals, &FIELD, width).unwrap();
+    let mut bare = Stencils2::new(&grid, pts, &vals, &FIELD, width)
+        .unwrap()
+        .without_corner_points();
+    if let Some(k) = cap {
+        owned = owned.with_max_points_per_cell(k);
+        bare = bare.with_max_points_per_cell(k);
+    }
+    assert_eq!(owned.plan().uncovered_block(), None);
+    let t = grid.covered_box();
+    let mut qs = queries(&t, QUERIES, seed);
+    qs.extend(boundary_queries(owned.plan(), &t, QUERIES / 10, seed + 1));
+    qs.extend(pts.iter().copied().filter(|p| t.contains(p)).take(5000));
+    let (f, _) = check_cover(&grid, &bare, Some(&owned), &qs);
+    eprintln!(
+        "{name} (w {width}): {}, {} queries: {f:?}",
+        owned.stats(),
+        qs.len()
+    );
+    assert_eq!(f, Failures::default(), "{name} w {width}");
+}
+
+#[test]
+fn uniform_is_covered() {
+    let pts = datasets::uniform_square(20_000, 1);
+    run("uniform", &pts, &BinningRule::default(), 3, None, 100);
+    run("uniform", &pts, &BinningRule::default(), 4, None, 101);
+}
+
+#[test]
+fn clustered_is_covered() {
+    let pts = datasets::clustered_square(20_000, 2);
+    run("clustered", &pts, &BinningRule::default(), 3, None, 200);
+    run(
+        "clustered, thinned",
+        &pts,
+        &BinningRule::default(),
+        3,
+        Some(2),
+        201,
+    );
+}
+
+#[test]
+fn ring_is_covered() {
+    let pts = datasets::ring(8_000, 0.01, 3);
+    run("ring", &pts, &BinningRule::default(), 3, None, 300);
+}
+
+/// Cell centres of a 32² lattice, a random 40 % kept: cocircular and collinear everywhere, and
+/// the owned-box corner centres coincide with data points.
+#[test]
+fn lattice_subset_is_covered() {
+    let pts = datasets::lattice_subset(32, 0.4, 5);
+    run("lattice subset", &pts, &BinningRule::fixed(5), 3, None, 500);
+    run("lattice subset", &pts, &BinningRule::fixed(5), 4, None, 501);
+    run("lattice subset", &pts, &BinningRule::fixed(4), 3, None, 502);
+}
+
+/// Points pushed onto and next to the corners and sides of the level-4 cells (many cells
+/// empty): the clusters of the necessity argument, everywhere.
+#[test]
+fn adversarial_is_covered() {
+    let pts = adversarial(1200, 6);
+    run("adversarial", &pts, &BinningRule::fixed(4), 3, None, 600);
+    run("adversarial", &pts, &BinningRule::fixed(4), 2, None, 601);
+}
+
+fn adversarial(n: usize, seed: u64) -> Vec<Point2> {
+    let mut r = Rng::new(seed);
+    let s = 1.0 / 16.0;
+    (0..n)
+        .map(|_| {
+            let cell = [0, 1].map(|_| r.below(16) as f64);
+            let kind = r.below(3); // 0: on a corner, 1: on a side, 2: next to a corner
+            let pushed = r.below(2);
+            Point2::from([0, 1].map(|a| {
+                if kind == 1 && a == pushed {
+                    (cell[a] + r.uniform()) * s
+                } else {
+                    let side = r.below(2) as f64;
+                    let eps = if kind == 2 {
+                        [1e-9, -1e-9, 1e-13][r.below(3)]
+                    } else {
+                        0.0
+                    };
+                    ((cell[a] + side) * s + eps).clamp(0.0, 1.0)
+                }
+            }))
+        })
+        .collect()
+}
+
+/// The negative control: on a 4×4 grid (a layer around 2×2 interior cells), 4 points at
+/// (2 ± 0.01)² grid units, one per interior cell, and windows of non-overlapping 2×2 blocks
+/// (no shared row of cells: the alternate-cell rule broken). No block holds a point with
+/// |x − 2| < 0.01, so the strips 1.99 < x < 2.01 (and in y) are uncovered, whatever else is.
+#[test]
+fn negative_control_without_overlap_is_detected() {
+    let s = 0.25; // level 2: grid units are quarter unit-square units, origin 0
+    let pts: Vec<Point2> = (0..4)
+        .map(|b| {
+            Point2::from([0, 1].map(|a| {
+                let sign = if b >> a & 1 == 1 { 1.0 } else { -1.0 };
+                (2.0 + 0.01 * sign) * s
+            }))
+        })
+        .collect();
+    let grid = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::fixed(2)).unwrap();
+    assert_eq!(grid.dims(), [4, 4]);
+    assert_eq!(grid.origin(), [0, 0]);
+    let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
+    let t = grid.covered_box();
+    let mut qs = queries(&t, QUERIES, 700);
+    let mut r = Rng::new(701);
+    for _ in 0..1000 {
+        let mut q = Point2::new(r.range(t.min.x, t.max.x), r.range(t.min.y, t.max.y));
+        q[r.below(2)] = (2.0 + r.range(-0.0099, 0.0099)) * s;
+        qs.push(q);
+    }
+    let in_strip = |q: &Point2| (0..2).any(|a| (q[a] / s - 2.0).abs() < 0.01);
+    assert!(qs.iter().filter(|q| in_strip(q)).count() >= 1000);
+
+    let blocks = vec![0..2, 2..4];
+    let broken = StencilPlan2::from_windows(&grid, [blocks.clone(), blocks]).unwrap();
+    assert!(broken.uncovered_block().is_some());
+    for with_corners in [false, true] {
+        let mut st = Stencils2::with_plan(&grid, &pts, &vals, &FIELD, broken.clone()).unwrap();
+        if !with_corners {
+            st = st.without_corner_points();
+        }
+        let (f, uncovered) = check_cover(&grid, &st, None, &qs);
+        eprintln!(
+            "negative control (corner points {with_corners}): {} of {} queries uncovered",
+            f.uncovered,
+            qs.len()
+        );
+        assert!(qs
+            .iter()
+            .enumerate()
+            .all(|(i, q)| !in_strip(q) || uncovered.binary_search(&i).is_ok()));
+        assert!(f.uncovered > qs.len() / 10, "{f:?}");
+    }
+    assert!(qs.iter().any(|q| broken.owner_of(q).is_none()));
+
+    // The real plan on the same grid and data: covered, also in the strips.
+    assert_eq!(axis_windows(4, 3), vec![0..3, 2..4]);
+    let good = Stencils2::new(&grid, &pts, &vals, &FIELD, 3).unwrap();
+    let bare = Stencils2::new(&grid, &pts, &vals, &FIELD, 3)
+        .unwrap()
+        .without_corner_points();
+    assert_eq!(
+        check_cover(&grid, &bare, Some(&good), &qs).0,
+        Failures::default()
+    );
+}
+
+/// The second negative control: the plain "3×3 windows centred at odd cells" loop, which on
+/// an even side drops the last window instead of truncating it, leaves the last row of cell
+/// pairs in no window, and points there uncovered.
+#[test]
+fn negative_control_dropping_the_last_window_is_detected() {
+    let pts = datasets::uniform_square(3000, 8);
+    let grid = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::fixed(4)).unwrap();
+    let [nx, ny] = grid.dims();
+    assert_eq!((nx % 2, ny % 2), (0, 0), "{nx}×{ny}: even sides");
+    let odd = |n: usize| -> Vec<_> { (1..n - 1).step_by(2).map(|c| c - 1..c + 2).collect() };
+    let dropped = StencilPlan2::from_windows(&grid, [odd(nx), odd(ny)]).unwrap();
+    assert!(dropped.uncovered_block().is_some());
+    let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
+    let st = Stencils2::with_plan(&grid, &pts, &vals, &FIELD, dropped)
+        .unwrap()
+        .without_corner_points();
+    let t = grid.covered_box();
+    let qs = queries(&t, QUERIES, 800);
+    let (f, uncovered) = check_cover(&grid, &st, None, &qs);
+    eprintln!(
+        "odd centres only: {} of {} uncovered",
+        f.uncovered,
+        qs.len()
+    );
+    // Everything beyond the centre of cell n − 2 is in no hull: about 1.5 of n − 1 cells.
+    let beyond = |q: &Point2| (0..2).any(|a| q[a] > grid.cell_center([nx - 2, ny - 2])[a]);
+    assert!(uncovered.iter().all(|&i| beyond(&qs[i])));
+    assert!(f.uncovered > 0 && f.uncovered >= qs.iter().filter(|q| beyond(q)).count() / 2);
+    // The truncated rule on the same grid: covered.
+    let good = Stencils2::new(&grid, &pts, &vals, &FIELD, 3)
+        .unwrap()
+        .without_corner_points();
+    assert_eq!(check_cover(&grid, &good, None, &qs).0.uncovered, 0);
+}
+
+/// Without the corner points the cover theorem still holds, but owned rectangles stick out of
+/// their own stencil's triangulation (what the corner points are for).
+#[test]
+fn without_corner_points_ownership_breaks() {
+    let pts = adversarial(1200, 9);
+    let grid = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::fixed(4)).unwrap();
+    let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
+    let bare = Stencils2::new(&grid, &pts, &vals, &FIELD, 3)
+        .unwrap()
+        .without_corner_points();
+    let t = grid.covered_box();
+    let qs = queries(&t, QUERIES, 900);
+    let (f, _) = check_cover(&grid, &bare, Some(&bare), &qs);
+    eprintln!("without corner points: {f:?}");
+    assert_eq!(f.uncovered, 0);
+    assert_eq!(f.no_single_owner, 0);
+    assert!(f.owner_misses > 0, "{f:?}");
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+    /// Small random data on a coarse lattice of coordinates (exact ties with cell sides,
+    /// corners and centres, and near-ties), random level and width: covered, one owner each.
+    #[test]
+    fn random_small_data_is_covered(
+        raw in proptest::collection::vec((0u32..33, 0u32..33, 0u32..3), 3..80),
+        level in 2u8..5,
+        width in 2usize..5,
+        seed in 0u64..1000,
+    ) {
+        let nudge = [0.0, 1e-9, -1e-12];
+        let pts: Vec<Point2> = raw
+            .iter()
+            .map(|&(x, y, e)| {
+                let c = |k: u32| (k as f64 / 32.0 + nudge[e as usize]).clamp(0.0, 1.0);
+                Point2::new(c(x), c(y))
+            })
+            .collect();
+        let grid = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::fixed(level)).unwrap();
+        let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
+        let owned = Stencils2::new(&grid, &pts, &vals, &FIELD, width).unwrap();
+        let bare = Stencils2::new(&grid, &pts, &vals, &FIELD, width)
+            .unwrap()
+            .without_corner_points();
+        let t = grid.covered_box();
+        let mut qs = queries(&t, 1500, seed);
+        qs.extend(boundary_queries(owned.plan(), &t, 300, seed + 1));
+        qs.extend(pts.iter().copied().filter(|p| t.contains(p)));
+        let (f, _) = check_cover(&grid, &bare, Some(&owned), &qs);
+        proptest::prop_assert_eq!(f, Failures::default());
+    }
+}
