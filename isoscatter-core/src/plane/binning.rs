@@ -244,12 +244,21 @@ impl BinningGrid2 {
         let s = self.cell_size();
         Point2::from([0, 1].map(|a| ((self.origin[a] + c[a] as i64) as f64 + 0.5) * s))
     }
-    /// The cell holding the unit-square point `p` by the quadtree's lattice rule, or `None`
-    /// when it lies outside the grid.
+    /// The cell holding the unit-square point `p`, or `None` when it lies outside the grid (or
+    /// is NaN). Inside the unit square this is the quadtree's lattice rule (its far sides
+    /// belong to the last cell); outside it (the layer may reach beyond), `⌊p 2^l_b⌋`.
     pub fn cell_of(&self, p: &Point2) -> Option<[usize; 2]> {
         let mut c = [0usize; 2];
         for a in 0..2 {
-            let k = lattice(p[a], self.level as u32) as i64 - self.origin[a];
+            let x = p[a];
+            let l = if (0.0..=1.0).contains(&x) {
+                lattice(x, self.level as u32) as i64
+            } else if x.is_finite() {
+                (x / self.cell_size()).floor() as i64
+            } else {
+                return None;
+            };
+            let k = l - self.origin[a];
             if k < 0 || k as usize >= self.dims[a] {
                 return None;
             }
@@ -356,6 +365,24 @@ mod tests {
     }
 
     #[test]
+    fn cell_of_finds_layer_cells_outside_the_unit_square() {
+        let pts = vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 0.5),
+            Point2::new(0.3, 1.0),
+        ];
+        let g = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::fixed(3)).unwrap();
+        assert_eq!(g.origin(), [-1, -1]);
+        for i in 0..g.cell_count() {
+            let c = g.coords(i);
+            assert_eq!(g.cell_of(&g.cell_center(c)), Some(c));
+        }
+        assert_eq!(g.cell_of(&Point2::new(1.0, 1.0)), Some([8, 8]));
+        assert_eq!(g.cell_of(&Point2::new(-0.2, 0.5)), None);
+        assert_eq!(g.cell_of(&Point2::new(f64::NAN, 0.5)), None);
+    }
+
+    #[test]
     fn uniform_points_give_a_few_points_per_cell() {
         let pts = datasets::uniform_square(100_000, 1);
         let g = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::default()).unwrap();
@@ -365,5 +392,47 @@ mod tests {
             "level {} mean {mean}",
             g.level()
         );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// Every data point lies in exactly one cell, the one `cell_of` names, inside its
+        /// square; the layer is empty; the empty list is exactly the cells of count 0; T holds
+        /// every point.
+        #[test]
+        fn every_point_in_its_cell_and_the_layer_empty(
+            raw in proptest::collection::vec((0u32..65, 0u32..65, 0u32..3), 1..200),
+            level in proptest::option::of(0u8..8),
+        ) {
+            let nudge = [0.0, 1e-9, -1e-15];
+            let pts: Vec<Point2> = raw
+                .iter()
+                .map(|&(x, y, e)| {
+                    let c = |k: u32| (k as f64 / 64.0 + nudge[e as usize]).clamp(0.0, 1.0);
+                    Point2::new(c(x), c(y))
+                })
+                .collect();
+            let rule = level.map_or_else(BinningRule::default, BinningRule::fixed);
+            let g = BinningGrid2::new(&Quadtree::new(&pts), &rule).unwrap();
+            let mut seen = vec![0usize; pts.len()];
+            for i in 0..g.cell_count() {
+                let c = g.coords(i);
+                proptest::prop_assert_eq!(g.index(c), i);
+                for &k in g.cell_points(c) {
+                    seen[k as usize] += 1;
+                    let p = pts[k as usize];
+                    proptest::prop_assert_eq!(g.cell_of(&p), Some(c));
+                    let b = g.cell_box(c);
+                    proptest::prop_assert!(b.contains(&p));
+                    proptest::prop_assert!(!g.is_layer(c));
+                }
+                proptest::prop_assert_eq!(g.count(i) == 0, g.empty_cells().binary_search(&(i as u32)).is_ok());
+            }
+            proptest::prop_assert!(seen.iter().all(|&k| k == 1));
+            let layer = (0..g.cell_count()).filter(|&i| g.is_layer(g.coords(i))).count();
+            proptest::prop_assert_eq!(layer, g.layer_count());
+            let t = g.covered_box();
+            proptest::prop_assert!(pts.iter().all(|p| t.contains(p)));
+        }
     }
 }

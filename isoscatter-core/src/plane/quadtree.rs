@@ -93,6 +93,8 @@ pub struct Quadtree {
     points: Vec<Point2>,
     codes: Vec<u64>,
     max_depth: u8,
+    /// Whether some point lies outside the unit square (clamped into a border cell).
+    clamped: bool,
 }
 
 impl Quadtree {
@@ -155,12 +157,16 @@ impl Quadtree {
                 }
             }
         }
+        let clamped = points
+            .iter()
+            .any(|p| !(0.0..=1.0).contains(&p.x) || !(0.0..=1.0).contains(&p.y));
         Self {
             nodes,
             order,
             points: sorted,
             codes,
             max_depth,
+            clamped,
         }
     }
 
@@ -227,7 +233,8 @@ impl Quadtree {
     }
 
     /// Calls `f(i)` for the quadtree position `i` of every point within distance `radius` of
-    /// `center` (closed disc), in quadtree order.
+    /// `center` (closed disc), in quadtree order. Exact also for points outside the unit
+    /// square (the border cells then reach to infinity for the query).
     pub fn for_each_in_disc(&self, center: &Point2, radius: f64, mut f: impl FnMut(usize)) {
         if self.points.is_empty() {
             return;
@@ -242,7 +249,19 @@ impl Quadtree {
             if node.count() == 0 {
                 continue;
             }
-            let sq = node.square();
+            let mut sq = node.square();
+            if self.clamped {
+                // Clamped points lie beyond the border cells' squares: extend those to infinity.
+                let last = (1u64 << node.level) as u32 - 1;
+                for a in 0..2 {
+                    if node.cell[a] == 0 {
+                        sq.min[a] = f64::NEG_INFINITY;
+                    }
+                    if node.cell[a] == last {
+                        sq.max[a] = f64::INFINITY;
+                    }
+                }
+            }
             if sq.distance_squared(center) > r2 {
                 continue;
             }
@@ -396,5 +415,44 @@ mod tests {
         let t = Quadtree::with_max_depth(&pts, 4);
         assert!(t.depth() <= 4);
         t.sanity_check().unwrap();
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// Every point lies in exactly one leaf (its own), leaves hold at most one point below
+        /// the cap, and the disc query agrees with a linear scan; on coarse-lattice
+        /// coordinates with duplicates, near-ties and points outside the unit square.
+        #[test]
+        fn every_point_in_exactly_one_leaf(
+            raw in proptest::collection::vec((0u32..65, 0u32..65, 0u32..4), 1..200),
+            cap in 1u8..=QUADTREE_MAX_DEPTH,
+            r in 0.0f64..0.5,
+        ) {
+            let nudge = [0.0, 1e-9, -1e-15, 0.3];
+            let pts: Vec<Point2> = raw
+                .iter()
+                .map(|&(x, y, e)| Point2::new(x as f64 / 64.0 + nudge[e as usize] - 0.1, y as f64 / 64.0))
+                .collect();
+            let t = Quadtree::with_max_depth(&pts, cap);
+            proptest::prop_assert_eq!(t.sanity_check(), Ok(()));
+            let mut seen = vec![0usize; pts.len()];
+            for n in t.nodes().iter().filter(|n| n.is_leaf()) {
+                for &i in &t.order()[n.range()] {
+                    seen[i as usize] += 1;
+                }
+            }
+            proptest::prop_assert!(seen.iter().all(|&k| k == 1));
+            for (i, p) in pts.iter().enumerate() {
+                proptest::prop_assert!(t.node_indices(t.leaf_containing(p)).contains(&(i as u32)));
+            }
+            let c = pts[0];
+            let mut got = Vec::new();
+            t.points_in_disc(&c, r, &mut got);
+            got.sort_unstable();
+            let want: Vec<u32> = (0..pts.len() as u32)
+                .filter(|&i| (pts[i as usize] - c).norm() <= r)
+                .collect();
+            proptest::prop_assert_eq!(got, want);
+        }
     }
 }
