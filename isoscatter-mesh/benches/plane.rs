@@ -77,5 +77,46 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The local triangulations alone on the stencil point sets of 200,000 uniform points, one
+/// thread: `Triangulator2` (incremental insertion into reused buffers) against spade's
+/// `bulk_load` (a new triangulation per stencil), to choose the strategy.
+fn strategies(c: &mut Criterion) {
+    let pts = datasets::uniform_square(200_000, 2);
+    let vals: Vec<f64> = pts.iter().map(|p| Franke.value(p)).collect();
+    let grid = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::default()).unwrap();
+    let st = Stencils2::new(&grid, &pts, &vals, &Franke, 3).unwrap();
+    let mut ws = isoscatter_mesh::plane::StencilWorkspace2::new();
+    let sets: Vec<Vec<Point2>> = (0..st.len())
+        .map(|id| {
+            st.gather(id, &mut ws).unwrap();
+            ws.points.clone()
+        })
+        .collect();
+    let mut g = c.benchmark_group("plane_local_triangulations_200k");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    g.bench_function("Triangulator2 (incremental, reused)", |b| {
+        let mut t = isoscatter_mesh::plane::Triangulator2::new();
+        b.iter(|| {
+            sets.iter()
+                .map(|s| t.triangulate(s).unwrap().len())
+                .sum::<usize>()
+        })
+    });
+    g.bench_function("spade bulk_load per stencil", |b| {
+        b.iter(|| {
+            sets.iter()
+                .map(|s| {
+                    let v: Vec<spade::Point2<f64>> =
+                        s.iter().map(|p| spade::Point2::new(p.x, p.y)).collect();
+                    DelaunayTriangulation::<spade::Point2<f64>>::bulk_load(v)
+                        .unwrap()
+                        .num_inner_faces()
+                })
+                .sum::<usize>()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, strategies, bench);
 criterion_main!(benches);

@@ -373,3 +373,81 @@ fn build_if_skips_what_it_is_told_to() {
     }
     assert!(kept > 0 && kept < st.len());
 }
+
+/// The workspace's buffers stop growing once every stencil has been built once: the hot loop
+/// allocates nothing in them after warm-up.
+#[test]
+fn workspace_buffers_do_not_grow_after_warm_up() {
+    let pts = datasets::clustered_square(10_000, 13);
+    let grid = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::default()).unwrap();
+    let vals: Vec<f64> = pts.iter().map(|p| Franke.value(p)).collect();
+    let st = stencils_of(&grid, &pts, &vals);
+    let mut ws = StencilWorkspace2::new();
+    let caps = |ws: &StencilWorkspace2| {
+        [
+            ws.points.capacity(),
+            ws.values.capacity(),
+            ws.indices.capacity(),
+            ws.lattice.capacity(),
+        ]
+    };
+    for id in 0..st.len() {
+        st.build(id, &mut ws).unwrap();
+    }
+    let warm = caps(&ws);
+    for id in 0..st.len() {
+        st.build(id, &mut ws).unwrap();
+        assert_eq!(caps(&ws), warm, "stencil {id}");
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+    /// For any grid shape and width: every 2×2 block of cells in some window, the owned
+    /// rectangles tile T (areas add up, every stencil's corners are corner-cell centres), and
+    /// `stencils_containing` agrees with the windows.
+    #[test]
+    fn plans_cover_and_tile(
+        level in 1u8..6,
+        corner in (0u32..32, 0u32..32),
+        width in 2usize..6,
+    ) {
+        let s = 1.0 / 32.0;
+        let pts = vec![
+            Point2::new(0.0, 0.0),
+            Point2::new((corner.0 as f64 + 0.5) * s, (corner.1 as f64 + 0.5) * s),
+            Point2::new(0.5, 1.0),
+        ];
+        let grid = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::fixed(level)).unwrap();
+        let plan = isoscatter_mesh::plane::StencilPlan2::new(&grid, width);
+        proptest::prop_assert_eq!(plan.uncovered_block(), None);
+        let t = grid.covered_box();
+        let total: f64 = (0..plan.len())
+            .map(|id| {
+                let b = plan.owned_box(id);
+                (b.max.x - b.min.x) * (b.max.y - b.min.y)
+            })
+            .sum();
+        approx::assert_relative_eq!(total, (t.max.x - t.min.x) * (t.max.y - t.min.y), max_relative = 1e-12);
+        let mut out = Vec::new();
+        for i in 0..grid.cell_count() {
+            let c = grid.coords(i);
+            plan.stencils_containing(c, &mut out);
+            let want: Vec<usize> = (0..plan.len())
+                .filter(|&id| {
+                    let w = plan.window(id);
+                    w[0].contains(&c[0]) && w[1].contains(&c[1])
+                })
+                .collect();
+            proptest::prop_assert_eq!(&out, &want);
+        }
+        for id in 0..plan.len() {
+            let b = plan.owned_box(id);
+            let cc = plan.corner_cells(id);
+            proptest::prop_assert_eq!(grid.cell_center(cc[0]), b.min);
+            proptest::prop_assert_eq!(grid.cell_center(cc[3]), b.max);
+            proptest::prop_assert!(plan.owns(id, &b.min));
+            proptest::prop_assert_eq!(plan.owner_of(&b.center()), Some(id));
+        }
+    }
+}
