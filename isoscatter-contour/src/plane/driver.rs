@@ -13,6 +13,7 @@
 //! the output is kept in memory ([`Isolines`]), since the polylines are joined across
 //! stencils at the end.
 
+use super::error::IsolineError;
 use super::join::{join, PlacedPiece};
 use super::output::{IsoPoint, Isolines};
 use super::params::IsolineParams;
@@ -22,7 +23,7 @@ use super::sampling::OwnedBox2;
 use crate::driver::{Progress, ProgressFn};
 use crate::error::ContourError;
 use isoscatter_core::plane::{Aabb2, Normalization2, Point2, ScalarField2};
-use isoscatter_mesh::MeshError;
+use isoscatter_mesh::plane::{MeshError2, StencilWorkspace2, Stencils2};
 use rayon::prelude::*;
 use std::ops::ControlFlow;
 use std::sync::Mutex;
@@ -65,13 +66,42 @@ pub trait StencilSource2: Sync {
     /// cross it (none of its values `>= iso` or none `< iso`, for every isovalue).
     ///
     /// # Errors
-    /// [`MeshError`] when the stencil cannot be built.
+    /// [`MeshError2`] when the stencil cannot be built.
     fn build<'w>(
         &self,
         id: usize,
         ws: &'w mut Self::Workspace,
         isovalues: &[f64],
-    ) -> Result<Option<LocalMesh2<'w>>, MeshError>;
+    ) -> Result<Option<LocalMesh2<'w>>, MeshError2>;
+}
+
+impl<F: ScalarField2> StencilSource2 for Stencils2<'_, F> {
+    type Workspace = StencilWorkspace2;
+    fn len(&self) -> usize {
+        Stencils2::len(self)
+    }
+    fn owned_box(&self, id: usize) -> Aabb2 {
+        Stencils2::owned_box(self, id)
+    }
+    fn workspace(&self) -> StencilWorkspace2 {
+        StencilWorkspace2::new()
+    }
+    fn build<'w>(
+        &self,
+        id: usize,
+        ws: &'w mut StencilWorkspace2,
+        isovalues: &[f64],
+    ) -> Result<Option<LocalMesh2<'w>>, MeshError2> {
+        let v = self.build_if(id, ws, |w| straddles2(&w.values, isovalues))?;
+        Ok(v.map(|v| LocalMesh2 {
+            id: v.id,
+            points: v.points,
+            values: v.values,
+            triangles: v.triangles,
+            owned: v.owned,
+            synthetic: v.synthetic.iter().filter(|&&s| s).count(),
+        }))
+    }
 }
 
 /// Whether some isovalue lies within `values` by the tie rule (some value `>= iso`, some
@@ -106,7 +136,7 @@ struct StencilOutput2 {
     points: Vec<IsoPoint>,
     pieces: Vec<Piece>,
     report: IsolineReport,
-    error: Option<MeshError>,
+    error: Option<MeshError2>,
 }
 
 impl StencilOutput2 {
@@ -140,9 +170,9 @@ impl<W> Drop for Pooled<'_, W> {
 /// each batch and may cancel.
 ///
 /// # Errors
-/// [`ContourError::InvalidParameter`] or [`ContourError::NonFiniteIsovalue`] before any work;
-/// [`ContourError::Mesh`] for the first stencil (in id order) that could not be built;
-/// [`ContourError::Cancelled`] when `progress` breaks.
+/// [`ContourError::InvalidParameter`] or [`ContourError::NonFiniteIsovalue`] (as
+/// [`IsolineError::Contour`]) before any work; [`IsolineError::Mesh`] for the first stencil
+/// (in id order) that could not be built; [`ContourError::Cancelled`] when `progress` breaks.
 ///
 /// # Examples
 /// See `tests/plane_contour.rs`; the facade's `isoscatter::plane::extract_isolines` runs it
@@ -154,7 +184,7 @@ pub fn run<S, F>(
     params: &IsolineParams,
     to_world: &Normalization2,
     mut progress: Option<&mut ProgressFn<'_>>,
-) -> Result<(Isolines, IsolineReport), ContourError>
+) -> Result<(Isolines, IsolineReport), IsolineError>
 where
     S: StencilSource2 + ?Sized,
     F: ScalarField2 + ?Sized,
@@ -162,7 +192,7 @@ where
     let start = Instant::now();
     params.validate()?;
     if let Some((index, &value)) = isovalues.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(ContourError::NonFiniteIsovalue { index, value });
+        return Err(ContourError::NonFiniteIsovalue { index, value }.into());
     }
     let cp = &params.contour;
     let total = source.len();
@@ -262,7 +292,8 @@ where
                 return Err(ContourError::Cancelled {
                     stencils_done: done,
                     stencils_total: total,
-                });
+                }
+                .into());
             }
         }
     }

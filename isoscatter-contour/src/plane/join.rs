@@ -8,7 +8,10 @@
 //! joined to the nearest head (where a piece enters its box) of the same isovalue **in
 //! another stencil** within the join distance. Candidate pairs are taken greedily in order of
 //! distance (ties by piece index), each tail and head at most once; the pieces are in stencil
-//! order, so the result does not depend on the number of threads. Because the segments are
+//! order, so the result does not depend on the number of threads. Then the ends still free
+//! may join a head of **their own stencil**: where the isoline grazes a side of the owned box,
+//! one stencil's approximation pokes across it and comes back while the neighbour's does not
+//! (it has no piece there); the excursion, far below the sample spacing, is skipped. Because the segments are
 //! oriented (higher values on the left), a tail always meets a head: the polylines are
 //! oriented too and need no reversal.
 //!
@@ -60,7 +63,7 @@ pub fn join(pieces: &[PlacedPiece], distance: f64) -> (Vec<Polyline>, JoinCounts
         })
         .collect();
     heads.sort_unstable();
-    let mut cands: Vec<(f64, u32, u32)> = Vec::new();
+    let mut cands: Vec<(bool, f64, u32, u32)> = Vec::new();
     for (i, p) in pieces.iter().enumerate() {
         let Some(t) = p.piece.tail else { continue };
         let (cx, cy) = cell(&t, distance);
@@ -70,23 +73,25 @@ pub fn join(pieces: &[PlacedPiece], distance: f64) -> (Vec<Polyline>, JoinCounts
                 let from = heads.partition_point(|e| e.0 < key);
                 for e in heads[from..].iter().take_while(|e| e.0 == key) {
                     let q = &pieces[e.1 as usize];
-                    if q.stencil == p.stencil {
-                        continue;
-                    }
                     let d = (q.piece.head.unwrap_or(t) - t).norm();
                     if d <= distance {
-                        cands.push((d, i as u32, e.1));
+                        cands.push((q.stencil == p.stencil, d, i as u32, e.1));
                     }
                 }
             }
         }
     }
-    cands.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    cands.sort_unstable_by(|a, b| {
+        a.0.cmp(&b.0)
+            .then(a.1.total_cmp(&b.1))
+            .then(a.2.cmp(&b.2))
+            .then(a.3.cmp(&b.3))
+    });
     const NONE: u32 = u32::MAX;
     let mut next = vec![NONE; n];
     let mut has_pred = vec![false; n];
     let mut counts = JoinCounts::default();
-    for &(_, p, q) in &cands {
+    for &(_, _, p, q) in &cands {
         if next[p as usize] == NONE && !has_pred[q as usize] {
             next[p as usize] = q;
             has_pred[q as usize] = true;
@@ -176,15 +181,17 @@ mod tests {
         assert_eq!(lines.len(), 1);
         assert!(lines[0].closed);
         assert_eq!(lines[0].points, (0..10).collect::<Vec<_>>());
-        // The same pieces in one stencil are never joined: four open polylines.
-        let same: Vec<PlacedPiece> = ps
-            .iter()
-            .map(|&piece| PlacedPiece { piece, stencil: 0 })
-            .collect();
-        let (lines, c) = join(&same, 0.01);
-        assert_eq!(lines.len(), 4);
-        assert_eq!(c.joins, 0);
-        assert_eq!(c.unmatched_ends, 8);
+        // Another stencil's head is preferred to a nearer one of the tail's own stencil.
+        let mut two = placed.clone();
+        two.push(PlacedPiece {
+            piece: piece(10, 1, Some((0.5 + e / 2.0, 0.0)), Some((0.2, 0.2))),
+            stencil: 0,
+        });
+        let (_, c) = join(&two, 0.01);
+        assert_eq!(c.joins, 4);
+        assert_eq!(c.unmatched_ends, 2);
+        let (lines, _) = join(&two, 0.01);
+        assert!(lines.iter().any(|l| l.closed && l.points.len() == 10));
         // Beyond the join distance: no join.
         let (lines, _) = join(&placed, 1e-7);
         assert!(lines.iter().all(|l| !l.closed));

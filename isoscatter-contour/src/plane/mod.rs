@@ -12,7 +12,8 @@
 //!
 //! ## Entry points
 //! - [`run`]: the marching stencil over any [`StencilSource2`] (the mesh crate's
-//!   `Stencils2`, or a hand-made source), into [`Isolines`] and an [`IsolineReport`].
+//!   [`Stencils2`](isoscatter_mesh::plane::Stencils2), or a hand-made source), into
+//!   [`Isolines`] and an [`IsolineReport`].
 //! - [`IsolineParams::for_cell_size`]: the defaults tied to the binning cell size.
 //!
 //! ## Guarantees
@@ -24,6 +25,7 @@
 //!   left; the output does not depend on the number of threads.
 
 pub mod driver;
+pub mod error;
 pub mod join;
 pub mod marching;
 pub mod output;
@@ -34,6 +36,7 @@ pub mod report;
 pub mod sampling;
 
 pub use driver::{covered_box2, run, straddles2, LocalMesh2, StencilSource2};
+pub use error::IsolineError;
 pub use output::{IsoPoint, Isolines, Polyline};
 pub use params::IsolineParams;
 pub use report::IsolineReport;

@@ -21,18 +21,21 @@ pub struct IsolineParams {
     /// in 3D (its `triangles` flag is unused in 2D).
     pub contour: ContourParams,
     /// A piece's tail is joined to a head of a neighbouring stencil's piece at most this far
-    /// away (see [`crate::plane::join`]); default a quarter of the binning cell.
+    /// away (see [`crate::plane::join`]); default one binning cell. Where an isoline grazes
+    /// a side of an owned box, the two stencils' approximations cross that side far apart
+    /// along it (measured: a third of a cell on a circle of radius 42 cells), so the distance
+    /// must be a good part of a cell.
     pub join_distance: f64,
 }
 
 impl IsolineParams {
     /// The defaults for a binning grid of cell side `cell`: [`ContourParams::for_cell_size`]
     /// (spacing `cell / 3`, tolerance 1e-5, 20 iterations, travel `2 cell`) and a join
-    /// distance of `cell / 4`.
+    /// distance of one cell.
     pub fn for_cell_size(cell: f64) -> Self {
         Self {
             contour: ContourParams::for_cell_size(cell),
-            join_distance: cell / 4.0,
+            join_distance: cell,
         }
     }
 

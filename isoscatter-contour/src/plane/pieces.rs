@@ -7,7 +7,9 @@
 //! isoline starts near that tail, which is how [`crate::plane::join`] links pieces into
 //! polylines across stencils. A chain that lies wholly inside the box is a closed piece; a
 //! chain that ends inside the box (at the hull of the stencil, which happens only on the
-//! boundary of the covered box T) gives a free end (`None`).
+//! boundary of the covered box T) gives a free end (`None`); a chain that stops exactly on a
+//! side shared with a neighbour (along a hull edge between two corner-cell centres) gives an
+//! end to join there.
 
 use super::marching::{march_triangle, Segment};
 use super::output::IsoPoint;
@@ -214,7 +216,7 @@ impl<F: ScalarField2 + ?Sized> PieceContext<'_, F> {
             };
             if open.is_none() {
                 let head = if t0 == 0.0 && k == 0 && !closed {
-                    None
+                    self.free_or(a)
                 } else {
                     Some(a + (b - a) * t0)
                 };
@@ -229,7 +231,25 @@ impl<F: ScalarField2 + ?Sized> PieceContext<'_, F> {
             }
         }
         if let Some((start, head)) = open.take() {
-            self.close(pieces, rep, ii, start, points.len(), false, head, None);
+            let last = chain.last().map(|&s| segs[s as usize].ends[1]);
+            let tail = last.and_then(|b| self.free_or(b));
+            self.close(pieces, rep, ii, start, points.len(), false, head, tail);
+        }
+    }
+
+    /// The end of a chain that stops inside the closed owned box: a free end (`None`) in the
+    /// box's interior or on a side that lies on the boundary of T (where the isoline leaves
+    /// the domain), else an end to join (`Some(p)`): the chain stops exactly on a side shared
+    /// with a neighbour (its hull edge runs along the side, between two corner-cell centres).
+    fn free_or(&self, p: Point2) -> Option<Point2> {
+        let (ob, t) = (&self.owned.aabb, &self.covered);
+        if (0..2).any(|a| p[a] == t.min[a] || p[a] == t.max[a]) {
+            return None;
+        }
+        if (0..2).any(|a| p[a] == ob.min[a] || p[a] == ob.max[a]) {
+            Some(p)
+        } else {
+            None
         }
     }
 

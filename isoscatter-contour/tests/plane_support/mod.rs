@@ -3,7 +3,7 @@
 
 use isoscatter_contour::plane::{LocalMesh2, StencilSource2};
 use isoscatter_core::plane::{Aabb2, Point2, ScalarField2};
-use isoscatter_mesh::MeshError;
+use isoscatter_mesh::plane::MeshError2;
 use spade::{DelaunayTriangulation, HasPosition, Triangulation};
 
 struct V {
@@ -82,7 +82,7 @@ impl<F: ScalarField2> StencilSource2 for SpadeStencils<'_, F> {
         id: usize,
         ws: &'w mut Ws,
         isovalues: &[f64],
-    ) -> Result<Option<LocalMesh2<'w>>, MeshError> {
+    ) -> Result<Option<LocalMesh2<'w>>, MeshError2> {
         let o = self.owned_box(id);
         ws.points.clear();
         ws.values.clear();
