@@ -1,7 +1,7 @@
 //! [`StencilPlan2`]: which cells each 2D stencil holds and which rectangle it owns.
 
 use super::error::MeshError2;
-use crate::stencil::axis_windows;
+use crate::stencil::{axis_windows, AxisPlan};
 use isoscatter_core::plane::{Aabb2, BinningGrid2, Point2};
 use std::ops::Range;
 
@@ -12,6 +12,8 @@ use std::ops::Range;
 ///
 /// Stencils are the products of one window per axis, numbered x fastest: stencil
 /// `ix + nx iy` for window indices `(ix, iy)` ([`counts`](Self::counts) gives `(nx, ny)`).
+/// The per-axis bookkeeping (owned intervals, the half-open rule, owner lookup, the cover
+/// condition) is the 3D plan's own code, shared.
 ///
 /// # Ownership
 /// Stencil `id` owns the rectangle from the centre of its window's first corner cell to the
@@ -23,10 +25,7 @@ use std::ops::Range;
 pub struct StencilPlan2 {
     width: Option<usize>,
     dims: [usize; 2],
-    windows: [Vec<Range<usize>>; 2],
-    lo: [Vec<f64>; 2],
-    hi: [Vec<f64>; 2],
-    t_max: [f64; 2],
+    axes: [AxisPlan; 2],
 }
 
 impl StencilPlan2 {
@@ -49,23 +48,9 @@ impl StencilPlan2 {
         grid: &BinningGrid2,
         windows: [Vec<Range<usize>>; 2],
     ) -> Result<Self, MeshError2> {
-        let dims = grid.dims();
-        for a in 0..2 {
-            let bad = |reason| Err(MeshError2::InvalidWindows { axis: a, reason });
-            if windows[a].is_empty() {
-                return bad("no window");
-            }
-            for (i, r) in windows[a].iter().enumerate() {
-                if r.end > dims[a] {
-                    return bad("a window reaches past the grid");
-                }
-                if r.end < r.start + 2 {
-                    return bad("a window narrower than 2 cells");
-                }
-                if i > 0 && r.start <= windows[a][i - 1].start {
-                    return bad("window starts do not increase");
-                }
-            }
+        for (a, w) in windows.iter().enumerate() {
+            AxisPlan::check(w, grid.dims()[a])
+                .map_err(|reason| MeshError2::InvalidWindows { axis: a, reason })?;
         }
         Ok(Self::assemble(grid, None, windows))
     }
@@ -75,24 +60,23 @@ impl StencilPlan2 {
         width: Option<usize>,
         windows: [Vec<Range<usize>>; 2],
     ) -> Self {
-        let centre = |a: usize, k: usize| {
-            let mut c = [0usize; 2];
-            c[a] = k;
-            grid.cell_center(c)[a]
-        };
-        let lo = [0, 1].map(|a| windows[a].iter().map(|r| centre(a, r.start)).collect());
-        let hi = [0, 1].map(|a| windows[a].iter().map(|r| centre(a, r.end - 1)).collect());
-        let t_max = [0, 1].map(|a| grid.covered_box().max[a]);
+        let t_max = grid.covered_box().max;
+        let [wx, wy] = windows;
+        let axes = [
+            AxisPlan::new(wx, |k| grid.cell_center([k, 0]).x, t_max.x),
+            AxisPlan::new(wy, |k| grid.cell_center([0, k]).y, t_max.y),
+        ];
         Self {
             width,
             dims: grid.dims(),
-            windows,
-            lo,
-            hi,
-            t_max,
+            axes,
         }
     }
 
+    /// The per-axis plans (for the regularization's corner lattice).
+    pub(crate) fn axis_plan(&self, a: usize) -> &AxisPlan {
+        &self.axes[a]
+    }
     /// The window width, or `None` for a plan of hand-made windows.
     pub fn width(&self) -> Option<usize> {
         self.width
@@ -103,11 +87,11 @@ impl StencilPlan2 {
     }
     /// Number of windows per axis.
     pub fn counts(&self) -> [usize; 2] {
-        [0, 1].map(|a| self.windows[a].len())
+        [0, 1].map(|a| self.axes[a].len())
     }
     /// Number of stencils.
     pub fn len(&self) -> usize {
-        self.windows[0].len() * self.windows[1].len()
+        self.axes[0].len() * self.axes[1].len()
     }
     /// Whether there is no stencil.
     pub fn is_empty(&self) -> bool {
@@ -115,18 +99,18 @@ impl StencilPlan2 {
     }
     /// The windows along `axis` (0 or 1).
     pub fn axis(&self, axis: usize) -> &[Range<usize>] {
-        &self.windows[axis]
+        &self.axes[axis].windows
     }
     /// The window indices `(ix, iy)` of stencil `id`.
     #[inline]
     pub fn coords(&self, id: usize) -> [usize; 2] {
-        let nx = self.windows[0].len();
+        let nx = self.axes[0].len();
         [id % nx, id / nx]
     }
     /// The id of the stencil with window indices `w`.
     #[inline]
     pub fn id_of(&self, w: [usize; 2]) -> usize {
-        w[0] + self.windows[0].len() * w[1]
+        w[0] + self.axes[0].len() * w[1]
     }
     /// The cells of stencil `id`, as index ranges per axis.
     ///
@@ -134,7 +118,7 @@ impl StencilPlan2 {
     /// If `id >= self.len()`.
     pub fn window(&self, id: usize) -> [Range<usize>; 2] {
         let w = self.coords(id);
-        [0, 1].map(|a| self.windows[a][w[a]].clone())
+        [0, 1].map(|a| self.axes[a].windows[w[a]].clone())
     }
     /// The 4 corner cells of stencil `id`'s window (corner `b` takes the last cell along axis
     /// `a` when bit `a` of `b` is set). Their centres are the corners of the owned box.
@@ -154,57 +138,33 @@ impl StencilPlan2 {
     /// corner cell to the centre of its last.
     pub fn owned_box(&self, id: usize) -> Aabb2 {
         let w = self.coords(id);
-        Aabb2::new(
-            Point2::new(self.lo[0][w[0]], self.lo[1][w[1]]),
-            Point2::new(self.hi[0][w[0]], self.hi[1][w[1]]),
-        )
+        let (x, y) = (self.axes[0].owned(w[0]), self.axes[1].owned(w[1]));
+        Aabb2::new(Point2::new(x.0, y.0), Point2::new(x.1, y.1))
     }
     /// Per axis, whether stencil `id`'s owned box is closed at its upper side (it lies on the
     /// far side of `T`) rather than half-open.
     pub fn owned_closed_max(&self, id: usize) -> [bool; 2] {
         let w = self.coords(id);
-        [0, 1].map(|a| self.hi[a][w[a]] == self.t_max[a])
+        [0, 1].map(|a| self.axes[a].closed_max(w[a]))
     }
     /// Whether stencil `id` owns `p` (unit-square coordinates), by the half-open rule.
     pub fn owns(&self, id: usize, p: &Point2) -> bool {
         let w = self.coords(id);
-        (0..2).all(|a| {
-            let (lo, hi, x) = (self.lo[a][w[a]], self.hi[a][w[a]], p[a]);
-            lo <= x && (x < hi || (x == hi && hi == self.t_max[a]))
-        })
+        (0..2).all(|a| self.axes[a].owns(w[a], p[a]))
     }
     /// The stencil that owns `p`, or `None` outside `T` (or in a gap of a hand-made plan).
     /// O(log of the windows per axis).
     pub fn owner_of(&self, p: &Point2) -> Option<usize> {
-        let mut w = [0usize; 2];
-        for a in 0..2 {
-            let x = p[a];
-            let j = self.lo[a].partition_point(|&l| l <= x).checked_sub(1)?;
-            let hi = self.hi[a][j];
-            if !(x < hi || (x == hi && hi == self.t_max[a])) {
-                return None;
-            }
-            w[a] = j;
-        }
-        Some(self.id_of(w))
+        Some(self.id_of([self.axes[0].owner(p.x)?, self.axes[1].owner(p.y)?]))
     }
     /// The ids of every stencil whose window holds `cell`, ascending, into `out` (cleared
     /// first).
     pub fn stencils_containing(&self, cell: [usize; 2], out: &mut Vec<usize>) {
         out.clear();
-        let hits = [0, 1].map(|a| {
-            let ws = &self.windows[a];
-            let last = ws.partition_point(|r| r.start <= cell[a]);
-            let first = if self.width.is_some() {
-                ws.partition_point(|r| r.end <= cell[a])
-            } else {
-                0
-            };
-            first..last.max(first)
-        });
+        let hits = [0, 1].map(|a| self.axes[a].candidates(cell[a], self.width.is_some()));
         for iy in hits[1].clone() {
             for ix in hits[0].clone() {
-                if (0..2).all(|a| self.windows[a][[ix, iy][a]].contains(&cell[a])) {
+                if (0..2).all(|a| self.axes[a].windows[[ix, iy][a]].contains(&cell[a])) {
                     out.push(self.id_of([ix, iy]));
                 }
             }
@@ -215,18 +175,12 @@ impl StencilPlan2 {
     /// stencil iff each of its two pairs of neighbouring cells is inside the window on its
     /// axis).
     pub fn uncovered_block(&self) -> Option<[usize; 2]> {
-        for a in 0..2 {
-            for k in 0..self.dims[a].saturating_sub(1) {
-                if !self.windows[a]
-                    .iter()
-                    .any(|r| r.start <= k && k + 2 <= r.end)
-                {
-                    let mut b = [0usize; 2];
-                    b[a] = k;
-                    return Some(b);
-                }
-            }
-        }
-        None
+        (0..2).find_map(|a| {
+            self.axes[a].uncovered_pair(self.dims[a]).map(|k| {
+                let mut b = [0usize; 2];
+                b[a] = k;
+                b
+            })
+        })
     }
 }

@@ -56,13 +56,7 @@ impl Regularization2 {
         let mut corner_slot = [0, 1].map(|a| vec![NONE; dims[a]]);
         let mut corner_cells: [Vec<usize>; 2] = Default::default();
         for a in 0..2 {
-            let mut ks: Vec<usize> = plan
-                .axis(a)
-                .iter()
-                .flat_map(|r| [r.start, r.end - 1])
-                .collect();
-            ks.sort_unstable();
-            ks.dedup();
+            let ks = plan.axis_plan(a).corner_cells();
             for (slot, &k) in ks.iter().enumerate() {
                 corner_slot[a][k] = slot as u32;
             }

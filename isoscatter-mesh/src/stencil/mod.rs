@@ -102,9 +102,12 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod axis;
 mod plan;
 mod regularize;
 mod stats;
+
+pub(crate) use axis::AxisPlan;
 
 pub use plan::{axis_windows, StencilPlan, DEFAULT_WIDTH};
 pub use regularize::Regularization;

@@ -1,5 +1,6 @@
 //! [`StencilPlan`]: which cells each stencil holds and which box it owns.
 
+use super::axis::AxisPlan;
 use crate::error::MeshError;
 use isoscatter_core::{Aabb, BinningGrid, Point3};
 use std::ops::Range;
@@ -54,12 +55,8 @@ pub fn axis_windows(cells: usize, width: usize) -> Vec<Range<usize>> {
 pub struct StencilPlan {
     width: Option<usize>,
     dims: [usize; 3],
-    windows: [Vec<Range<usize>>; 3],
-    /// Per axis and window: the owned interval, unit-cube coordinates.
-    lo: [Vec<f64>; 3],
-    hi: [Vec<f64>; 3],
-    /// The far corner of T.
-    t_max: [f64; 3],
+    /// Per axis: the windows and their owned intervals, unit-cube coordinates.
+    axes: [AxisPlan; 3],
 }
 
 impl StencilPlan {
@@ -85,21 +82,8 @@ impl StencilPlan {
     ) -> Result<Self, MeshError> {
         let dims = grid.dims();
         for a in 0..3 {
-            let bad = |reason| Err(MeshError::InvalidWindows { axis: a, reason });
-            if windows[a].is_empty() {
-                return bad("no window");
-            }
-            for (i, r) in windows[a].iter().enumerate() {
-                if r.end > dims[a] {
-                    return bad("a window reaches past the grid");
-                }
-                if r.end < r.start + 2 {
-                    return bad("a window narrower than 2 cells");
-                }
-                if i > 0 && r.start <= windows[a][i - 1].start {
-                    return bad("window starts do not increase");
-                }
-            }
+            AxisPlan::check(&windows[a], dims[a])
+                .map_err(|reason| MeshError::InvalidWindows { axis: a, reason })?;
         }
         Ok(Self::assemble(grid, None, windows))
     }
@@ -110,16 +94,14 @@ impl StencilPlan {
             c[a] = k;
             grid.cell_center(c)[a]
         };
-        let lo = [0, 1, 2].map(|a| windows[a].iter().map(|r| centre(a, r.start)).collect());
-        let hi = [0, 1, 2].map(|a| windows[a].iter().map(|r| centre(a, r.end - 1)).collect());
-        let t_max = [0, 1, 2].map(|a| grid.covered_box().max[a]);
+        let t_max = grid.covered_box().max;
+        let [wx, wy, wz] = windows;
+        let axis = |a: usize, w| AxisPlan::new(w, |k| centre(a, k), t_max[a]);
+        let axes = [axis(0, wx), axis(1, wy), axis(2, wz)];
         Self {
             width,
             dims: grid.dims(),
-            windows,
-            lo,
-            hi,
-            t_max,
+            axes,
         }
     }
 
@@ -133,7 +115,7 @@ impl StencilPlan {
     }
     /// Number of windows per axis.
     pub fn counts(&self) -> [usize; 3] {
-        [0, 1, 2].map(|a| self.windows[a].len())
+        [0, 1, 2].map(|a| self.axes[a].len())
     }
     /// Number of stencils.
     pub fn len(&self) -> usize {
@@ -145,7 +127,7 @@ impl StencilPlan {
     }
     /// The windows along `axis` (0, 1, 2).
     pub fn axis(&self, axis: usize) -> &[Range<usize>] {
-        &self.windows[axis]
+        &self.axes[axis].windows
     }
     /// The window indices `(ix, iy, iz)` of stencil `id`.
     #[inline]
@@ -165,7 +147,7 @@ impl StencilPlan {
     /// If `id >= self.len()`.
     pub fn window(&self, id: usize) -> [Range<usize>; 3] {
         let w = self.coords(id);
-        [0, 1, 2].map(|a| self.windows[a][w[a]].clone())
+        [0, 1, 2].map(|a| self.axes[a].windows[w[a]].clone())
     }
     /// The 8 corner cells of stencil `id`'s window (x fastest: corner `b` takes the last cell
     /// along axis `a` when bit `a` of `b` is set). Their centres are the corners of the owned
@@ -186,60 +168,44 @@ impl StencilPlan {
     /// cell to the centre of its last. These boxes tile the covered box T.
     pub fn owned_box(&self, id: usize) -> Aabb {
         let w = self.coords(id);
-        Aabb::new(
-            Point3::from([0, 1, 2].map(|a| self.lo[a][w[a]])),
-            Point3::from([0, 1, 2].map(|a| self.hi[a][w[a]])),
-        )
+        let iv = [0, 1, 2].map(|a| self.axes[a].owned(w[a]));
+        Aabb::new(Point3::from(iv.map(|i| i.0)), Point3::from(iv.map(|i| i.1)))
     }
     /// Per axis, whether stencil `id`'s owned box is closed at its upper face (it lies on the
     /// far face of `T`) rather than half-open.
     pub fn owned_closed_max(&self, id: usize) -> [bool; 3] {
         let w = self.coords(id);
-        [0, 1, 2].map(|a| self.hi[a][w[a]] == self.t_max[a])
+        [0, 1, 2].map(|a| self.axes[a].closed_max(w[a]))
     }
     /// Whether stencil `id` owns `p` (unit-cube coordinates), by the half-open rule of the
     /// type docs.
     pub fn owns(&self, id: usize, p: &Point3) -> bool {
         let w = self.coords(id);
-        (0..3).all(|a| {
-            let (lo, hi, x) = (self.lo[a][w[a]], self.hi[a][w[a]], p[a]);
-            lo <= x && (x < hi || (x == hi && hi == self.t_max[a]))
-        })
+        (0..3).all(|a| self.axes[a].owns(w[a], p[a]))
     }
     /// The stencil that owns `p` (unit-cube coordinates), or `None` outside `T` (or in a gap
     /// of a hand-made plan). O(log of the windows per axis).
     pub fn owner_of(&self, p: &Point3) -> Option<usize> {
         let mut w = [0usize; 3];
         for a in 0..3 {
-            let x = p[a];
-            let j = self.lo[a].partition_point(|&l| l <= x).checked_sub(1)?;
-            let hi = self.hi[a][j];
-            if !(x < hi || (x == hi && hi == self.t_max[a])) {
-                return None;
-            }
-            w[a] = j;
+            w[a] = self.axes[a].owner(p[a])?;
         }
         Some(self.id_of(w))
+    }
+    /// The windows of axis `a` with their owned intervals (shared with the plane's plan).
+    pub(crate) fn axis_plan(&self, a: usize) -> &AxisPlan {
+        &self.axes[a]
     }
     /// The ids of every stencil whose window holds `cell`, ascending, into `out` (cleared
     /// first).
     pub fn stencils_containing(&self, cell: [usize; 3], out: &mut Vec<usize>) {
         out.clear();
-        let hits = [0, 1, 2].map(|a| {
-            let ws = &self.windows[a];
-            let last = ws.partition_point(|r| r.start <= cell[a]);
-            // Windows of `new` have increasing ends too; hand-made ones need not.
-            let first = if self.width.is_some() {
-                ws.partition_point(|r| r.end <= cell[a])
-            } else {
-                0
-            };
-            first..last.max(first)
-        });
+        // Windows of `new` have increasing ends too; hand-made ones need not.
+        let hits = [0, 1, 2].map(|a| self.axes[a].candidates(cell[a], self.width.is_some()));
         for iz in hits[2].clone() {
             for iy in hits[1].clone() {
                 for ix in hits[0].clone() {
-                    if (0..3).all(|a| self.windows[a][[ix, iy, iz][a]].contains(&cell[a])) {
+                    if (0..3).all(|a| self.axes[a].windows[[ix, iy, iz][a]].contains(&cell[a])) {
                         out.push(self.id_of([ix, iy, iz]));
                     }
                 }
@@ -252,15 +218,10 @@ impl StencilPlan {
     /// of neighbouring cells is inside that stencil's window on its axis.
     pub fn uncovered_block(&self) -> Option<[usize; 3]> {
         for a in 0..3 {
-            for k in 0..self.dims[a].saturating_sub(1) {
-                if !self.windows[a]
-                    .iter()
-                    .any(|r| r.start <= k && k + 2 <= r.end)
-                {
-                    let mut b = [0usize; 3];
-                    b[a] = k;
-                    return Some(b);
-                }
+            if let Some(k) = self.axes[a].uncovered_pair(self.dims[a]) {
+                let mut b = [0usize; 3];
+                b[a] = k;
+                return Some(b);
             }
         }
         None

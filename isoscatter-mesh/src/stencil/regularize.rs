@@ -63,13 +63,7 @@ impl Regularization {
         let mut corner_slot = [0, 1, 2].map(|a| vec![NONE; dims[a]]);
         let mut corner_cells: [Vec<usize>; 3] = Default::default();
         for a in 0..3 {
-            let mut ks: Vec<usize> = plan
-                .axis(a)
-                .iter()
-                .flat_map(|r| [r.start, r.end - 1])
-                .collect();
-            ks.sort_unstable();
-            ks.dedup();
+            let ks = plan.axis_plan(a).corner_cells();
             for (slot, &k) in ks.iter().enumerate() {
                 corner_slot[a][k] = slot as u32;
             }
