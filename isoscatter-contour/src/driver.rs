@@ -59,6 +59,12 @@ pub trait StencilSource: Sync {
     }
     /// The box stencil `id` owns; the owned boxes tile the covered box.
     fn owned_box(&self, id: usize) -> Aabb;
+    /// The covered box T the projection stays in: by default the union of this source's
+    /// owned boxes ([`covered_box`]). A source that is a part of a larger one (a range of its
+    /// stencils, say) returns the whole one's box, so that its points are those of the whole.
+    fn covered_box(&self) -> Option<Aabb> {
+        covered_box(self)
+    }
     /// A fresh workspace.
     fn workspace(&self) -> Self::Workspace;
     /// Builds stencil `id` in `ws`, or returns `None` when no isosurface of `isovalues` can
@@ -330,7 +336,7 @@ where
         points_per_isovalue: vec![0; isovalues.len()],
         ..ContourReport::default()
     };
-    let Some(covered) = covered_box(source) else {
+    let Some(covered) = source.covered_box() else {
         sink.finish().map_err(|e| sink_err(0, e))?;
         report.wall_seconds = start.elapsed().as_secs_f64();
         return Ok(report);
