@@ -175,6 +175,50 @@ pub(crate) fn guard_level(
     l
 }
 
+/// Points binned into cells as compressed rows (shared by the 3D and the 2D binning grids).
+pub(crate) struct Bins {
+    /// `cell_start[c]..cell_start[c + 1]` is cell `c`'s range in `cell_points`.
+    pub(crate) cell_start: Vec<u32>,
+    /// The caller's point indices, cell by cell, each cell's in tree order.
+    pub(crate) cell_points: Vec<u32>,
+    /// The empty cells, ascending.
+    pub(crate) empty: Vec<u32>,
+    /// The most points in one cell.
+    pub(crate) max_cell_count: usize,
+}
+
+impl Bins {
+    /// Bins the tree-ordered points (`order[i]` the caller's index of point `i`) into `ncells`
+    /// cells, point `i` into cell `cell(i)`.
+    pub(crate) fn new(ncells: usize, order: &[u32], cell: impl Fn(usize) -> usize) -> Self {
+        let mut cell_start = vec![0u32; ncells + 1];
+        for i in 0..order.len() {
+            cell_start[cell(i) + 1] += 1;
+        }
+        let max_cell_count = cell_start.iter().copied().max().unwrap_or(0) as usize;
+        let mut empty = Vec::new();
+        for c in 0..ncells {
+            if cell_start[c + 1] == 0 {
+                empty.push(c as u32);
+            }
+            cell_start[c + 1] += cell_start[c];
+        }
+        let mut fill = cell_start.clone();
+        let mut cell_points = vec![0u32; order.len()];
+        for (i, &o) in order.iter().enumerate() {
+            let c = cell(i);
+            cell_points[fill[c] as usize] = o;
+            fill[c] += 1;
+        }
+        Self {
+            cell_start,
+            cell_points,
+            empty,
+            max_cell_count,
+        }
+    }
+}
+
 /// The binning grid: cells of side `2^-l_b` (unit-cube units), exactly one layer of cells
 /// around the data's bounding box, and for every cell the points inside it (compressed rows).
 ///
@@ -267,25 +311,12 @@ impl BinningGrid {
             );
             i + dims[0] * (j + dims[1] * k)
         };
-        let mut cell_start = vec![0u32; ncells + 1];
-        for p in pts {
-            cell_start[index_of(p) + 1] += 1;
-        }
-        let max_cell_count = cell_start.iter().copied().max().unwrap_or(0) as usize;
-        let mut empty = Vec::new();
-        for c in 0..ncells {
-            if cell_start[c + 1] == 0 {
-                empty.push(c as u32);
-            }
-            cell_start[c + 1] += cell_start[c];
-        }
-        let mut fill = cell_start.clone();
-        let mut cell_points = vec![0u32; pts.len()];
-        for (i, p) in pts.iter().enumerate() {
-            let c = index_of(p);
-            cell_points[fill[c] as usize] = tree.order()[i];
-            fill[c] += 1;
-        }
+        let Bins {
+            cell_start,
+            cell_points,
+            empty,
+            max_cell_count,
+        } = Bins::new(ncells, tree.order(), |i| index_of(&pts[i]));
         Ok(Self {
             level,
             median_level: median,

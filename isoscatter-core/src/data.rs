@@ -90,20 +90,7 @@ impl ScatteredData {
                 values: values.len(),
             });
         }
-        for (index, (p, &v)) in positions.iter().zip(&values).enumerate() {
-            for (a, axis) in ['x', 'y', 'z'].into_iter().enumerate() {
-                if !p[a].is_finite() {
-                    return Err(DataError::NonFiniteCoordinate {
-                        index,
-                        axis,
-                        value: p[a],
-                    });
-                }
-            }
-            if !v.is_finite() {
-                return Err(DataError::NonFiniteValue { index, value: v });
-            }
-        }
+        check_finite(positions.iter().map(|p| [p.x, p.y, p.z]), &values)?;
         let given = positions.len();
         let (positions, values, duplicates) = merge_duplicates(positions, values, policy, key)?;
         if positions.len() < 4 {
@@ -184,6 +171,29 @@ impl ScatteredData {
                 (lo.min(v), hi.max(v))
             })
     }
+}
+
+/// The first point with a NaN or infinite coordinate or value, point by point (shared by the
+/// 3D and the 2D data; axes are named `'x'`, `'y'`, `'z'`).
+pub(crate) fn check_finite<const D: usize>(
+    coords: impl Iterator<Item = [f64; D]>,
+    values: &[f64],
+) -> Result<(), DataError> {
+    for (index, (c, &v)) in coords.zip(values).enumerate() {
+        for (a, axis) in ['x', 'y', 'z'].into_iter().enumerate().take(D) {
+            if !c[a].is_finite() {
+                return Err(DataError::NonFiniteCoordinate {
+                    index,
+                    axis,
+                    value: c[a],
+                });
+            }
+        }
+        if !v.is_finite() {
+            return Err(DataError::NonFiniteValue { index, value: v });
+        }
+    }
+    Ok(())
 }
 
 /// The bit pattern used to compare coordinates exactly (`-0.0` equals `0.0`).

@@ -5,7 +5,7 @@
 use super::geometry::{Aabb2, Point2, Vector2};
 use super::morton::{lattice, MORTON_BITS_2D};
 use super::quadtree::{Quadtree, QUADTREE_MAX_DEPTH};
-use crate::binning::{crowded_points, guard_level, median_rule, BinningRule};
+use crate::binning::{crowded_points, guard_level, median_rule, BinningRule, Bins};
 use crate::error::DataError;
 use crate::octree::cell_side;
 
@@ -162,25 +162,12 @@ impl BinningGrid2 {
             let c = lat(p);
             (c[0] - origin[0]) as usize + dims[0] * (c[1] - origin[1]) as usize
         };
-        let mut cell_start = vec![0u32; ncells + 1];
-        for p in pts {
-            cell_start[index_of(p) + 1] += 1;
-        }
-        let max_cell_count = cell_start.iter().copied().max().unwrap_or(0) as usize;
-        let mut empty = Vec::new();
-        for c in 0..ncells {
-            if cell_start[c + 1] == 0 {
-                empty.push(c as u32);
-            }
-            cell_start[c + 1] += cell_start[c];
-        }
-        let mut fill = cell_start.clone();
-        let mut cell_points = vec![0u32; pts.len()];
-        for (i, p) in pts.iter().enumerate() {
-            let c = index_of(p);
-            cell_points[fill[c] as usize] = tree.order()[i];
-            fill[c] += 1;
-        }
+        let Bins {
+            cell_start,
+            cell_points,
+            empty,
+            max_cell_count,
+        } = Bins::new(ncells, tree.order(), |i| index_of(&pts[i]));
         Ok(Self {
             level,
             median_level: median,

@@ -1,7 +1,7 @@
 //! [`ScatteredData2`]: validated points in the plane with one scalar value each.
 
 use super::geometry::{Aabb2, Point2};
-use crate::data::{merge_duplicates, DuplicatePolicy, DuplicateReport};
+use crate::data::{check_finite, merge_duplicates, DuplicatePolicy, DuplicateReport};
 use crate::error::{DataError, Degeneracy};
 
 /// Scattered data in the plane: N distinct points `(x, y)`, each with a finite scalar value.
@@ -68,20 +68,7 @@ impl ScatteredData2 {
                 values: values.len(),
             });
         }
-        for (index, (p, &v)) in positions.iter().zip(&values).enumerate() {
-            for (a, axis) in ['x', 'y'].into_iter().enumerate() {
-                if !p[a].is_finite() {
-                    return Err(DataError::NonFiniteCoordinate {
-                        index,
-                        axis,
-                        value: p[a],
-                    });
-                }
-            }
-            if !v.is_finite() {
-                return Err(DataError::NonFiniteValue { index, value: v });
-            }
-        }
+        check_finite(positions.iter().map(|p| [p.x, p.y]), &values)?;
         let given = positions.len();
         let (positions, values, duplicates) = merge_duplicates(positions, values, policy, key)?;
         if positions.len() < 3 {
