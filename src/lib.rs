@@ -48,6 +48,8 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+#[cfg(feature = "mpi")]
+pub mod distributed;
 mod error;
 mod pipeline;
 pub mod plane;

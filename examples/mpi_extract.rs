@@ -1,0 +1,419 @@
+//! `isoscatter extract` (and `isoscatter demo`'s extraction) under `mpirun -np P`: every
+//! rank reads the input, rank 0 writes the PLY files (under a temporary name, renamed when
+//! complete), byte-identical to the one-process command's.
+//!
+//! ```text
+//! cargo build --release --features mpi --example mpi_extract
+//! mpirun -np 4 target/release/examples/mpi_extract extract data.csv --iso 0.5 -o surface.ply
+//! mpirun -np 4 target/release/examples/mpi_extract demo --data head -o head-demo
+//! ```
+//! The options are those of `isoscatter extract` and `isoscatter demo` (the demo writes the
+//! PLY and `report.json`, no picture). With `-v` rank 0 prints each rank's share: stencils,
+//! estimated cost, wall and CPU seconds, bytes sent and received. Exit codes: 0 done,
+//! 1 failure, 2 usage.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand};
+use isoscatter::core::{datasets, DuplicatePolicy, HardyConstant, Normalization, Params};
+use isoscatter::distributed::{self, DistributedError, DistributedReport};
+use isoscatter::{Options, ScatteredData};
+use isoscatter_cli::cli::{DemoArgs, ExtractArgs, InputArgs, ParamArgs};
+use isoscatter_cli::input::{read_points, Format, ReadOptions};
+use isoscatter_cli::output::{AtomicFile, PlySink};
+use mpi::traits::*;
+
+/// `isoscatter extract` and `demo` over MPI.
+#[derive(Debug, Parser)]
+#[command(name = "mpi_extract")]
+struct Cli {
+    /// Print each rank's share (on rank 0).
+    #[arg(short, long, global = true)]
+    verbose: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+#[allow(clippy::large_enum_variant)]
+enum Command {
+    /// As `isoscatter extract`.
+    Extract(ExtractArgs),
+    /// As `isoscatter demo` (the PLY and report.json, no picture).
+    Demo(DemoArgs),
+}
+
+/// One job, as the CLI's pipeline sees it.
+struct Job {
+    data: ScatteredData,
+    name: String,
+    isovalues: Vec<f64>,
+    outputs: Vec<PathBuf>,
+    meshes: Option<Vec<PathBuf>>,
+    params: Params,
+    report: Option<PathBuf>,
+    threads: Option<usize>,
+}
+
+/// Runs the command line (public so that `tests/mpi.rs` can run it as its MPI program).
+pub fn main() {
+    let Some((universe, _threading)) = mpi::initialize_with_threading(mpi::Threading::Funneled)
+    else {
+        eprintln!("mpi_extract: MPI could not be initialized");
+        std::process::exit(1);
+    };
+    distributed::launcher::abort_on_panic();
+    let world = universe.world();
+    let rank = world.rank();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            if rank == 0 {
+                let _ = e.print();
+            }
+            drop(universe);
+            std::process::exit(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    let code = match job(cli.command).and_then(|j| run(&world, &j, cli.verbose)) {
+        Ok(()) => 0,
+        Err(Failure::Usage(m)) => {
+            if rank == 0 {
+                eprintln!("mpi_extract: {m}");
+            }
+            2
+        }
+        Err(Failure::Run(e)) => {
+            if rank == 0 || !matches!(e, DistributedError::OtherRank { .. }) {
+                eprintln!("mpi_extract: {e}");
+                let mut s = std::error::Error::source(&e);
+                while let Some(c) = s {
+                    eprintln!("  caused by: {c}");
+                    s = c.source();
+                }
+            }
+            1
+        }
+        Err(Failure::Other(m)) => {
+            eprintln!("mpi_extract (rank {rank}): {m}");
+            1
+        }
+    };
+    drop(universe); // MPI_Finalize
+    std::process::exit(code);
+}
+
+enum Failure {
+    Usage(String),
+    Run(DistributedError),
+    Other(String),
+}
+
+fn job(cmd: Command) -> Result<Job, Failure> {
+    match cmd {
+        Command::Extract(a) => {
+            if let Some(v) = a.iso.iter().find(|v| !v.is_finite()) {
+                return Err(Failure::Usage(format!("--iso {v}: not a finite number")));
+            }
+            let mut sorted = a.iso.clone();
+            sorted.sort_by(f64::total_cmp);
+            if sorted.windows(2).any(|w| w[0] == w[1]) {
+                return Err(Failure::Usage("the same --iso is given twice".into()));
+            }
+            let data = load(&a.input)?;
+            let norm = Normalization::fit(&data.bounds());
+            let params = params(&a.params, &norm)?;
+            let n = a.iso.len();
+            let name = a
+                .input
+                .input
+                .file_stem()
+                .map_or_else(|| "data".into(), |s| s.to_string_lossy().into_owned());
+            Ok(Job {
+                data,
+                name,
+                outputs: a
+                    .iso
+                    .iter()
+                    .map(|&v| isoscatter_cli::cli::output_path(&a.output, v, n))
+                    .collect(),
+                meshes: a.mesh.as_ref().map(|m| {
+                    a.iso
+                        .iter()
+                        .map(|&v| isoscatter_cli::cli::output_path(m, v, n))
+                        .collect()
+                }),
+                isovalues: a.iso,
+                params,
+                report: a.report,
+                threads: a.threads,
+            })
+        }
+        Command::Demo(a) => {
+            let (name, stem, iso) = match a.data.to_ascii_lowercase().as_str() {
+                "buckyball" | "bucky" => ("buckyball", "bucky", datasets::buckyball::ISOVALUE),
+                "silicium" | "silicon" => ("silicium", "silicium", datasets::silicium::ISOVALUE),
+                "head" => ("head", "head", datasets::head::ISOVALUE),
+                other => {
+                    return Err(Failure::Usage(format!(
+                        "--data {other}: expected buckyball, silicium or head"
+                    )))
+                }
+            };
+            std::fs::create_dir_all(&a.output)
+                .map_err(|e| Failure::Other(format!("{}: {e}", a.output.display())))?;
+            let data = match name {
+                "buckyball" => datasets::buckyball::generate(a.seed),
+                "silicium" => datasets::silicium::generate(a.seed),
+                _ => datasets::head::generate(a.seed),
+            };
+            Ok(Job {
+                data,
+                name: name.into(),
+                isovalues: vec![iso],
+                outputs: vec![a.output.join(format!("{stem}.ply"))],
+                meshes: None,
+                params: Params::default(),
+                report: Some(a.output.join("report.json")),
+                threads: a.threads,
+            })
+        }
+    }
+}
+
+fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failure> {
+    if let Some(n) = job.threads {
+        if n == 0 {
+            return Err(Failure::Usage("--threads 0: at least 1".into()));
+        }
+        // the global pool: MPI stays on this (the main) thread
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| Failure::Other(format!("{n} threads: {e}")))?;
+    }
+    let comments = vec![
+        format!("data {}", job.name),
+        format!("points {}", job.data.len()),
+    ];
+    let mut sink = PlySink::new(job.outputs.clone(), job.meshes.clone(), comments);
+    let mut opts = Options::default();
+    opts.triangles = job.meshes.is_some();
+    let cpu0 = process_cpu_seconds();
+    let out = distributed::extract_into(
+        world,
+        &job.data,
+        &job.isovalues,
+        &job.params,
+        &mut sink,
+        opts,
+    )
+    .map_err(Failure::Run)?;
+    let cpu = process_cpu_seconds().zip(cpu0).map(|(b, a)| b - a);
+    let cpus = gather_f64(world, cpu.unwrap_or(f64::NAN));
+    let rss = gather_f64(world, peak_rss_mib().unwrap_or(f64::NAN));
+    if world.rank() != 0 {
+        return Ok(());
+    }
+    for m in &out.report.messages {
+        eprintln!("warning: {m}");
+    }
+    if let Some(r) = &job.report {
+        let mut v = serde_json::to_value(&out).expect("the report serializes");
+        v["data_set"] = job.name.clone().into();
+        v["process_cpu_seconds"] = cpus.clone().into();
+        v["peak_rss_mib"] = rss.clone().into();
+        write_json(r, &v)?;
+    }
+    println!(
+        "{}",
+        isoscatter_cli::pipeline::table1(&job.name, &out.report)
+    );
+    if verbose {
+        print_ranks(&out, &cpus, &rss);
+    }
+    for (i, path) in job.outputs.iter().enumerate() {
+        let n = out
+            .report
+            .contour
+            .points_per_isovalue
+            .get(i)
+            .copied()
+            .unwrap_or(0);
+        println!(
+            "{}: {n} points on the isosurface {}",
+            path.display(),
+            job.isovalues[i]
+        );
+    }
+    println!(
+        "done in {:.2} s on {} ranks (imbalance {:.2})",
+        out.report.timings.total,
+        out.ranks.len(),
+        out.imbalance()
+    );
+    Ok(())
+}
+
+fn print_ranks(out: &DistributedReport, cpus: &[f64], rss: &[f64]) {
+    println!(
+        "rank  stencils          cost  preproc s  contour s  cpu/stencil ms  gather s  \
+         process cpu s  peak MiB  sent B  received B"
+    );
+    for ((s, cpu), mib) in out.ranks.iter().zip(cpus).zip(rss) {
+        let c = &s.contour;
+        let per = if c.stencils > 0 {
+            1e3 * (c.build_seconds + c.contour_seconds) / c.stencils as f64
+        } else {
+            0.0
+        };
+        println!(
+            "{:>4}  {:>16}  {:>12}  {:>9.2}  {:>9.2}  {:>14.4}  {:>8.3}  {:>13.2}  {:>8.0}  {:>6}  {:>10}",
+            s.rank,
+            format!("{}..{}", s.stencils.start, s.stencils.end),
+            s.estimated_cost,
+            s.timings.preprocess,
+            c.wall_seconds,
+            per,
+            s.gather_seconds,
+            cpu,
+            mib,
+            s.bytes_sent,
+            s.bytes_received
+        );
+    }
+}
+
+/// Every rank's `x` on rank 0 (empty elsewhere).
+fn gather_f64(world: &impl Communicator, x: f64) -> Vec<f64> {
+    let root = world.process_at_rank(0);
+    if world.rank() == 0 {
+        let mut all = vec![0.0; world.size() as usize];
+        root.gather_into_root(&x, &mut all[..]);
+        all
+    } else {
+        root.gather_into(&x);
+        Vec::new()
+    }
+}
+
+/// User + system CPU seconds of this process (Linux: `/proc/self/stat`, at 100 ticks/s).
+fn process_cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = &s[s.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = f.get(11)?.parse().ok()?;
+    let stime: f64 = f.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
+}
+
+/// The peak resident memory of this process, MiB (Linux: `VmHWM` of `/proc/self/status`).
+fn peak_rss_mib() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
+fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), Failure> {
+    use std::io::Write;
+    let fail = |e: std::io::Error| Failure::Other(format!("{}: {e}", path.display()));
+    let mut f = AtomicFile::create(path).map_err(fail)?;
+    let s = serde_json::to_string_pretty(v).expect("JSON values serialize");
+    f.file()
+        .write_all(s.as_bytes())
+        .and_then(|_| f.file().write_all(b"\n"))
+        .map_err(fail)?;
+    f.commit().map_err(fail)
+}
+
+// The input and parameter options as `isoscatter extract` reads them (its own functions for
+// this are private to the CLI crate).
+
+fn load(a: &InputArgs) -> Result<ScatteredData, Failure> {
+    let format = match &a.format {
+        Some(f) => Some(Format::from_name(f).ok_or_else(|| {
+            Failure::Usage(format!("--format {f}: expected csv, tsv, xyz, ply or vtk"))
+        })?),
+        None => None,
+    };
+    let columns = match &a.columns {
+        Some(c) => {
+            let v: Vec<String> = c.split(',').map(|s| s.trim().to_string()).collect();
+            let arr: [String; 4] = v.try_into().map_err(|_| {
+                Failure::Usage(format!("--columns {c}: expected four names X,Y,Z,VALUE"))
+            })?;
+            Some(arr)
+        }
+        None => None,
+    };
+    let policy = match a.duplicates.to_ascii_lowercase().as_str() {
+        "average" | "mean" => DuplicatePolicy::Average,
+        "first" | "keep-first" => DuplicatePolicy::KeepFirst,
+        "error" => DuplicatePolicy::Error,
+        s => {
+            return Err(Failure::Usage(format!(
+                "--duplicates {s}: expected average, first or error"
+            )))
+        }
+    };
+    let opts = ReadOptions {
+        format,
+        columns,
+        value: a.value.clone(),
+    };
+    let table = read_points(&a.input, &opts).map_err(|e| Failure::Other(e.to_string()))?;
+    ScatteredData::with_policy(table.positions, table.values, policy)
+        .map_err(|e| Failure::Other(format!("{}: {e}", a.input.display())))
+}
+
+fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, Failure> {
+    let mut p = if a.paper {
+        Params::paper()
+    } else {
+        Params::default()
+    };
+    if let Some(v) = a.alpha {
+        p.alpha = v;
+    }
+    if let Some(f) = a.hardy_nn {
+        p.hardy_c = HardyConstant::NearestNeighbour(f);
+    } else if let Some(c) = a.hardy_c {
+        p.hardy_c = HardyConstant::Fixed(c);
+    }
+    if let Some(v) = a.max_rbf_points {
+        p.max_rbf_points = v;
+    }
+    if let Some(v) = a.min_rbf_points {
+        p.min_rbf_points = v;
+    }
+    if let Some(v) = a.newton_tol {
+        p.newton_tol = v;
+    }
+    if let Some(v) = a.newton_max_iterations {
+        p.newton_max_iterations = v;
+    }
+    if let Some(v) = a.binning_level {
+        p.binning.level = Some(v);
+    }
+    if let Some(v) = a.binning_min_level {
+        p.binning.min_level = v;
+    }
+    if let Some(v) = a.max_points_per_cell {
+        p.binning.max_points_per_cell = v;
+    }
+    if let Some(v) = a.max_cells {
+        p.binning.max_cells = v;
+    }
+    if let Some(v) = a.stencil_width {
+        p.stencil_width = v;
+    }
+    if let Some(h) = a.spacing {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(Failure::Usage(format!("--spacing {h}: a positive number")));
+        }
+        p.spacing = Some(norm.length_to_unit(h));
+    }
+    p.validate().map_err(|e| Failure::Usage(format!("{e}")))?;
+    Ok(p)
+}

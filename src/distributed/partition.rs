@@ -1,0 +1,147 @@
+//! The static partition of the stencils: contiguous ranges of ids (slabs of the binning grid,
+//! the plan numbering windows x fastest), balanced by an estimate of each stencil's cost.
+//!
+//! # The cost estimate
+//! A stencil's cost is dominated by its Delaunay tetrahedrization and its contouring, and
+//! both happen only when an isovalue lies within its values ([`straddles`]); the driver skips
+//! the others after gathering their points. So the estimate gathers each stencil's points
+//! (the cheap part of building it) and weighs them: [`STRADDLING_WEIGHT`] per point for a
+//! stencil that will be tetrahedrized and contoured, [`SKIPPED_WEIGHT`] per point for one that
+//! will be skipped. The weights are integers so that every rank, summing the same costs in
+//! the same order, draws the same boundaries.
+
+use isoscatter_core::ScalarField;
+use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
+use isoscatter_mesh::MeshError;
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// Cost per point of a stencil an isovalue crosses (tetrahedrized and contoured), relative
+/// to [`SKIPPED_WEIGHT`]. Calibrated on the head data set: see `docs/DISTRIBUTED.md`.
+pub const STRADDLING_WEIGHT: u64 = 40;
+/// Cost per point of a stencil no isovalue crosses (gathered and skipped).
+pub const SKIPPED_WEIGHT: u64 = 1;
+
+/// The estimated cost of each stencil of `ids` (see the [module docs](self)), in parallel.
+///
+/// # Errors
+/// [`MeshError::StencilOutOfRange`] for an id beyond `stencils`.
+pub fn estimate_costs<F: ScalarField>(
+    stencils: &Stencils<'_, F>,
+    ids: Range<usize>,
+    isovalues: &[f64],
+) -> Result<Vec<u64>, MeshError> {
+    ids.into_par_iter()
+        .map_init(StencilWorkspace::new, |ws, id| {
+            stencils.gather(id, ws)?;
+            let n = ws.values.len() as u64;
+            Ok(if straddles(&ws.values, isovalues) {
+                STRADDLING_WEIGHT * n
+            } else {
+                SKIPPED_WEIGHT * n
+            })
+        })
+        .collect()
+}
+
+/// `parts` contiguous ranges tiling `0..costs.len()` in order, each of cost at most
+/// `total / parts + max(costs)`: range `r` starts where the prefix sum of costs is nearest
+/// to `r / parts` of the total. When every cost is 0 the ids are split evenly.
+///
+/// # Panics
+/// If `parts == 0`.
+pub fn balanced_ranges(costs: &[u64], parts: usize) -> Vec<Range<usize>> {
+    assert!(parts > 0, "at least one part");
+    let n = costs.len();
+    let total: u128 = costs.iter().map(|&c| c as u128).sum();
+    if total == 0 {
+        return even_ranges(n, parts);
+    }
+    let mut prefix: Vec<u128> = Vec::with_capacity(n + 1);
+    prefix.push(0);
+    for &c in costs {
+        prefix.push(prefix[prefix.len() - 1] + c as u128);
+    }
+    let p = parts as u128;
+    let mut bounds = Vec::with_capacity(parts + 1);
+    bounds.push(0);
+    for r in 1..parts {
+        let target = r as u128 * total;
+        // the first prefix at or past the target, or the one before it if that is nearer
+        let j = prefix.partition_point(|&s| s * p < target).min(n);
+        let prev = bounds[r - 1];
+        let b = if j > prev && target - prefix[j - 1] * p < prefix[j] * p - target {
+            j - 1
+        } else {
+            j
+        };
+        bounds.push(b.max(prev));
+    }
+    bounds.push(n);
+    bounds.windows(2).map(|w| w[0]..w[1]).collect()
+}
+
+/// `parts` contiguous ranges tiling `0..n`, their lengths differing by at most one.
+///
+/// # Panics
+/// If `parts == 0`.
+pub fn even_ranges(n: usize, parts: usize) -> Vec<Range<usize>> {
+    assert!(parts > 0, "at least one part");
+    (0..parts)
+        .map(|r| (r * n / parts)..((r + 1) * n / parts))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn check_tiling(ranges: &[Range<usize>], n: usize, parts: usize) {
+        assert_eq!(ranges.len(), parts);
+        assert_eq!(ranges[0].start, 0);
+        assert_eq!(ranges[parts - 1].end, n);
+        for w in ranges.windows(2) {
+            assert_eq!(w[0].end, w[1].start);
+        }
+        for r in ranges {
+            assert!(r.start <= r.end);
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn balanced_ranges_tile_and_balance(
+            costs in prop::collection::vec(0u64..1000, 0..300),
+            parts in 1usize..9,
+        ) {
+            let ranges = balanced_ranges(&costs, parts);
+            check_tiling(&ranges, costs.len(), parts);
+            let total: u64 = costs.iter().sum();
+            let max = costs.iter().copied().max().unwrap_or(0);
+            for r in &ranges {
+                let c: u64 = costs[r.clone()].iter().sum();
+                prop_assert!(c * parts as u64 <= total + max * parts as u64,
+                    "part {r:?} costs {c} of {total} over {parts} parts (max {max})");
+            }
+        }
+
+        #[test]
+        fn even_ranges_differ_by_at_most_one(n in 0usize..1000, parts in 1usize..9) {
+            let ranges = even_ranges(n, parts);
+            check_tiling(&ranges, n, parts);
+            let lens: Vec<usize> = ranges.iter().map(|r| r.len()).collect();
+            prop_assert!(lens.iter().max().unwrap() - lens.iter().min().unwrap() <= 1);
+        }
+    }
+
+    #[test]
+    fn one_expensive_stencil_gets_a_part_to_itself() {
+        let mut costs = vec![1u64; 10];
+        costs[5] = 1000;
+        let ranges = balanced_ranges(&costs, 3);
+        check_tiling(&ranges, 10, 3);
+        let heavy = ranges.iter().find(|r| r.contains(&5)).unwrap();
+        assert!(heavy.len() <= 5, "{ranges:?}");
+    }
+}

@@ -1,0 +1,282 @@
+//! The distributed driver under `mpirun`: the PLY files of `mpi_extract extract` at 1, 2 and 3
+//! ranks are byte-identical to those of `isoscatter extract` (points and triangle soups, two
+//! isovalues); a panic on one rank aborts the job instead of hanging it; a launcher whose
+//! size differs from MPI's world, and ranks given different input, are reported.
+//!
+//! A custom harness (`harness = false`): this binary is both the test driver and, started by
+//! `mpirun` with `ISOSCATTER_MPI_TEST_CHILD` set, the MPI program (the `mpi_extract` example,
+//! compiled in as a module, or a small fault-injection program). Needs Open MPI's `mpirun`
+//! and `timeout` on the `PATH`.
+
+#[path = "../examples/mpi_extract.rs"]
+mod mpi_extract;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use isoscatter::core::datasets;
+use isoscatter::distributed::{self, DistributedError};
+use isoscatter::{Params, Point3};
+use mpi::traits::*;
+
+const CHILD: &str = "ISOSCATTER_MPI_TEST_CHILD";
+/// Seconds before `timeout` kills an `mpirun`.
+const TIMEOUT: &str = "120";
+
+fn main() {
+    match std::env::var(CHILD).as_deref() {
+        Ok("extract") => mpi_extract::main(),
+        Ok("panic") => child_panic(),
+        Ok("mismatch") => child_mismatch(),
+        _ => driver(),
+    }
+}
+
+/// Rank 1 panics before the run while the others wait in its first collective: the hook
+/// must abort the job.
+fn child_panic() {
+    let universe = mpi::initialize_with_threading(mpi::Threading::Funneled)
+        .expect("MPI initializes")
+        .0;
+    distributed::launcher::abort_on_panic();
+    let world = universe.world();
+    if world.rank() == 1 {
+        panic!("injected panic on rank 1");
+    }
+    let data = datasets::buckyball::generate(1);
+    let _ = distributed::extract(&world, &data, &[0.5], &Params::default());
+    // not reached when the job is aborted; exit 0 would fail the test
+}
+
+/// Rank 1 asks for another isovalue: every rank must report the mismatch (exit 0 when the
+/// error is the expected one).
+fn child_mismatch() {
+    let universe = mpi::initialize_with_threading(mpi::Threading::Funneled)
+        .expect("MPI initializes")
+        .0;
+    let world = universe.world();
+    let pts = datasets::uniform_cube(500, 3);
+    let c = Point3::new(0.5, 0.5, 0.5);
+    let vals = pts.iter().map(|p| (p - c).norm()).collect();
+    let data = isoscatter::ScatteredData::new(pts, vals).expect("valid data");
+    let iso = if world.rank() == 1 { 0.25 } else { 0.3 };
+    let r = distributed::extract(&world, &data, &[iso], &Params::default());
+    let ok = matches!(
+        r,
+        Err(DistributedError::InputMismatch {
+            rank: 1,
+            what: "isovalues"
+        })
+    );
+    if !ok {
+        eprintln!(
+            "rank {}: expected an input mismatch, got {r:?}",
+            world.rank()
+        );
+    }
+    drop(universe);
+    std::process::exit(if ok { 0 } else { 1 });
+}
+
+fn mpirun(np: usize, child: &str, args: &[&str]) -> Output {
+    let exe = std::env::current_exe().expect("the test's own path");
+    let np = np.to_string();
+    let mut cmd = Command::new("timeout");
+    cmd.args([TIMEOUT, "mpirun", "-np", &np])
+        .args(["--oversubscribe", "--bind-to", "none"])
+        .args(["--mca", "mpi_yield_when_idle", "1"])
+        .args(["-x", CHILD])
+        .arg(exe)
+        .args(args)
+        .env(CHILD, child)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("OMPI_MCA_rmaps_base_oversubscribe", "1");
+    cmd.output().expect("timeout and mpirun start")
+}
+
+fn show(o: &Output) -> String {
+    format!(
+        "status {:?}\n--- stdout\n{}--- stderr\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// A small data set with two nested surfaces: the distance to the centre of the unit cube,
+/// at 3000 random points, as CSV.
+fn write_csv(dir: &Path) -> PathBuf {
+    let pts = datasets::uniform_cube(3000, 11);
+    let c = Point3::new(0.5, 0.5, 0.5);
+    let mut s = String::from("x,y,z,value\n");
+    for p in &pts {
+        s.push_str(&format!("{},{},{},{}\n", p.x, p.y, p.z, (p - c).norm()));
+    }
+    let path = dir.join("ball.csv");
+    std::fs::write(&path, s).expect("the CSV is written");
+    path
+}
+
+fn same_bytes(a: &Path, b: &Path) -> Result<usize, String> {
+    let x = std::fs::read(a).map_err(|e| format!("{}: {e}", a.display()))?;
+    let y = std::fs::read(b).map_err(|e| format!("{}: {e}", b.display()))?;
+    if x != y {
+        let at = x.iter().zip(&y).position(|(p, q)| p != q);
+        return Err(format!(
+            "{} ({} bytes) and {} ({} bytes) differ (first at byte {at:?})",
+            a.display(),
+            x.len(),
+            b.display(),
+            y.len()
+        ));
+    }
+    Ok(x.len())
+}
+
+fn driver() {
+    let dir = std::env::temp_dir().join(format!("isoscatter-mpi-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a temporary folder");
+    let csv = write_csv(&dir);
+    let csv_s = csv.to_str().expect("a UTF-8 path").to_string();
+    let mut failures = Vec::new();
+
+    // the one-process reference: `isoscatter extract`
+    let reference = dir.join("ref.ply");
+    let ref_mesh = dir.join("ref-mesh.ply");
+    let code = isoscatter_cli::run([
+        "isoscatter",
+        "-q",
+        "extract",
+        &csv_s,
+        "--iso",
+        "0.3",
+        "--iso",
+        "0.15",
+        "-o",
+        reference.to_str().unwrap(),
+        "--mesh",
+        ref_mesh.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "the reference run succeeds");
+    let names = |base: &Path| -> Vec<PathBuf> {
+        [0.3, 0.15]
+            .iter()
+            .map(|&v| isoscatter_cli::cli::output_path(base, v, 2))
+            .collect()
+    };
+    let ref_files: Vec<PathBuf> = names(&reference)
+        .into_iter()
+        .chain(names(&ref_mesh))
+        .collect();
+    for f in &ref_files {
+        let n = std::fs::metadata(f).map(|m| m.len()).unwrap_or(0);
+        assert!(n > 2000, "{}: a reference surface ({n} bytes)", f.display());
+    }
+
+    for np in [1, 2, 3] {
+        let out = dir.join(format!("np{np}.ply"));
+        let mesh = dir.join(format!("np{np}-mesh.ply"));
+        let o = mpirun(
+            np,
+            "extract",
+            &[
+                "-v",
+                "extract",
+                &csv_s,
+                "--iso",
+                "0.3",
+                "--iso",
+                "0.15",
+                "-o",
+                out.to_str().unwrap(),
+                "--mesh",
+                mesh.to_str().unwrap(),
+            ],
+        );
+        if !o.status.success() {
+            failures.push(format!("-np {np}: mpirun failed\n{}", show(&o)));
+            continue;
+        }
+        let got: Vec<PathBuf> = names(&out).into_iter().chain(names(&mesh)).collect();
+        for (g, r) in got.iter().zip(&ref_files) {
+            // Open MPI refusing to start exits 0: the file must exist
+            if !g.exists() {
+                failures.push(format!("-np {np}: no {}\n{}", g.display(), show(&o)));
+                continue;
+            }
+            match same_bytes(g, r) {
+                Ok(n) => println!("-np {np}: {} = {} ({n} bytes)", g.display(), r.display()),
+                Err(e) => failures.push(format!("-np {np}: {e}\n{}", show(&o))),
+            }
+        }
+        let ranks = String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit()))
+            .count();
+        if ranks < np {
+            failures.push(format!("-np {np}: {ranks} rank lines\n{}", show(&o)));
+        }
+        let stray: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+            .collect();
+        if !stray.is_empty() {
+            failures.push(format!("-np {np}: temporary files left: {stray:?}"));
+        }
+    }
+
+    // a panic on rank 1 aborts the job (timeout would exit 124 on a hang)
+    let o = mpirun(3, "panic", &[]);
+    let code = o.status.code();
+    if o.status.success() || code == Some(124) || code == Some(137) {
+        failures.push(format!("a panic did not abort the job\n{}", show(&o)));
+    } else if !String::from_utf8_lossy(&o.stderr).contains("injected panic") {
+        failures.push(format!("the panic message is not shown\n{}", show(&o)));
+    } else {
+        println!("a panic on rank 1 aborted the job ({:?})", o.status);
+    }
+
+    // different input on rank 1 is reported on every rank
+    let o = mpirun(2, "mismatch", &[]);
+    if !o.status.success() {
+        failures.push(format!("an input mismatch was not reported\n{}", show(&o)));
+    } else {
+        println!("an input mismatch is reported on every rank");
+    }
+
+    // a launcher size that is not MPI's world (here: a singleton told it is one of 3)
+    let exe = std::env::current_exe().unwrap();
+    let single = dir.join("single.ply");
+    let o = Command::new("timeout")
+        .args([TIMEOUT])
+        .arg(&exe)
+        .args(["extract", &csv_s, "--iso", "0.3", "-o"])
+        .arg(&single)
+        .env(CHILD, "extract")
+        .env("PMI_SIZE", "3")
+        .output()
+        .expect("the singleton starts");
+    let err = String::from_utf8_lossy(&o.stderr);
+    if o.status.code() != Some(1) || !err.contains("PMI_SIZE") || single.exists() {
+        failures.push(format!(
+            "the launcher mismatch was not reported\n{}",
+            show(&o)
+        ));
+    } else {
+        println!(
+            "a launcher size mismatch is reported: {}",
+            err.lines().next().unwrap_or("")
+        );
+    }
+
+    let _ = std::fs::remove_dir_all(&dir);
+    if !failures.is_empty() {
+        for f in &failures {
+            eprintln!("FAILED: {f}\n");
+        }
+        std::process::exit(1);
+    }
+    println!("test result: ok (mpirun at 1, 2 and 3 ranks, panic, mismatches)");
+}
