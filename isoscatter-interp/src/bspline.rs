@@ -1,6 +1,8 @@
 //! The quadratic B-spline of the partition-of-unity weights (Ohtake et al. 2003):
 //! `w_i(x) = b(3 |x - c_i| / (2 R_i))`, supported on the open ball of radius `R_i`.
 
+use nalgebra::SVector;
+#[cfg(test)]
 use isoscatter_core::Vector3;
 
 /// The quadratic B-spline `b(t)`: `0.75 - t²` for `|t| <= 0.5`, `0.5 (1.5 - |t|)²` for
@@ -19,9 +21,14 @@ pub fn bspline(t: f64) -> f64 {
 }
 
 /// The weight of a node with centre offset `d = x - c` (`d2 = |d|²`) and radius `radius`,
-/// with its exact gradient; `(0, 0)` outside the open ball `d2 < radius²`.
+/// with its exact gradient; `(0, 0)` outside the open ball `d2 < radius²`. In any dimension
+/// `D` (the ball of the volume, the disc of the plane).
 #[inline]
-pub fn weight(d: &Vector3, d2: f64, radius: f64) -> (f64, Vector3) {
+pub fn weight<const D: usize>(
+    d: &SVector<f64, D>,
+    d2: f64,
+    radius: f64,
+) -> (f64, SVector<f64, D>) {
     let r = d2.sqrt();
     let k = 1.5 / radius;
     let t = k * r;
@@ -32,7 +39,7 @@ pub fn weight(d: &Vector3, d2: f64, radius: f64) -> (f64, Vector3) {
         let u = 1.5 - t;
         (0.5 * u * u, d * (-u * k / r))
     } else {
-        (0.0, Vector3::zeros())
+        (0.0, SVector::zeros())
     }
 }
 

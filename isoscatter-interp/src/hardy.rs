@@ -47,8 +47,9 @@ pub(crate) struct LocalFit {
     pub residual: f64,
 }
 
-/// The mean nearest-neighbour distance of `pts` (brute force: `pts` is a local set).
-pub(crate) fn mean_nearest_neighbour(pts: &[[f64; 3]]) -> f64 {
+/// The mean nearest-neighbour distance of `pts` (brute force: `pts` is a local set), in any
+/// dimension `D` (3 for the volume, 2 for the plane).
+pub(crate) fn mean_nearest_neighbour<const D: usize>(pts: &[[f64; D]]) -> f64 {
     let n = pts.len();
     if n < 2 {
         return 0.0;
@@ -68,13 +69,20 @@ pub(crate) fn mean_nearest_neighbour(pts: &[[f64; 3]]) -> f64 {
 }
 
 #[inline]
-fn dist2(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    let (x, y, z) = (a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-    x * x + y * y + z * z
+fn dist2<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
+    let mut s = 0.0;
+    for k in 0..D {
+        let d = a[k] - b[k];
+        s += d * d;
+    }
+    s
 }
 
 /// Hardy's constant for the points `pts` under `rule`.
-pub(crate) fn hardy_c(rule: HardyConstant, pts: &[[f64; 3]]) -> Result<f64, InterpError> {
+pub(crate) fn hardy_c<const D: usize>(
+    rule: HardyConstant,
+    pts: &[[f64; D]],
+) -> Result<f64, InterpError> {
     let c = match rule {
         HardyConstant::Fixed(c) => c,
         HardyConstant::NearestNeighbour(f) => {
@@ -98,9 +106,9 @@ pub(crate) fn hardy_c(rule: HardyConstant, pts: &[[f64; 3]]) -> Result<f64, Inte
     }
 }
 
-/// Fits the multiquadric interpolant of `values` at `pts`.
-pub(crate) fn fit_local(
-    pts: &[[f64; 3]],
+/// Fits the multiquadric interpolant of `values` at `pts` (any dimension `D`).
+pub(crate) fn fit_local<const D: usize>(
+    pts: &[[f64; D]],
     values: &[f64],
     opts: &HardyOptions,
 ) -> Result<LocalFit, InterpError> {

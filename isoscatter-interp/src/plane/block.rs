@@ -1,0 +1,231 @@
+//! The points of the local interpolants in the plane as a structure of arrays (`x`, `y`,
+//! coefficient), and the sums over them: the multiquadric (in passes over short chunks, so
+//! that the square roots and divisions vectorize) and the modified Shepard fallback. The 2D
+//! twins of the volume's `block` and `shepard` modules.
+
+use isoscatter_core::plane::Vector2;
+use std::ops::Range;
+
+/// Points and coefficients (multiquadric `λ`, or the values of a Shepard node).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct Soa2 {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub l: Vec<f64>,
+}
+
+/// A borrowed range of a [`Soa2`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Soa2Ref<'a> {
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    pub l: &'a [f64],
+}
+
+impl Soa2 {
+    /// Reserves room for `n` more points.
+    pub fn reserve_exact(&mut self, n: usize) {
+        self.x.reserve_exact(n);
+        self.y.reserve_exact(n);
+        self.l.reserve_exact(n);
+    }
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+    /// Appends the point `p` with coefficient `coef`.
+    pub fn push(&mut self, p: &[f64; 2], coef: f64) {
+        self.x.push(p[0]);
+        self.y.push(p[1]);
+        self.l.push(coef);
+    }
+    /// The points of `r`.
+    #[inline]
+    pub fn get(&self, r: Range<usize>) -> Soa2Ref<'_> {
+        Soa2Ref {
+            x: &self.x[r.clone()],
+            y: &self.y[r.clone()],
+            l: &self.l[r],
+        }
+    }
+}
+
+const CHUNK: usize = 32;
+
+/// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`, `φ_k(x) = sqrt(|x - p_k|² + c2)`: deterministic (fixed
+/// order), allocation-free (stack chunks).
+#[inline]
+pub(crate) fn multiquadric(x: &[f64; 2], s: Soa2Ref<'_>, c2: f64) -> (f64, [f64; 2]) {
+    let mut phi = [0.0f64; CHUNK];
+    let mut q = [0.0f64; CHUNK];
+    let (mut v0, mut v1) = (0.0, 0.0);
+    let (mut gx0, mut gx1, mut gy0, mut gy1) = (0.0, 0.0, 0.0, 0.0);
+    let n = s.x.len();
+    let mut start = 0;
+    while start < n {
+        let m = CHUNK.min(n - start);
+        let (xs, ys, ls) = (
+            &s.x[start..start + m],
+            &s.y[start..start + m],
+            &s.l[start..start + m],
+        );
+        let (phi, q) = (&mut phi[..m], &mut q[..m]);
+        for k in 0..m {
+            let dx = x[0] - xs[k];
+            let dy = x[1] - ys[k];
+            phi[k] = (dx * dx + dy * dy + c2).sqrt();
+        }
+        for k in 0..m {
+            q[k] = ls[k] / phi[k];
+        }
+        let mut k = 0;
+        while k + 1 < m {
+            v0 += ls[k] * phi[k];
+            v1 += ls[k + 1] * phi[k + 1];
+            gx0 += q[k] * (x[0] - xs[k]);
+            gx1 += q[k + 1] * (x[0] - xs[k + 1]);
+            gy0 += q[k] * (x[1] - ys[k]);
+            gy1 += q[k + 1] * (x[1] - ys[k + 1]);
+            k += 2;
+        }
+        if k < m {
+            v0 += ls[k] * phi[k];
+            gx0 += q[k] * (x[0] - xs[k]);
+            gy0 += q[k] * (x[1] - ys[k]);
+        }
+        start += m;
+    }
+    (v0 + v1, [gx0 + gx1, gy0 + gy1])
+}
+
+/// `Σ λ_k φ_k(x)` alone (no division); the same terms in the same order as
+/// [`multiquadric`], so the value is bitwise the same.
+#[inline]
+pub(crate) fn multiquadric_value(x: &[f64; 2], s: Soa2Ref<'_>, c2: f64) -> f64 {
+    let mut phi = [0.0f64; CHUNK];
+    let (mut v0, mut v1) = (0.0, 0.0);
+    let n = s.x.len();
+    let mut start = 0;
+    while start < n {
+        let m = CHUNK.min(n - start);
+        let (xs, ys, ls) = (
+            &s.x[start..start + m],
+            &s.y[start..start + m],
+            &s.l[start..start + m],
+        );
+        let phi = &mut phi[..m];
+        for k in 0..m {
+            let dx = x[0] - xs[k];
+            let dy = x[1] - ys[k];
+            phi[k] = (dx * dx + dy * dy + c2).sqrt();
+        }
+        let mut k = 0;
+        while k + 1 < m {
+            v0 += ls[k] * phi[k];
+            v1 += ls[k + 1] * phi[k + 1];
+            k += 2;
+        }
+        if k < m {
+            v0 += ls[k] * phi[k];
+        }
+        start += m;
+    }
+    v0 + v1
+}
+
+/// The modified Shepard interpolant (Franke & Nielson 1980) of the points of `s` (values in
+/// the coefficients) at `x` with support radius `rho`: weights `(1/d_k - 1/ρ)²`. It
+/// interpolates; `None` when no point lies within `rho` of `x`.
+#[inline]
+pub(crate) fn shepard(x: &[f64; 2], s: Soa2Ref<'_>, rho: f64) -> Option<(f64, Vector2)> {
+    let inv_rho = 1.0 / rho;
+    let (mut sw, mut swf) = (0.0, 0.0);
+    let (mut gw, mut gwf) = (Vector2::zeros(), Vector2::zeros());
+    for k in 0..s.x.len() {
+        let fk = s.l[k];
+        let d = Vector2::new(x[0] - s.x[k], x[1] - s.y[k]);
+        let d2 = d.norm_squared();
+        if d2 == 0.0 {
+            return Some((fk, Vector2::zeros()));
+        }
+        let dist = d2.sqrt();
+        let u = 1.0 / dist - inv_rho;
+        if u <= 0.0 {
+            continue;
+        }
+        let w = u * u;
+        // ∇w = 2u ∇(1/d) = -2u d / |d|³.
+        let g = d * (-2.0 * u / (d2 * dist));
+        sw += w;
+        swf += w * fk;
+        gw += g;
+        gwf += g * fk;
+    }
+    if sw <= 0.0 {
+        return None;
+    }
+    let v = swf / sw;
+    Some((v, (gwf - gw * v) / sw))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn soa(pts: &[[f64; 2]], l: &[f64]) -> Soa2 {
+        let mut s = Soa2::default();
+        for (p, c) in pts.iter().zip(l) {
+            s.push(p, *c);
+        }
+        s
+    }
+
+    #[test]
+    fn multiquadric_sums_match_the_formula_and_each_other() {
+        let pts: Vec<[f64; 2]> = (0..77)
+            .map(|k| [(k as f64 * 0.37).sin(), (k as f64 * 0.91).cos()])
+            .collect();
+        let l: Vec<f64> = (0..77).map(|k| (k as f64 * 1.3).sin()).collect();
+        let s = soa(&pts, &l);
+        let x = [0.2, -0.1];
+        let c2 = 0.01;
+        let (v, g) = multiquadric(&x, s.get(0..77), c2);
+        let mut ev = 0.0;
+        let mut eg = [0.0; 2];
+        for (p, c) in pts.iter().zip(&l) {
+            let phi = ((x[0] - p[0]).powi(2) + (x[1] - p[1]).powi(2) + c2).sqrt();
+            ev += c * phi;
+            eg[0] += c * (x[0] - p[0]) / phi;
+            eg[1] += c * (x[1] - p[1]) / phi;
+        }
+        assert_relative_eq!(v, ev, epsilon = 1e-12);
+        assert_relative_eq!(g[0], eg[0], epsilon = 1e-12);
+        assert_relative_eq!(g[1], eg[1], epsilon = 1e-12);
+        assert_eq!(
+            multiquadric_value(&x, s.get(0..77), c2).to_bits(),
+            v.to_bits()
+        );
+    }
+
+    #[test]
+    fn shepard_interpolates_and_has_the_right_gradient() {
+        let pts = [[0.0, 0.0], [1.0, 0.2], [0.1, 1.0], [0.3, 0.4]];
+        let fs = [1.0, -2.0, 0.5, 3.0];
+        let s = soa(&pts, &fs);
+        let sh = |p: &[f64; 2]| shepard(p, s.get(0..4), 3.0);
+        for k in 0..4 {
+            assert_eq!(sh(&pts[k]).unwrap().0, fs[k]);
+        }
+        let p = [0.4, 0.3];
+        let (_, g) = sh(&p).unwrap();
+        for a in 0..2 {
+            let (mut q, mut r) = (p, p);
+            q[a] += 1e-6;
+            r[a] -= 1e-6;
+            let fd = (sh(&q).unwrap().0 - sh(&r).unwrap().0) / 2e-6;
+            assert_relative_eq!(fd, g[a], epsilon = 1e-6, max_relative = 1e-6);
+        }
+        assert!(sh(&[10.0, 0.0]).is_none());
+    }
+}
