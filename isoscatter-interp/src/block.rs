@@ -1,6 +1,6 @@
 //! The points of the local interpolants as a structure of arrays (`x`, `y`, `z`, coefficient),
-//! and the multiquadric sums over them, written in passes over short chunks so that the
-//! square roots and divisions vectorize (SSE2, the x86-64 baseline).
+//! and the multiquadric sums over them, over fixed blocks of four points so that the
+//! square roots and divisions vectorize (packed SSE2, the x86-64 baseline).
 
 use std::ops::Range;
 
@@ -55,92 +55,128 @@ impl Soa {
     }
 }
 
-const CHUNK: usize = 32;
+/// Lanes of the sums: four independent partial sums per quantity, over fixed-size blocks of
+/// four points, so that the compiler emits packed square roots, divisions and products (two
+/// SSE2 registers per block; one AVX register where enabled).
+const LANES: usize = 4;
+
+/// `s` as blocks of [`LANES`] values and the tail (what `slice::as_chunks` does from Rust
+/// 1.88; the workspace supports 1.85).
+#[inline(always)]
+fn blocks(s: &[f64]) -> (impl Iterator<Item = &[f64; LANES]>, &[f64]) {
+    let it = s.chunks_exact(LANES);
+    let tail = it.remainder();
+    (
+        it.map(|c| <&[f64; LANES]>::try_from(c).expect("chunks_exact yields LANES values")),
+        tail,
+    )
+}
 
 /// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`, `φ_k(x) = sqrt(|x - p_k|² + c2)`: deterministic (fixed
-/// order), allocation-free (stack chunks).
+/// order: lane `k mod 4` of the blocks, then the tail, then the lanes in order),
+/// allocation-free.
 #[inline]
 pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
-    let mut phi = [0.0f64; CHUNK];
-    let mut q = [0.0f64; CHUNK];
-    let (mut v0, mut v1) = (0.0, 0.0);
-    let (mut gx0, mut gx1, mut gy0, mut gy1, mut gz0, mut gz1) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     let n = s.x.len();
-    let mut start = 0;
-    while start < n {
-        let m = CHUNK.min(n - start);
-        let (xs, ys, zs, ls) = (
-            &s.x[start..start + m],
-            &s.y[start..start + m],
-            &s.z[start..start + m],
-            &s.l[start..start + m],
-        );
-        let (phi, q) = (&mut phi[..m], &mut q[..m]);
-        for k in 0..m {
-            let dx = x[0] - xs[k];
-            let dy = x[1] - ys[k];
-            let dz = x[2] - zs[k];
-            phi[k] = (dx * dx + dy * dy + dz * dz + c2).sqrt();
+    let (xs, ys, zs, ls) = (&s.x[..n], &s.y[..n], &s.z[..n], &s.l[..n]);
+    let (xb, xt) = blocks(xs);
+    let (yb, yt) = blocks(ys);
+    let (zb, zt) = blocks(zs);
+    let (lb, lt) = blocks(ls);
+    let mut v = [0.0f64; LANES];
+    let mut gx = [0.0f64; LANES];
+    let mut gy = [0.0f64; LANES];
+    let mut gz = [0.0f64; LANES];
+    for (((xb, yb), zb), lb) in xb.zip(yb).zip(zb).zip(lb) {
+        let dx: [f64; LANES] = std::array::from_fn(|k| x[0] - xb[k]);
+        let dy: [f64; LANES] = std::array::from_fn(|k| x[1] - yb[k]);
+        let dz: [f64; LANES] = std::array::from_fn(|k| x[2] - zb[k]);
+        let phi: [f64; LANES] =
+            std::array::from_fn(|k| (dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k] + c2).sqrt());
+        let q: [f64; LANES] = std::array::from_fn(|k| lb[k] / phi[k]);
+        for k in 0..LANES {
+            v[k] += lb[k] * phi[k];
+            gx[k] += q[k] * dx[k];
+            gy[k] += q[k] * dy[k];
+            gz[k] += q[k] * dz[k];
         }
-        for k in 0..m {
-            q[k] = ls[k] / phi[k];
-        }
-        let mut k = 0;
-        while k + 1 < m {
-            v0 += ls[k] * phi[k];
-            v1 += ls[k + 1] * phi[k + 1];
-            gx0 += q[k] * (x[0] - xs[k]);
-            gx1 += q[k + 1] * (x[0] - xs[k + 1]);
-            gy0 += q[k] * (x[1] - ys[k]);
-            gy1 += q[k + 1] * (x[1] - ys[k + 1]);
-            gz0 += q[k] * (x[2] - zs[k]);
-            gz1 += q[k + 1] * (x[2] - zs[k + 1]);
-            k += 2;
-        }
-        if k < m {
-            v0 += ls[k] * phi[k];
-            gx0 += q[k] * (x[0] - xs[k]);
-            gy0 += q[k] * (x[1] - ys[k]);
-            gz0 += q[k] * (x[2] - zs[k]);
-        }
-        start += m;
     }
-    (v0 + v1, [gx0 + gx1, gy0 + gy1, gz0 + gz1])
+    for k in 0..xt.len().min(yt.len()).min(zt.len()).min(lt.len()) {
+        let (dx, dy, dz) = (x[0] - xt[k], x[1] - yt[k], x[2] - zt[k]);
+        let phi = (dx * dx + dy * dy + dz * dz + c2).sqrt();
+        let q = lt[k] / phi;
+        v[k] += lt[k] * phi;
+        gx[k] += q * dx;
+        gy[k] += q * dy;
+        gz[k] += q * dz;
+    }
+    let sum = |a: [f64; LANES]| (a[0] + a[1]) + (a[2] + a[3]);
+    (sum(v), [sum(gx), sum(gy), sum(gz)])
 }
 
 /// `Σ λ_k φ_k(x)` alone (no division); the same terms in the same order as
 /// [`multiquadric`], so the value is bitwise the same.
 #[inline]
 pub(crate) fn multiquadric_value(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> f64 {
-    let mut phi = [0.0f64; CHUNK];
-    let (mut v0, mut v1) = (0.0, 0.0);
     let n = s.x.len();
-    let mut start = 0;
-    while start < n {
-        let m = CHUNK.min(n - start);
-        let (xs, ys, zs, ls) = (
-            &s.x[start..start + m],
-            &s.y[start..start + m],
-            &s.z[start..start + m],
-            &s.l[start..start + m],
-        );
-        let phi = &mut phi[..m];
-        for k in 0..m {
-            let dx = x[0] - xs[k];
-            let dy = x[1] - ys[k];
-            let dz = x[2] - zs[k];
-            phi[k] = (dx * dx + dy * dy + dz * dz + c2).sqrt();
+    let (xs, ys, zs, ls) = (&s.x[..n], &s.y[..n], &s.z[..n], &s.l[..n]);
+    let (xb, xt) = blocks(xs);
+    let (yb, yt) = blocks(ys);
+    let (zb, zt) = blocks(zs);
+    let (lb, lt) = blocks(ls);
+    let mut v = [0.0f64; LANES];
+    for (((xb, yb), zb), lb) in xb.zip(yb).zip(zb).zip(lb) {
+        let dx: [f64; LANES] = std::array::from_fn(|k| x[0] - xb[k]);
+        let dy: [f64; LANES] = std::array::from_fn(|k| x[1] - yb[k]);
+        let dz: [f64; LANES] = std::array::from_fn(|k| x[2] - zb[k]);
+        let phi: [f64; LANES] =
+            std::array::from_fn(|k| (dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k] + c2).sqrt());
+        for k in 0..LANES {
+            v[k] += lb[k] * phi[k];
         }
-        let mut k = 0;
-        while k + 1 < m {
-            v0 += ls[k] * phi[k];
-            v1 += ls[k + 1] * phi[k + 1];
-            k += 2;
-        }
-        if k < m {
-            v0 += ls[k] * phi[k];
-        }
-        start += m;
     }
-    v0 + v1
+    for k in 0..xt.len().min(yt.len()).min(zt.len()).min(lt.len()) {
+        let (dx, dy, dz) = (x[0] - xt[k], x[1] - yt[k], x[2] - zt[k]);
+        v[k] += lt[k] * (dx * dx + dy * dy + dz * dz + c2).sqrt();
+    }
+    (v[0] + v[1]) + (v[2] + v[3])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn sums_match_the_formula_and_each_other_for_every_tail_length() {
+        let mut soa = Soa::default();
+        let pts: Vec<[f64; 3]> = (0..23)
+            .map(|i| {
+                let t = i as f64;
+                [(0.37 * t).sin(), (0.71 * t).cos(), 0.05 * t]
+            })
+            .collect();
+        let coef: Vec<f64> = (0..23).map(|i| (i as f64 - 11.0) * 0.3).collect();
+        soa.push(&pts, &coef);
+        let x = [0.2, -0.4, 0.6];
+        let c2 = 0.01;
+        for n in 0..=23 {
+            let (v, g) = multiquadric(&x, soa.get(0..n), c2);
+            let (mut ev, mut eg) = (0.0, [0.0; 3]);
+            for k in 0..n {
+                let d = [0, 1, 2].map(|a| x[a] - pts[k][a]);
+                let phi = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] + c2).sqrt();
+                ev += coef[k] * phi;
+                for a in 0..3 {
+                    eg[a] += coef[k] * d[a] / phi;
+                }
+            }
+            assert_relative_eq!(v, ev, epsilon = 1e-13, max_relative = 1e-13);
+            for a in 0..3 {
+                assert_relative_eq!(g[a], eg[a], epsilon = 1e-13, max_relative = 1e-13);
+            }
+            let value = multiquadric_value(&x, soa.get(0..n), c2);
+            assert_eq!(value.to_bits(), v.to_bits(), "n = {n}");
+        }
+    }
 }

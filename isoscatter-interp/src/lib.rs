@@ -131,6 +131,7 @@ mod block;
 mod bspline;
 pub mod error;
 pub mod hardy;
+mod locator;
 pub mod mpu;
 pub mod options;
 pub mod plane;

@@ -5,6 +5,7 @@ use crate::block::{multiquadric, multiquadric_value, Soa};
 use crate::bspline::weight;
 use crate::error::InterpError;
 use crate::hardy::{fit_local, HardyOptions};
+use crate::locator::Locator;
 use crate::options::{LocalMethod, MpuOptions};
 use crate::placement::{dist2, place, CellKind, PlaceParams, Placement};
 use crate::shepard::shepard;
@@ -32,6 +33,9 @@ struct HNode {
 /// One interpolation node's local interpolant.
 #[derive(Clone, Copy, Debug)]
 struct Leaf {
+    center: [f64; 3],
+    /// `radius²`, the membership bound (`|x - center|² < r2`).
+    r2: f64,
     radius: f64,
     c2: f64,
     offset: f64,
@@ -117,6 +121,7 @@ pub(crate) fn validate(points: &[Point3], values: &[f64]) -> Result<(), InterpEr
 #[derive(Debug)]
 pub struct MpuField {
     hier: Vec<HNode>,
+    locator: Locator,
     leaves: Vec<Leaf>,
     points: Soa,
     domain: Aabb,
@@ -303,6 +308,7 @@ impl MpuField {
         let t3 = Instant::now();
         let mut field = Self {
             hier: Vec::with_capacity(placement.cells.len()),
+            locator: Locator::default(),
             leaves: Vec::with_capacity(placement.leaves.len()),
             points: Soa::default(),
             domain,
@@ -315,6 +321,8 @@ impl MpuField {
         for root in 0..placement.root_count {
             field.lay_out(&placement, &fits, pts, root as u32, &mut scratch);
         }
+        let locator = Locator::build(&placement, |lo, hi, out| field.nodes_meeting(lo, hi, out));
+        field.locator = locator;
         let layout_time = t3.elapsed();
         field.stats = stats(&placement, &fits, tree.len(), terms);
         field.stats.placement_time = placement_time;
@@ -354,6 +362,8 @@ impl MpuField {
                 self.hier[at].leaf = self.leaves.len() as u32;
                 self.hier[at].center = spec.center;
                 self.leaves.push(Leaf {
+                    center: spec.center,
+                    r2: spec.radius * spec.radius,
                     radius: spec.radius,
                     c2: fit.c * fit.c,
                     offset: fit.offset,
@@ -427,9 +437,29 @@ impl MpuField {
     }
 
     /// Calls `f(leaf, x - c, |x - c|², radius)` for every node whose open ball holds `x`, in
-    /// a fixed order.
+    /// a fixed order (the hierarchy's depth-first order, whichever path finds them).
     #[inline]
     fn for_each_node(&self, x: &[f64; 3], mut f: impl FnMut(&Leaf, &Vector3, f64, f64)) {
+        let Some(list) = self.locator.candidates(x) else {
+            return self.for_each_node_walk(x, f);
+        };
+        for &l in list {
+            let leaf = &self.leaves[l as usize];
+            let d2 = dist2(x, &leaf.center);
+            if d2 < leaf.r2 {
+                let d = Vector3::new(
+                    x[0] - leaf.center[0],
+                    x[1] - leaf.center[1],
+                    x[2] - leaf.center[2],
+                );
+                f(leaf, &d, d2, leaf.radius);
+            }
+        }
+    }
+
+    /// [`for_each_node`](Self::for_each_node) by the pruned walk of the whole hierarchy (for
+    /// points outside every cell of the locator).
+    fn for_each_node_walk(&self, x: &[f64; 3], mut f: impl FnMut(&Leaf, &Vector3, f64, f64)) {
         let n = self.hier.len();
         let mut i = 0usize;
         while i < n {
@@ -444,6 +474,32 @@ impl MpuField {
                         x[2] - node.center[2],
                     );
                     f(leaf, &d, d2, leaf.radius);
+                }
+                i += 1;
+            } else {
+                i = node.skip as usize;
+            }
+        }
+    }
+
+    /// Appends, in increasing order, the nodes whose sphere meets the closed box `[lo, hi]`
+    /// (with a relative slack of 1e-9 on the squared radius: a superset).
+    fn nodes_meeting(&self, lo: &[f64; 3], hi: &[f64; 3], out: &mut Vec<u32>) {
+        let box_d2 = |c: &[f64; 3]| {
+            (0..3)
+                .map(|a| {
+                    let d = (lo[a] - c[a]).max(0.0).max(c[a] - hi[a]);
+                    d * d
+                })
+                .sum::<f64>()
+        };
+        let n = self.hier.len();
+        let mut i = 0usize;
+        while i < n {
+            let node = &self.hier[i];
+            if box_d2(&node.center) <= node.r2 * (1.0 + 1e-9) {
+                if node.leaf != NO_LEAF {
+                    out.push(node.leaf);
                 }
                 i += 1;
             } else {
@@ -613,5 +669,62 @@ impl ScalarField for MpuField {
                 .unwrap_or_else(|| self.nearest_node(&x).0);
         }
         self.value_and_gradient(p).0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use isoscatter_core::datasets::{clustered_cube, Rng};
+
+    fn nodes(m: &MpuField, x: &[f64; 3], walk: bool) -> Vec<*const Leaf> {
+        let mut out = Vec::new();
+        let f = |leaf: &Leaf, _: &Vector3, _: f64, _: f64| out.push(leaf as *const Leaf);
+        if walk {
+            m.for_each_node_walk(x, f);
+        } else {
+            m.for_each_node(x, f);
+        }
+        out
+    }
+
+    /// The locator finds exactly the nodes of the pruned walk, in the same order, at random
+    /// points, at points on cell faces (dyadic coordinates) and on the domain's boundary.
+    #[test]
+    fn locator_finds_the_nodes_of_the_walk() {
+        let pts = clustered_cube(6_000, 3);
+        let vals: Vec<f64> = pts.iter().map(|p| p.x - 0.3 * p.y + p.z * p.z).collect();
+        let m =
+            MpuField::build(&ScatteredData::new(pts, vals).unwrap(), &Params::default()).unwrap();
+        let d = m.domain;
+        let mut r = Rng::new(11);
+        let mut queries: Vec<[f64; 3]> = (0..20_000)
+            .map(|_| [0, 1, 2].map(|a| r.range(d.min[a], d.max[a])))
+            .collect();
+        for _ in 0..5_000 {
+            let lvl = (r.range(0.0, 7.0) as i32).max(1);
+            let s = (-(lvl as f64)).exp2();
+            queries.push([0, 1, 2].map(|a| (r.range(d.min[a], d.max[a]) / s).round() * s));
+        }
+        for _ in 0..1_000 {
+            let mut q = [0, 1, 2].map(|a| r.range(d.min[a], d.max[a]));
+            let a = (r.range(0.0, 3.0) as usize).min(2);
+            q[a] = if r.range(0.0, 1.0) < 0.5 {
+                d.min[a]
+            } else {
+                d.max[a]
+            };
+            queries.push(q);
+        }
+        let mut located = 0;
+        for q in &queries {
+            let inside = (0..3).all(|a| d.min[a] <= q[a] && q[a] <= d.max[a]);
+            if !inside {
+                continue;
+            }
+            located += usize::from(m.locator.candidates(q).is_some());
+            assert_eq!(nodes(&m, q, false), nodes(&m, q, true), "at {q:?}");
+        }
+        assert!(located > 25_000, "{located}");
     }
 }

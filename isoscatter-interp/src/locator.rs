@@ -1,0 +1,158 @@
+//! [`Locator`]: for every leaf cell of the node placement, the interpolation nodes whose
+//! sphere of influence meets the cell, so that an evaluation finds its nodes by one descent of
+//! the placement tree (a few comparisons per level) and a short list, instead of a pruned walk
+//! over the whole node hierarchy.
+//!
+//! The leaf cells of the placement partition the root cells that meet the domain box, so
+//! every point of the box lies in some leaf cell, and a node whose sphere holds the point
+//! meets that cell: the cell's list is a superset of the nodes the blend needs. Lists hold
+//! node indices in increasing order (the evaluation order of the hierarchy), so the blend sums
+//! the same terms in the same order as the walk, bit for bit.
+
+use crate::placement::{CellKind, Placement};
+use rayon::prelude::*;
+
+const NONE: u32 = u32::MAX;
+
+/// One placement cell: an internal cell's children by octant, or a leaf cell's list.
+#[derive(Clone, Copy, Debug)]
+enum LCell {
+    /// Children by octant (bit `a` set: upper half on axis `a`); [`NONE`] where the child does
+    /// not meet the domain box.
+    Internal { center: [f64; 3], child: [u32; 8] },
+    /// `lists[start..end]`.
+    Leaf { start: u32, end: u32 },
+}
+
+/// The cell-to-nodes index of an [`MpuField`](crate::MpuField).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Locator {
+    /// Integer coordinates of the first root cell (level 0, side 1).
+    lo: [i64; 3],
+    dims: [usize; 3],
+    /// Dense array of root cells, [`NONE`] where no root cell exists.
+    roots: Vec<u32>,
+    cells: Vec<LCell>,
+    lists: Vec<u32>,
+}
+
+impl Locator {
+    /// Builds the index over the cells of `pl`; `meets(lo, hi, out)` appends to `out`, in
+    /// increasing order, the evaluation indices of the nodes whose sphere meets the closed box
+    /// `[lo, hi]` (a superset is fine: the evaluation tests each candidate).
+    pub fn build(
+        pl: &Placement,
+        meets: impl Fn(&[f64; 3], &[f64; 3], &mut Vec<u32>) + Sync,
+    ) -> Self {
+        // Sides of the cells (roots have side 1; children half their parent's).
+        let mut side = vec![0.0f64; pl.cells.len()];
+        for s in side.iter_mut().take(pl.root_count) {
+            *s = 1.0;
+        }
+        // Children always come after their parent in the arena.
+        for id in 0..pl.cells.len() {
+            if let CellKind::Internal { first, count } = pl.cells[id].kind {
+                for ch in first..first + count {
+                    side[ch as usize] = side[id] * 0.5;
+                }
+            }
+        }
+        let leaf_cells: Vec<usize> = (0..pl.cells.len())
+            .filter(|&id| matches!(pl.cells[id].kind, CellKind::Leaf(_)))
+            .collect();
+        let per_leaf: Vec<Vec<u32>> = leaf_cells
+            .par_iter()
+            .map(|&id| {
+                let c = pl.cells[id].center;
+                let h = side[id] * 0.5;
+                let mut out = Vec::new();
+                meets(&c.map(|v| v - h), &c.map(|v| v + h), &mut out);
+                out
+            })
+            .collect();
+
+        let mut cells = vec![LCell::Leaf { start: 0, end: 0 }; pl.cells.len()];
+        let mut lists = Vec::with_capacity(per_leaf.iter().map(Vec::len).sum());
+        for (&id, list) in leaf_cells.iter().zip(&per_leaf) {
+            let start = lists.len() as u32;
+            lists.extend_from_slice(list);
+            cells[id] = LCell::Leaf {
+                start,
+                end: lists.len() as u32,
+            };
+        }
+        for (id, cell) in pl.cells.iter().enumerate() {
+            if let CellKind::Internal { first, count } = cell.kind {
+                let mut child = [NONE; 8];
+                for ch in first..first + count {
+                    let cc = pl.cells[ch as usize].center;
+                    let oct = (0..3).fold(0usize, |o, a| {
+                        o | (usize::from(cc[a] > cell.center[a]) << a)
+                    });
+                    child[oct] = ch;
+                }
+                cells[id] = LCell::Internal {
+                    center: cell.center,
+                    child,
+                };
+            }
+        }
+
+        let root_ijk: Vec<[i64; 3]> = pl.cells[..pl.root_count]
+            .iter()
+            .map(|c| c.center.map(|v| v.floor() as i64))
+            .collect();
+        let lo = [0, 1, 2].map(|a| root_ijk.iter().map(|r| r[a]).min().unwrap_or(0));
+        let hi = [0, 1, 2].map(|a| root_ijk.iter().map(|r| r[a]).max().unwrap_or(-1));
+        let dims = [0, 1, 2].map(|a| (hi[a] - lo[a] + 1).max(0) as usize);
+        let mut roots = vec![NONE; dims.iter().product()];
+        for (id, r) in root_ijk.iter().enumerate() {
+            let [i, j, k] = [0, 1, 2].map(|a| (r[a] - lo[a]) as usize);
+            roots[i + dims[0] * (j + dims[1] * k)] = id as u32;
+        }
+        Self {
+            lo,
+            dims,
+            roots,
+            cells,
+            lists,
+        }
+    }
+
+    /// The nodes whose sphere may hold `x` (a superset, in increasing order), or `None` when
+    /// `x` lies in no leaf cell (outside the cells that meet the domain box).
+    #[inline]
+    pub fn candidates(&self, x: &[f64; 3]) -> Option<&[u32]> {
+        let mut idx = 0usize;
+        let mut stride = 1usize;
+        for a in 0..3 {
+            let k = x[a].floor();
+            if !k.is_finite() {
+                return None;
+            }
+            let k = k as i64 - self.lo[a];
+            if k < 0 || k as usize >= self.dims[a] {
+                return None;
+            }
+            idx += k as usize * stride;
+            stride *= self.dims[a];
+        }
+        let mut id = self.roots[idx];
+        loop {
+            if id == NONE {
+                return None;
+            }
+            match &self.cells[id as usize] {
+                LCell::Internal { center, child } => {
+                    let oct = usize::from(x[0] >= center[0])
+                        | usize::from(x[1] >= center[1]) << 1
+                        | usize::from(x[2] >= center[2]) << 2;
+                    id = child[oct];
+                }
+                LCell::Leaf { start, end } => {
+                    return Some(&self.lists[*start as usize..*end as usize]);
+                }
+            }
+        }
+    }
+}
