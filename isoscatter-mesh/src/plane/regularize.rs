@@ -3,10 +3,9 @@
 
 use super::error::MeshError2;
 use super::plan::StencilPlan2;
+use crate::stencil::CornerLattice;
 use isoscatter_core::plane::{BinningGrid2, ScalarField2};
 use rayon::prelude::*;
-
-const NONE: u32 = u32::MAX;
 
 /// The field's values at every synthetic point of the 2D stencils, each evaluated exactly once
 /// (in parallel, deterministically: one value per slot whatever the thread count).
@@ -23,9 +22,7 @@ const NONE: u32 = u32::MAX;
 #[derive(Clone, Debug)]
 pub struct Regularization2 {
     filler: Vec<f64>,
-    corner_slot: [Vec<u32>; 2],
-    corner_dims: [usize; 2],
-    corner: Vec<f64>,
+    corner: CornerLattice<2>,
     evaluations: usize,
 }
 
@@ -52,50 +49,24 @@ impl Regularization2 {
                 value: filler[k],
             });
         }
-        let dims = grid.dims();
-        let mut corner_slot = [0, 1].map(|a| vec![NONE; dims[a]]);
-        let mut corner_cells: [Vec<usize>; 2] = Default::default();
-        for a in 0..2 {
-            let ks = plan.axis_plan(a).corner_cells();
-            for (slot, &k) in ks.iter().enumerate() {
-                corner_slot[a][k] = slot as u32;
+        let axes = [0, 1].map(|a| plan.axis_plan(a).corner_cells());
+        let corner = CornerLattice::new(axes, grid.dims(), |c| {
+            let lin = grid.index(c);
+            if grid.count(lin) == 0 {
+                // An empty corner cell: its filler is this very centre.
+                let k = empty
+                    .binary_search(&(lin as u32))
+                    .expect("an empty cell is in the grid's empty list");
+                (filler[k], false)
+            } else {
+                (field.value(&grid.cell_center(c)), true)
             }
-            corner_cells[a] = ks;
-        }
-        let corner_dims = [0, 1].map(|a| corner_cells[a].len());
-        let cell_of = |s: usize| {
-            [
-                corner_cells[0][s % corner_dims[0]],
-                corner_cells[1][s / corner_dims[0]],
-            ]
-        };
-        let corner: Vec<(f64, bool)> = (0..corner_dims[0] * corner_dims[1])
-            .into_par_iter()
-            .map(|s| {
-                let c = cell_of(s);
-                let lin = grid.index(c);
-                if grid.count(lin) == 0 {
-                    let k = empty
-                        .binary_search(&(lin as u32))
-                        .expect("an empty cell is in the grid's empty list");
-                    (filler[k], false)
-                } else {
-                    (field.value(&grid.cell_center(c)), true)
-                }
-            })
-            .collect();
-        if let Some(s) = corner.iter().position(|v| !v.0.is_finite()) {
-            return Err(MeshError2::NonFiniteFieldValue {
-                cell: cell_of(s),
-                value: corner[s].0,
-            });
-        }
-        let evaluations = filler.len() + corner.iter().filter(|v| v.1).count();
+        })
+        .map_err(|(cell, value)| MeshError2::NonFiniteFieldValue { cell, value })?;
+        let evaluations = filler.len() + corner.evaluations();
         Ok(Self {
             filler,
-            corner_slot,
-            corner_dims,
-            corner: corner.into_iter().map(|v| v.0).collect(),
+            corner,
             evaluations,
         })
     }
@@ -107,15 +78,7 @@ impl Regularization2 {
 
     /// The value at the centre of `cell` if it is a corner cell of some window.
     pub fn corner_value(&self, cell: [usize; 2]) -> Option<f64> {
-        let mut s = [0usize; 2];
-        for a in 0..2 {
-            let v = *self.corner_slot[a].get(cell[a])?;
-            if v == NONE {
-                return None;
-            }
-            s[a] = v as usize;
-        }
-        Some(self.corner[s[0] + self.corner_dims[0] * s[1]])
+        self.corner.get(cell)
     }
 
     /// How many times the field was evaluated: every empty cell once, plus every non-empty
@@ -126,7 +89,6 @@ impl Regularization2 {
 
     /// Bytes held by the cached values.
     pub fn memory_bytes(&self) -> usize {
-        (self.filler.len() + self.corner.len()) * std::mem::size_of::<f64>()
-            + self.corner_slot.iter().map(|v| v.len() * 4).sum::<usize>()
+        self.filler.len() * std::mem::size_of::<f64>() + self.corner.memory_bytes()
     }
 }

@@ -103,11 +103,13 @@
 //! ```
 
 mod axis;
+mod corner;
 mod plan;
 mod regularize;
 mod stats;
 
 pub(crate) use axis::AxisPlan;
+pub(crate) use corner::CornerLattice;
 
 pub use plan::{axis_windows, StencilPlan, DEFAULT_WIDTH};
 pub use regularize::Regularization;

@@ -1,12 +1,11 @@
 //! [`Regularization`]: the values of the synthetic points, filler and owned-box corner centres
 //! (the paper's §3 "Regularization" stage, timed on its own in the paper's Table 1).
 
+use super::corner::CornerLattice;
 use crate::error::MeshError;
 use crate::stencil::plan::StencilPlan;
 use isoscatter_core::{BinningGrid, ScalarField};
 use rayon::prelude::*;
-
-const NONE: u32 = u32::MAX;
 
 /// The field's values at every synthetic point the stencils use, each evaluated exactly once.
 ///
@@ -29,9 +28,7 @@ const NONE: u32 = u32::MAX;
 #[derive(Clone, Debug)]
 pub struct Regularization {
     filler: Vec<f64>,
-    corner_slot: [Vec<u32>; 3],
-    corner_dims: [usize; 3],
-    corner: Vec<f64>,
+    corner: CornerLattice<3>,
     evaluations: usize,
 }
 
@@ -59,54 +56,24 @@ impl Regularization {
             });
         }
 
-        let dims = grid.dims();
-        let mut corner_slot = [0, 1, 2].map(|a| vec![NONE; dims[a]]);
-        let mut corner_cells: [Vec<usize>; 3] = Default::default();
-        for a in 0..3 {
-            let ks = plan.axis_plan(a).corner_cells();
-            for (slot, &k) in ks.iter().enumerate() {
-                corner_slot[a][k] = slot as u32;
+        let axes = [0, 1, 2].map(|a| plan.axis_plan(a).corner_cells());
+        let corner = CornerLattice::new(axes, grid.dims(), |c| {
+            let lin = grid.index(c);
+            if grid.count(lin) == 0 {
+                // An empty corner cell: its filler is this very centre.
+                let k = empty
+                    .binary_search(&(lin as u32))
+                    .expect("an empty cell is in the grid's empty list");
+                (filler[k], false)
+            } else {
+                (field.value(&grid.cell_center(c)), true)
             }
-            corner_cells[a] = ks;
-        }
-        let corner_dims = [0, 1, 2].map(|a| corner_cells[a].len());
-        let n = corner_dims.iter().product::<usize>();
-        let cell_of = |s: usize| {
-            let (i, j, k) = (
-                s % corner_dims[0],
-                (s / corner_dims[0]) % corner_dims[1],
-                s / (corner_dims[0] * corner_dims[1]),
-            );
-            [corner_cells[0][i], corner_cells[1][j], corner_cells[2][k]]
-        };
-        let corner: Vec<(f64, bool)> = (0..n)
-            .into_par_iter()
-            .map(|s| {
-                let c = cell_of(s);
-                let lin = grid.index(c);
-                if grid.count(lin) == 0 {
-                    // An empty corner cell: its filler is this very centre.
-                    let k = empty
-                        .binary_search(&(lin as u32))
-                        .expect("an empty cell is in the grid's empty list");
-                    (filler[k], false)
-                } else {
-                    (field.value(&grid.cell_center(c)), true)
-                }
-            })
-            .collect();
-        if let Some(s) = corner.iter().position(|v| !v.0.is_finite()) {
-            return Err(MeshError::NonFiniteFieldValue {
-                cell: cell_of(s),
-                value: corner[s].0,
-            });
-        }
-        let evaluations = filler.len() + corner.iter().filter(|v| v.1).count();
+        })
+        .map_err(|(cell, value)| MeshError::NonFiniteFieldValue { cell, value })?;
+        let evaluations = filler.len() + corner.evaluations();
         Ok(Self {
             filler,
-            corner_slot,
-            corner_dims,
-            corner: corner.into_iter().map(|v| v.0).collect(),
+            corner,
             evaluations,
         })
     }
@@ -118,16 +85,7 @@ impl Regularization {
 
     /// The value at the centre of `cell` if it is a corner cell of some window.
     pub fn corner_value(&self, cell: [usize; 3]) -> Option<f64> {
-        let mut s = [0usize; 3];
-        for a in 0..3 {
-            let v = *self.corner_slot[a].get(cell[a])?;
-            if v == NONE {
-                return None;
-            }
-            s[a] = v as usize;
-        }
-        let [nx, ny, _] = self.corner_dims;
-        Some(self.corner[s[0] + nx * (s[1] + ny * s[2])])
+        self.corner.get(cell)
     }
 
     /// How many times the field was evaluated: every empty cell once, plus every non-empty
@@ -138,7 +96,6 @@ impl Regularization {
 
     /// Bytes held by the cached values.
     pub fn memory_bytes(&self) -> usize {
-        (self.filler.len() + self.corner.len()) * std::mem::size_of::<f64>()
-            + self.corner_slot.iter().map(|v| v.len() * 4).sum::<usize>()
+        self.filler.len() * std::mem::size_of::<f64>() + self.corner.memory_bytes()
     }
 }
