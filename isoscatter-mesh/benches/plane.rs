@@ -1,7 +1,8 @@
 //! Criterion benchmark of the plane's geometry on 1,000,000 uniform 2D points: quadtree +
-//! binning grid, the stencils (regularization fillers + every local spade triangulation), and
-//! the whole of it; next to one global spade Delaunay triangulation of all points (bulk load),
-//! in the same run. Sizes are printed once.
+//! binning grid, the stencils (regularization fillers + every local spade triangulation; width
+//! 3, and 4 for comparison), and the whole of it; next to one global spade Delaunay
+//! triangulation of all points (bulk load), in the same run. Sizes are printed once. A second
+//! group compares the local triangulation strategies on 200,000 points.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use isoscatter_core::plane::analytic::Franke;
@@ -60,6 +61,12 @@ fn bench(c: &mut Criterion) {
     g.bench_function("stencils (fillers + triangulations)", |b| {
         b.iter(|| {
             let st = Stencils2::new(&grid, black_box(&pts), &vals, &Franke, 3).unwrap();
+            st.par_map(|v| v.triangles.len()).unwrap().len()
+        })
+    });
+    g.bench_function("stencils width 4", |b| {
+        b.iter(|| {
+            let st = Stencils2::new(&grid, black_box(&pts), &vals, &Franke, 4).unwrap();
             st.par_map(|v| v.triangles.len()).unwrap().len()
         })
     });
