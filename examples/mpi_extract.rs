@@ -199,7 +199,7 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
     let mut sink = PlySink::new(job.outputs.clone(), job.meshes.clone(), comments);
     let mut opts = Options::default();
     opts.triangles = job.meshes.is_some();
-    let cpu0 = process_cpu_seconds();
+    let cpu0 = distributed::cpu::process_cpu_seconds();
     let out = distributed::extract_into(
         world,
         &job.data,
@@ -209,8 +209,7 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
         opts,
     )
     .map_err(Failure::Run)?;
-    let cpu = process_cpu_seconds().zip(cpu0).map(|(b, a)| b - a);
-    let cpus = gather_f64(world, cpu.unwrap_or(f64::NAN));
+    let cpus = gather_f64(world, distributed::cpu::process_cpu_seconds() - cpu0);
     let rss = gather_f64(world, peak_rss_mib().unwrap_or(f64::NAN));
     if world.rank() != 0 {
         return Ok(());
@@ -230,7 +229,7 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
         isoscatter_cli::pipeline::table1(&job.name, &out.report)
     );
     if verbose {
-        print_ranks(&out, &cpus, &rss);
+        print_ranks(&out, &rss);
     }
     for (i, path) in job.outputs.iter().enumerate() {
         let n = out
@@ -255,28 +254,31 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
     Ok(())
 }
 
-fn print_ranks(out: &DistributedReport, cpus: &[f64], rss: &[f64]) {
+fn print_ranks(out: &DistributedReport, rss: &[f64]) {
     println!(
-        "rank  stencils          cost  preproc s  contour s  cpu/stencil ms  gather s  \
-         process cpu s  peak MiB  sent B  received B"
+        "rank  stencils          cost  preproc s  preproc cpu s  contour s  contour cpu s  \
+         cpu/stencil ms  gather s  gather cpu s  peak MiB  sent B  received B"
     );
-    for ((s, cpu), mib) in out.ranks.iter().zip(cpus).zip(rss) {
+    for (s, mib) in out.ranks.iter().zip(rss) {
         let c = &s.contour;
         let per = if c.stencils > 0 {
-            1e3 * (c.build_seconds + c.contour_seconds) / c.stencils as f64
+            1e3 * s.contour_cpu_seconds / c.stencils as f64
         } else {
             0.0
         };
         println!(
-            "{:>4}  {:>16}  {:>12}  {:>9.2}  {:>9.2}  {:>14.4}  {:>8.3}  {:>13.2}  {:>8.0}  {:>6}  {:>10}",
+            "{:>4}  {:>16}  {:>12}  {:>9.2}  {:>13.2}  {:>9.2}  {:>13.2}  {:>14.4}  {:>8.3}  \
+             {:>12.2}  {:>8.0}  {:>6}  {:>10}",
             s.rank,
             format!("{}..{}", s.stencils.start, s.stencils.end),
             s.estimated_cost,
             s.timings.preprocess,
+            s.preprocess_cpu_seconds,
             c.wall_seconds,
+            s.contour_cpu_seconds,
             per,
             s.gather_seconds,
-            cpu,
+            s.gather_cpu_seconds,
             mib,
             s.bytes_sent,
             s.bytes_received
@@ -284,7 +286,6 @@ fn print_ranks(out: &DistributedReport, cpus: &[f64], rss: &[f64]) {
     }
 }
 
-/// Every rank's `x` on rank 0 (empty elsewhere).
 fn gather_f64(world: &impl Communicator, x: f64) -> Vec<f64> {
     let root = world.process_at_rank(0);
     if world.rank() == 0 {
@@ -295,16 +296,6 @@ fn gather_f64(world: &impl Communicator, x: f64) -> Vec<f64> {
         root.gather_into(&x);
         Vec::new()
     }
-}
-
-/// User + system CPU seconds of this process (Linux: `/proc/self/stat`, at 100 ticks/s).
-fn process_cpu_seconds() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
-    let rest = &s[s.rfind(')')? + 2..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let utime: f64 = f.get(11)?.parse().ok()?;
-    let stime: f64 = f.get(12)?.parse().ok()?;
-    Some((utime + stime) / 100.0)
 }
 
 /// The peak resident memory of this process, MiB (Linux: `VmHWM` of `/proc/self/status`).

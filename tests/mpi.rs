@@ -1,7 +1,8 @@
 //! The distributed driver under `mpirun`: the PLY files of `mpi_extract extract` at 1, 2 and 3
 //! ranks are byte-identical to those of `isoscatter extract` (points and triangle soups, two
-//! isovalues); a panic on one rank aborts the job instead of hanging it; a launcher whose
-//! size differs from MPI's world, and ranks given different input, are reported.
+//! isovalues); a panic on one rank aborts the job instead of hanging it; a cancellation or a
+//! failing sink on one rank is an error on every rank; a launcher whose size differs from
+//! MPI's world, and ranks given different input, are reported.
 //!
 //! A custom harness (`harness = false`): this binary is both the test driver and, started by
 //! `mpirun` with `ISOSCATTER_MPI_TEST_CHILD` set, the MPI program (the `mpi_extract` example,
@@ -28,6 +29,7 @@ fn main() {
         Ok("extract") => mpi_extract::main(),
         Ok("panic") => child_panic(),
         Ok("mismatch") => child_mismatch(),
+        Ok("faults") => child_faults(),
         _ => driver(),
     }
 }
@@ -76,6 +78,109 @@ fn child_mismatch() {
     }
     drop(universe);
     std::process::exit(if ok { 0 } else { 1 });
+}
+
+/// A sink that fails once it has been given more than `limit` points, or in `finish`.
+struct Failing {
+    limit: u64,
+    got: u64,
+    fail_finish: bool,
+}
+
+impl isoscatter::Sink for Failing {
+    fn points(&mut self, p: &[isoscatter::SurfacePoint]) -> Result<(), isoscatter::SinkError> {
+        self.got += p.len() as u64;
+        if self.got > self.limit {
+            return Err("the disk is full".into());
+        }
+        Ok(())
+    }
+    fn finish(&mut self) -> Result<(), isoscatter::SinkError> {
+        if self.fail_finish {
+            return Err("cannot close".into());
+        }
+        Ok(())
+    }
+}
+
+/// Failures on one rank become errors on every rank, never a hang: a cancellation on rank
+/// 1, rank 0's sink failing while it replays rank 1's output (rank 1's messages are
+/// drained), rank 0's sink failing in `finish`; then a clean run on the same communicator
+/// gives the first run's surface (no message was left in flight). Exit 0 when every
+/// outcome is the expected one.
+fn child_faults() {
+    use isoscatter::contour::ContourError;
+    use isoscatter::{Error, Options, Progress, Surface};
+    use std::ops::ControlFlow;
+    let universe = mpi::initialize_with_threading(mpi::Threading::Funneled)
+        .expect("MPI initializes")
+        .0;
+    distributed::launcher::abort_on_panic();
+    let world = universe.world();
+    let rank = world.rank() as usize;
+    let data = datasets::buckyball::generate(1);
+    let iso = [datasets::buckyball::ISOVALUE];
+    let p = Params::default();
+    let mut bad = Vec::new();
+
+    let (first, rep) = distributed::extract(&world, &data, &iso, &p).expect("a clean run");
+    let own = rep.ranks[0].contour.projected;
+    assert!(rep.ranks[1].contour.projected > 0, "rank 1 has points");
+
+    // cancellation on rank 1 (its range holds more than one batch of stencils)
+    let mut cancel = |_: &Progress| {
+        if rank == 1 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    };
+    let mut opts = Options::default();
+    opts.progress = Some(&mut cancel);
+    let r = distributed::extract_into(&world, &data, &iso, &p, &mut Surface::new(), opts);
+    let ok = match (&r, rank) {
+        (Err(DistributedError::Pipeline { rank: 1, source }), 1) => {
+            matches!(source, Error::Contour(ContourError::Cancelled { .. }))
+        }
+        (Err(DistributedError::OtherRank { rank: 1, phase }), _) => *phase == "contouring",
+        _ => false,
+    };
+    if !ok {
+        bad.push(format!("cancel on rank 1: {r:?}"));
+    }
+
+    // rank 0's sink fails on the first points of rank 1 (then on finish)
+    for (limit, fail_finish, phase) in [(own, false, "writing"), (u64::MAX, true, "writing")] {
+        let mut sink = Failing {
+            limit,
+            got: 0,
+            fail_finish,
+        };
+        let r = distributed::extract_into(&world, &data, &iso, &p, &mut sink, Options::default());
+        let ok = match (&r, rank) {
+            (Err(DistributedError::Pipeline { rank: 0, source }), 0) => {
+                matches!(source, Error::Contour(ContourError::Sink { .. }))
+            }
+            (Err(DistributedError::OtherRank { rank: 0, phase: ph }), _) => *ph == phase,
+            _ => false,
+        };
+        if !ok {
+            bad.push(format!(
+                "sink failure (limit {limit}, finish {fail_finish}): {r:?}"
+            ));
+        }
+    }
+
+    // and the communicator is clean afterwards
+    let (again, _) = distributed::extract(&world, &data, &iso, &p).expect("a clean run");
+    if again.map(|s| s.points) != first.map(|s| s.points) {
+        bad.push("a later run differs from the first".into());
+    }
+    for b in &bad {
+        eprintln!("rank {rank}: {b}");
+    }
+    drop(universe);
+    std::process::exit(if bad.is_empty() { 0 } else { 1 });
 }
 
 fn mpirun(np: usize, child: &str, args: &[&str]) -> Output {
@@ -246,6 +351,17 @@ fn driver() {
         println!("an input mismatch is reported on every rank");
     }
 
+    // errors on one rank are errors on all, and leave the communicator clean
+    let o = mpirun(2, "faults", &[]);
+    if !o.status.success() {
+        failures.push(format!(
+            "faults were not reported on every rank\n{}",
+            show(&o)
+        ));
+    } else {
+        println!("cancellation and sink failures are reported on every rank");
+    }
+
     // a launcher size that is not MPI's world (here: a singleton told it is one of 3)
     let exe = std::env::current_exe().unwrap();
     let single = dir.join("single.ply");
@@ -278,5 +394,5 @@ fn driver() {
         }
         std::process::exit(1);
     }
-    println!("test result: ok (mpirun at 1, 2 and 3 ranks, panic, mismatches)");
+    println!("test result: ok (mpirun at 1, 2 and 3 ranks, panic, faults, mismatches)");
 }

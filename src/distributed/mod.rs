@@ -52,6 +52,7 @@
 //! ```
 
 mod comm;
+pub mod cpu;
 mod error;
 mod hash;
 pub mod launcher;
@@ -159,6 +160,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     }
 
     // 2. the replicated preprocessing
+    let cpu0 = cpu::process_cpu_seconds();
     let t = Instant::now();
     let pre = (|| -> Result<_, Error> {
         params.validate()?;
@@ -205,6 +207,8 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     }
 
     // 3. the partition
+    let cpu1 = cpu::process_cpu_seconds();
+    stats.preprocess_cpu_seconds = cpu1 - cpu0;
     let t_iso = Instant::now();
     let total = stencils.len();
     let mine = partition::even_ranges(total, size)[rank].clone();
@@ -252,6 +256,8 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.contour = agree(&comm, "contouring", contour.map_err(|e| pipeline(e.into())))?;
 
     // 5. the gather to rank 0, in rank order
+    let cpu2 = cpu::process_cpu_seconds();
+    stats.contour_cpu_seconds = cpu2 - cpu1;
     let t = Instant::now();
     let mut write: Result<(), DistributedError> = Ok(());
     if rank == 0 {
@@ -290,6 +296,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         }
     }
     stats.gather_seconds = t.elapsed().as_secs_f64();
+    stats.gather_cpu_seconds = cpu::process_cpu_seconds() - cpu2;
     stats.timings.isosurface = t_iso.elapsed().as_secs_f64();
     stats.timings.total = t_start.elapsed().as_secs_f64();
 

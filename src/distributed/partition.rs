@@ -17,7 +17,10 @@ use rayon::prelude::*;
 use std::ops::Range;
 
 /// Cost per point of a stencil an isovalue crosses (tetrahedrized and contoured), relative
-/// to [`SKIPPED_WEIGHT`]. Calibrated on the head data set: see `docs/DISTRIBUTED.md`.
+/// to [`SKIPPED_WEIGHT`]. On the head data set a tetrahedrized point costs about 3.7 µs of
+/// CPU and a skipped one about 25 ns (a ratio near 150); the skipped stencils then weigh
+/// about 1 % of the estimate at 40 and 0.3 % at 150, and the measured balance is within 2 %
+/// at 2 and 4 ranks (see `docs/DISTRIBUTED.md`).
 pub const STRADDLING_WEIGHT: u64 = 40;
 /// Cost per point of a stencil no isovalue crosses (gathered and skipped).
 pub const SKIPPED_WEIGHT: u64 = 1;

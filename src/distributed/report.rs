@@ -23,6 +23,13 @@ pub struct RankStats {
     /// Seconds of the gather: sending its output (ranks > 0), or receiving and writing
     /// everyone's (rank 0).
     pub gather_seconds: f64,
+    /// CPU seconds of this process (all threads) in the replicated preprocessing (NaN where
+    /// the platform does not say: see [`cpu`](super::cpu)).
+    pub preprocess_cpu_seconds: f64,
+    /// CPU seconds of this process in the cost estimate and the contouring of its range.
+    pub contour_cpu_seconds: f64,
+    /// CPU seconds of this process in the gather (rank 0: receiving, decoding, writing).
+    pub gather_cpu_seconds: f64,
     /// Bytes this rank sent to other ranks (its output, the estimates, the report).
     pub bytes_sent: u64,
     /// Bytes this rank received from other ranks.
@@ -123,6 +130,9 @@ pub fn encode(s: &RankStats, status: WriteStatus) -> Vec<u64> {
         f(t.total),
         f(s.estimate_seconds),
         f(s.gather_seconds),
+        f(s.preprocess_cpu_seconds),
+        f(s.contour_cpu_seconds),
+        f(s.gather_cpu_seconds),
         s.bytes_sent,
         s.bytes_received,
         c.stencils,
@@ -152,7 +162,7 @@ pub fn encode(s: &RankStats, status: WriteStatus) -> Vec<u64> {
 
 /// The inverse of [`encode`]: the stats and the status, or `None` for a malformed message.
 pub fn decode(v: &[u64]) -> Option<(RankStats, WriteStatus)> {
-    const FIXED: usize = 35;
+    const FIXED: usize = 38;
     if v.len() < FIXED {
         return None;
     }
@@ -175,30 +185,33 @@ pub fn decode(v: &[u64]) -> Option<(RankStats, WriteStatus)> {
         },
         estimate_seconds: f(11),
         gather_seconds: f(12),
-        bytes_sent: v[13],
-        bytes_received: v[14],
+        preprocess_cpu_seconds: f(13),
+        contour_cpu_seconds: f(14),
+        gather_cpu_seconds: f(15),
+        bytes_sent: v[16],
+        bytes_received: v[17],
         contour: ContourReport {
-            stencils: v[15],
-            stencils_skipped: v[16],
-            stencil_points: v[17],
-            synthetic_points: v[18],
-            max_stencil_points: v[19],
-            tets: v[20],
-            triangles: v[21],
-            samples: v[22],
-            projected: v[23],
+            stencils: v[18],
+            stencils_skipped: v[19],
+            stencil_points: v[20],
+            synthetic_points: v[21],
+            max_stencil_points: v[22],
+            tets: v[23],
+            triangles: v[24],
+            samples: v[25],
+            projected: v[26],
             dropped: DropCounts {
-                vanishing_gradient: v[24],
-                diverged: v[25],
-                left_domain: v[26],
-                not_converged: v[27],
+                vanishing_gradient: v[27],
+                diverged: v[28],
+                left_domain: v[29],
+                not_converged: v[30],
             },
-            newton_iterations: v[28],
-            triangles_emitted: v[29],
-            triangles_dropped: v[30],
-            build_seconds: f(31),
-            contour_seconds: f(32),
-            wall_seconds: f(33),
+            newton_iterations: v[31],
+            triangles_emitted: v[32],
+            triangles_dropped: v[33],
+            build_seconds: f(34),
+            contour_seconds: f(35),
+            wall_seconds: f(36),
             points_per_isovalue: v[FIXED..].to_vec(),
         },
     };
@@ -225,6 +238,9 @@ mod tests {
             },
             estimate_seconds: 0.01,
             gather_seconds: 0.02,
+            preprocess_cpu_seconds: 1.5,
+            contour_cpu_seconds: 2.5,
+            gather_cpu_seconds: 0.125,
             bytes_sent: 1 << 40,
             bytes_received: 9,
             contour: ContourReport {
