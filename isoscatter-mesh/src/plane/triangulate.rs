@@ -29,20 +29,13 @@ use spade::{DelaunayTriangulation, Triangulation};
 /// assert!(tris.iter().all(|t| !t.contains(&4)));
 /// assert_eq!(t.duplicates(), 1);
 /// ```
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Triangulator2 {
     dt: DelaunayTriangulation<spade::Point2<f64>>,
     /// Vertex index in `dt` -> index of the input point.
     map: Vec<u32>,
     triangles: Vec<[u32; 3]>,
     duplicates: usize,
-}
-
-impl Clone for Triangulator2 {
-    /// A fresh triangulator (the scratch state is not worth copying).
-    fn clone(&self) -> Self {
-        Self::new()
-    }
 }
 
 impl Triangulator2 {
