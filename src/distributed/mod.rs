@@ -109,7 +109,8 @@ pub fn extract<C: Communicator>(
 /// rank calls it with the same data, isovalues, parameters and options). `sink` is used on
 /// rank 0 only, and receives exactly what [`crate::extract_into`] would send it on one
 /// machine; the other ranks' sinks are not touched. `options.progress` sees each rank's own
-/// range of stencils (a cancellation on any rank cancels the run on all).
+/// range of stencils; a cancellation on any rank ends the run with an error on every rank
+/// (the others once their own range is done).
 ///
 /// # Errors
 /// - [`DistributedError::LauncherMismatch`] or [`DistributedError::InputMismatch`] before
