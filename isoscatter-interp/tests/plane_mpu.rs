@@ -334,6 +334,8 @@ fn coincident_and_near_coincident_points_never_give_nan() {
     let m = MpuField2::from_unit_points(&pts, &vals, &Params::default(), &MpuOptions::default())
         .unwrap();
     assert!(m.stats().oversized > 0);
+    // Coincident points make singular systems: Shepard nodes, counted.
+    assert!(m.stats().fallbacks > 0);
     let mut r = Rng::new(15);
     for _ in 0..5000 {
         let p = random_in(m.domain(), &mut r);
@@ -434,12 +436,8 @@ fn accuracy(f: &dyn ScalarField2, data: &[Point2], test: &[Point2]) -> (f64, f64
     let vals: Vec<f64> = data.iter().map(|p| f.value(p)).collect();
     let m = MpuField2::from_unit_points(data, &vals, &Params::default(), &MpuOptions::default())
         .unwrap();
-    // A rare node of very uneven spacing fails its solve check and falls back to Shepard.
-    assert!(
-        m.stats().fallbacks <= 2,
-        "{} fallbacks",
-        m.stats().fallbacks
-    );
+    // A rare node of very uneven spacing fails its solve check: refitted, not Shepard.
+    assert_eq!(m.stats().fallbacks, 0);
     let (mut s2, mut max) = (0.0f64, 0.0f64);
     for p in test {
         let e = (m.value(p) - f.value(p)).abs();

@@ -2,21 +2,26 @@
 //! partition of unity; the plane's twin of [`MpuField`](crate::MpuField).
 
 use super::block::{multiquadric, multiquadric_value, shepard, Soa2};
+use super::locator::Locator;
 use super::placement::{dist2, place, LeafSpec, PlaceParams, Tree};
 use crate::bspline::weight;
 use crate::error::InterpError;
-use crate::hardy::{fit_local, hardy_c, HardyOptions};
+use crate::hardy::{fit_local, hardy_c, HardyOptions, LocalFit};
 use crate::options::{LocalMethod, MpuOptions};
 use crate::solve::SolveStatus;
 use crate::stats::{MpuStats, Summary};
 use isoscatter_core::plane::{
     Aabb2, BinningGrid2, Normalization2, Point2, Quadtree, ScalarField2, ScatteredData2, Vector2,
 };
-use isoscatter_core::{DataError, Params};
+use isoscatter_core::{DataError, HardyConstant, Params};
 use rayon::prelude::*;
 use std::time::Instant;
 
 const NO_LEAF: u32 = u32::MAX;
+
+/// Hardy's factor (0.815 × the mean nearest-neighbour distance): the retry of a node whose
+/// solve failed with the chosen `c`.
+const RETRY_FACTOR: f64 = 0.815;
 
 /// A node of the flat evaluation hierarchy (depth-first order).
 #[derive(Clone, Copy, Debug)]
@@ -32,6 +37,9 @@ struct HNode {
 /// One interpolation node's local interpolant.
 #[derive(Clone, Copy, Debug)]
 struct Leaf {
+    center: [f64; 2],
+    /// `radius²`, the membership bound of the open disc (as in the hierarchy).
+    r2: f64,
     radius: f64,
     c2: f64,
     offset: f64,
@@ -112,6 +120,10 @@ fn validate(points: &[Point2], values: &[f64]) -> Result<(), InterpError> {
 ///   `π(x)` of the box, `F(π(x)) + ∇F(π(x))·(x - π(x))`, with gradient `∇F(π(x))`. A point
 ///   of the box that no disc reaches (only with `alpha <= 1/2`) gets the local interpolant
 ///   of the node whose disc is nearest. Never NaN.
+/// - **Solves**: checked as in the volume (residual, refinement, full-pivoting LU); a node
+///   that still fails is refitted once with Hardy's rule `c = 0.815 ×` its mean
+///   nearest-neighbour distance (counted in [`MpuStats::solved_rescued`]) before it falls
+///   back to the modified Shepard interpolant of its points ([`MpuStats::fallbacks`]).
 /// - **Determinism**: the parallel build gives the same field whatever the thread count.
 ///
 /// # Examples
@@ -138,14 +150,16 @@ fn validate(points: &[Point2], values: &[f64]) -> Result<(), InterpError> {
 ///
 /// # Performance
 /// Building is parallel (rayon): disc queries by filtering the parent cell's point list,
-/// then one dense O(n³) solve of at most `max_rbf_points` points per node. Evaluation
-/// descends the node hierarchy, pruning every subtree whose reach misses `x` (O(log m) nodes
-/// visited for m nodes), allocates nothing, and costs O(k n) for the k nodes whose disc holds
-/// `x`.
+/// then one dense O(n³) solve of at most `max_rbf_points` points per node, then the locator
+/// (for each leaf cell, the nodes whose disc meets it). Evaluation in the domain descends
+/// the placement tree to the leaf cell of `x` (O(depth)), tests that cell's short list,
+/// allocates nothing, and costs O(k n) for the k nodes whose disc holds `x` (about 3.6 nodes
+/// and 200–290 multiquadric terms on 10⁵–10⁶ points).
 #[derive(Debug)]
 pub struct MpuField2 {
     hier: Vec<HNode>,
     leaves: Vec<Leaf>,
+    locator: Locator,
     points: Soa2,
     domain: Aabb2,
     normalization: Normalization2,
@@ -315,6 +329,7 @@ impl MpuField2 {
         let mut field = Self {
             hier: Vec::with_capacity(cells),
             leaves: Vec::with_capacity(specs.len()),
+            locator: Locator::default(),
             points: Soa2::default(),
             domain,
             normalization: Normalization2::identity(),
@@ -325,6 +340,9 @@ impl MpuField2 {
         for r in &roots {
             field.lay_out(r, &fits, &pts, &mut next);
         }
+        field.locator = Locator::build(&roots, &domain, |lo, hi, out| {
+            field.for_each_node_meeting(lo, hi, |l| out.push(l))
+        });
         let layout_time = t3.elapsed();
         field.stats = stats(&specs, &fits, pts.len(), cells, terms);
         field.stats.placement_time = placement_time;
@@ -357,6 +375,8 @@ impl MpuField2 {
                     leaf: self.leaves.len() as u32,
                 });
                 self.leaves.push(Leaf {
+                    center: spec.center,
+                    r2: spec.radius * spec.radius,
                     radius: spec.radius,
                     c2: fit.c * fit.c,
                     offset: fit.offset,
@@ -438,10 +458,53 @@ impl MpuField2 {
         sw
     }
 
+    /// Calls `f(leaf index)`, in increasing order, for every node whose open disc meets the
+    /// closed box `[lo, hi]` (the locator's lists).
+    fn for_each_node_meeting(&self, lo: &[f64; 2], hi: &[f64; 2], mut f: impl FnMut(u32)) {
+        let box_d2 = |c: &[f64; 2]| {
+            // Per axis the gap is at most |x - c| for every x of the box, rounding included
+            // (subtraction rounds monotonically): never larger than a point's `dist2`.
+            let dx = (lo[0] - c[0]).max(c[0] - hi[0]).max(0.0);
+            let dy = (lo[1] - c[1]).max(c[1] - hi[1]).max(0.0);
+            dx * dx + dy * dy
+        };
+        let n = self.hier.len();
+        let mut i = 0usize;
+        while i < n {
+            let node = &self.hier[i];
+            if box_d2(&node.center) < node.r2 {
+                if node.leaf != NO_LEAF {
+                    f(node.leaf);
+                }
+                i += 1;
+            } else {
+                i = node.skip as usize;
+            }
+        }
+    }
+
     /// Calls `f(leaf, x - c, |x - c|²)` for every node whose open disc holds `x`, in a fixed
-    /// order.
+    /// order (increasing leaf index): the locator's candidates for a point of the domain, the
+    /// hierarchy walk elsewhere.
     #[inline]
     fn for_each_node(&self, x: &[f64; 2], mut f: impl FnMut(&Leaf, &Vector2, f64)) {
+        if self.domain.contains(&Point2::from(*x)) {
+            for &l in self.locator.candidates(x) {
+                let leaf = &self.leaves[l as usize];
+                let d2 = dist2(x, &leaf.center);
+                if d2 < leaf.r2 {
+                    let d = Vector2::new(x[0] - leaf.center[0], x[1] - leaf.center[1]);
+                    f(leaf, &d, d2);
+                }
+            }
+            return;
+        }
+        self.walk(x, f)
+    }
+
+    /// The hierarchy walk behind [`for_each_node`](Self::for_each_node).
+    #[inline]
+    fn walk(&self, x: &[f64; 2], mut f: impl FnMut(&Leaf, &Vector2, f64)) {
         let n = self.hier.len();
         let mut i = 0usize;
         while i < n {
@@ -564,7 +627,24 @@ fn fit_node(
             ..shepard(vals, 0.0, 0.0)
         },
         // The rule was validated: fitting cannot fail, but a failure would still be defined.
-        _ => match fit_local(buf, &vals, hardy) {
+        _ => match fit_local(buf, &vals, hardy).map(|f| {
+            if f.status != SolveStatus::Fallback {
+                return f;
+            }
+            // One retry with Hardy's own rule, the best-conditioned one measured, before the
+            // Shepard fallback; counted as rescued.
+            let retry = HardyOptions {
+                c: HardyConstant::NearestNeighbour(RETRY_FACTOR),
+                ..*hardy
+            };
+            match fit_local(buf, &vals, &retry) {
+                Ok(r) if r.status != SolveStatus::Fallback => LocalFit {
+                    status: SolveStatus::Rescued,
+                    ..r
+                },
+                _ => f,
+            }
+        }) {
             Ok(f) if f.status != SolveStatus::Fallback => NodeFit {
                 coef: f.lambdas,
                 offset: f.offset,
@@ -653,5 +733,48 @@ impl ScalarField2 for MpuField2 {
                 .unwrap_or_else(|| self.nearest_node(&x).0);
         }
         self.value_and_gradient(p).0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use isoscatter_core::datasets::Rng;
+    use isoscatter_core::plane::datasets::clustered_square;
+
+    /// The locator finds exactly the nodes of the hierarchy walk, in the same order, at
+    /// random points, on cell edges and corners, and on the domain's boundary.
+    #[test]
+    fn locator_agrees_with_the_walk() {
+        let pts = clustered_square(5000, 3);
+        let vals: Vec<f64> = pts.iter().map(|p| p.x * p.y).collect();
+        let m =
+            MpuField2::from_unit_points(&pts, &vals, &Params::default(), &MpuOptions::default())
+                .unwrap();
+        let d = m.domain;
+        let mut r = Rng::new(4);
+        let mut xs: Vec<[f64; 2]> = (0..20_000)
+            .map(|_| [r.range(d.min.x, d.max.x), r.range(d.min.y, d.max.y)])
+            .collect();
+        for k in 0..=64 {
+            let t = k as f64 / 64.0;
+            for y in [d.min.y, d.max.y, 0.0, 0.5, 1.0, t] {
+                xs.push([d.min.x + t * (d.max.x - d.min.x), y]);
+                xs.push([y.clamp(d.min.x, d.max.x), d.min.y + t * (d.max.y - d.min.y)]);
+            }
+        }
+        let mut found = 0usize;
+        for x in &xs {
+            if !d.contains(&Point2::from(*x)) {
+                continue;
+            }
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            m.for_each_node(x, |l, _, d2| a.push((l.start, d2.to_bits())));
+            m.walk(x, |l, _, d2| b.push((l.start, d2.to_bits())));
+            assert_eq!(a, b, "at {x:?}");
+            assert!(!a.is_empty(), "uncovered {x:?}");
+            found += a.len();
+        }
+        assert!(found > xs.len());
     }
 }

@@ -48,6 +48,14 @@ pub(crate) enum Tree {
 }
 
 impl Tree {
+    /// The cell's centre.
+    pub fn center(&self) -> [f64; 2] {
+        match self {
+            Tree::Internal { center, .. } => *center,
+            Tree::Leaf(l) => l.center,
+        }
+    }
+
     /// Appends the leaves in depth-first order.
     pub fn leaves<'a>(&'a self, out: &mut Vec<&'a LeafSpec>) {
         match self {
