@@ -381,12 +381,22 @@ impl BinningGrid {
         let s = self.cell_size();
         Point3::from([0, 1, 2].map(|a| ((self.origin[a] + c[a] as i64) as f64 + 0.5) * s))
     }
-    /// The cell holding the unit-cube point `p` by the octree's lattice rule, or `None` when
-    /// it lies outside the grid.
+    /// The cell holding the point `p` (unit-cube coordinates), or `None` when it lies outside
+    /// the grid. Inside the unit cube this is the octree's lattice rule (the cube is closed:
+    /// a point at 1 lies in the last cell); outside it, in the layer, the cell whose box holds
+    /// `p` (lower faces closed).
     pub fn cell_of(&self, p: &Point3) -> Option<[usize; 3]> {
+        let n = (1u64 << self.level) as f64;
         let mut c = [0usize; 3];
         for a in 0..3 {
-            let k = morton::lattice(p[a], self.level as u32) as i64 - self.origin[a];
+            if !p[a].is_finite() {
+                return None;
+            }
+            let k = if (0.0..=1.0).contains(&p[a]) {
+                morton::lattice(p[a], self.level as u32) as i64
+            } else {
+                (p[a] * n).floor() as i64
+            } - self.origin[a];
             if k < 0 || k as usize >= self.dims[a] {
                 return None;
             }
@@ -582,5 +592,28 @@ mod tests {
         let fixed = BinningGrid::new(&t, &BinningRule::fixed(1)).unwrap();
         assert_eq!(fixed.level(), 1);
         assert_eq!(fixed.dims(), [4, 4, 4]);
+    }
+
+    #[test]
+    fn cell_of_finds_every_cell_centre_layer_included() {
+        let pts = crate::datasets::uniform_cube(2_000, 4);
+        let t = Octree::new(&pts);
+        let g = BinningGrid::new(&t, &BinningRule::default()).unwrap();
+        let d = g.dims();
+        for k in 0..d[2] {
+            for j in 0..d[1] {
+                for i in 0..d[0] {
+                    let c = g.cell_center([i, j, k]);
+                    assert_eq!(g.cell_of(&c), Some([i, j, k]), "centre {c:?}");
+                }
+            }
+        }
+        for (i, q) in pts.iter().enumerate() {
+            let c = g.cell_of(q).unwrap();
+            assert!(g.cell_points(c).contains(&(i as u32)));
+        }
+        let b = g.bounds();
+        assert_eq!(g.cell_of(&(b.max + nalgebra::Vector3::repeat(1e-9))), None);
+        assert_eq!(g.cell_of(&Point3::new(f64::NAN, 0.5, 0.5)), None);
     }
 }
