@@ -37,7 +37,8 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 #[allow(clippy::large_enum_variant)] // parsed once per process
 pub enum Command {
-    /// Extract the isosurface of each isovalue into a PLY file of points with normals.
+    /// Extract the isosurface of each isovalue into a PLY file of points with normals (for
+    /// 2D `x,y,value` data: the isolines into CSV, and contour maps).
     Extract(ExtractArgs),
     /// Generate the buckyball data set, extract its surface, render it, print the Table 1 row.
     Demo(DemoArgs),
@@ -136,9 +137,13 @@ pub struct ExtractArgs {
         allow_negative_numbers = true
     )]
     pub iso: Vec<f64>,
-    /// The output PLY file.
+    /// The output PLY file (2D data: the isolines' CSV, or an .svg/.png contour map with
+    /// the CSV beside it).
     #[arg(short, long, value_name = "OUT.ply")]
     pub output: PathBuf,
+    /// 2D data: also draw the contour map here (.svg or .png; repeat for several).
+    #[arg(long, value_name = "MAP.svg")]
+    pub plot: Vec<PathBuf>,
     /// Also write the projected triangle soup here.
     #[arg(long, value_name = "MESH.ply")]
     pub mesh: Option<PathBuf>,
@@ -166,7 +171,8 @@ pub struct DemoArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// The built-in data set: buckyball (20,000 points, files bucky.*), silicium (17,532
-    /// points, silicium.*) or head (345,452 points, head.*).
+    /// points, silicium.*), head (345,452 points, head.*) or franke (2D: Franke's function
+    /// on 20,000 points, isolines and contour maps, franke*.*).
     #[arg(long, default_value = "buckyball", value_name = "NAME")]
     pub data: String,
 }
@@ -213,25 +219,25 @@ pub struct InfoArgs {
 }
 
 /// Where messages go, and how many.
-struct Out<'a> {
-    out: &'a mut dyn Write,
-    err: &'a mut dyn Write,
-    quiet: bool,
-    verbose: u8,
+pub(crate) struct Out<'a> {
+    pub(crate) out: &'a mut dyn Write,
+    pub(crate) err: &'a mut dyn Write,
+    pub(crate) quiet: bool,
+    pub(crate) verbose: u8,
 }
 
 impl Out<'_> {
-    fn say(&mut self, s: &str) {
+    pub(crate) fn say(&mut self, s: &str) {
         if !self.quiet {
             let _ = writeln!(self.out, "{s}");
         }
     }
-    fn note(&mut self, s: &str) {
+    pub(crate) fn note(&mut self, s: &str) {
         if !self.quiet && self.verbose > 0 {
             let _ = writeln!(self.err, "{s}");
         }
     }
-    fn warn(&mut self, s: &str) {
+    pub(crate) fn warn(&mut self, s: &str) {
         if !self.quiet {
             let _ = writeln!(self.err, "isoscatter: warning: {s}");
         }
@@ -327,7 +333,7 @@ fn read_options(a: &InputArgs) -> Result<ReadOptions, CliError> {
     })
 }
 
-fn duplicate_policy(s: &str) -> Result<DuplicatePolicy, CliError> {
+pub(crate) fn duplicate_policy(s: &str) -> Result<DuplicatePolicy, CliError> {
     match s.to_ascii_lowercase().as_str() {
         "average" | "mean" => Ok(DuplicatePolicy::Average),
         "first" | "keep-first" => Ok(DuplicatePolicy::KeepFirst),
@@ -374,6 +380,9 @@ fn load(a: &InputArgs, o: &mut Out<'_>) -> Result<ScatteredData, CliError> {
 }
 
 fn info(a: InfoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
+    if crate::plane::wants_2d(&a.input)? {
+        return crate::plane::info(&a.input, a.json, o);
+    }
     let data = load(&a.input, o)?;
     let i = DataInfo::new(&data, &Params::default()).map_err(CliError::Params)?;
     if a.json {
@@ -436,7 +445,7 @@ fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
 
 /// The method's parameters from the command line; `spacing` converted from the input's
 /// units into unit-cube units with `norm`.
-fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, CliError> {
+pub(crate) fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, CliError> {
     let mut p = if a.paper {
         Params::paper()
     } else {
@@ -504,7 +513,7 @@ pub fn output_path(out: &Path, iso: f64, n: usize) -> PathBuf {
     out.with_file_name(format!("{stem}-iso{iso}.{ext}"))
 }
 
-fn with_threads<R: Send>(
+pub(crate) fn with_threads<R: Send>(
     threads: Option<usize>,
     f: impl FnOnce() -> R + Send,
 ) -> Result<R, CliError> {
@@ -529,6 +538,12 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     sorted.sort_by(f64::total_cmp);
     if sorted.windows(2).any(|w| w[0] == w[1]) {
         return Err(CliError::Usage("the same --iso is given twice".into()));
+    }
+    if crate::plane::wants_2d(&a.input)? {
+        return crate::plane::extract(a, o);
+    }
+    if !a.plot.is_empty() {
+        o.warn("--plot draws 2D contour maps: ignored for 3D data");
     }
     let data = load(&a.input, o)?;
     let norm = Normalization::fit(&data.bounds());
@@ -599,7 +614,7 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     Ok(())
 }
 
-fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), CliError> {
+pub(crate) fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), CliError> {
     let mut f = crate::output::AtomicFile::create(path).map_err(|e| CliError::write(path, e))?;
     let s = serde_json::to_string_pretty(v).expect("JSON values serialize");
     f.file()
@@ -624,9 +639,10 @@ fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
             [0.35, -1.0, 0.6],
         ),
         "head" => ("head", "head", datasets::head::ISOVALUE, [0.8, -1.0, 0.35]),
+        "franke" => return crate::plane::demo(a, o),
         other => {
             return Err(CliError::Usage(format!(
-                "--data {other}: expected buckyball, silicium or head"
+                "--data {other}: expected buckyball, silicium, head or franke"
             )))
         }
     };

@@ -40,6 +40,9 @@ pub enum CliError {
     /// The isosurface pipeline failed.
     #[error("isosurface extraction failed")]
     Pipeline(#[source] isoscatter::Error),
+    /// The 2D (isoline) pipeline failed.
+    #[error("isoline extraction failed")]
+    Plane(#[source] isoscatter::plane::PlaneError),
     /// Threads could not be started.
     #[error("cannot start the worker threads: {0}")]
     Threads(String),

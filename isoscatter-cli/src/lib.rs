@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! isoscatter extract INPUT --iso V [--iso V2 ...] -o OUT.ply [options for every parameter]
-//! isoscatter demo [-o DIR] [--data buckyball|silicium|head]
+//! isoscatter demo [-o DIR] [--data buckyball|silicium|head|franke]
 //! isoscatter render SURFACE.ply -o OUT.png [--size WxH] [--view DIR] [--color normal|value|uniform]
 //! isoscatter info INPUT
 //! ```
@@ -17,6 +17,9 @@
 //! - Output ([`output`]): binary little-endian PLY with `x y z nx ny nz radius value`
 //!   (`float`), streamed to a temporary file and renamed when complete; PNG pictures
 //!   ([`render`]).
+//!
+//! 2D input (`x,y,value` columns in CSV/TSV, three numbers a line in `.xyz`) gives isolines
+//! instead ([`plane`]): `extract IN.csv --iso V -o OUT.csv [--plot MAP.svg] [--plot MAP.png]`.
 //!
 //! ## Exit codes
 //! 0 done, 1 failure (unreadable or invalid input, failed write, failed extraction), 2 usage.
@@ -47,6 +50,7 @@ pub mod info;
 pub mod input;
 pub mod output;
 pub mod pipeline;
+pub mod plane;
 pub mod progress;
 pub mod render;
 pub mod surface;

@@ -1,0 +1,201 @@
+//! Reading 2D scattered data: CSV/TSV with `x,y,value` columns and whitespace `.xyz` files
+//! with three numbers a line; and telling 2D files from 3D ones.
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+
+use isoscatter::plane::Point2;
+
+use crate::input::{parse_finite, Format, InputError, Location};
+
+/// Points and values of a 2D file, before validation.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PointTable2 {
+    /// Positions, in the file's coordinates.
+    pub positions: Vec<Point2>,
+    /// One value per position.
+    pub values: Vec<f64>,
+    /// The name of the value column.
+    pub value_name: String,
+}
+
+/// The first line that is not blank and not a `#` comment, if any.
+fn first_line(path: &Path) -> Result<Option<String>, InputError> {
+    let f = std::fs::File::open(path).map_err(|e| InputError::io(path, e))?;
+    let mut line = String::new();
+    let mut r = BufReader::new(f);
+    loop {
+        line.clear();
+        match r.read_line(&mut line) {
+            Ok(0) => return Ok(None),
+            Ok(_) => {}
+            // not text: let the 3D readers report it
+            Err(_) => return Ok(None),
+        }
+        let t = line.trim();
+        if !t.is_empty() && !t.starts_with('#') {
+            return Ok(Some(t.to_string()));
+        }
+    }
+}
+
+/// Whether `path` (of `format`) holds 2D data: a CSV/TSV header with `x` and `y` columns and
+/// no `z` column, or an `.xyz` file whose first line has three fields. `columns` given with
+/// three names means 2D, with four 3D.
+///
+/// # Errors
+/// When the file cannot be opened.
+pub fn is_2d(path: &Path, format: Format, columns: Option<usize>) -> Result<bool, InputError> {
+    if let Some(n) = columns {
+        return Ok(n == 3);
+    }
+    let delim = match format {
+        Format::Csv => ',',
+        Format::Tsv => '\t',
+        Format::Xyz => {
+            return Ok(first_line(path)?.is_some_and(|l| l.split_whitespace().count() == 3));
+        }
+        Format::Ply | Format::Vtk => return Ok(false),
+    };
+    let Some(header) = first_line(path)? else {
+        return Ok(false);
+    };
+    let names: Vec<String> = header
+        .split(delim)
+        .map(|s| s.trim().trim_matches('"').to_ascii_lowercase())
+        .collect();
+    let has = |n: &str| names.iter().any(|h| h == n);
+    Ok(has("x") && has("y") && !has("z"))
+}
+
+/// Reads a 2D delimited file: `columns` names x, y and the value (default `x,y,value`; when
+/// the file has no `value` column and exactly one column besides x and y, that one).
+pub fn read_delimited(
+    path: &Path,
+    delimiter: u8,
+    columns: Option<&[String; 3]>,
+) -> Result<PointTable2, InputError> {
+    let file = std::fs::File::open(path).map_err(|e| InputError::io(path, e))?;
+    let mut rdr = csv::ReaderBuilder::new()
+        .delimiter(delimiter)
+        .has_headers(true)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_reader(BufReader::new(file));
+    let bad = |line: u64, what: String| InputError::malformed(path, Location::Line(line), what);
+    let header = rdr
+        .headers()
+        .map_err(|e| bad(e.position().map_or(1, |p| p.line()), e.to_string()))?
+        .clone();
+    let find = |name: &str| header.iter().position(|h| h.eq_ignore_ascii_case(name));
+    let wanted: [String; 3] = match columns {
+        Some(c) => c.clone(),
+        None => {
+            let v = if find("value").is_some() {
+                "value".to_string()
+            } else {
+                let others: Vec<&str> = header
+                    .iter()
+                    .filter(|h| !h.eq_ignore_ascii_case("x") && !h.eq_ignore_ascii_case("y"))
+                    .collect();
+                if others.len() == 1 {
+                    others[0].to_string()
+                } else {
+                    "value".to_string()
+                }
+            };
+            ["x".into(), "y".into(), v]
+        }
+    };
+    let mut idx = [0usize; 3];
+    for (k, name) in wanted.iter().enumerate() {
+        idx[k] = find(name).ok_or_else(|| {
+            let have: Vec<&str> = header.iter().collect();
+            bad(
+                1,
+                format!(
+                    "no column `{name}` in the header (columns: {}); choose them with \
+                     --columns X,Y,VALUE",
+                    have.join(", ")
+                ),
+            )
+        })?;
+    }
+    let mut t = PointTable2 {
+        value_name: header[idx[2]].to_string(),
+        ..Default::default()
+    };
+    let mut rec = csv::StringRecord::new();
+    loop {
+        match rdr.read_record(&mut rec) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(e) => return Err(bad(e.position().map_or(0, |p| p.line()), e.to_string())),
+        }
+        let line = rec.position().map_or(0, |p| p.line());
+        let mut v = [0.0; 3];
+        for k in 0..3 {
+            v[k] = parse_finite(rec.get(idx[k]).unwrap_or("")).map_err(|what| {
+                InputError::malformed(
+                    path,
+                    Location::Field(line, idx[k] + 1),
+                    format!("column `{}`: {what}", wanted[k]),
+                )
+            })?;
+        }
+        t.positions.push(Point2::new(v[0], v[1]));
+        t.values.push(v[2]);
+    }
+    Ok(t)
+}
+
+/// Reads lines of three numbers `x y value`; blank lines and `#` comments are skipped; a
+/// first line of three non-numbers is a header naming the value.
+pub fn read_xyz(path: &Path) -> Result<PointTable2, InputError> {
+    let file = std::fs::File::open(path).map_err(|e| InputError::io(path, e))?;
+    let mut r = BufReader::new(file);
+    let mut t = PointTable2 {
+        value_name: "value".into(),
+        ..Default::default()
+    };
+    let (mut line, mut n, mut seen) = (String::new(), 0u64, false);
+    loop {
+        line.clear();
+        let got = r.read_line(&mut line).map_err(|e| match e.kind() {
+            std::io::ErrorKind::InvalidData => {
+                InputError::malformed(path, Location::Line(n + 1), "not UTF-8 text")
+            }
+            _ => InputError::io(path, e),
+        })?;
+        if got == 0 {
+            break;
+        }
+        n += 1;
+        let s = line.trim();
+        if s.is_empty() || s.starts_with('#') {
+            continue;
+        }
+        let f: Vec<&str> = s.split_whitespace().collect();
+        if !seen && f.len() == 3 && f.iter().all(|x| x.parse::<f64>().is_err()) {
+            t.value_name = f[2].to_string();
+            seen = true;
+            continue;
+        }
+        seen = true;
+        if f.len() != 3 {
+            return Err(InputError::malformed(
+                path,
+                Location::Line(n),
+                format!("{} fields where 3 (x y value) are expected", f.len()),
+            ));
+        }
+        let mut v = [0.0; 3];
+        for k in 0..3 {
+            v[k] = parse_finite(f[k])
+                .map_err(|what| InputError::malformed(path, Location::Field(n, k + 1), what))?;
+        }
+        t.positions.push(Point2::new(v[0], v[1]));
+        t.values.push(v[2]);
+    }
+    Ok(t)
+}

@@ -1,0 +1,338 @@
+//! 2D data: `x,y,value` files to isolines (CSV) and contour maps (SVG, PNG).
+//!
+//! `extract` routes here when the input is 2D ([`input::is_2d`]: a CSV/TSV header with `x`
+//! and `y` and no `z`, an `.xyz` file of three numbers a line, or `--columns X,Y,VALUE`).
+//! The output `-o OUT.csv` holds the isolines ([`csv_out`]); `-o OUT.svg` or `-o OUT.png`
+//! writes that picture and the CSV beside it (`OUT.csv`); `--plot FILE` (repeatable) adds
+//! pictures. `demo --data franke` makes Franke's function on 20,000 scattered points and
+//! writes the data, the isolines, both pictures and the report.
+
+pub mod csv_out;
+pub mod input;
+pub mod plot;
+
+use std::path::{Path, PathBuf};
+
+use isoscatter::core::{Normalization, Point3};
+use isoscatter::plane::{
+    extract_isolines_with, Isolines, Normalization2, Options2, Params, Report2, ScatteredData2,
+};
+
+use crate::cli::{DemoArgs, ExtractArgs, InputArgs, Out};
+use crate::error::CliError;
+use crate::input::Format;
+
+/// Whether the input of `a` is 2D (see the module docs).
+///
+/// # Errors
+/// A usage error for a bad `--columns` or `--format`; an input error when the file cannot be
+/// opened.
+pub fn wants_2d(a: &InputArgs) -> Result<bool, CliError> {
+    let columns = a.columns.as_ref().map(|c| c.split(',').count());
+    let format = match &a.format {
+        Some(f) => Format::from_name(f),
+        None => Format::from_path(&a.input),
+    };
+    let Some(format) = format else {
+        return Ok(false); // the 3D reader reports the unknown format
+    };
+    Ok(input::is_2d(&a.input, format, columns)?)
+}
+
+/// Reads and validates 2D data.
+fn load2(a: &InputArgs, o: &mut Out<'_>) -> Result<ScatteredData2, CliError> {
+    let format = match &a.format {
+        Some(f) => Format::from_name(f),
+        None => Format::from_path(&a.input),
+    };
+    let columns = match &a.columns {
+        Some(c) => {
+            let v: Vec<String> = c.split(',').map(|s| s.trim().to_string()).collect();
+            Some(<[String; 3]>::try_from(v).map_err(|_| {
+                CliError::Usage(format!("--columns {c}: expected X,Y,VALUE for 2D data"))
+            })?)
+        }
+        None => None,
+    };
+    let table = match format {
+        Some(Format::Csv) => input::read_delimited(&a.input, b',', columns.as_ref())?,
+        Some(Format::Tsv) => input::read_delimited(&a.input, b'\t', columns.as_ref())?,
+        Some(Format::Xyz) => input::read_xyz(&a.input)?,
+        _ => {
+            return Err(CliError::Usage(format!(
+                "{}: 2D data is read from CSV, TSV or XYZ files",
+                a.input.display()
+            )))
+        }
+    };
+    o.note(&format!(
+        "read {} 2D points (values: `{}`) from {}",
+        table.positions.len(),
+        table.value_name,
+        a.input.display()
+    ));
+    let policy = crate::cli::duplicate_policy(&a.duplicates)?;
+    let data = ScatteredData2::with_policy(table.positions, table.values, policy).map_err(|e| {
+        CliError::Data {
+            path: a.input.clone(),
+            source: e,
+        }
+    })?;
+    let d = data.duplicates();
+    if d.merged > 0 {
+        o.warn(&format!(
+            "{}: {} duplicate points merged ({} groups with differing values)",
+            a.input.display(),
+            d.merged,
+            d.conflicting_groups
+        ));
+    }
+    Ok(data)
+}
+
+/// The CSV and picture paths of `-o OUT` and `--plot`.
+fn outputs(out: &Path, plots: &[PathBuf]) -> Result<(PathBuf, Vec<PathBuf>), CliError> {
+    let ext = |p: &Path| {
+        p.extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default()
+    };
+    let mut pics = Vec::new();
+    let csv = match ext(out).as_str() {
+        "csv" => out.to_path_buf(),
+        "svg" | "png" => {
+            pics.push(out.to_path_buf());
+            out.with_extension("csv")
+        }
+        _ => out.with_extension("csv"),
+    };
+    for p in plots {
+        match ext(p).as_str() {
+            "svg" | "png" => pics.push(p.clone()),
+            e => {
+                return Err(CliError::Usage(format!(
+                    "--plot {}: `.{e}`: expected an .svg or .png file",
+                    p.display()
+                )))
+            }
+        }
+    }
+    Ok((csv, pics))
+}
+
+fn write_plots(
+    pics: &[PathBuf],
+    data: &ScatteredData2,
+    lines: &Isolines,
+    size: u32,
+) -> Result<(), CliError> {
+    let pi = plot::PlotInput {
+        positions: data.positions(),
+        values: data.values(),
+        lines,
+        size,
+    };
+    for p in pics {
+        let r = if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
+            plot::write_svg(p, &pi)
+        } else {
+            plot::write_png(p, &pi)
+        };
+        r.map_err(|e| CliError::write(p, e))?;
+    }
+    Ok(())
+}
+
+fn report_json(rep: &Report2, csv: &Path, pics: &[PathBuf], name: &str) -> serde_json::Value {
+    let mut json = serde_json::to_value(rep).expect("the report serializes");
+    json["data_set"] = name.into();
+    json["isolines_csv"] = csv.display().to_string().into();
+    json["plots"] = pics
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .into();
+    json["threads"] = rayon::current_num_threads().into();
+    json
+}
+
+fn run_2d(
+    data: &ScatteredData2,
+    isovalues: &[f64],
+    params: &Params,
+    progress: bool,
+) -> Result<(Isolines, Report2), CliError> {
+    let spin = crate::progress::spinner(progress, "quadtree, local RBFs, stencils");
+    let r = extract_isolines_with(data, isovalues, params, Options2::default());
+    spin.finish_and_clear();
+    r.map_err(CliError::Plane)
+}
+
+fn summary(o: &mut Out<'_>, lines: &Isolines, rep: &Report2) {
+    let c = &rep.contour;
+    o.note(&format!(
+        "binning level {} ({} × {} cells), {} stencils ({} skipped, at most {} points), \
+         {} triangles, {} segments, {} samples, {} dropped, {} joins",
+        rep.binning_level,
+        rep.grid_dims[0],
+        rep.grid_dims[1],
+        c.stencils,
+        c.stencils_skipped,
+        c.max_stencil_points,
+        c.triangles,
+        c.segments,
+        c.samples,
+        c.dropped.total(),
+        c.joins
+    ));
+    for (i, iso) in lines.isovalues.iter().enumerate() {
+        let n = lines.polylines.iter().filter(|l| l.iso == i as u32);
+        let (mut open, mut closed) = (0, 0);
+        for l in n {
+            if l.closed {
+                closed += 1
+            } else {
+                open += 1
+            }
+        }
+        o.say(&format!(
+            "isovalue {iso}: {} points, {closed} closed and {open} open polylines",
+            c.points_per_isovalue.get(i).copied().unwrap_or(0)
+        ));
+    }
+}
+
+/// `extract` on 2D data.
+///
+/// # Errors
+/// Reading, the pipeline, or writing.
+pub(crate) fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
+    let data = load2(&a.input, o)?;
+    let norm = Normalization2::fit(&data.bounds());
+    let n3 = Normalization {
+        origin: Point3::origin(),
+        scale: norm.scale,
+    };
+    let params = crate::cli::params(&a.params, &n3)?;
+    if a.mesh.is_some() {
+        o.warn("--mesh has no meaning for 2D data: ignored");
+    }
+    let (csv, pics) = outputs(&a.output, &a.plot)?;
+    let (lines, rep) = crate::cli::with_threads(a.threads, || {
+        run_2d(&data, &a.iso, &params, crate::progress::enabled(o.quiet))
+    })??;
+    for m in &rep.messages {
+        o.warn(m);
+    }
+    let rows = csv_out::write_isolines_csv(&csv, &lines).map_err(|e| CliError::write(&csv, e))?;
+    write_plots(&pics, &data, &lines, 800)?;
+    if let Some(r) = &a.report {
+        let name = a
+            .input
+            .input
+            .file_stem()
+            .map_or_else(|| "data".into(), |s| s.to_string_lossy().into_owned());
+        crate::cli::write_json(r, &report_json(&rep, &csv, &pics, &name))?;
+    }
+    summary(o, &lines, &rep);
+    let mut wrote = vec![format!("{} ({rows} points)", csv.display())];
+    wrote.extend(pics.iter().map(|p| p.display().to_string()));
+    o.say(&format!(
+        "wrote {} in {:.2} s ({} data points)",
+        wrote.join(", "),
+        rep.timings.total,
+        rep.data_points
+    ));
+    Ok(())
+}
+
+/// The isovalues of the Franke demo.
+pub const FRANKE_ISOVALUES: [f64; 6] = [0.1, 0.3, 0.5, 0.7, 0.9, 1.1];
+
+/// `demo --data franke`: Franke's function on 20,000 uniform scattered points in the unit
+/// square; writes `franke-data.csv`, `franke.csv`, `franke.svg`, `franke.png` and
+/// `report.json` into the output folder.
+///
+/// # Errors
+/// The pipeline, or writing.
+pub(crate) fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
+    use isoscatter::core::plane::{analytic::Franke, datasets, ScalarField2};
+    std::fs::create_dir_all(&a.output).map_err(|e| CliError::write(&a.output, e))?;
+    let pts = datasets::uniform_square(20_000, a.seed);
+    let vals: Vec<f64> = pts.iter().map(|p| Franke.value(p)).collect();
+    let data_csv = a.output.join("franke-data.csv");
+    csv_out::write_data_csv(&data_csv, &pts, &vals).map_err(|e| CliError::write(&data_csv, e))?;
+    let data = ScatteredData2::new(pts, vals).map_err(|e| CliError::Data {
+        path: data_csv.clone(),
+        source: e,
+    })?;
+    let (lines, rep) = crate::cli::with_threads(a.threads, || {
+        run_2d(
+            &data,
+            &FRANKE_ISOVALUES,
+            &Params::default(),
+            crate::progress::enabled(o.quiet),
+        )
+    })??;
+    let csv = a.output.join("franke.csv");
+    csv_out::write_isolines_csv(&csv, &lines).map_err(|e| CliError::write(&csv, e))?;
+    let pics = vec![a.output.join("franke.svg"), a.output.join("franke.png")];
+    write_plots(&pics, &data, &lines, 800)?;
+    let report = a.output.join("report.json");
+    crate::cli::write_json(&report, &report_json(&rep, &csv, &pics, "franke"))?;
+    summary(o, &lines, &rep);
+    o.say(&format!(
+        "wrote {}, {}, {}, {} and {} ({:.2} s)",
+        data_csv.display(),
+        csv.display(),
+        pics[0].display(),
+        pics[1].display(),
+        report.display(),
+        rep.timings.total
+    ));
+    Ok(())
+}
+
+/// `info` on 2D data: points, extent, values, binning grid.
+///
+/// # Errors
+/// Reading or validating the data.
+pub(crate) fn info(a: &InputArgs, json: bool, o: &mut Out<'_>) -> Result<(), CliError> {
+    use isoscatter::plane::BinningGrid2;
+    let data = load2(a, o)?;
+    let b = data.bounds();
+    let (lo, hi) = data.value_range();
+    let norm = Normalization2::fit(&b);
+    let unit: Vec<_> = data.positions().iter().map(|p| norm.to_unit(p)).collect();
+    let tree = isoscatter::core::plane::Quadtree::new(&unit);
+    let grid = BinningGrid2::new(&tree, &Params::default().binning).map_err(CliError::Params)?;
+    let v = serde_json::json!({
+        "dimension": 2,
+        "points": data.len(),
+        "duplicates_merged": data.duplicates().merged,
+        "min": [b.min.x, b.min.y],
+        "max": [b.max.x, b.max.y],
+        "value_range": [lo, hi],
+        "binning_level": grid.level(),
+        "grid_dims": grid.dims(),
+        "empty_cells": grid.interior_empty_count(),
+    });
+    if json {
+        o.say(&serde_json::to_string_pretty(&v).expect("plain data serializes"));
+    } else {
+        o.say(&format!(
+            "2D data: {} points\nextent: [{}, {}] × [{}, {}]\nvalues: [{lo}, {hi}]\n\
+             binning level {} ({} × {} cells, {} empty inside the layer)",
+            data.len(),
+            b.min.x,
+            b.max.x,
+            b.min.y,
+            b.max.y,
+            grid.level(),
+            grid.dims()[0],
+            grid.dims()[1],
+            grid.interior_empty_count()
+        ));
+    }
+    Ok(())
+}
