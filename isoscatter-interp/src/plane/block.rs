@@ -1,6 +1,6 @@
 //! The points of the local interpolants in the plane as a structure of arrays (`x`, `y`,
-//! coefficient), and the sums over them: the multiquadric (in passes over short chunks, so
-//! that the square roots and divisions vectorize) and the modified Shepard fallback. The 2D
+//! coefficient), and the sums over them: the multiquadric (over fixed blocks of four points,
+//! so that the square roots and divisions vectorize) and the modified Shepard fallback. The 2D
 //! twins of the volume's `block` and `shepard` modules.
 
 use isoscatter_core::plane::Vector2;
@@ -50,87 +50,83 @@ impl Soa2 {
     }
 }
 
-const CHUNK: usize = 32;
+/// Lanes of the sums: four independent partial sums per quantity, over fixed-size blocks of
+/// four points, so that the compiler emits packed square roots, divisions and products (the
+/// volume's kernel with one coordinate fewer).
+const LANES: usize = 4;
+
+/// `s` as blocks of [`LANES`] values and the tail.
+#[inline(always)]
+fn blocks(s: &[f64]) -> (impl Iterator<Item = &[f64; LANES]>, &[f64]) {
+    let it = s.chunks_exact(LANES);
+    let tail = it.remainder();
+    (
+        it.map(|c| <&[f64; LANES]>::try_from(c).expect("chunks_exact yields LANES values")),
+        tail,
+    )
+}
 
 /// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`, `φ_k(x) = sqrt(|x - p_k|² + c2)`: deterministic (fixed
-/// order), allocation-free (stack chunks).
+/// order: lane `k mod 4` of the blocks, then the tail, then the lanes in order),
+/// allocation-free.
 #[inline]
 pub(crate) fn multiquadric(x: &[f64; 2], s: Soa2Ref<'_>, c2: f64) -> (f64, [f64; 2]) {
-    let mut phi = [0.0f64; CHUNK];
-    let mut q = [0.0f64; CHUNK];
-    let (mut v0, mut v1) = (0.0, 0.0);
-    let (mut gx0, mut gx1, mut gy0, mut gy1) = (0.0, 0.0, 0.0, 0.0);
     let n = s.x.len();
-    let mut start = 0;
-    while start < n {
-        let m = CHUNK.min(n - start);
-        let (xs, ys, ls) = (
-            &s.x[start..start + m],
-            &s.y[start..start + m],
-            &s.l[start..start + m],
-        );
-        let (phi, q) = (&mut phi[..m], &mut q[..m]);
-        for k in 0..m {
-            let dx = x[0] - xs[k];
-            let dy = x[1] - ys[k];
-            phi[k] = (dx * dx + dy * dy + c2).sqrt();
+    let (xs, ys, ls) = (&s.x[..n], &s.y[..n], &s.l[..n]);
+    let (xb, xt) = blocks(xs);
+    let (yb, yt) = blocks(ys);
+    let (lb, lt) = blocks(ls);
+    let mut v = [0.0f64; LANES];
+    let mut gx = [0.0f64; LANES];
+    let mut gy = [0.0f64; LANES];
+    for ((xb, yb), lb) in xb.zip(yb).zip(lb) {
+        let dx: [f64; LANES] = std::array::from_fn(|k| x[0] - xb[k]);
+        let dy: [f64; LANES] = std::array::from_fn(|k| x[1] - yb[k]);
+        let phi: [f64; LANES] =
+            std::array::from_fn(|k| (dx[k] * dx[k] + dy[k] * dy[k] + c2).sqrt());
+        let q: [f64; LANES] = std::array::from_fn(|k| lb[k] / phi[k]);
+        for k in 0..LANES {
+            v[k] += lb[k] * phi[k];
+            gx[k] += q[k] * dx[k];
+            gy[k] += q[k] * dy[k];
         }
-        for k in 0..m {
-            q[k] = ls[k] / phi[k];
-        }
-        let mut k = 0;
-        while k + 1 < m {
-            v0 += ls[k] * phi[k];
-            v1 += ls[k + 1] * phi[k + 1];
-            gx0 += q[k] * (x[0] - xs[k]);
-            gx1 += q[k + 1] * (x[0] - xs[k + 1]);
-            gy0 += q[k] * (x[1] - ys[k]);
-            gy1 += q[k + 1] * (x[1] - ys[k + 1]);
-            k += 2;
-        }
-        if k < m {
-            v0 += ls[k] * phi[k];
-            gx0 += q[k] * (x[0] - xs[k]);
-            gy0 += q[k] * (x[1] - ys[k]);
-        }
-        start += m;
     }
-    (v0 + v1, [gx0 + gx1, gy0 + gy1])
+    for k in 0..xt.len().min(yt.len()).min(lt.len()) {
+        let (dx, dy) = (x[0] - xt[k], x[1] - yt[k]);
+        let phi = (dx * dx + dy * dy + c2).sqrt();
+        let q = lt[k] / phi;
+        v[k] += lt[k] * phi;
+        gx[k] += q * dx;
+        gy[k] += q * dy;
+    }
+    let sum = |a: [f64; LANES]| (a[0] + a[1]) + (a[2] + a[3]);
+    (sum(v), [sum(gx), sum(gy)])
 }
 
 /// `Σ λ_k φ_k(x)` alone (no division); the same terms in the same order as
 /// [`multiquadric`], so the value is bitwise the same.
 #[inline]
 pub(crate) fn multiquadric_value(x: &[f64; 2], s: Soa2Ref<'_>, c2: f64) -> f64 {
-    let mut phi = [0.0f64; CHUNK];
-    let (mut v0, mut v1) = (0.0, 0.0);
     let n = s.x.len();
-    let mut start = 0;
-    while start < n {
-        let m = CHUNK.min(n - start);
-        let (xs, ys, ls) = (
-            &s.x[start..start + m],
-            &s.y[start..start + m],
-            &s.l[start..start + m],
-        );
-        let phi = &mut phi[..m];
-        for k in 0..m {
-            let dx = x[0] - xs[k];
-            let dy = x[1] - ys[k];
-            phi[k] = (dx * dx + dy * dy + c2).sqrt();
+    let (xs, ys, ls) = (&s.x[..n], &s.y[..n], &s.l[..n]);
+    let (xb, xt) = blocks(xs);
+    let (yb, yt) = blocks(ys);
+    let (lb, lt) = blocks(ls);
+    let mut v = [0.0f64; LANES];
+    for ((xb, yb), lb) in xb.zip(yb).zip(lb) {
+        let dx: [f64; LANES] = std::array::from_fn(|k| x[0] - xb[k]);
+        let dy: [f64; LANES] = std::array::from_fn(|k| x[1] - yb[k]);
+        let phi: [f64; LANES] =
+            std::array::from_fn(|k| (dx[k] * dx[k] + dy[k] * dy[k] + c2).sqrt());
+        for k in 0..LANES {
+            v[k] += lb[k] * phi[k];
         }
-        let mut k = 0;
-        while k + 1 < m {
-            v0 += ls[k] * phi[k];
-            v1 += ls[k + 1] * phi[k + 1];
-            k += 2;
-        }
-        if k < m {
-            v0 += ls[k] * phi[k];
-        }
-        start += m;
     }
-    v0 + v1
+    for k in 0..xt.len().min(yt.len()).min(lt.len()) {
+        let (dx, dy) = (x[0] - xt[k], x[1] - yt[k]);
+        v[k] += lt[k] * (dx * dx + dy * dy + c2).sqrt();
+    }
+    (v[0] + v[1]) + (v[2] + v[3])
 }
 
 /// The modified Shepard interpolant (Franke & Nielson 1980) of the points of `s` (values in
