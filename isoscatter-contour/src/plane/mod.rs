@@ -7,7 +7,7 @@
 //! of 3D), and each is [projected](projection) onto the isoline of any
 //! [`ScalarField2`](isoscatter_core::plane::ScalarField2) by Newton's method (the 3D stop
 //! rule). The segments are oriented (higher values on the left) and chained within each
-//! stencil; the chains are cut at the owned box into [pieces](pieces), and the pieces of
+//! stencil; the chains are cut at the owned box into [pieces], and the pieces of
 //! neighbouring stencils are [joined](join) into [polylines](Polyline), open or closed.
 //!
 //! ## Entry points
