@@ -95,7 +95,10 @@ fn csv_input_gives_isolines_and_both_pictures() {
     for &(_, _, v, x, y, nx, ny) in &rows {
         assert!(v == 0.3 || v == 0.8);
         // Within the covered box: the data box grown by the binning layer (half a cell).
-        assert!((-0.1..=10.1).contains(&x) && (-0.1..=5.1).contains(&y), "{x} {y}");
+        assert!(
+            (-0.1..=10.1).contains(&x) && (-0.1..=5.1).contains(&y),
+            "{x} {y}"
+        );
         assert!(((nx * nx + ny * ny).sqrt() - 1.0).abs() < 1e-9);
         // On the exact isoline to within the interpolant's error (unit: the long side 10).
         let u = isoscatter::core::plane::Point2::new(x / 10.0, y / 5.0);
