@@ -105,14 +105,9 @@ impl<F: ScalarField2> StencilSource2 for Stencils2<'_, F> {
 }
 
 /// Whether some isovalue lies within `values` by the tie rule (some value `>= iso`, some
-/// `< iso`).
+/// `< iso`): the mesh crate's [`straddles`](isoscatter_mesh::plane::straddles), shared with 3D.
 pub fn straddles2(values: &[f64], isovalues: &[f64]) -> bool {
-    let (lo, hi) = values
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
-            (l.min(v), h.max(v))
-        });
-    isovalues.iter().any(|&iso| lo < iso && hi >= iso)
+    isoscatter_mesh::plane::straddles(values, isovalues)
 }
 
 /// The union of the owned boxes of `source`: the covered box T.
