@@ -63,6 +63,33 @@ fn construction(c: &mut Criterion) {
     g.finish();
 }
 
+/// Random points of the binning-grid box, in random order (every evaluation misses the
+/// caches of the previous one) and sorted along the Morton curve (the order the contouring
+/// asks in: stencil after stencil, each a small box).
+fn queries(d: &isoscatter_core::Aabb, n: usize) -> (Vec<Point3>, Vec<Point3>) {
+    use isoscatter_core::morton::{encode, lattice, MORTON_BITS};
+    let mut r = Rng::new(5);
+    let random: Vec<Point3> = (0..n)
+        .map(|_| {
+            Point3::new(
+                r.range(d.min.x, d.max.x),
+                r.range(d.min.y, d.max.y),
+                r.range(d.min.z, d.max.z),
+            )
+        })
+        .collect();
+    let e = d.extent().max();
+    let mut keyed: Vec<(u64, Point3)> = random
+        .iter()
+        .map(|p| {
+            let u = (p - d.min) / e;
+            (encode([u.x, u.y, u.z].map(|v| lattice(v, MORTON_BITS))), *p)
+        })
+        .collect();
+    keyed.sort_by_key(|k| k.0);
+    (random, keyed.into_iter().map(|k| k.1).collect())
+}
+
 fn evaluation(c: &mut Criterion) {
     let mut g = c.benchmark_group("evaluation");
     g.sample_size(10).measurement_time(Duration::from_secs(4));
@@ -71,35 +98,27 @@ fn evaluation(c: &mut Criterion) {
         ("clustered_345452", clustered_cube(345_452, 1)),
     ] {
         let m = MpuField::build(&data(pts), &Params::default()).unwrap();
-        let d = *m.domain();
-        let mut r = Rng::new(5);
-        let q: Vec<Point3> = (0..200_000)
-            .map(|_| {
-                Point3::new(
-                    r.range(d.min.x, d.max.x),
-                    r.range(d.min.y, d.max.y),
-                    r.range(d.min.z, d.max.z),
-                )
-            })
-            .collect();
-        g.throughput(Throughput::Elements(q.len() as u64));
-        for threads in [1usize, 2] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            g.bench_function(format!("{name}/threads_{threads}"), |b| {
-                b.iter(|| {
-                    pool.install(|| {
-                        q.par_iter()
-                            .map(|p| {
-                                let (v, gr) = m.value_and_gradient(p);
-                                v + gr.x
-                            })
-                            .sum::<f64>()
+        let (random, coherent) = queries(m.domain(), 200_000);
+        g.throughput(Throughput::Elements(random.len() as u64));
+        for (order, q) in [("random", &random), ("morton", &coherent)] {
+            for threads in [1usize, 2] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                g.bench_function(format!("{name}/{order}/threads_{threads}"), |b| {
+                    b.iter(|| {
+                        pool.install(|| {
+                            q.par_iter()
+                                .map(|p| {
+                                    let (v, gr) = m.value_and_gradient(p);
+                                    v + gr.x
+                                })
+                                .sum::<f64>()
+                        })
                     })
-                })
-            });
+                });
+            }
         }
     }
     g.finish();
