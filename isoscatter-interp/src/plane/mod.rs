@@ -52,6 +52,23 @@
 //! kept, since `Params::default()` serves both. With the retry, 4.5–6.0 would be 1.5–3× more
 //! accurate still on these sets.
 //!
+//! ## Performance
+//! Benchmark `plane` (criterion medians, shared 2-core machine under a load of 3–10 from
+//! other builds, so the two-thread numbers mostly show whether the second core was free);
+//! Franke's function sampled at `uniform_square` / `clustered_square` points:
+//!
+//! | points | construction | nodes (levels) | value + gradient, 1 thread / 2 threads |
+//! |---|---|---|---|
+//! | 100,000 uniform | 0.66 s | 4,927 (to 7) | 777 k/s / 1.02 M/s |
+//! | 1,000,000 uniform | 4.95 s | 66,052 (to 8) | 428 k/s / 418 k/s |
+//! | 100,000 clustered | 0.41 s | 8,472 (to 12) | 879 k/s / 542 k/s |
+//! | 1,000,000 clustered | 3.79 s | 75,076 (to 13) | 263 k/s / 288 k/s |
+//!
+//! Construction is 75–80 % dense solves (placement 10 %, layout and locator 5 %). Test points
+//! are random over the data, so the 10⁶-point fields are bound by memory (84 MB of terms);
+//! a point lies in 3.5–3.7 discs (190–290 terms). Node sizes: uniform 10⁶ points 23–90
+//! (median 54), clustered 15–100 (median 42, 294 grown).
+//!
 mod block;
 mod field;
 mod locator;
