@@ -1,9 +1,9 @@
 //! The quadratic B-spline of the partition-of-unity weights (Ohtake et al. 2003):
 //! `w_i(x) = b(3 |x - c_i| / (2 R_i))`, supported on the open ball of radius `R_i`.
 
-use nalgebra::SVector;
 #[cfg(test)]
 use isoscatter_core::Vector3;
+use nalgebra::SVector;
 
 /// The quadratic B-spline `b(t)`: `0.75 - t²` for `|t| <= 0.5`, `0.5 (1.5 - |t|)²` for
 /// `|t| <= 1.5`, else 0. It is C¹, positive on `(-1.5, 1.5)` and integrates to 1.
@@ -24,11 +24,7 @@ pub fn bspline(t: f64) -> f64 {
 /// with its exact gradient; `(0, 0)` outside the open ball `d2 < radius²`. In any dimension
 /// `D` (the ball of the volume, the disc of the plane).
 #[inline]
-pub fn weight<const D: usize>(
-    d: &SVector<f64, D>,
-    d2: f64,
-    radius: f64,
-) -> (f64, SVector<f64, D>) {
+pub fn weight<const D: usize>(d: &SVector<f64, D>, d2: f64, radius: f64) -> (f64, SVector<f64, D>) {
     let r = d2.sqrt();
     let k = 1.5 / radius;
     let t = k * r;
