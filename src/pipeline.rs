@@ -134,17 +134,57 @@ pub fn extract_with_field<F: ScalarField, S: Sink + ?Sized>(
     Ok(report)
 }
 
-/// The data normalized, its octree and binning grid.
-struct Prepared {
-    norm: Normalization,
-    unit: Vec<Point3>,
-    tree: Octree,
-    grid: BinningGrid,
-    octree_seconds: f64,
+/// The data normalized, its octree and binning grid (shared with the distributed driver).
+pub(crate) struct Prepared {
+    pub(crate) norm: Normalization,
+    pub(crate) unit: Vec<Point3>,
+    pub(crate) tree: Octree,
+    pub(crate) grid: BinningGrid,
+    pub(crate) octree_seconds: f64,
+}
+
+/// The contour parameters of a run: `options` if given, else derived from the binning cell and
+/// `params` (spacing, Newton tolerance and iterations, a gradient floor a trillionth of the
+/// data's range per unit length); `triangles` added.
+pub(crate) fn contour_params(
+    grid: &BinningGrid,
+    data: &ScatteredData,
+    params: &Params,
+    contour: Option<ContourParams>,
+    triangles: bool,
+) -> ContourParams {
+    let (lo, hi) = data.value_range();
+    let mut cp = contour.unwrap_or_else(|| {
+        let mut cp = ContourParams::for_cell_size(grid.cell_size());
+        if let Some(h) = params.spacing {
+            cp.spacing = h;
+        }
+        cp.tolerance = params.newton_tol;
+        cp.max_iterations = params.newton_max_iterations;
+        // A gradient a trillionth of the data's range per unit length is no gradient.
+        cp.min_gradient = 1e-12 * (hi - lo);
+        cp
+    });
+    cp.triangles |= triangles;
+    cp
+}
+
+/// One message per finite isovalue outside the data's range (its surface is empty).
+pub(crate) fn range_messages(data: &ScatteredData, isovalues: &[f64]) -> Vec<String> {
+    let (lo, hi) = data.value_range();
+    isovalues
+        .iter()
+        .filter(|iso| iso.is_finite() && !(lo..=hi).contains(*iso))
+        .map(|iso| {
+            format!(
+                "isovalue {iso} lies outside the data's range [{lo}, {hi}]: its surface is empty"
+            )
+        })
+        .collect()
 }
 
 impl Prepared {
-    fn new(data: &ScatteredData, params: &Params) -> Result<Self, Error> {
+    pub(crate) fn new(data: &ScatteredData, params: &Params) -> Result<Self, Error> {
         let t = Instant::now();
         let norm = Normalization::fit(&data.bounds());
         let unit: Vec<Point3> = data.positions().iter().map(|p| norm.to_unit(p)).collect();
@@ -173,28 +213,8 @@ impl Prepared {
         let t = Instant::now();
         let stencils = Stencils::new(grid, &self.unit, data.values(), field, params.stencil_width)?;
         let regularization = t.elapsed().as_secs_f64();
-        let (lo, hi) = data.value_range();
-        let cp = options.contour.unwrap_or_else(|| {
-            let mut cp = ContourParams::for_cell_size(grid.cell_size());
-            if let Some(h) = params.spacing {
-                cp.spacing = h;
-            }
-            cp.tolerance = params.newton_tol;
-            cp.max_iterations = params.newton_max_iterations;
-            // A gradient a trillionth of the data's range per unit length is no gradient.
-            cp.min_gradient = 1e-12 * (hi - lo);
-            cp
-        });
-        let mut cp = cp;
-        cp.triangles |= options.triangles;
-        let mut messages = Vec::new();
-        for &iso in isovalues {
-            if iso.is_finite() && !(lo..=hi).contains(&iso) {
-                messages.push(format!(
-                    "isovalue {iso} lies outside the data's range [{lo}, {hi}]: its surface is empty"
-                ));
-            }
-        }
+        let cp = contour_params(grid, data, params, options.contour, options.triangles);
+        let messages = range_messages(data, isovalues);
         let t = Instant::now();
         let contour = run(
             &stencils,

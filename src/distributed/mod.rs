@@ -65,12 +65,12 @@ pub use error::DistributedError;
 pub use range::StencilRange;
 pub use report::{DistributedReport, RankStats};
 
-use crate::pipeline::Options;
+use crate::pipeline::{contour_params, range_messages, Options, Prepared};
 use crate::report::{Report, Timings};
 use crate::Error;
-use isoscatter_contour::{run, ContourError, ContourParams, Sink, SinkError, Surface, SurfaceInfo};
+use isoscatter_contour::{run, ContourError, Sink, SinkError, Surface, SurfaceInfo};
 use isoscatter_contour::{SurfacePoint, Triangle};
-use isoscatter_core::{BinningGrid, Normalization, Octree, Params, Point3, ScatteredData};
+use isoscatter_core::{Params, ScatteredData};
 use isoscatter_interp::{MpuField, MpuOptions};
 use isoscatter_mesh::stencil::Stencils;
 use mpi::topology::{Communicator, SimpleCommunicator};
@@ -163,15 +163,17 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     // 2. the replicated preprocessing
     let cpu0 = cpu::process_cpu_seconds();
     let t = Instant::now();
-    let pre = (|| -> Result<_, Error> {
-        params.validate()?;
-        let norm = Normalization::fit(&data.bounds());
-        let unit: Vec<Point3> = data.positions().iter().map(|p| norm.to_unit(p)).collect();
-        let tree = Octree::new(&unit);
-        let grid = BinningGrid::new(&tree, &params.binning)?;
-        Ok((norm, unit, tree, grid))
-    })();
-    let (norm, unit, tree, grid) = agree(&comm, "preprocessing", pre.map_err(pipeline))?;
+    let pre = params
+        .validate()
+        .map_err(Error::from)
+        .and_then(|()| Prepared::new(data, params));
+    let Prepared {
+        norm,
+        unit,
+        tree,
+        grid,
+        ..
+    } = agree(&comm, "preprocessing", pre.map_err(pipeline))?;
     stats.timings.octree = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let field = MpuField::from_octree(&tree, data.values(), params, &MpuOptions::default())
@@ -186,26 +188,8 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.timings.regularization = t.elapsed().as_secs_f64();
     stats.timings.preprocess =
         stats.timings.octree + stats.timings.local_rbf + stats.timings.regularization;
-    let (lo, hi) = data.value_range();
-    let mut cp = options.contour.unwrap_or_else(|| {
-        let mut cp = ContourParams::for_cell_size(grid.cell_size());
-        if let Some(h) = params.spacing {
-            cp.spacing = h;
-        }
-        cp.tolerance = params.newton_tol;
-        cp.max_iterations = params.newton_max_iterations;
-        cp.min_gradient = 1e-12 * (hi - lo);
-        cp
-    });
-    cp.triangles |= options.triangles;
-    let mut messages = Vec::new();
-    for &iso in isovalues {
-        if iso.is_finite() && !(lo..=hi).contains(&iso) {
-            messages.push(format!(
-                "isovalue {iso} lies outside the data's range [{lo}, {hi}]: its surface is empty"
-            ));
-        }
-    }
+    let cp = contour_params(&grid, data, params, options.contour, options.triangles);
+    let messages = range_messages(data, isovalues);
 
     // 3. the partition
     let cpu1 = cpu::process_cpu_seconds();
