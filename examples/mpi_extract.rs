@@ -15,12 +15,13 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
-use isoscatter::core::{datasets, DuplicatePolicy, HardyConstant, Normalization, Params};
+use isoscatter::core::{datasets, Normalization, Params};
 use isoscatter::distributed::{self, DistributedError, DistributedReport};
 use isoscatter::{Options, ScatteredData};
-use isoscatter_cli::cli::{DemoArgs, ExtractArgs, InputArgs, ParamArgs};
-use isoscatter_cli::input::{read_points, Format, ReadOptions};
-use isoscatter_cli::output::{AtomicFile, PlySink};
+use isoscatter_cli::cli::{self, DemoArgs, ExtractArgs, InputArgs, ParamArgs};
+use isoscatter_cli::input::read_points;
+use isoscatter_cli::output::PlySink;
+use isoscatter_cli::CliError;
 use mpi::traits::*;
 
 /// `isoscatter extract` and `demo` over MPI.
@@ -307,104 +308,28 @@ fn peak_rss_mib() -> Option<f64> {
 }
 
 fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), Failure> {
-    use std::io::Write;
-    let fail = |e: std::io::Error| Failure::Other(format!("{}: {e}", path.display()));
-    let mut f = AtomicFile::create(path).map_err(fail)?;
-    let s = serde_json::to_string_pretty(v).expect("JSON values serialize");
-    f.file()
-        .write_all(s.as_bytes())
-        .and_then(|_| f.file().write_all(b"\n"))
-        .map_err(fail)?;
-    f.commit().map_err(fail)
+    cli::write_json(path, v).map_err(Failure::from)
 }
 
-// The input and parameter options as `isoscatter extract` reads them (its own functions for
-// this are private to the CLI crate).
-
+/// Reads the input as `isoscatter extract` does (same options, same readers).
 fn load(a: &InputArgs) -> Result<ScatteredData, Failure> {
-    let format = match &a.format {
-        Some(f) => Some(Format::from_name(f).ok_or_else(|| {
-            Failure::Usage(format!("--format {f}: expected csv, tsv, xyz, ply or vtk"))
-        })?),
-        None => None,
-    };
-    let columns = match &a.columns {
-        Some(c) => {
-            let v: Vec<String> = c.split(',').map(|s| s.trim().to_string()).collect();
-            let arr: [String; 4] = v.try_into().map_err(|_| {
-                Failure::Usage(format!("--columns {c}: expected four names X,Y,Z,VALUE"))
-            })?;
-            Some(arr)
-        }
-        None => None,
-    };
-    let policy = match a.duplicates.to_ascii_lowercase().as_str() {
-        "average" | "mean" => DuplicatePolicy::Average,
-        "first" | "keep-first" => DuplicatePolicy::KeepFirst,
-        "error" => DuplicatePolicy::Error,
-        s => {
-            return Err(Failure::Usage(format!(
-                "--duplicates {s}: expected average, first or error"
-            )))
-        }
-    };
-    let opts = ReadOptions {
-        format,
-        columns,
-        value: a.value.clone(),
-    };
+    let opts = cli::read_options(a)?;
+    let policy = cli::duplicate_policy(&a.duplicates)?;
     let table = read_points(&a.input, &opts).map_err(|e| Failure::Other(e.to_string()))?;
     ScatteredData::with_policy(table.positions, table.values, policy)
         .map_err(|e| Failure::Other(format!("{}: {e}", a.input.display())))
 }
 
+/// The method's parameters as `isoscatter extract` takes them.
 fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, Failure> {
-    let mut p = if a.paper {
-        Params::paper()
-    } else {
-        Params::default()
-    };
-    if let Some(v) = a.alpha {
-        p.alpha = v;
-    }
-    if let Some(f) = a.hardy_nn {
-        p.hardy_c = HardyConstant::NearestNeighbour(f);
-    } else if let Some(c) = a.hardy_c {
-        p.hardy_c = HardyConstant::Fixed(c);
-    }
-    if let Some(v) = a.max_rbf_points {
-        p.max_rbf_points = v;
-    }
-    if let Some(v) = a.min_rbf_points {
-        p.min_rbf_points = v;
-    }
-    if let Some(v) = a.newton_tol {
-        p.newton_tol = v;
-    }
-    if let Some(v) = a.newton_max_iterations {
-        p.newton_max_iterations = v;
-    }
-    if let Some(v) = a.binning_level {
-        p.binning.level = Some(v);
-    }
-    if let Some(v) = a.binning_min_level {
-        p.binning.min_level = v;
-    }
-    if let Some(v) = a.max_points_per_cell {
-        p.binning.max_points_per_cell = v;
-    }
-    if let Some(v) = a.max_cells {
-        p.binning.max_cells = v;
-    }
-    if let Some(v) = a.stencil_width {
-        p.stencil_width = v;
-    }
-    if let Some(h) = a.spacing {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(Failure::Usage(format!("--spacing {h}: a positive number")));
+    Ok(cli::params(a, norm)?)
+}
+
+impl From<CliError> for Failure {
+    fn from(e: CliError) -> Self {
+        match e {
+            CliError::Usage(m) => Failure::Usage(m),
+            e => Failure::Other(e.to_string()),
         }
-        p.spacing = Some(norm.length_to_unit(h));
     }
-    p.validate().map_err(|e| Failure::Usage(format!("{e}")))?;
-    Ok(p)
 }

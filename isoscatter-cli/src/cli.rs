@@ -309,7 +309,11 @@ fn dispatch(cmd: Command, o: &mut Out<'_>) -> Result<(), CliError> {
     }
 }
 
-fn read_options(a: &InputArgs) -> Result<ReadOptions, CliError> {
+/// The reader's options from the input arguments (`--format`, `--columns`, `--value`).
+///
+/// # Errors
+/// [`CliError::Usage`] for an unknown format or a malformed `--columns`.
+pub fn read_options(a: &InputArgs) -> Result<ReadOptions, CliError> {
     let format = match &a.format {
         Some(f) => Some(Format::from_name(f).ok_or_else(|| {
             CliError::Usage(format!("--format {f}: expected csv, tsv, xyz, ply or vtk"))
@@ -333,7 +337,11 @@ fn read_options(a: &InputArgs) -> Result<ReadOptions, CliError> {
     })
 }
 
-pub(crate) fn duplicate_policy(s: &str) -> Result<DuplicatePolicy, CliError> {
+/// The duplicate policy named by `--duplicates`.
+///
+/// # Errors
+/// [`CliError::Usage`] for an unknown name.
+pub fn duplicate_policy(s: &str) -> Result<DuplicatePolicy, CliError> {
     match s.to_ascii_lowercase().as_str() {
         "average" | "mean" => Ok(DuplicatePolicy::Average),
         "first" | "keep-first" => Ok(DuplicatePolicy::KeepFirst),
@@ -445,7 +453,10 @@ fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
 
 /// The method's parameters from the command line; `spacing` converted from the input's
 /// units into unit-cube units with `norm`.
-pub(crate) fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, CliError> {
+///
+/// # Errors
+/// [`CliError::Usage`] for a parameter out of range.
+pub fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, CliError> {
     let mut p = if a.paper {
         Params::paper()
     } else {
@@ -614,7 +625,11 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     Ok(())
 }
 
-pub(crate) fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), CliError> {
+/// Writes `v` as pretty JSON to `path` through a temporary name.
+///
+/// # Errors
+/// [`CliError`] naming the path when it cannot be written.
+pub fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), CliError> {
     let mut f = crate::output::AtomicFile::create(path).map_err(|e| CliError::write(path, e))?;
     let s = serde_json::to_string_pretty(v).expect("JSON values serialize");
     f.file()
