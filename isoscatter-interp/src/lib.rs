@@ -119,11 +119,19 @@
 //!   (0.15 s CPU); 345,452 clustered points 11.9 s wall, **3.4 s CPU over both threads**
 //!   (placement ≈ 45 %, fits ≈ 55 %). The paper: 3.1 s and 48.8 s.
 //! - Evaluation, value and gradient, random points of the binning-grid box: a point lies in
-//!   9.2 (uniform) / 9.9 (clustered) spheres, 454 / 586 multiquadric terms. Measured 93 k/s
-//!   (1 thread) and 104 k/s (2 threads) wall on the uniform set, 73 k/s and 88 k/s on the
-//!   clustered one; per CPU-second 300 k/s and 175 k/s. The hierarchy descent alone runs at
-//!   1.4 M / 1.0 M per CPU-second: the cost is the terms (a square root and a division each).
-//!   The goal of 10⁶ per second on both cores was not demonstrated on the loaded machine.
+//!   9.2 (uniform) / 9.9 (clustered) spheres, 454 / 586 multiquadric terms. The nodes are
+//!   found through a locator (per placement cell, the nodes whose sphere meets it: one
+//!   descent and a short list) and the terms are summed in blocks of four (packed square
+//!   roots and divisions). Same run, quiet machine (example `measure eval`, 10⁶ points in
+//!   random order), against the previous hierarchy walk and scalar sums: uniform 520–549 k/s
+//!   on 1 thread and **0.98–1.11 M/s on 2** (was 358–381 k/s and 0.73–0.76 M/s); clustered
+//!   340–370 k/s and 0.74–0.82 M/s (was 237–246 k/s and 0.51–0.52 M/s): 1.45–1.6×. Criterion
+//!   (`interp` bench, 2 threads, two quiet runs): uniform 0.77–0.84 M/s in random order and
+//!   1.11–1.21 M/s along the Morton curve (the contouring's order); clustered 0.58–0.83 M/s
+//!   random and 0.88–0.99 M/s along the curve. The clustered set in random order is
+//!   memory-bound (3.5 M stored terms, 112 MB: the Morton order alone is 1.7× faster on it).
+//!   Built for x86-64-v3 (`RUSTFLAGS="-C target-cpu=x86-64-v3"`: AVX2, FMA) evaluation is
+//!   1.1–1.3× faster again; the default build stays at the x86-64 baseline.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
