@@ -22,6 +22,10 @@ pub struct Options<'a> {
     /// Contour parameters replacing the ones derived from [`Params`] (spacing, tolerance,
     /// limits); lengths in unit-cube units.
     pub contour: Option<ContourParams>,
+    /// Options of the interpolant beyond [`Params`]: the local method, the factorization,
+    /// and the evaluation [`Kernel`](isoscatter_interp::Kernel) (by default the fastest this
+    /// CPU runs; `Kernel::Portable` for the same bits on every machine).
+    pub interpolant: MpuOptions,
 }
 
 impl std::fmt::Debug for Options<'_> {
@@ -30,6 +34,7 @@ impl std::fmt::Debug for Options<'_> {
             .field("triangles", &self.triangles)
             .field("progress", &self.progress.is_some())
             .field("contour", &self.contour)
+            .field("interpolant", &self.interpolant)
             .finish()
     }
 }
@@ -79,11 +84,13 @@ pub fn extract_into<S: Sink + ?Sized>(
     let t0 = Instant::now();
     let pre = Prepared::new(data, params)?;
     let t1 = Instant::now();
-    let field = MpuField::from_octree(&pre.tree, data.values(), params, &MpuOptions::default())?;
+    let field = MpuField::from_octree(&pre.tree, data.values(), params, &options.interpolant)?;
     let rbf = t1.elapsed().as_secs_f64();
     let local_rbfs = field.stats().local_count;
+    let kernel = format!("{:?}", field.stats().kernel);
     let mut report = pre.contour(data, &field, isovalues, params, sink, options)?;
     report.local_rbfs = local_rbfs;
+    report.kernel = kernel;
     report.timings.local_rbf = rbf;
     report.timings.preprocess += rbf;
     report.timings.total = t0.elapsed().as_secs_f64();
@@ -239,6 +246,7 @@ impl Prepared {
             data_points: data.len(),
             duplicates_merged: data.duplicates().merged,
             local_rbfs: 0,
+            kernel: String::new(),
             empty_cells: grid.interior_empty_count(),
             regularization_evaluations: stencils.regularization().evaluations(),
             binning_level: grid.level(),

@@ -36,6 +36,10 @@ pub struct Report {
     pub duplicates_merged: usize,
     /// Local interpolants ("number of local RBFs"); 0 for a field given by the caller.
     pub local_rbfs: usize,
+    /// The kernel that evaluated the interpolant (`Portable`, `Avx2`, `Avx512`:
+    /// [`Kernel`](isoscatter_interp::Kernel), resolved for this CPU); empty for a field given
+    /// by the caller.
+    pub kernel: String,
     /// Empty cells inside the layer, each filled with an interpolated point ("number of
     /// empty cells").
     pub empty_cells: usize,

@@ -16,6 +16,7 @@ use crate::input::{read_points, Format, ReadOptions};
 use crate::render::{parse_size, parse_view, render, ColorMode, RenderOptions};
 use crate::surface::SurfaceCloud;
 use crate::{pipeline, progress};
+use isoscatter::interp::Kernel;
 
 /// Isosurfaces from large 3D scattered data (Co, Hamann, Joy et al. 2005): local
 /// tetrahedrizations that cover the domain, point-based contouring of MPU-blended Hardy RBFs.
@@ -153,6 +154,11 @@ pub struct ExtractArgs {
     /// Worker threads [default: all cores].
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    /// The instructions that evaluate the interpolant: auto (the fastest this CPU runs),
+    /// portable (the same results on every machine), avx2, avx512 (each falls back to the
+    /// best one below it the CPU runs). The report says which one ran.
+    #[arg(long, value_name = "KERNEL", default_value = "auto", value_parser = parse_kernel)]
+    pub kernel: Kernel,
     /// Parameters.
     #[command(flatten)]
     pub params: ParamArgs,
@@ -306,6 +312,20 @@ fn dispatch(cmd: Command, o: &mut Out<'_>) -> Result<(), CliError> {
         Command::Render(a) => render_cmd(a, o),
         Command::Extract(a) => extract(a, o),
         Command::Demo(a) => demo(a, o),
+    }
+}
+
+/// Parses `--kernel`: `auto`, `portable`, `avx2` or `avx512`.
+///
+/// # Errors
+/// A message naming the accepted values.
+pub fn parse_kernel(s: &str) -> Result<Kernel, String> {
+    match s.to_ascii_lowercase().as_str() {
+        "auto" => Ok(Kernel::Auto),
+        "portable" => Ok(Kernel::Portable),
+        "avx2" => Ok(Kernel::Avx2),
+        "avx512" => Ok(Kernel::Avx512),
+        _ => Err(format!("`{s}`: expected auto, portable, avx2 or avx512")),
     }
 }
 
@@ -580,6 +600,7 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
             .map(|m| a.iso.iter().map(|&v| output_path(m, v, n)).collect()),
         params,
         progress: progress::enabled(o.quiet),
+        kernel: a.kernel,
     };
     let outcome = with_threads(a.threads, || pipeline::run(&job))??;
     for m in &outcome.report.messages {
@@ -682,6 +703,7 @@ fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         meshes: None,
         params: Params::default(),
         progress: progress::enabled(o.quiet),
+        kernel: Kernel::Auto,
     };
     let outcome = with_threads(a.threads, || pipeline::run(&job))??;
     let report = a.output.join("report.json");

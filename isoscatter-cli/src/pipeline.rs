@@ -28,6 +28,8 @@ pub struct Job<'a> {
     pub params: Params,
     /// Draw progress bars.
     pub progress: bool,
+    /// The interpolant's evaluation kernel.
+    pub kernel: isoscatter::interp::Kernel,
 }
 
 /// What an extraction produced.
@@ -76,6 +78,7 @@ pub fn run(job: &Job<'_>) -> Result<Outcome, CliError> {
     let mut opts = Options::default();
     opts.triangles = job.meshes.is_some();
     opts.progress = Some(&mut on_progress);
+    opts.interpolant.kernel = job.kernel;
     let result = isoscatter::extract_into(job.data, &job.isovalues, &job.params, &mut sink, opts);
     spin.finish_and_clear();
     bar.finish_and_clear();

@@ -243,6 +243,45 @@ fn extract_several_isovalues_with_mesh_and_report() {
 }
 
 #[test]
+fn kernel_flag_reaches_the_interpolant_and_the_report() {
+    let d = dir("kernel");
+    let csv = bucky_csv(&d, 3000);
+    let run = |k: &str| {
+        let out = d.join(format!("{k}.ply"));
+        let report = d.join(format!("{k}.json"));
+        let (code, _, err) = cli(&[
+            "extract",
+            csv.to_str().unwrap(),
+            "--columns",
+            "x,y,z,rho",
+            "--iso",
+            "0.5",
+            "-o",
+            out.to_str().unwrap(),
+            "--report",
+            report.to_str().unwrap(),
+            "--kernel",
+            k,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        let s = isoscatter_cli::surface::SurfaceCloud::read_ply(&out, "value").unwrap();
+        (r["kernel"].as_str().unwrap().to_string(), s.len())
+    };
+    let (portable, n_portable) = run("portable");
+    assert_eq!(portable, "Portable");
+    let (auto, n_auto) = run("auto");
+    assert!(["Portable", "Avx2", "Avx512"].contains(&auto.as_str()), "{auto}");
+    // The kernels differ by rounding only: the same surface up to a handful of samples.
+    let diff = n_portable.abs_diff(n_auto);
+    assert!(diff * 100 <= n_portable, "{n_portable} vs {n_auto} points");
+    let (code, _, err) = cli(&["extract", csv.to_str().unwrap(), "--kernel", "sse9"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("expected auto, portable, avx2 or avx512"), "{err}");
+}
+
+#[test]
 fn extract_is_deterministic_across_thread_counts() {
     let d = dir("determinism");
     let csv = bucky_csv(&d, 3000);

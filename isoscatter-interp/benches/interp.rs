@@ -5,7 +5,7 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughpu
 use isoscatter_core::analytic::Gyroid;
 use isoscatter_core::datasets::{clustered_cube, uniform_cube, Rng};
 use isoscatter_core::{Params, Point3, ScalarField, ScatteredData};
-use isoscatter_interp::{Factorization, HardyOptions, HardyRbf, MpuField};
+use isoscatter_interp::{Factorization, HardyOptions, HardyRbf, Kernel, MpuField, MpuOptions};
 use rayon::prelude::*;
 use std::hint::black_box;
 use std::time::Duration;
@@ -97,27 +97,42 @@ fn evaluation(c: &mut Criterion) {
         ("uniform_20000", uniform_cube(20_000, 1)),
         ("clustered_345452", clustered_cube(345_452, 1)),
     ] {
-        let m = MpuField::build(&data(pts), &Params::default()).unwrap();
-        let (random, coherent) = queries(m.domain(), 200_000);
-        g.throughput(Throughput::Elements(random.len() as u64));
-        for (order, q) in [("random", &random), ("morton", &coherent)] {
-            for threads in [1usize, 2] {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .unwrap();
-                g.bench_function(format!("{name}/{order}/threads_{threads}"), |b| {
-                    b.iter(|| {
-                        pool.install(|| {
-                            q.par_iter()
-                                .map(|p| {
-                                    let (v, gr) = m.value_and_gradient(p);
-                                    v + gr.x
-                                })
-                                .sum::<f64>()
+        let d = data(pts);
+        let mut queries_of = None;
+        for kernel in [Kernel::Portable, Kernel::Avx2, Kernel::Avx512] {
+            if kernel.resolve() != kernel {
+                eprintln!("{kernel:?}: not on this CPU, skipped");
+                continue;
+            }
+            let opts = MpuOptions {
+                kernel,
+                ..MpuOptions::default()
+            };
+            let m = MpuField::build_with(&d, &Params::default(), &opts).unwrap();
+            let (random, coherent) = queries_of
+                .get_or_insert_with(|| queries(m.domain(), 200_000))
+                .clone();
+            g.throughput(Throughput::Elements(random.len() as u64));
+            for (order, q) in [("random", &random), ("morton", &coherent)] {
+                for threads in [1usize, 2] {
+                    let pool = rayon::ThreadPoolBuilder::new()
+                        .num_threads(threads)
+                        .build()
+                        .unwrap();
+                    let id = format!("{name}/{kernel:?}/{order}/threads_{threads}");
+                    g.bench_function(id, |b| {
+                        b.iter(|| {
+                            pool.install(|| {
+                                q.par_iter()
+                                    .map(|p| {
+                                        let (v, gr) = m.value_and_gradient(p);
+                                        v + gr.x
+                                    })
+                                    .sum::<f64>()
+                            })
                         })
-                    })
-                });
+                    });
+                }
             }
         }
     }

@@ -3,12 +3,12 @@
 //! statistics on the paper-sized data sets, and evaluation throughput.
 //!
 //! `cargo run --release -p isoscatter-interp --example measure -- [accuracy] [build] [eval] [crules]`
-//! (environment: `FACT=lblt|lu|full` for `build`/`eval`, `FACTORS=0.815,3.0` for `crules`)
+//! (environment: `FACT=lblt|lu|full` and `KERNEL=portable|avx2` for `build`/`eval`, `FACTORS=0.815,3.0` for `crules`)
 
 use isoscatter_core::analytic::{Gyroid, MarschnerLobb, SphereDistance, TorusDistance};
 use isoscatter_core::datasets::{clustered_cube, uniform_cube, Rng};
 use isoscatter_core::{HardyConstant, InWorld, Params, Point3, ScalarField, ScatteredData};
-use isoscatter_interp::{Factorization, LocalMethod, MpuField, MpuOptions};
+use isoscatter_interp::{Factorization, Kernel, LocalMethod, MpuField, MpuOptions};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -190,14 +190,21 @@ fn build_report(label: &str, pts: Vec<Point3>, params: &Params) -> MpuField {
         Ok("full") => Factorization::FullPivLu,
         _ => Factorization::PartialPivLu,
     };
+    let kernel = match std::env::var("KERNEL").as_deref() {
+        Ok("portable") => Kernel::Portable,
+        Ok("avx2") => Kernel::Avx2,
+        _ => Kernel::Auto,
+    };
     let opts = MpuOptions {
         factorization,
+        kernel,
         ..MpuOptions::default()
     };
     let m = MpuField::build_with(&data, params, &opts).unwrap();
     let s = m.stats();
     println!(
-        "{label} ({factorization:?}): build cpu {:.2}s",
+        "{label} ({factorization:?}, kernel {:?}): build cpu {:.2}s",
+        s.kernel,
         cpu_seconds() - cpu
     );
     println!(

@@ -1,6 +1,7 @@
 //! The points of the local interpolants as a structure of arrays (`x`, `y`, `z`, coefficient),
-//! and the multiquadric sums over them, over fixed blocks of four points so that the
-//! square roots and divisions vectorize (packed SSE2, the x86-64 baseline).
+//! and the multiquadric sums over them, over fixed blocks of four points: the generic code
+//! of the portable kernel ([`Kernel::Portable`](crate::Kernel::Portable) off x86-64) and the
+//! reference the x86-64 kernels (`kernel/`) are tested against.
 
 use std::ops::Range;
 
@@ -60,34 +61,23 @@ impl Soa {
 /// SSE2 registers per block; one AVX register where enabled).
 const LANES: usize = 4;
 
-/// `s` as blocks of [`LANES`] values and the tail (what `slice::as_chunks` does from Rust
-/// 1.88; the workspace supports 1.85).
-#[inline(always)]
-fn blocks(s: &[f64]) -> (impl Iterator<Item = &[f64; LANES]>, &[f64]) {
-    let it = s.chunks_exact(LANES);
-    let tail = it.remainder();
-    (
-        it.map(|c| <&[f64; LANES]>::try_from(c).expect("chunks_exact yields LANES values")),
-        tail,
-    )
-}
-
 /// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`, `φ_k(x) = sqrt(|x - p_k|² + c2)`: deterministic (fixed
 /// order: lane `k mod 4` of the blocks, then the tail, then the lanes in order),
 /// allocation-free.
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 #[inline]
 pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
     let n = s.x.len();
     let (xs, ys, zs, ls) = (&s.x[..n], &s.y[..n], &s.z[..n], &s.l[..n]);
-    let (xb, xt) = blocks(xs);
-    let (yb, yt) = blocks(ys);
-    let (zb, zt) = blocks(zs);
-    let (lb, lt) = blocks(ls);
+    let (xb, xt) = xs.as_chunks::<LANES>();
+    let (yb, yt) = ys.as_chunks::<LANES>();
+    let (zb, zt) = zs.as_chunks::<LANES>();
+    let (lb, lt) = ls.as_chunks::<LANES>();
     let mut v = [0.0f64; LANES];
     let mut gx = [0.0f64; LANES];
     let mut gy = [0.0f64; LANES];
     let mut gz = [0.0f64; LANES];
-    for (((xb, yb), zb), lb) in xb.zip(yb).zip(zb).zip(lb) {
+    for (((xb, yb), zb), lb) in xb.iter().zip(yb).zip(zb).zip(lb) {
         let dx: [f64; LANES] = std::array::from_fn(|k| x[0] - xb[k]);
         let dy: [f64; LANES] = std::array::from_fn(|k| x[1] - yb[k]);
         let dz: [f64; LANES] = std::array::from_fn(|k| x[2] - zb[k]);
@@ -114,18 +104,19 @@ pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 
     (sum(v), [sum(gx), sum(gy), sum(gz)])
 }
 
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 /// `Σ λ_k φ_k(x)` alone (no division); the same terms in the same order as
 /// [`multiquadric`], so the value is bitwise the same.
 #[inline]
 pub(crate) fn multiquadric_value(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> f64 {
     let n = s.x.len();
     let (xs, ys, zs, ls) = (&s.x[..n], &s.y[..n], &s.z[..n], &s.l[..n]);
-    let (xb, xt) = blocks(xs);
-    let (yb, yt) = blocks(ys);
-    let (zb, zt) = blocks(zs);
-    let (lb, lt) = blocks(ls);
+    let (xb, xt) = xs.as_chunks::<LANES>();
+    let (yb, yt) = ys.as_chunks::<LANES>();
+    let (zb, zt) = zs.as_chunks::<LANES>();
+    let (lb, lt) = ls.as_chunks::<LANES>();
     let mut v = [0.0f64; LANES];
-    for (((xb, yb), zb), lb) in xb.zip(yb).zip(zb).zip(lb) {
+    for (((xb, yb), zb), lb) in xb.iter().zip(yb).zip(zb).zip(lb) {
         let dx: [f64; LANES] = std::array::from_fn(|k| x[0] - xb[k]);
         let dy: [f64; LANES] = std::array::from_fn(|k| x[1] - yb[k]);
         let dz: [f64; LANES] = std::array::from_fn(|k| x[2] - zb[k]);

@@ -1,8 +1,9 @@
 //! [`HardyRbf`]: Hardy's multiquadric interpolant over a small point set (the paper's §5),
 //! `H(x) = Σ λ_i sqrt(|x - p_i|² + c²) (+ a)`.
 
-use crate::block::{multiquadric, Soa};
+use crate::block::Soa;
 use crate::error::InterpError;
+use crate::kernel::Kernel;
 use crate::shepard::shepard;
 use crate::solve::{solve_checked, Factorization, SolveStatus};
 use faer::Mat;
@@ -262,7 +263,11 @@ impl ScalarField for HardyRbf {
             return shepard(&x, self.points.get(0..self.points.len()), f64::INFINITY)
                 .unwrap_or((self.offset, Vector3::zeros()));
         }
-        let (v, g) = multiquadric(&x, self.points.get(0..self.points.len()), self.c * self.c);
+        let (v, g) = Kernel::Portable.multiquadric(
+            &x,
+            self.points.get(0..self.points.len()),
+            self.c * self.c,
+        );
         (self.offset + v, Vector3::from(g))
     }
 }

@@ -132,13 +132,14 @@
 //!   memory-bound (3.5 M stored terms, 112 MB: the Morton order alone is 1.7× faster on it).
 //!   Built for x86-64-v3 (`RUSTFLAGS="-C target-cpu=x86-64-v3"`: AVX2, FMA) evaluation is
 //!   1.1–1.3× faster again; the default build stays at the x86-64 baseline.
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 mod block;
 mod bspline;
 pub mod error;
 pub mod hardy;
+mod kernel;
 mod locator;
 pub mod mpu;
 pub mod options;
@@ -151,6 +152,7 @@ pub mod stats;
 pub use bspline::bspline;
 pub use error::InterpError;
 pub use hardy::{HardyOptions, HardyRbf};
+pub use kernel::Kernel;
 pub use mpu::MpuField;
 pub use options::{LocalMethod, MpuOptions};
 pub use solve::{Factorization, SolveStatus};

@@ -1,10 +1,11 @@
 //! [`MpuField`]: local interpolants at octree interpolation nodes, blended by a partition of
 //! unity (the paper's §5, after MPU implicits).
 
-use crate::block::{multiquadric, multiquadric_value, Soa};
+use crate::block::Soa;
 use crate::bspline::weight;
 use crate::error::InterpError;
 use crate::hardy::{fit_local, HardyOptions};
+use crate::kernel::Kernel;
 use crate::locator::Locator;
 use crate::options::{LocalMethod, MpuOptions};
 use crate::placement::{dist2, place, CellKind, PlaceParams, Placement};
@@ -124,6 +125,7 @@ pub struct MpuField {
     locator: Locator,
     leaves: Vec<Leaf>,
     points: Soa,
+    kernel: Kernel,
     domain: Aabb,
     normalization: Normalization,
     stats: MpuStats,
@@ -311,6 +313,7 @@ impl MpuField {
             locator: Locator::default(),
             leaves: Vec::with_capacity(placement.leaves.len()),
             points: Soa::default(),
+            kernel: Kernel::Portable,
             domain,
             normalization: Normalization::identity(),
             stats: MpuStats::default(),
@@ -328,6 +331,14 @@ impl MpuField {
         field.stats.placement_time = placement_time;
         field.stats.fit_time = fit_time;
         field.stats.layout_time = layout_time;
+        let min_c2 = field
+            .leaves
+            .iter()
+            .filter(|l| !l.shepard)
+            .map(|l| l.c2)
+            .fold(f64::INFINITY, f64::min);
+        field.kernel = options.kernel.resolve_for(min_c2);
+        field.stats.kernel = field.kernel;
         Ok(field)
     }
 
@@ -514,7 +525,7 @@ impl MpuField {
         if leaf.shepard {
             shepard(x, pts, 2.0 * leaf.radius).unwrap_or((leaf.offset, Vector3::zeros()))
         } else {
-            let (v, g) = multiquadric(x, pts, leaf.c2);
+            let (v, g) = self.kernel.multiquadric(x, pts, leaf.c2);
             (leaf.offset + v, Vector3::from(g))
         }
     }
@@ -525,7 +536,7 @@ impl MpuField {
             self.local(leaf, x).0
         } else {
             let pts = self.points.get(leaf.start as usize..leaf.end as usize);
-            leaf.offset + multiquadric_value(x, pts, leaf.c2)
+            leaf.offset + self.kernel.multiquadric_value(x, pts, leaf.c2)
         }
     }
 

@@ -1,6 +1,7 @@
 //! [`MpuOptions`]: the choices of the blended field that `isoscatter_core::Params` does not
 //! hold (the paper's constants alpha, c, N and the minimum of 15 points are in `Params`).
 
+use crate::kernel::Kernel;
 use crate::solve::Factorization;
 use isoscatter_core::Aabb;
 
@@ -40,6 +41,10 @@ pub struct MpuOptions {
     /// `max_rbf_points` at this level is fitted with all its points (and counted as
     /// oversized): only points closer than about `2^-max_level` get there.
     pub max_level: u8,
+    /// The instructions that sum the multiquadric terms at evaluation. Default
+    /// [`Kernel::Auto`]: the fastest this CPU runs; [`Kernel::Portable`] gives the same
+    /// results on every machine running the same binary.
+    pub kernel: Kernel,
 }
 
 impl Default for MpuOptions {
@@ -51,6 +56,7 @@ impl Default for MpuOptions {
             solve_tolerance: 1e-9,
             domain: None,
             max_level: 40,
+            kernel: Kernel::Auto,
         }
     }
 }

@@ -86,6 +86,9 @@ pub struct MpuStats {
     pub fit_time: Duration,
     /// Time to lay out the evaluation hierarchy.
     pub layout_time: Duration,
+    /// The kernel that evaluates the local multiquadrics ([`MpuOptions::kernel`](crate::MpuOptions::kernel), resolved
+    /// for this CPU).
+    pub kernel: crate::Kernel,
 }
 
 impl MpuStats {

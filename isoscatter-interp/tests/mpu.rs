@@ -7,7 +7,7 @@ use isoscatter_core::{
     BinningGrid, HardyConstant, InWorld, Octree, Params, Point3, ScalarField, ScatteredData,
     Vector3,
 };
-use isoscatter_interp::{InterpError, LocalMethod, MpuField, MpuOptions};
+use isoscatter_interp::{InterpError, Kernel, LocalMethod, MpuField, MpuOptions};
 use proptest::prelude::*;
 
 fn smooth(p: &Point3) -> f64 {
@@ -52,11 +52,18 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
 
     #[test]
-    fn interpolates_random_points(n in 20usize..700, seed in 0u64..1000, nn in any::<bool>()) {
+    fn interpolates_random_points(
+        n in 20usize..700,
+        seed in 0u64..1000,
+        nn in any::<bool>(),
+        portable in any::<bool>(),
+    ) {
         let pts = uniform_cube(n, seed);
         let vals: Vec<f64> = pts.iter().map(smooth).collect();
         let c = if nn { HardyConstant::NearestNeighbour(0.815) } else { HardyConstant::Fixed(0.025) };
-        let e = interpolation_error(&pts, &vals, &MpuOptions::default(), &params_with(c));
+        let kernel = if portable { Kernel::Portable } else { Kernel::Auto };
+        let o = MpuOptions { kernel, ..MpuOptions::default() };
+        let e = interpolation_error(&pts, &vals, &o, &params_with(c));
         prop_assert!(e < 1e-6, "error {e}");
     }
 
@@ -373,6 +380,48 @@ fn accuracy_on_analytic_fields_20k() {
 #[test]
 fn accuracy_on_analytic_fields_200k() {
     accuracy(200_000, &MEASURED_200K);
+}
+
+/// The field with the fastest kernel of this CPU and with the portable one: the same field
+/// up to rounding, at random points of the binning-grid box and beyond it, value and
+/// gradient; the value alone is bitwise the value with the gradient for each kernel.
+#[test]
+fn kernels_give_the_same_field_up_to_rounding() {
+    let pts = clustered_cube(20_000, 4);
+    let vals: Vec<f64> = pts.iter().map(smooth).collect();
+    let build = |kernel| {
+        let o = MpuOptions {
+            kernel,
+            ..MpuOptions::default()
+        };
+        MpuField::from_unit_points(&pts, &vals, &Params::default(), &o).unwrap()
+    };
+    let (fast, portable) = (build(Kernel::Auto), build(Kernel::Portable));
+    assert_eq!(portable.stats().kernel, Kernel::Portable);
+    assert_eq!(fast.stats().kernel, Kernel::Auto.resolve());
+    if fast.stats().kernel == Kernel::Portable {
+        eprintln!("note: no faster kernel on this CPU; comparing the portable kernel with itself");
+    }
+    let mut r = Rng::new(8);
+    let mut b = *fast.domain();
+    b.min -= Vector3::repeat(0.1);
+    b.max += Vector3::repeat(0.1);
+    let (mut worst_v, mut worst_g) = (0.0f64, 0.0f64);
+    for _ in 0..20_000 {
+        let p = random_in(&b, &mut r);
+        let (v, g) = fast.value_and_gradient(&p);
+        let (pv, pg) = portable.value_and_gradient(&p);
+        worst_v = worst_v.max((v - pv).abs());
+        worst_g = worst_g.max((g - pg).norm() / pg.norm().max(1.0));
+        assert_eq!(fast.value(&p).to_bits(), v.to_bits());
+        assert_eq!(portable.value(&p).to_bits(), pv.to_bits());
+    }
+    // Measured on AVX-512 (Zen 4): 6.6e-10 in value, 2.0e-9 in gradient (value range 2.2):
+    // both kernels round each term within a few ulp, and the sums of the densest nodes
+    // cancel terms of about 1e5. Bounds with a 15x margin.
+    assert!(worst_v < 1e-8, "values differ by {worst_v:e}");
+    assert!(worst_g < 3e-8, "gradients differ by {worst_g:e} (relative)");
+    eprintln!("kernels differ by {worst_v:.2e} in value and {worst_g:.2e} in gradient");
 }
 
 #[test]

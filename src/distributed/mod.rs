@@ -71,7 +71,7 @@ use crate::Error;
 use isoscatter_contour::{run, ContourError, Sink, SinkError, Surface, SurfaceInfo};
 use isoscatter_contour::{SurfacePoint, Triangle};
 use isoscatter_core::{Params, ScatteredData};
-use isoscatter_interp::{MpuField, MpuOptions};
+use isoscatter_interp::MpuField;
 use isoscatter_mesh::stencil::Stencils;
 use mpi::topology::{Communicator, SimpleCommunicator};
 use mpi::traits::*;
@@ -176,11 +176,12 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     } = agree(&comm, "preprocessing", pre.map_err(pipeline))?;
     stats.timings.octree = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let field = MpuField::from_octree(&tree, data.values(), params, &MpuOptions::default())
+    let field = MpuField::from_octree(&tree, data.values(), params, &options.interpolant)
         .map_err(Error::from);
     let field = agree(&comm, "preprocessing", field.map_err(pipeline))?;
     stats.timings.local_rbf = t.elapsed().as_secs_f64();
     let local_rbfs = field.stats().local_count;
+    let kernel = format!("{:?}", field.stats().kernel);
     let t = Instant::now();
     let stencils = Stencils::new(&grid, &unit, data.values(), &field, params.stencil_width)
         .map_err(Error::from);
@@ -332,6 +333,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         data_points: data.len(),
         duplicates_merged: data.duplicates().merged,
         local_rbfs,
+        kernel,
         empty_cells: grid.interior_empty_count(),
         regularization_evaluations: stencils.regularization().evaluations(),
         binning_level: grid.level(),

@@ -16,7 +16,7 @@ fn norm(p: &Point3) -> [f64; 3] {
 fn face_sign(v: &[u32; 4], i: usize) -> (i32, [u32; 3]) {
     let f = [v[(i + 1) % 4], v[(i + 2) % 4], v[(i + 3) % 4]];
     // (i+1, i+2, i+3) mod 4 is the increasing order rotated: even for odd i, odd for even i.
-    let mut sign = if i % 2 == 0 { 1 } else { -1 };
+    let mut sign = if i.is_multiple_of(2) { 1 } else { -1 };
     let mut rot = 0;
     // Count slots whose cyclic order differs from increasing order.
     let slots = [(i + 1) % 4, (i + 2) % 4, (i + 3) % 4];

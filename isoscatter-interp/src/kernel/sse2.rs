@@ -1,0 +1,132 @@
+//! The portable kernel on x86-64: the blocked sums of `block.rs` written with SSE2 (the
+//! x86-64 baseline, so no detection is needed), two registers per block of four points.
+//! The same operations in the same order as the generic code, so **bitwise** its results,
+//! but packed whatever the optimizer decides (the generic code's packing came and went with
+//! inlining; measured: 1.5× slower when it went). The functions are `#[target_feature]`
+//! (SSE2) so that the intrinsics are safe to call; SSE2 is always there on x86-64; the loads
+//! are bounds-checked `_mm_set_pd`.
+
+use crate::block::SoaRef;
+use std::arch::x86_64::{
+    __m128d, _mm_add_pd, _mm_cvtsd_f64, _mm_div_pd, _mm_mul_pd, _mm_set1_pd, _mm_set_pd,
+    _mm_setzero_pd, _mm_sqrt_pd, _mm_sub_pd, _mm_unpackhi_pd,
+};
+
+/// `a[o], a[o + 1]` as one register (low lane first).
+#[inline]
+#[target_feature(enable = "sse2")]
+fn pair(a: &[f64; 4], o: usize) -> __m128d {
+    _mm_set_pd(a[o + 1], a[o])
+}
+
+/// The lanes of two registers, in order.
+#[inline]
+#[target_feature(enable = "sse2")]
+fn lanes(a: __m128d, b: __m128d) -> [f64; 4] {
+    [
+        _mm_cvtsd_f64(a),
+        _mm_cvtsd_f64(_mm_unpackhi_pd(a, a)),
+        _mm_cvtsd_f64(b),
+        _mm_cvtsd_f64(_mm_unpackhi_pd(b, b)),
+    ]
+}
+
+/// Two points' `x - p` per axis and `φ = sqrt(((dx² + dy²) + dz²) + c²)`.
+#[inline]
+#[target_feature(enable = "sse2")]
+fn terms(x: &[__m128d; 3], c2: __m128d, p: [__m128d; 3]) -> ([__m128d; 3], __m128d) {
+    let d = [
+        _mm_sub_pd(x[0], p[0]),
+        _mm_sub_pd(x[1], p[1]),
+        _mm_sub_pd(x[2], p[2]),
+    ];
+    let sq = |a: usize| _mm_mul_pd(d[a], d[a]);
+    let phi = _mm_sqrt_pd(_mm_add_pd(_mm_add_pd(_mm_add_pd(sq(0), sq(1)), sq(2)), c2));
+    (d, phi)
+}
+
+/// The points of `s` as blocks of four (x, y, z, λ) and the tail's length.
+type Blocks<'a> = (
+    &'a [[f64; 4]],
+    &'a [[f64; 4]],
+    &'a [[f64; 4]],
+    &'a [[f64; 4]],
+    usize,
+);
+
+/// `s` split into [`Blocks`].
+#[inline]
+fn blocks<'a>(s: &SoaRef<'a>) -> Blocks<'a> {
+    let n = s.x.len().min(s.y.len()).min(s.z.len()).min(s.l.len());
+    let (xb, xt) = s.x[..n].as_chunks::<4>();
+    (
+        xb,
+        s.y[..n].as_chunks::<4>().0,
+        s.z[..n].as_chunks::<4>().0,
+        s.l[..n].as_chunks::<4>().0,
+        xt.len(),
+    )
+}
+
+/// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`: bitwise [`crate::block::multiquadric`].
+#[inline]
+#[target_feature(enable = "sse2")]
+pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
+    let xv = x.map(|a| _mm_set1_pd(a));
+    let c2v = _mm_set1_pd(c2);
+    let mut v = [_mm_setzero_pd(); 2];
+    let mut g = [[_mm_setzero_pd(); 2]; 3];
+    let (xb, yb, zb, lb, tail) = blocks(&s);
+    for (((xb, yb), zb), lb) in xb.iter().zip(yb).zip(zb).zip(lb) {
+        for h in 0..2 {
+            let o = 2 * h;
+            let (d, phi) = terms(&xv, c2v, [pair(xb, o), pair(yb, o), pair(zb, o)]);
+            let l = pair(lb, o);
+            let q = _mm_div_pd(l, phi);
+            v[h] = _mm_add_pd(v[h], _mm_mul_pd(l, phi));
+            for a in 0..3 {
+                g[a][h] = _mm_add_pd(g[a][h], _mm_mul_pd(q, d[a]));
+            }
+        }
+    }
+    let mut v = lanes(v[0], v[1]);
+    let mut g = g.map(|ga| lanes(ga[0], ga[1]));
+    let full = 4 * xb.len();
+    for k in 0..tail {
+        let j = full + k;
+        let (dx, dy, dz) = (x[0] - s.x[j], x[1] - s.y[j], x[2] - s.z[j]);
+        let phi = (dx * dx + dy * dy + dz * dz + c2).sqrt();
+        let q = s.l[j] / phi;
+        v[k] += s.l[j] * phi;
+        g[0][k] += q * dx;
+        g[1][k] += q * dy;
+        g[2][k] += q * dz;
+    }
+    let sum = |a: [f64; 4]| (a[0] + a[1]) + (a[2] + a[3]);
+    (sum(v), g.map(sum))
+}
+
+/// `Σ λ_k φ_k(x)` alone: bitwise the value of [`multiquadric`].
+#[inline]
+#[target_feature(enable = "sse2")]
+pub(crate) fn multiquadric_value(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> f64 {
+    let xv = x.map(|a| _mm_set1_pd(a));
+    let c2v = _mm_set1_pd(c2);
+    let mut v = [_mm_setzero_pd(); 2];
+    let (xb, yb, zb, lb, tail) = blocks(&s);
+    for (((xb, yb), zb), lb) in xb.iter().zip(yb).zip(zb).zip(lb) {
+        for h in 0..2 {
+            let o = 2 * h;
+            let (_, phi) = terms(&xv, c2v, [pair(xb, o), pair(yb, o), pair(zb, o)]);
+            v[h] = _mm_add_pd(v[h], _mm_mul_pd(pair(lb, o), phi));
+        }
+    }
+    let mut v = lanes(v[0], v[1]);
+    let full = 4 * xb.len();
+    for k in 0..tail {
+        let j = full + k;
+        let (dx, dy, dz) = (x[0] - s.x[j], x[1] - s.y[j], x[2] - s.z[j]);
+        v[k] += s.l[j] * (dx * dx + dy * dy + dz * dz + c2).sqrt();
+    }
+    (v[0] + v[1]) + (v[2] + v[3])
+}
