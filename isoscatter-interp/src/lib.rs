@@ -17,6 +17,8 @@
 //! - [`MpuField::stats`]: node counts, size distribution, radius growths, solve outcomes and
 //!   fallbacks, build time split ([`MpuStats`]).
 //! - [`HardyRbf::fit`]: one local multiquadric interpolant.
+//! - [`Kernel`] ([`MpuOptions::kernel`]): the instructions that evaluate the field, detected
+//!   at run time by default; [`Kernel::Portable`] for the same bits on every machine.
 //!
 //! ## Example
 //! ```
@@ -121,17 +123,30 @@
 //! - Evaluation, value and gradient, random points of the binning-grid box: a point lies in
 //!   9.2 (uniform) / 9.9 (clustered) spheres, 454 / 586 multiquadric terms. The nodes are
 //!   found through a locator (per placement cell, the nodes whose sphere meets it: one
-//!   descent and a short list) and the terms are summed in blocks of four (packed square
-//!   roots and divisions). Same run, quiet machine (example `measure eval`, 10⁶ points in
-//!   random order), against the previous hierarchy walk and scalar sums: uniform 520–549 k/s
-//!   on 1 thread and **0.98–1.11 M/s on 2** (was 358–381 k/s and 0.73–0.76 M/s); clustered
-//!   340–370 k/s and 0.74–0.82 M/s (was 237–246 k/s and 0.51–0.52 M/s): 1.45–1.6×. Criterion
-//!   (`interp` bench, 2 threads, two quiet runs): uniform 0.77–0.84 M/s in random order and
-//!   1.11–1.21 M/s along the Morton curve (the contouring's order); clustered 0.58–0.83 M/s
-//!   random and 0.88–0.99 M/s along the curve. The clustered set in random order is
-//!   memory-bound (3.5 M stored terms, 112 MB: the Morton order alone is 1.7× faster on it).
-//!   Built for x86-64-v3 (`RUSTFLAGS="-C target-cpu=x86-64-v3"`: AVX2, FMA) evaluation is
-//!   1.1–1.3× faster again; the default build stays at the x86-64 baseline.
+//!   descent and a short list). The terms are summed by a [`Kernel`] chosen at run time from
+//!   the CPU: the portable one (SSE2 on x86-64, a square root and a division per term, which
+//!   the divider bounds), or AVX2+FMA / AVX-512 ones that take `1/sqrt` from the hardware
+//!   estimate and Newton steps (no square root, no division). Criterion (`interp` bench,
+//!   `evaluation` group, 200,000 points, 2 threads, medians; the machine is shared, so
+//!   ratios within one run):
+//!
+//!   | 2 threads, M/s            | portable  | AVX2      | AVX-512   |
+//!   |---------------------------|-----------|-----------|-----------|
+//!   | uniform, random order     | 0.85–1.01 | 1.02–1.38 | **1.57–1.99** |
+//!   | uniform, Morton order     | 1.27–1.40 | 1.55–2.02 | **2.38–2.50** |
+//!   | clustered, random order   | 0.56–0.78 | 0.66–0.91 | **0.95–1.36** |
+//!   | clustered, Morton order   | 0.78–0.81 | 1.50–1.51 | **2.17–2.21** |
+//!
+//!   (Two full runs; the clustered random case in three more runs of its own: portable 0.66 /
+//!   0.78 / 0.70, AVX-512 1.07 / 1.12 / 0.95. One full run met a neighbour loading memory and
+//!   gave 0.56 M/s for it, confidence interval 0.53–0.88: not in the table.) The Morton order
+//!   is the contouring's (stencil by stencil). The clustered set in random order is bound by
+//!   memory (3.5 M stored terms, 112 MB, 18.7 kB per evaluation): the kernel matters less
+//!   there than anywhere else. The development machine is an AMD EPYC (Zen 4), where `Auto`
+//!   picks AVX-512. Tried and dropped: prefetching the nodes' points before summing them (no
+//!   gain measurable through the noise), f32 point offsets (20 instead of 32 bytes per term, but
+//!   the interpolation error at the data points rose from 1e-13 to about 1e-7 with the fits
+//!   on the exact positions).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
