@@ -272,13 +272,19 @@ fn kernel_flag_reaches_the_interpolant_and_the_report() {
     let (portable, n_portable) = run("portable");
     assert_eq!(portable, "Portable");
     let (auto, n_auto) = run("auto");
-    assert!(["Portable", "Avx2", "Avx512"].contains(&auto.as_str()), "{auto}");
+    assert!(
+        ["Portable", "Avx2", "Avx512"].contains(&auto.as_str()),
+        "{auto}"
+    );
     // The kernels differ by rounding only: the same surface up to a handful of samples.
     let diff = n_portable.abs_diff(n_auto);
     assert!(diff * 100 <= n_portable, "{n_portable} vs {n_auto} points");
     let (code, _, err) = cli(&["extract", csv.to_str().unwrap(), "--kernel", "sse9"]);
     assert_eq!(code, 2);
-    assert!(err.contains("expected auto, portable, avx2 or avx512"), "{err}");
+    assert!(
+        err.contains("expected auto, portable, avx2 or avx512"),
+        "{err}"
+    );
 }
 
 #[test]
