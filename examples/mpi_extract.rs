@@ -17,10 +17,11 @@ use std::path::{Path, PathBuf};
 use clap::{Parser, Subcommand};
 use isoscatter::core::{datasets, Normalization, Params};
 use isoscatter::distributed::{self, DistributedError, DistributedReport};
+use isoscatter::interp::Kernel;
 use isoscatter::{Options, ScatteredData};
 use isoscatter_cli::cli::{self, DemoArgs, ExtractArgs, InputArgs, ParamArgs};
 use isoscatter_cli::input::read_points;
-use isoscatter_cli::output::PlySink;
+use isoscatter_cli::output::Precision;
 use isoscatter_cli::CliError;
 use mpi::traits::*;
 
@@ -54,6 +55,8 @@ struct Job {
     params: Params,
     report: Option<PathBuf>,
     threads: Option<usize>,
+    kernel: Kernel,
+    precision: Option<Precision>,
 }
 
 /// Runs the command line (public so that `tests/mpi.rs` can run it as its MPI program).
@@ -148,6 +151,8 @@ fn job(cmd: Command) -> Result<Job, Failure> {
                 params,
                 report: a.report,
                 threads: a.threads,
+                kernel: a.kernel,
+                precision: a.precision.fixed(),
             })
         }
         Command::Demo(a) => {
@@ -177,6 +182,8 @@ fn job(cmd: Command) -> Result<Job, Failure> {
                 params: Params::default(),
                 report: Some(a.output.join("report.json")),
                 threads: a.threads,
+                kernel: Kernel::Auto,
+                precision: None,
             })
         }
     }
@@ -193,13 +200,21 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
             .build_global()
             .map_err(|e| Failure::Other(format!("{n} threads: {e}")))?;
     }
-    let comments = vec![
-        format!("data {}", job.name),
-        format!("points {}", job.data.len()),
-    ];
-    let mut sink = PlySink::new(job.outputs.clone(), job.meshes.clone(), comments);
+    // the CLI's own sink (same header, same precision rule): byte-identical files
+    let mut sink = isoscatter_cli::pipeline::sink(&isoscatter_cli::pipeline::Job {
+        data: &job.data,
+        name: job.name.clone(),
+        isovalues: job.isovalues.clone(),
+        outputs: job.outputs.clone(),
+        meshes: job.meshes.clone(),
+        params: job.params.clone(),
+        progress: false,
+        kernel: job.kernel,
+        precision: job.precision,
+    });
     let mut opts = Options::default();
     opts.triangles = job.meshes.is_some();
+    opts.interpolant.kernel = job.kernel;
     let cpu0 = distributed::cpu::process_cpu_seconds();
     let out = distributed::extract_into(
         world,

@@ -13,6 +13,7 @@ use isoscatter::core::{
 use crate::error::CliError;
 use crate::info::DataInfo;
 use crate::input::{read_points, Format, ReadOptions};
+use crate::output::Precision;
 use crate::render::{parse_size, parse_view, render, ColorMode, RenderOptions};
 use crate::surface::SurfaceCloud;
 use crate::{pipeline, progress};
@@ -159,6 +160,11 @@ pub struct ExtractArgs {
     /// best one below it the CPU runs). The report says which one ran.
     #[arg(long, value_name = "KERNEL", default_value = "auto", value_parser = parse_kernel)]
     pub kernel: Kernel,
+    /// PLY property type of the outputs: auto (double only when float would move the points
+    /// by more than a tenth of the projection tolerance: data far from the origin relative to
+    /// their extent), float, or double.
+    #[arg(long, value_name = "TYPE", default_value = "auto")]
+    pub precision: PrecisionArg,
     /// Parameters.
     #[command(flatten)]
     pub params: ParamArgs,
@@ -326,6 +332,29 @@ pub fn parse_kernel(s: &str) -> Result<Kernel, String> {
         "avx2" => Ok(Kernel::Avx2),
         "avx512" => Ok(Kernel::Avx512),
         _ => Err(format!("`{s}`: expected auto, portable, avx2 or avx512")),
+    }
+}
+
+/// `--precision`: the PLY property type, or `auto`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum PrecisionArg {
+    /// `double` only where `float` would move the points by a tenth of the tolerance.
+    #[default]
+    Auto,
+    /// Always `float`.
+    Float,
+    /// Always `double`.
+    Double,
+}
+
+impl PrecisionArg {
+    /// The fixed precision asked for, or `None` for `auto`.
+    pub fn fixed(self) -> Option<Precision> {
+        match self {
+            PrecisionArg::Auto => None,
+            PrecisionArg::Float => Some(Precision::Float),
+            PrecisionArg::Double => Some(Precision::Double),
+        }
     }
 }
 
@@ -601,6 +630,7 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         params,
         progress: progress::enabled(o.quiet),
         kernel: a.kernel,
+        precision: a.precision.fixed(),
     };
     let outcome = with_threads(a.threads, || pipeline::run(&job))??;
     for m in &outcome.report.messages {
@@ -704,6 +734,7 @@ fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         params: Params::default(),
         progress: progress::enabled(o.quiet),
         kernel: Kernel::Auto,
+        precision: None,
     };
     let outcome = with_threads(a.threads, || pipeline::run(&job))??;
     let report = a.output.join("report.json");

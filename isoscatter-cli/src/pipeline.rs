@@ -8,7 +8,7 @@ use isoscatter::core::{Params, ScatteredData};
 use isoscatter::{Options, Progress, Report};
 
 use crate::error::CliError;
-use crate::output::PlySink;
+use crate::output::{PlySink, Precision};
 use crate::progress;
 
 /// One extraction: the data, the isovalues and where each surface goes.
@@ -30,6 +30,22 @@ pub struct Job<'a> {
     pub progress: bool,
     /// The interpolant's evaluation kernel.
     pub kernel: isoscatter::interp::Kernel,
+    /// The PLY property type; `None`: chosen from the data ([`Precision::for_bounds`] with
+    /// the projection tolerance).
+    pub precision: Option<Precision>,
+}
+
+impl Job<'_> {
+    /// The PLY property type of this job's outputs: the one asked for, or `double` when
+    /// `float` could move the points by more than a tenth of the projection tolerance.
+    pub fn precision(&self) -> Precision {
+        self.precision.unwrap_or_else(|| {
+            let b = self.data.bounds();
+            let norm = isoscatter::core::Normalization::fit(&b);
+            let tolerance = norm.length_to_world(self.params.newton_tol);
+            Precision::for_bounds(b.min.coords.into(), b.max.coords.into(), tolerance)
+        })
+    }
 }
 
 /// What an extraction produced.
@@ -47,14 +63,24 @@ pub struct Outcome {
     pub table1: String,
 }
 
+/// The PLY sink of `job`: its output paths, the header comments (data name, point count,
+/// precision) and the property type ([`Job::precision`]).
+pub fn sink(job: &Job<'_>) -> PlySink {
+    let precision = job.precision();
+    let comments = vec![
+        format!("data {}", job.name),
+        format!("points {}", job.data.len()),
+        format!("precision {}", precision.name()),
+    ];
+    PlySink::new(job.outputs.clone(), job.meshes.clone(), comments).with_precision(precision)
+}
+
 /// Runs the pipeline, streaming each isovalue's points into its PLY file.
 ///
 /// # Errors
 /// [`CliError::Pipeline`] with the failing stage's error (a sink's write error names the file).
 pub fn run(job: &Job<'_>) -> Result<Outcome, CliError> {
-    let mut comments = vec![format!("data {}", job.name)];
-    comments.push(format!("points {}", job.data.len()));
-    let mut sink = PlySink::new(job.outputs.clone(), job.meshes.clone(), comments);
+    let mut sink = sink(job);
     // the interpolant is built before the first stencil: a spinner until then
     let spin = progress::spinner(job.progress, "octree, local RBFs, regularization");
     let bar = progress::bar(false, 1, "stencils");

@@ -287,6 +287,61 @@ fn kernel_flag_reaches_the_interpolant_and_the_report() {
     );
 }
 
+/// Data far from the origin (a georeferenced survey, say): the outputs switch to `double` by
+/// themselves, and keep the surface where `float` would shift it by its rounding.
+#[test]
+fn outputs_far_from_the_origin_are_written_in_double() {
+    let d = dir("precision");
+    let data = datasets::Buckyball::new().sample(3000, 3);
+    let offset = 6.4e6;
+    let mut s = String::from("x,y,z,rho\n");
+    for (p, v) in data.positions().iter().zip(data.values()) {
+        s.push_str(&format!("{},{},{},{}\n", p.x + offset, p.y, p.z, v));
+    }
+    let csv = d.join("far.csv");
+    std::fs::write(&csv, s).unwrap();
+    let run = |precision: &str| {
+        let out = d.join(format!("far-{precision}.ply"));
+        let (code, _, err) = cli(&[
+            "extract",
+            csv.to_str().unwrap(),
+            "--columns",
+            "x,y,z,rho",
+            "--iso",
+            "0.5",
+            "-o",
+            out.to_str().unwrap(),
+            "--precision",
+            precision,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let bytes = std::fs::read(&out).unwrap();
+        let header = String::from_utf8_lossy(&bytes[..400]).into_owned();
+        let cloud = isoscatter_cli::surface::SurfaceCloud::read_ply(&out, "value").unwrap();
+        (header, cloud)
+    };
+    let (header, auto) = run("auto");
+    assert!(header.contains("property double x"), "{header}");
+    assert!(header.contains("comment precision double"), "{header}");
+    let (header, float) = run("float");
+    assert!(header.contains("property float x"), "{header}");
+    assert_eq!(auto.len(), float.len());
+    // the same points; float rounds x (about 6.4e6) to multiples of 0.5
+    let shift = auto
+        .positions
+        .iter()
+        .zip(&float.positions)
+        .map(|(a, b)| (a[0] - b[0]).abs())
+        .fold(0.0, f64::max);
+    assert!(shift > 0.01 && shift <= 0.25, "float moved x by {shift}");
+    let (code, _, err) = cli(&["extract", csv.to_str().unwrap(), "--precision", "half"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("possible values") && err.contains("half"),
+        "{err}"
+    );
+}
+
 #[test]
 fn extract_is_deterministic_across_thread_counts() {
     let d = dir("determinism");

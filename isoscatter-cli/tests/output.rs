@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use isoscatter_cli::input::read_ply_columns;
-use isoscatter_cli::output::{PlyPointWriter, SurfacePoint, PLY_PROPERTIES};
+use isoscatter_cli::output::{PlyPointWriter, Precision, SurfacePoint, PLY_PROPERTIES};
 use isoscatter_cli::render::{render, ColorMode, RenderOptions};
 use isoscatter_cli::surface::SurfaceCloud;
 
@@ -32,6 +32,54 @@ fn sphere(n: usize, r: f64) -> Vec<SurfacePoint> {
             }
         })
         .collect()
+}
+
+#[test]
+fn double_precision_round_trips_exactly_and_float_does_not_far_from_the_origin() {
+    let pts: Vec<SurfacePoint> = sphere(500, 2.0)
+        .into_iter()
+        .map(|mut p| {
+            p.position = p.position.map(|c| c + 6.4e6); // a UTM-like offset
+            p
+        })
+        .collect();
+    let mut worst = [0.0f64; 2];
+    for (k, precision) in [Precision::Float, Precision::Double]
+        .into_iter()
+        .enumerate()
+    {
+        let path = dir().join(format!("offset-{}.ply", precision.name()));
+        let mut w = PlyPointWriter::create_with(&path, &[], precision).unwrap();
+        for p in &pts {
+            w.push(p).unwrap();
+        }
+        assert_eq!(w.finish().unwrap(), 500);
+        let header = std::fs::read(&path).unwrap();
+        let header = String::from_utf8_lossy(&header[..300]);
+        assert!(
+            header.contains(&format!("property {} x", precision.name())),
+            "{header}"
+        );
+        let c = read_ply_columns(&path, &PLY_PROPERTIES).unwrap();
+        let x = c.columns[0].as_ref().unwrap();
+        for (i, p) in pts.iter().enumerate() {
+            worst[k] = worst[k].max((x[i] - p.position[0]).abs());
+        }
+    }
+    assert_eq!(worst[1], 0.0, "double is exact");
+    assert!(
+        worst[0] > 0.05,
+        "float rounds 6.4e6 to 0.5 units: {}",
+        worst[0]
+    );
+    // The automatic rule: double exactly when float could move points by a tenth of the
+    // tolerance.
+    let at = |o: f64| Precision::for_bounds([o - 1.0; 3], [o + 1.0; 3], 2e-5);
+    assert_eq!(at(0.0), Precision::Float);
+    assert_eq!(at(30.0), Precision::Float);
+    assert_eq!(at(40.0), Precision::Double); // 41 * 2^-24 = 2.4e-6 > 2e-6
+    assert_eq!(at(6.4e6), Precision::Double);
+    assert_eq!(at(f64::NAN), Precision::Float);
 }
 
 #[test]

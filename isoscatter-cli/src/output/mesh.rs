@@ -7,7 +7,7 @@
 use std::io::{self, Seek, SeekFrom, Write};
 use std::path::Path;
 
-use super::AtomicFile;
+use super::{AtomicFile, Precision};
 
 const COUNT_WIDTH: usize = 12;
 const BUFFER: usize = 1 << 20;
@@ -20,20 +20,33 @@ pub struct PlyMeshWriter {
     triangles: u64,
     vertex_count_at: u64,
     face_count_at: u64,
+    precision: Precision,
 }
 
 impl PlyMeshWriter {
-    /// Creates the (temporary) file for `path` and writes the header.
+    /// Creates the (temporary) file for `path` and writes the header (`float` coordinates).
     ///
     /// # Errors
     /// When the file cannot be created or written.
     pub fn create(path: &Path, comments: &[String]) -> io::Result<Self> {
+        Self::create_with(path, comments, Precision::Float)
+    }
+
+    /// As [`create`](Self::create), with coordinates of type `precision`.
+    ///
+    /// # Errors
+    /// When the file cannot be created or written.
+    pub fn create_with(path: &Path, comments: &[String], precision: Precision) -> io::Result<Self> {
         let mut file = AtomicFile::create(path)?;
         let mut h = super::ply::header_start(comments);
         h.push_str("element vertex ");
         let vertex_count_at = h.len() as u64;
         h.push_str(&"0".repeat(COUNT_WIDTH));
-        h.push_str("\nproperty float x\nproperty float y\nproperty float z\nelement face ");
+        h.push('\n');
+        for c in ["x", "y", "z"] {
+            h.push_str(&format!("property {} {c}\n", precision.name()));
+        }
+        h.push_str("element face ");
         let face_count_at = h.len() as u64;
         h.push_str(&"0".repeat(COUNT_WIDTH));
         h.push_str("\nproperty list uchar int vertex_indices\nend_header\n");
@@ -44,6 +57,7 @@ impl PlyMeshWriter {
             triangles: 0,
             vertex_count_at,
             face_count_at,
+            precision,
         })
     }
 
@@ -54,7 +68,7 @@ impl PlyMeshWriter {
     pub fn push(&mut self, t: &[[f64; 3]; 3]) -> io::Result<()> {
         for v in t {
             for c in v {
-                self.buf.extend_from_slice(&(*c as f32).to_le_bytes());
+                self.precision.put(&mut self.buf, *c);
             }
         }
         self.triangles += 1;

@@ -8,5 +8,5 @@ mod sink;
 
 pub use atomic::AtomicFile;
 pub use mesh::PlyMeshWriter;
-pub use ply::{PlyPointWriter, SurfacePoint, PLY_PROPERTIES};
+pub use ply::{PlyPointWriter, Precision, SurfacePoint, PLY_PROPERTIES};
 pub use sink::PlySink;

@@ -10,7 +10,53 @@ use std::path::Path;
 
 use super::AtomicFile;
 
-/// The vertex properties written, in order, each a little-endian `float`.
+/// The scalar type of the properties written: `float` (4 bytes, the default, what most
+/// viewers expect) or `double` (8 bytes: for coordinates far from the origin relative to the
+/// data's extent, where `float` would move the points by more than the projection tolerance).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Precision {
+    /// `float`: 24-bit significand.
+    #[default]
+    Float,
+    /// `double`: 53-bit significand.
+    Double,
+}
+
+impl Precision {
+    /// The PLY type name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::Float => "float",
+            Precision::Double => "double",
+        }
+    }
+
+    /// Appends `v` in this precision, little-endian.
+    #[inline]
+    pub(crate) fn put(self, buf: &mut Vec<u8>, v: f64) {
+        match self {
+            Precision::Float => buf.extend_from_slice(&(v as f32).to_le_bytes()),
+            Precision::Double => buf.extend_from_slice(&v.to_le_bytes()),
+        }
+    }
+
+    /// The precision a surface of data inside `[min, max]` needs: `Double` when rounding its
+    /// coordinates to `float` (relative error 2⁻²⁴ of the largest coordinate magnitude) could
+    /// exceed a tenth of `tolerance`, the projection tolerance in the data's units; `Float`
+    /// otherwise (and for non-finite input).
+    pub fn for_bounds(min: [f64; 3], max: [f64; 3], tolerance: f64) -> Precision {
+        let magnitude = min.iter().chain(&max).fold(0.0f64, |m, v| m.max(v.abs()));
+        if magnitude.is_finite() && tolerance > 0.0 && magnitude * 2f64.powi(-24) > 0.1 * tolerance
+        {
+            Precision::Double
+        } else {
+            Precision::Float
+        }
+    }
+}
+
+/// The vertex properties written, in order, each a little-endian `float` (or `double`,
+/// [`Precision`]).
 pub const PLY_PROPERTIES: [&str; 8] = ["x", "y", "z", "nx", "ny", "nz", "radius", "value"];
 
 /// Digits of the patched vertex count (up to 10^12 - 1 points).
@@ -49,15 +95,24 @@ pub struct PlyPointWriter {
     buf: Vec<u8>,
     count: u64,
     count_offset: u64,
+    precision: Precision,
 }
 
 impl PlyPointWriter {
     /// Creates the (temporary) file for `path` and writes the header; `comments` become
-    /// `comment` lines.
+    /// `comment` lines. Properties are `float`s.
     ///
     /// # Errors
     /// When the file cannot be created or written.
     pub fn create(path: &Path, comments: &[String]) -> io::Result<Self> {
+        Self::create_with(path, comments, Precision::Float)
+    }
+
+    /// As [`create`](Self::create), with properties of type `precision`.
+    ///
+    /// # Errors
+    /// When the file cannot be created or written.
+    pub fn create_with(path: &Path, comments: &[String], precision: Precision) -> io::Result<Self> {
         let mut file = AtomicFile::create(path)?;
         let mut h = header_start(comments);
         h.push_str("element vertex ");
@@ -65,7 +120,9 @@ impl PlyPointWriter {
         h.push_str(&"0".repeat(COUNT_WIDTH));
         h.push('\n');
         for p in PLY_PROPERTIES {
-            h.push_str("property float ");
+            h.push_str("property ");
+            h.push_str(precision.name());
+            h.push(' ');
             h.push_str(p);
             h.push('\n');
         }
@@ -76,6 +133,7 @@ impl PlyPointWriter {
             buf: Vec::with_capacity(BUFFER + 64),
             count: 0,
             count_offset,
+            precision,
         })
     }
 
@@ -95,7 +153,7 @@ impl PlyPointWriter {
             p.value,
         ];
         for v in vals {
-            self.buf.extend_from_slice(&(v as f32).to_le_bytes());
+            self.precision.put(&mut self.buf, v);
         }
         self.count += 1;
         if self.buf.len() >= BUFFER {

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use isoscatter::{Sink, SinkError, SurfaceInfo, SurfacePoint as Emitted, Triangle};
 
-use super::{PlyMeshWriter, PlyPointWriter, SurfacePoint};
+use super::{PlyMeshWriter, PlyPointWriter, Precision, SurfacePoint};
 
 /// Streams a multi-isovalue surface into one PLY file per isovalue.
 #[derive(Debug)]
@@ -18,6 +18,7 @@ pub struct PlySink {
     mesh_writers: Vec<Option<PlyMeshWriter>>,
     counts: Vec<u64>,
     triangle_counts: Vec<u64>,
+    precision: Precision,
 }
 
 impl PlySink {
@@ -33,7 +34,14 @@ impl PlySink {
             mesh_writers: Vec::new(),
             counts: Vec::new(),
             triangle_counts: Vec::new(),
+            precision: Precision::Float,
         }
+    }
+
+    /// The same sink writing its properties as `precision` (default `float`).
+    pub fn with_precision(mut self, precision: Precision) -> Self {
+        self.precision = precision;
+        self
     }
 
     /// Points written per isovalue (complete after [`Sink::finish`]).
@@ -72,15 +80,23 @@ impl Sink for PlySink {
         self.triangle_counts = vec![0; self.isovalues.len()];
         self.writers.clear();
         for (i, p) in self.points.iter().enumerate() {
-            let w = PlyPointWriter::create(p, &self.comments_for(self.isovalues[i]))
-                .map_err(|e| io_err(e, p))?;
+            let w = PlyPointWriter::create_with(
+                p,
+                &self.comments_for(self.isovalues[i]),
+                self.precision,
+            )
+            .map_err(|e| io_err(e, p))?;
             self.writers.push(Some(w));
         }
         self.mesh_writers.clear();
         if let Some(m) = &self.meshes {
             for (i, p) in m.iter().enumerate() {
-                let w = PlyMeshWriter::create(p, &self.comments_for(self.isovalues[i]))
-                    .map_err(|e| io_err(e, p))?;
+                let w = PlyMeshWriter::create_with(
+                    p,
+                    &self.comments_for(self.isovalues[i]),
+                    self.precision,
+                )
+                .map_err(|e| io_err(e, p))?;
                 self.mesh_writers.push(Some(w));
             }
         }
