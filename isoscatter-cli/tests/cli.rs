@@ -27,6 +27,23 @@ fn cli(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// `extract CSV --columns x,y,z,rho --iso 0.5 -o OUT` and `extra`: the exit code and stderr.
+fn extract_iso_half(csv: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> (i32, String) {
+    let mut args = vec![
+        "extract",
+        csv.to_str().unwrap(),
+        "--columns",
+        "x,y,z,rho",
+        "--iso",
+        "0.5",
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let (code, _, err) = cli(&args);
+    (code, err)
+}
+
 fn bucky_csv(d: &std::path::Path, n: usize) -> PathBuf {
     let data = datasets::Buckyball::new().sample(n, 3);
     let mut s = String::from("x,y,z,rho\n");
@@ -249,20 +266,11 @@ fn kernel_flag_reaches_the_interpolant_and_the_report() {
     let run = |k: &str| {
         let out = d.join(format!("{k}.ply"));
         let report = d.join(format!("{k}.json"));
-        let (code, _, err) = cli(&[
-            "extract",
-            csv.to_str().unwrap(),
-            "--columns",
-            "x,y,z,rho",
-            "--iso",
-            "0.5",
-            "-o",
-            out.to_str().unwrap(),
-            "--report",
-            report.to_str().unwrap(),
-            "--kernel",
-            k,
-        ]);
+        let (code, err) = extract_iso_half(
+            &csv,
+            &out,
+            &["--report", report.to_str().unwrap(), "--kernel", k],
+        );
         assert_eq!(code, 0, "{err}");
         let r: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
@@ -302,18 +310,7 @@ fn outputs_far_from_the_origin_are_written_in_double() {
     std::fs::write(&csv, s).unwrap();
     let run = |precision: &str| {
         let out = d.join(format!("far-{precision}.ply"));
-        let (code, _, err) = cli(&[
-            "extract",
-            csv.to_str().unwrap(),
-            "--columns",
-            "x,y,z,rho",
-            "--iso",
-            "0.5",
-            "-o",
-            out.to_str().unwrap(),
-            "--precision",
-            precision,
-        ]);
+        let (code, err) = extract_iso_half(&csv, &out, &["--precision", precision]);
         assert_eq!(code, 0, "{err}");
         let bytes = std::fs::read(&out).unwrap();
         let header = String::from_utf8_lossy(&bytes[..400]).into_owned();

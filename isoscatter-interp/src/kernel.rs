@@ -26,6 +26,35 @@ mod sse2;
 
 use crate::block::SoaRef;
 
+/// Calls the function `$f` of the module of kernel `$k` (resolved).
+macro_rules! dispatch {
+    ($k:expr, $f:ident($($arg:expr),*)) => {{
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[allow(unsafe_code)]
+            match $k {
+                Kernel::Avx512 => {
+                    debug_assert!(Kernel::detect().1);
+                    // SAFETY: a resolved `Avx512` means the CPU has AVX-512F (`resolve`).
+                    unsafe { avx512::$f($($arg),*) }
+                }
+                Kernel::Avx2 => {
+                    debug_assert!(Kernel::detect().0);
+                    // SAFETY: a resolved `Avx2` means the CPU has AVX2 and FMA (`resolve`).
+                    unsafe { avx2::$f($($arg),*) }
+                }
+                // SAFETY: SSE2 is part of the x86-64 baseline.
+                _ => unsafe { sse2::$f($($arg),*) },
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = $k;
+            crate::block::$f($($arg),*)
+        }
+    }};
+}
+
 /// The instructions that evaluate the local multiquadrics ([`MpuOptions::kernel`]).
 ///
 /// [`MpuOptions::kernel`]: crate::MpuOptions::kernel
@@ -93,55 +122,13 @@ impl Kernel {
     /// `Portable`.
     #[inline]
     pub(crate) fn multiquadric(self, x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[allow(unsafe_code)]
-            match self {
-                Kernel::Avx512 => {
-                    debug_assert!(Self::detect().1);
-                    // SAFETY: a resolved `Avx512` means the CPU has AVX-512F (`resolve`).
-                    unsafe { avx512::multiquadric(x, s, c2) }
-                }
-                Kernel::Avx2 => {
-                    debug_assert!(Self::detect().0);
-                    // SAFETY: a resolved `Avx2` means the CPU has AVX2 and FMA (`resolve`).
-                    unsafe { avx2::multiquadric(x, s, c2) }
-                }
-                // SAFETY: SSE2 is part of the x86-64 baseline.
-                _ => unsafe { sse2::multiquadric(x, s, c2) },
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            crate::block::multiquadric(x, s, c2)
-        }
+        dispatch!(self, multiquadric(x, s, c2))
     }
 
     /// `Σ λ_k φ_k(x)` alone: bitwise the value of [`multiquadric`](Self::multiquadric).
     #[inline]
     pub(crate) fn multiquadric_value(self, x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> f64 {
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[allow(unsafe_code)]
-            match self {
-                Kernel::Avx512 => {
-                    debug_assert!(Self::detect().1);
-                    // SAFETY: as in `multiquadric`.
-                    unsafe { avx512::multiquadric_value(x, s, c2) }
-                }
-                Kernel::Avx2 => {
-                    debug_assert!(Self::detect().0);
-                    // SAFETY: as in `multiquadric`.
-                    unsafe { avx2::multiquadric_value(x, s, c2) }
-                }
-                // SAFETY: as in `multiquadric`.
-                _ => unsafe { sse2::multiquadric_value(x, s, c2) },
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            crate::block::multiquadric_value(x, s, c2)
-        }
+        dispatch!(self, multiquadric_value(x, s, c2))
     }
 }
 
