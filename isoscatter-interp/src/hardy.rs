@@ -174,7 +174,7 @@ pub(crate) fn fit_local<const D: usize>(
 /// once and rescued by full-pivoting LU when needed; a system that still fails (coincident
 /// points, say) makes the interpolant a modified Shepard one of the same points
 /// ([`status`](Self::status) says [`SolveStatus::Fallback`]): it still interpolates, and never
-/// returns NaN. It evaluates with [`Kernel::Portable`](crate::Kernel::Portable) (the blended
+/// returns NaN. It evaluates with [`Kernel::Portable`] (the blended
 /// [`MpuField`](crate::MpuField) picks its kernel from the CPU).
 ///
 /// # Examples
