@@ -100,9 +100,11 @@ fn sum(a: __m256d) -> f64 {
         + (_mm_cvtsd_f64(hi) + _mm_cvtsd_f64(_mm_unpackhi_pd(hi, hi)))
 }
 
-/// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`, as [`crate::block::multiquadric`], `c2 ≥ MIN_C2`.
+/// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`, `c2 ≥ MIN_C2`; with `GRAD = false` the value alone (the
+/// gradient is zero), from the same operations, so bitwise the same value.
+#[inline]
 #[target_feature(enable = "avx2,fma")]
-pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
+fn sums<const GRAD: bool>(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
     let xv = [
         _mm256_set1_pd(x[0]),
         _mm256_set1_pd(x[1]),
@@ -115,27 +117,24 @@ pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 
         let (d, l, d2) = load(&xv, c2v, p, l);
         let r = rsqrt(d2);
         v = _mm256_fmadd_pd(l, _mm256_mul_pd(d2, r), v);
-        let q = _mm256_mul_pd(l, r);
-        for a in 0..3 {
-            g[a] = _mm256_fmadd_pd(q, d[a], g[a]);
+        if GRAD {
+            let q = _mm256_mul_pd(l, r);
+            for a in 0..3 {
+                g[a] = _mm256_fmadd_pd(q, d[a], g[a]);
+            }
         }
     });
     (sum(v), [sum(g[0]), sum(g[1]), sum(g[2])])
 }
 
-/// `Σ λ_k φ_k(x)` alone: the same operations as [`multiquadric`], so bitwise its value.
+/// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`, as [`crate::block::multiquadric`], `c2 ≥ MIN_C2`.
+#[target_feature(enable = "avx2,fma")]
+pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
+    sums::<true>(x, s, c2)
+}
+
+/// `Σ λ_k φ_k(x)` alone: bitwise the value of [`multiquadric`].
 #[target_feature(enable = "avx2,fma")]
 pub(crate) fn multiquadric_value(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> f64 {
-    let xv = [
-        _mm256_set1_pd(x[0]),
-        _mm256_set1_pd(x[1]),
-        _mm256_set1_pd(x[2]),
-    ];
-    let c2v = _mm256_set1_pd(c2);
-    let mut v = _mm256_setzero_pd();
-    for_each_block(&s, |p, l| {
-        let (_, l, d2) = load(&xv, c2v, p, l);
-        v = _mm256_fmadd_pd(l, _mm256_mul_pd(d2, rsqrt(d2)), v);
-    });
-    sum(v)
+    sums::<false>(x, s, c2).0
 }

@@ -80,9 +80,11 @@ fn norm2(d: &[__m512d; 3], c2: __m512d) -> __m512d {
     )
 }
 
-/// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`, as [`crate::block::multiquadric`].
+/// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`; with `GRAD = false` the value alone (the gradient is
+/// zero), from the same operations, so bitwise the same value.
+#[inline]
 #[target_feature(enable = "avx512f")]
-pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
+fn sums<const GRAD: bool>(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
     let xv = x.map(|a| _mm512_set1_pd(a));
     let c2v = _mm512_set1_pd(c2);
     let mut v = _mm512_setzero_pd();
@@ -93,9 +95,11 @@ pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 
         let d2 = norm2(&d, c2v);
         let r = rsqrt(d2);
         v = _mm512_fmadd_pd(l, _mm512_mul_pd(d2, r), v);
-        let q = _mm512_mul_pd(l, r);
-        for a in 0..3 {
-            g[a] = _mm512_fmadd_pd(q, d[a], g[a]);
+        if GRAD {
+            let q = _mm512_mul_pd(l, r);
+            for a in 0..3 {
+                g[a] = _mm512_fmadd_pd(q, d[a], g[a]);
+            }
         }
         i += LANES;
     }
@@ -105,19 +109,14 @@ pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 
     )
 }
 
-/// `Σ λ_k φ_k(x)` alone: the same operations as [`multiquadric`], so bitwise its value.
+/// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`, as [`crate::block::multiquadric`].
+#[target_feature(enable = "avx512f")]
+pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
+    sums::<true>(x, s, c2)
+}
+
+/// `Σ λ_k φ_k(x)` alone: bitwise the value of [`multiquadric`].
 #[target_feature(enable = "avx512f")]
 pub(crate) fn multiquadric_value(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> f64 {
-    let xv = x.map(|a| _mm512_set1_pd(a));
-    let c2v = _mm512_set1_pd(c2);
-    let mut v = _mm512_setzero_pd();
-    let mut i = 0;
-    while i < s.x.len() {
-        let (d, l) = load(&xv, &s, i);
-        let d2 = norm2(&d, c2v);
-        let r = rsqrt(d2);
-        v = _mm512_fmadd_pd(l, _mm512_mul_pd(d2, r), v);
-        i += LANES;
-    }
-    _mm512_reduce_add_pd(v)
+    sums::<false>(x, s, c2).0
 }

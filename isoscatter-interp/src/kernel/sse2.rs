@@ -68,10 +68,11 @@ fn blocks<'a>(s: &SoaRef<'a>) -> Blocks<'a> {
     )
 }
 
-/// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`: bitwise [`crate::block::multiquadric`].
+/// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`; with `GRAD = false` the value alone (the gradient is
+/// zero), from the same operations, so bitwise the same value.
 #[inline]
 #[target_feature(enable = "sse2")]
-pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
+fn sums<const GRAD: bool>(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
     let xv = x.map(|a| _mm_set1_pd(a));
     let c2v = _mm_set1_pd(c2);
     let mut v = [_mm_setzero_pd(); 2];
@@ -82,10 +83,12 @@ pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 
             let o = 2 * h;
             let (d, phi) = terms(&xv, c2v, [pair(xb, o), pair(yb, o), pair(zb, o)]);
             let l = pair(lb, o);
-            let q = _mm_div_pd(l, phi);
             v[h] = _mm_add_pd(v[h], _mm_mul_pd(l, phi));
-            for a in 0..3 {
-                g[a][h] = _mm_add_pd(g[a][h], _mm_mul_pd(q, d[a]));
+            if GRAD {
+                let q = _mm_div_pd(l, phi);
+                for a in 0..3 {
+                    g[a][h] = _mm_add_pd(g[a][h], _mm_mul_pd(q, d[a]));
+                }
             }
         }
     }
@@ -96,37 +99,28 @@ pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 
         let j = full + k;
         let (dx, dy, dz) = (x[0] - s.x[j], x[1] - s.y[j], x[2] - s.z[j]);
         let phi = (dx * dx + dy * dy + dz * dz + c2).sqrt();
-        let q = s.l[j] / phi;
         v[k] += s.l[j] * phi;
-        g[0][k] += q * dx;
-        g[1][k] += q * dy;
-        g[2][k] += q * dz;
+        if GRAD {
+            let q = s.l[j] / phi;
+            g[0][k] += q * dx;
+            g[1][k] += q * dy;
+            g[2][k] += q * dz;
+        }
     }
     let sum = |a: [f64; 4]| (a[0] + a[1]) + (a[2] + a[3]);
     (sum(v), g.map(sum))
+}
+
+/// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`: bitwise [`crate::block::multiquadric`].
+#[inline]
+#[target_feature(enable = "sse2")]
+pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
+    sums::<true>(x, s, c2)
 }
 
 /// `Σ λ_k φ_k(x)` alone: bitwise the value of [`multiquadric`].
 #[inline]
 #[target_feature(enable = "sse2")]
 pub(crate) fn multiquadric_value(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> f64 {
-    let xv = x.map(|a| _mm_set1_pd(a));
-    let c2v = _mm_set1_pd(c2);
-    let mut v = [_mm_setzero_pd(); 2];
-    let (xb, yb, zb, lb, tail) = blocks(&s);
-    for (((xb, yb), zb), lb) in xb.iter().zip(yb).zip(zb).zip(lb) {
-        for h in 0..2 {
-            let o = 2 * h;
-            let (_, phi) = terms(&xv, c2v, [pair(xb, o), pair(yb, o), pair(zb, o)]);
-            v[h] = _mm_add_pd(v[h], _mm_mul_pd(pair(lb, o), phi));
-        }
-    }
-    let mut v = lanes(v[0], v[1]);
-    let full = 4 * xb.len();
-    for k in 0..tail {
-        let j = full + k;
-        let (dx, dy, dz) = (x[0] - s.x[j], x[1] - s.y[j], x[2] - s.z[j]);
-        v[k] += s.l[j] * (dx * dx + dy * dy + dz * dz + c2).sqrt();
-    }
-    (v[0] + v[1]) + (v[2] + v[3])
+    sums::<false>(x, s, c2).0
 }
