@@ -34,8 +34,8 @@ fn bench(c: &mut Criterion) {
         });
     }
     let mut p = ContourParams::for_cell_size(1.0 / cells as f64);
-    p.triangles = true;
-    g.bench_function("gyroid_32^3_with_triangles", |b| {
+    p.mesh = true;
+    g.bench_function("gyroid_32^3_with_mesh", |b| {
         b.iter(|| {
             let mut s = Surface::new();
             run(

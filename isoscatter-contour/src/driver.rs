@@ -1,30 +1,40 @@
-//! The marching stencil (paper §6): stencils built, tetrahedrized, contoured and dropped one
-//! after another on each worker, in parallel, with the output in stencil order.
+//! The marching stencil (paper §6) and the surface on one global lattice, in two passes.
+//!
+//! 1. **Seeds** ([`crate::seeds`]): stencils are built, tetrahedrized, marched and dropped one
+//!    after another on each worker, in parallel; each gives the lattice cells where its
+//!    linear sheets, projected onto `F = iso`, meet the surface.
+//! 2. **Mesh** ([`crate::track`], [`crate::weld`]): each stencil's owned box is a *block* of
+//!    lattice cells. From the seeds in its reach, a block follows the surface over the
+//!    lattice and meshes the surface cells it owns; the blocks' meshes are welded by lattice
+//!    edge, in block order, into one indexed mesh per isovalue, streamed to the [`Sink`].
 //!
 //! # Determinism
-//! Stencils are processed in batches of consecutive ids; within a batch the workers take
-//! stencils in any order, but each stencil's output is computed by sequential code from its
-//! own data only and lands in the slot of its id, and the batch is handed to the sink in id
-//! order. The points, their order and their bytes therefore do not depend on the number of
+//! Both passes run in batches of consecutive ids; within a batch the workers take ids in any
+//! order, but each id's output is computed by sequential code from its own data only, lands
+//! in the slot of its id, and is merged (seeds: sorted; meshes: welded) in id order. The
+//! points, faces, their order and their bytes therefore do not depend on the number of
 //! threads (nor on the batch size).
 //!
 //! # Memory
-//! A worker holds one stencil's tetrahedrization (in a reused workspace); the driver holds
-//! one batch's output. Nothing else grows with the surface unless the sink keeps it.
+//! A worker holds one stencil's tetrahedrization or one block's node values (in reused
+//! workspaces); the driver holds one batch's output, the seed cells (8 bytes each, about
+//! two per lattice cell the surface crosses) and the weld's index of one layer of blocks.
+//! The surface itself is not held unless the sink keeps it.
 
-use crate::error::ContourError;
-use crate::marching::{march_tet, McTriangle};
+use crate::error::{ContourError, SinkError};
+use crate::lattice::Lattice;
 use crate::params::ContourParams;
-use crate::projection::project;
 use crate::report::ContourReport;
-use crate::sampling::{sample_triangle, OwnedBox};
-use crate::sink::{Sink, SurfaceInfo, SurfacePoint, Triangle};
+use crate::sampling::OwnedBox;
+use crate::seeds::{seed_stencil, SeedScratch};
+use crate::sink::{Sink, SurfaceInfo};
+use crate::track::{track_block, BlockOutput, CellRange, TrackJob, TrackScratch};
+use crate::weld::Welder;
 use isoscatter_core::{Aabb, Normalization, Point3, ScalarField};
 use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
 use isoscatter_mesh::MeshError;
 use rayon::prelude::*;
-use std::collections::HashMap;
-use std::ops::ControlFlow;
+use std::ops::{ControlFlow, Range};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -65,6 +75,13 @@ pub trait StencilSource: Sync {
     fn covered_box(&self) -> Option<Aabb> {
         covered_box(self)
     }
+    /// A bound on how far apart in id two stencils can be whose owned boxes are at most two
+    /// windows apart along every axis (for a plan of `cx × cy × cz` windows numbered `x`
+    /// fastest: `2 (cx cy + cx + 1)`). A part of the stencils is meshed from the seeds of the
+    /// stencils within this span; by default, all of them.
+    fn neighbour_span(&self) -> usize {
+        self.len()
+    }
     /// A fresh workspace.
     fn workspace(&self) -> Self::Workspace;
     /// Builds stencil `id` in `ws`, or returns `None` when no isosurface of `isovalues` can
@@ -90,6 +107,10 @@ impl<F: ScalarField> StencilSource for Stencils<'_, F> {
     fn owned_box(&self, id: usize) -> Aabb {
         self.plan().owned_box(id)
     }
+    fn neighbour_span(&self) -> usize {
+        let [cx, cy, _] = self.plan().counts();
+        2 * (cx * cy + cx + 1)
+    }
     fn workspace(&self) -> StencilWorkspace {
         StencilWorkspace::default()
     }
@@ -111,12 +132,14 @@ impl<F: ScalarField> StencilSource for Stencils<'_, F> {
     }
 }
 
-/// How far the run has come, given to the progress callback after each batch.
+/// How far the run has come, given to the progress callback after each batch. Both passes
+/// count: the seeding's stencils, then the meshing's blocks (one per stencil), so that
+/// `stencils_total` is twice the number of stencils.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Progress {
-    /// Stencils whose output reached the sink.
+    /// Stencils (first pass) plus blocks (second pass) done.
     pub stencils_done: usize,
-    /// Stencils in all.
+    /// Twice the stencils.
     pub stencils_total: usize,
     /// Points emitted so far.
     pub points: u64,
@@ -125,147 +148,20 @@ pub struct Progress {
 /// The progress callback: return [`ControlFlow::Break`] to cancel the run.
 pub type ProgressFn<'a> = dyn FnMut(&Progress) -> ControlFlow<()> + 'a;
 
-/// Per-worker scratch of the contouring (reused across stencils).
-#[derive(Debug, Default)]
-pub struct ContourScratch {
-    triangles: Vec<McTriangle>,
-    near: Vec<u32>,
-    projected: HashMap<(u32, u32), Option<Point3>>,
-}
-
-/// The output of one stencil (reused across batches).
-#[derive(Debug, Default)]
-pub struct StencilOutput {
-    /// The points, caller's coordinates.
-    pub points: Vec<SurfacePoint>,
-    /// The triangles (when asked for).
-    pub triangles: Vec<Triangle>,
-    /// The counts of this stencil.
-    pub report: ContourReport,
-    error: Option<MeshError>,
-}
-
-impl StencilOutput {
-    fn clear(&mut self, n_iso: usize) {
-        self.points.clear();
-        self.triangles.clear();
-        self.report = ContourReport {
-            points_per_isovalue: vec![0; n_iso],
-            ..ContourReport::default()
-        };
-        self.error = None;
-    }
-}
-
-/// Contours one stencil at every isovalue into `out` (appending): marching tetrahedra, lattice
-/// samples inside the owned box, Newton projection onto `field = iso` within `covered`, and
-/// the map back to the caller's coordinates by `to_world`.
-pub fn contour_stencil<F: ScalarField + ?Sized>(
-    view: &LocalMesh<'_>,
-    field: &F,
-    isovalues: &[f64],
-    params: &ContourParams,
-    covered: &Aabb,
-    to_world: &Normalization,
-    scratch: &mut ContourScratch,
-    out: &mut StencilOutput,
-) {
-    let owned = OwnedBox::new(view.owned, covered);
-    let rep = &mut out.report;
-    if rep.points_per_isovalue.len() < isovalues.len() {
-        rep.points_per_isovalue.resize(isovalues.len(), 0);
-    }
-    rep.stencils += 1;
-    rep.stencil_points += view.points.len() as u64;
-    rep.synthetic_points += view.synthetic as u64;
-    rep.max_stencil_points = rep.max_stencil_points.max(view.points.len() as u64);
-    rep.tets += view.tets.len() as u64;
-    // Only tetrahedra that touch the owned box can hold owned samples (a sample lies on a
-    // triangle inside its tetrahedron) or owned triangle centroids.
-    let ob = &owned.aabb;
-    scratch.near.clear();
-    for (t, tet) in view.tets.iter().enumerate() {
-        let touches = (0..3).all(|a| {
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            for &v in tet {
-                let x = view.points[v as usize][a];
-                lo = lo.min(x);
-                hi = hi.max(x);
-            }
-            hi >= ob.min[a] && lo <= ob.max[a]
-        });
-        if touches {
-            scratch.near.push(t as u32);
-        }
-    }
-    for (ii, &iso) in isovalues.iter().enumerate() {
-        let tris = &mut scratch.triangles;
-        tris.clear();
-        for &t in &scratch.near {
-            march_tet(&view.tets[t as usize], view.points, view.values, iso, tris);
-        }
-        rep.triangles += tris.len() as u64;
-        for tri in tris.iter() {
-            sample_triangle(&tri.vertices, params.spacing, &owned, |s| {
-                rep.samples += 1;
-                match project(field, iso, &s.position, covered, params) {
-                    Ok(p) => {
-                        rep.projected += 1;
-                        rep.newton_iterations += p.iterations as u64;
-                        rep.points_per_isovalue[ii] += 1;
-                        out.points.push(SurfacePoint {
-                            position: to_world.to_world(&p.position),
-                            normal: p.normal,
-                            radius: to_world.length_to_world(s.radius),
-                            iso: ii as u32,
-                        });
-                    }
-                    Err(r) => rep.dropped.add(r),
-                }
-            });
-        }
-        if params.triangles {
-            let cache = &mut scratch.projected;
-            cache.clear();
-            for tri in tris.iter() {
-                let c = Point3::from(
-                    (tri.vertices[0].coords + tri.vertices[1].coords + tri.vertices[2].coords)
-                        / 3.0,
-                );
-                if !owned.contains(&c) {
-                    continue;
-                }
-                let mut v = [Point3::origin(); 3];
-                let mut ok = true;
-                for k in 0..3 {
-                    let q = *cache.entry(tri.edges[k]).or_insert_with(|| {
-                        project(field, iso, &tri.vertices[k], covered, params)
-                            .ok()
-                            .map(|p| p.position)
-                    });
-                    match q {
-                        Some(q) => v[k] = to_world.to_world(&q),
-                        None => ok = false,
-                    }
-                }
-                if ok {
-                    rep.triangles_emitted += 1;
-                    out.triangles.push(Triangle {
-                        vertices: v,
-                        iso: ii as u32,
-                    });
-                } else {
-                    rep.triangles_dropped += 1;
-                }
-            }
-        }
-    }
-}
-
 /// Returns a workspace to its pool when a rayon job is done with it.
 struct Pooled<'p, W> {
     item: Option<W>,
     pool: &'p Mutex<Vec<W>>,
+}
+
+impl<'p, W> Pooled<'p, W> {
+    fn take(pool: &'p Mutex<Vec<W>>, make: impl FnOnce() -> W) -> Self {
+        let item = pool.lock().ok().and_then(|mut p| p.pop()).unwrap_or_else(make);
+        Self {
+            item: Some(item),
+            pool,
+        }
+    }
 }
 
 impl<W> Drop for Pooled<'_, W> {
@@ -292,16 +188,60 @@ pub fn covered_box<S: StencilSource + ?Sized>(source: &S) -> Option<Aabb> {
     b
 }
 
-/// Runs the marching stencil over `source`: contours every stencil at every isovalue with
-/// `field` (unit-cube coordinates, as the stencils), maps the points to the caller's
-/// coordinates by `to_world` and sends them to `sink` in stencil order. `progress` is called
-/// after each batch and may cancel.
+
+/// The lattice of a run: `params.spacing` over `params.domain` (or the covered box),
+/// clipped to the covered box (where the stencils and the field live).
+///
+/// # Errors
+/// [`ContourError::InvalidParameter`] when the lattice cannot be made.
+pub fn run_lattice(params: &ContourParams, covered: &Aabb) -> Result<Lattice, ContourError> {
+    let d = params.domain.unwrap_or(*covered);
+    let min = Point3::from([0, 1, 2].map(|a| d.min[a].max(covered.min[a])));
+    let max = Point3::from([0, 1, 2].map(|a| d.max[a].min(covered.max[a]).max(min[a])));
+    Lattice::new(Aabb::new(min, max), params.spacing).map_err(|e| {
+        ContourError::InvalidParameter {
+            name: "spacing",
+            value: params.spacing,
+            reason: match e {
+                crate::lattice::LatticeError::Invalid => "a positive number over a finite domain",
+                crate::lattice::LatticeError::TooFine { .. } => {
+                    "at most 1,048,574 lattice cells along each axis of the domain"
+                }
+            },
+        }
+    })
+}
+
+/// The cells block `id` owns and the cells its tracking may reach.
+fn block_cells(owned: &OwnedBox, lattice: &Lattice, reach: f64) -> (CellRange, CellRange) {
+    let b = &owned.aabb;
+    let o: CellRange = [0, 1, 2].map(|a| {
+        let lo = lattice.first_at_or_after(a, b.min[a]);
+        let hi = if owned.closed_max[a] {
+            lattice.cells[a] as u32
+        } else {
+            lattice.first_at_or_after(a, b.max[a])
+        };
+        lo..hi.max(lo)
+    });
+    let r: CellRange = [0, 1, 2].map(|a| {
+        let m = (reach * (b.max[a] - b.min[a]) / lattice.step[a]).ceil().max(1.0);
+        let m = m.min(lattice.cells[a] as f64) as u32;
+        o[a].start.saturating_sub(m)..(o[a].end + m).min(lattice.cells[a] as u32)
+    });
+    (o, r)
+}
+
+/// Runs the marching stencil over `source` and meshes `field = iso` on the global lattice
+/// for every isovalue: see the module docs. The points (the mesh's vertices, in the caller's
+/// coordinates by `to_world`) and, when `params.mesh`, the faces go to `sink` in block order.
+/// `progress` is called after each batch and may cancel.
 ///
 /// # Errors
 /// [`ContourError::InvalidParameter`] or [`ContourError::NonFiniteIsovalue`] before any work;
 /// [`ContourError::Mesh`] for the first stencil (in id order) that could not be built;
 /// [`ContourError::Sink`] when the sink fails; [`ContourError::Cancelled`] when `progress`
-/// breaks. The sink's output up to the error is complete stencils only.
+/// breaks. The sink's output up to the error is complete blocks only.
 pub fn run<S, F, K>(
     source: &S,
     field: &F,
@@ -309,7 +249,7 @@ pub fn run<S, F, K>(
     params: &ContourParams,
     to_world: &Normalization,
     sink: &mut K,
-    mut progress: Option<&mut ProgressFn<'_>>,
+    progress: Option<&mut ProgressFn<'_>>,
 ) -> Result<ContourReport, ContourError>
 where
     S: StencilSource + ?Sized,
@@ -318,55 +258,126 @@ where
 {
     let start = Instant::now();
     params.validate()?;
-    if let Some((index, &value)) = isovalues.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(ContourError::NonFiniteIsovalue { index, value });
-    }
+    check_isovalues(isovalues)?;
     let total = source.len();
-    let sink_err = |stencils_done, source| ContourError::Sink {
-        stencils_done,
-        source,
-    };
     sink.begin(&SurfaceInfo {
         isovalues: isovalues.to_vec(),
         stencils: total,
-        triangles: params.triangles,
+        mesh: params.mesh,
     })
     .map_err(|e| sink_err(0, e))?;
+    let mut welder = Welder::new(isovalues.len(), params.mesh);
+    let mut report = mesh_range(
+        source,
+        0..total,
+        field,
+        isovalues,
+        params,
+        to_world,
+        &mut |out: &BlockOutput, forget: Option<u32>| {
+            if let Some(z0) = forget {
+                welder.forget_below(z0);
+            }
+            welder.push(out, sink)
+        },
+        progress,
+    )?;
+    sink.finish().map_err(|e| sink_err(total, e))?;
+    finish_report(&mut report, &welder);
+    report.wall_seconds = start.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+/// Adds the weld's counts to `report`.
+pub fn finish_report(report: &mut ContourReport, welder: &Welder) {
+    report.points_per_isovalue = welder.counts().iter().map(|&c| c as u64).collect();
+    report.projected = report.points_per_isovalue.iter().sum();
+    report.unconverged_vertices = welder.unconverged;
+    report.boundary_edges = welder.boundary_edges;
+    report.peak_weld_vertices = welder.peak_held as u64;
+}
+
+fn check_isovalues(isovalues: &[f64]) -> Result<(), ContourError> {
+    if let Some((index, &value)) = isovalues.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(ContourError::NonFiniteIsovalue { index, value });
+    }
+    Ok(())
+}
+
+fn sink_err(stencils_done: usize, source: SinkError) -> ContourError {
+    ContourError::Sink {
+        stencils_done,
+        source,
+    }
+}
+
+/// The emit callback of [`mesh_range`]: a block's output, in block order, and the cell layer
+/// below which no later block can use a vertex (when the blocks come in layer order).
+pub type EmitFn<'a> = dyn FnMut(&BlockOutput, Option<u32>) -> Result<(), SinkError> + 'a;
+
+/// The two passes for the blocks `blocks` of `source` (a part of its stencils, or all): the
+/// seeds of the stencils within [`StencilSource::neighbour_span`] of the range, then the
+/// blocks' meshes, handed to `emit` in block order. Returns the counts (without the weld's:
+/// see [`finish_report`]). A distributed run calls it per rank, and welds on one rank.
+///
+/// # Errors
+/// As [`run`] (the sink's errors are `emit`'s).
+#[allow(clippy::too_many_arguments)]
+pub fn mesh_range<S, F>(
+    source: &S,
+    blocks: Range<usize>,
+    field: &F,
+    isovalues: &[f64],
+    params: &ContourParams,
+    to_world: &Normalization,
+    emit: &mut EmitFn<'_>,
+    mut progress: Option<&mut ProgressFn<'_>>,
+) -> Result<ContourReport, ContourError>
+where
+    S: StencilSource + ?Sized,
+    F: ScalarField + ?Sized,
+{
+    params.validate()?;
+    check_isovalues(isovalues)?;
+    let total = source.len();
     let mut report = ContourReport {
         points_per_isovalue: vec![0; isovalues.len()],
         ..ContourReport::default()
     };
     let Some(covered) = source.covered_box() else {
-        sink.finish().map_err(|e| sink_err(0, e))?;
-        report.wall_seconds = start.elapsed().as_secs_f64();
         return Ok(report);
     };
-    let pool: Mutex<Vec<(S::Workspace, ContourScratch)>> = Mutex::new(Vec::new());
-    let batch = params.batch_size.min(total.max(1));
-    let mut outputs: Vec<StencilOutput> = (0..batch).map(|_| StencilOutput::default()).collect();
-    let mut done = 0;
-    while done < total {
-        let n = batch.min(total - done);
-        let base = done;
-        outputs[..n].par_iter_mut().enumerate().for_each_init(
-            || {
-                let item = pool
-                    .lock()
-                    .ok()
-                    .and_then(|mut p| p.pop())
-                    .unwrap_or_else(|| (source.workspace(), ContourScratch::default()));
-                Pooled {
-                    item: Some(item),
-                    pool: &pool,
-                }
-            },
+    let lattice = run_lattice(params, &covered)?;
+    report.lattice_cells = lattice.cells;
+    report.lattice_step = lattice.max_step();
+    let blocks = blocks.start.min(total)..blocks.end.min(total);
+    let span = source.neighbour_span();
+    let stencils = blocks.start.saturating_sub(span)..(blocks.end + span).min(total);
+    let n_done = 2 * blocks.len();
+    let mut done;
+    let batch = params.batch_size.max(1);
+
+    // Pass 1: seeds.
+    let t_seed = Instant::now();
+    let pool: Mutex<Vec<(S::Workspace, SeedScratch)>> = Mutex::new(Vec::new());
+    let mut seed_out: Vec<SeedOutput> = (0..batch.min(stencils.len().max(1)))
+        .map(|_| SeedOutput::default())
+        .collect();
+    let mut seeds: Vec<(u32, u64)> = Vec::new();
+    let mut at = stencils.start;
+    while at < stencils.end {
+        let n = batch.min(stencils.end - at);
+        let base = at;
+        seed_out[..n].par_iter_mut().enumerate().for_each_init(
+            || Pooled::take(&pool, || (source.workspace(), SeedScratch::default())),
             |pooled, (slot, out)| {
                 let Some((ws, scratch)) = pooled.item.as_mut() else {
                     return;
                 };
                 out.clear(isovalues.len());
+                let id = base + slot;
                 let t0 = Instant::now();
-                match source.build(base + slot, ws, isovalues) {
+                match source.build(id, ws, isovalues) {
                     Ok(None) => {
                         out.report.stencils = 1;
                         out.report.stencils_skipped = 1;
@@ -374,8 +385,16 @@ where
                     }
                     Ok(Some(view)) => {
                         let t1 = Instant::now();
-                        contour_stencil(
-                            &view, field, isovalues, params, &covered, to_world, scratch, out,
+                        seed_stencil(
+                            &view,
+                            field,
+                            isovalues,
+                            params,
+                            &covered,
+                            &lattice,
+                            scratch,
+                            &mut out.seeds,
+                            &mut out.report,
                         );
                         out.report.build_seconds = (t1 - t0).as_secs_f64();
                         out.report.contour_seconds = t1.elapsed().as_secs_f64();
@@ -384,34 +403,124 @@ where
                 }
             },
         );
-        for (slot, out) in outputs[..n].iter_mut().enumerate() {
+        for (slot, out) in seed_out[..n].iter_mut().enumerate() {
             if let Some(e) = out.error.take() {
                 return Err(e.into());
             }
-            sink.points(&out.points)
-                .map_err(|e| sink_err(base + slot, e))?;
-            if params.triangles {
-                sink.triangles(&out.triangles)
-                    .map_err(|e| sink_err(base + slot, e))?;
+            let id = base + slot;
+            // Only the range's own stencils count (a neighbour's are another part's).
+            if blocks.contains(&id) {
+                report.merge_stencil(&out.report);
             }
-            report.merge_stencil(&out.report);
+            seeds.extend_from_slice(&out.seeds);
         }
+        at += n;
+        done = (at - stencils.start) * blocks.len() / stencils.len().max(1);
+        tick(&mut progress, done, n_done, 0)?;
+    }
+    drop(seed_out);
+    let mut per_iso: Vec<Vec<u64>> = vec![Vec::new(); isovalues.len()];
+    for (ii, c) in seeds.drain(..) {
+        per_iso[ii as usize].push(c);
+    }
+    drop(seeds);
+    for s in &mut per_iso {
+        s.par_sort_unstable();
+        s.dedup();
+        report.seeds += s.len() as u64;
+    }
+    report.seed_seconds = t_seed.elapsed().as_secs_f64();
+
+    // Pass 2: blocks.
+    let t_mesh = Instant::now();
+    done = n_done / 2;
+    let job = TrackJob {
+        field,
+        lattice: &lattice,
+        isovalues,
+        seeds: &per_iso,
+        tolerance: params.tolerance,
+        to_world,
+    };
+    let layout: Vec<(CellRange, CellRange)> = blocks
+        .clone()
+        .map(|id| block_cells(&OwnedBox::new(source.owned_box(id), &covered), &lattice, params.reach))
+        .collect();
+    let layered = layout.windows(2).all(|w| w[0].0[2].start <= w[1].0[2].start);
+    let tpool: Mutex<Vec<TrackScratch>> = Mutex::new(Vec::new());
+    let mut outs: Vec<BlockOutput> = (0..batch.min(blocks.len().max(1)))
+        .map(|_| BlockOutput::default())
+        .collect();
+    let mut points = 0u64;
+    let mut at = blocks.start;
+    while at < blocks.end {
+        let n = batch.min(blocks.end - at);
+        let base = at;
+        outs[..n].par_iter_mut().enumerate().for_each_init(
+            || Pooled::take(&tpool, TrackScratch::default),
+            |pooled, (slot, out)| {
+                let Some(scratch) = pooled.item.as_mut() else {
+                    return;
+                };
+                let id = base + slot;
+                let (owned, reach) = &layout[id - blocks.start];
+                let t0 = Instant::now();
+                track_block(&job, id, owned, reach, scratch, out);
+                out.seconds = t0.elapsed().as_secs_f64();
+            },
+        );
+        for (slot, out) in outs[..n].iter().enumerate() {
+            let id = base + slot;
+            let forget = layered.then(|| layout[id - blocks.start].0[2].start);
+            emit(out, forget).map_err(|e| sink_err(id, e))?;
+            report.merge_block(out);
+            points += out.vertices.len() as u64;
+        }
+        at += n;
         done += n;
-        if let Some(cb) = progress.as_deref_mut() {
-            let p = Progress {
+        tick(&mut progress, done, n_done, points)?;
+    }
+    report.mesh_seconds = t_mesh.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+fn tick(
+    progress: &mut Option<&mut ProgressFn<'_>>,
+    done: usize,
+    total: usize,
+    points: u64,
+) -> Result<(), ContourError> {
+    if let Some(cb) = progress.as_deref_mut() {
+        let p = Progress {
+            stencils_done: done,
+            stencils_total: total,
+            points,
+        };
+        if cb(&p).is_break() && done < total {
+            return Err(ContourError::Cancelled {
                 stencils_done: done,
                 stencils_total: total,
-                points: report.projected,
-            };
-            if cb(&p).is_break() && done < total {
-                return Err(ContourError::Cancelled {
-                    stencils_done: done,
-                    stencils_total: total,
-                });
-            }
+            });
         }
     }
-    sink.finish().map_err(|e| sink_err(total, e))?;
-    report.wall_seconds = start.elapsed().as_secs_f64();
-    Ok(report)
+    Ok(())
+}
+
+/// One stencil's seeds (reused across batches).
+#[derive(Debug, Default)]
+struct SeedOutput {
+    seeds: Vec<(u32, u64)>,
+    report: ContourReport,
+    error: Option<MeshError>,
+}
+
+impl SeedOutput {
+    fn clear(&mut self, n_iso: usize) {
+        self.seeds.clear();
+        self.report = ContourReport {
+            points_per_isovalue: vec![0; n_iso],
+            ..ContourReport::default()
+        };
+        self.error = None;
+    }
 }

@@ -104,6 +104,11 @@ impl StencilSource for KuhnStencils {
         )
     }
 
+    fn neighbour_span(&self) -> usize {
+        let [bx, by, _] = self.blocks;
+        2 * (bx * by + bx + 1)
+    }
+
     fn workspace(&self) -> KuhnWorkspace {
         KuhnWorkspace::default()
     }

@@ -62,23 +62,31 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod check;
 pub mod driver;
 pub mod error;
 pub mod kuhn;
+pub mod lattice;
 pub mod marching;
 pub mod params;
 pub mod plane;
 pub mod projection;
 pub mod report;
 pub mod sampling;
+pub mod seeds;
 pub mod sink;
+pub mod track;
+pub mod vertex;
+pub mod weld;
 
 pub use driver::{
-    contour_stencil, covered_box, run, LocalMesh, Progress, ProgressFn, StencilSource,
+    covered_box, finish_report, mesh_range, run, run_lattice, EmitFn, LocalMesh, Progress,
+    ProgressFn, StencilSource,
 };
 pub use error::{ContourError, SinkError};
 pub use kuhn::KuhnStencils;
 pub use params::ContourParams;
 pub use projection::DropReason;
 pub use report::{ContourReport, DropCounts};
-pub use sink::{Sink, Surface, SurfaceInfo, SurfacePoint, Triangle};
+pub use sink::{Face, Mesh, Sink, Surface, SurfaceInfo, SurfacePoint};
+pub use weld::Welder;

@@ -2,12 +2,17 @@
 
 use crate::error::ContourError;
 
-/// The default sample spacing as a fraction of the binning cell side: `h = cell / 3`.
+/// The default lattice step as a fraction of the binning cell side: `h = 2 cell / 3`.
 ///
-/// A 3×3×3 stencil's marching-tetrahedra triangles are about a cell across; at `cell / 3`
-/// each triangle receives a few samples, and the splats (radius ≈ `0.7 h` to `1.2 h`) cover
-/// the surface without holes. Halving `h` quadruples the samples (and the Newton work).
-pub const DEFAULT_SPACING_PER_CELL: f64 = 1.0 / 3.0;
+/// The mesh's vertices lie on the lattice's edges: about 4.5 per `h²` of surface (the 7 Kuhn
+/// edge directions), one every `0.47 h` on average, so that at `2 cell / 3` the surface gets
+/// about as many points as the paper's sampling of each triangle at `cell / 3`. Halving `h`
+/// quadruples the points (and the field evaluations).
+pub const DEFAULT_SPACING_PER_CELL: f64 = 2.0 / 3.0;
+
+/// The default reach of a block's tracking beyond its owned box, as a fraction of the box's
+/// side (about half a binning cell at the paper's stride).
+pub const DEFAULT_REACH: f64 = 0.25;
 
 /// The default projection tolerance, unit-cube units: every emitted point satisfies
 /// `|F(x) - iso| <= 1e-5 * |∇F(x)|`, a first-order distance of 1e-5 of the data's longest
@@ -31,14 +36,14 @@ pub const DEFAULT_MAX_ITERATIONS: u32 = 20;
 /// ```
 /// use isoscatter_contour::ContourParams;
 /// let p = ContourParams::for_cell_size(1.0 / 16.0);
-/// assert!((p.spacing - 1.0 / 48.0).abs() < 1e-15);
+/// assert!((p.spacing - 2.0 / 48.0).abs() < 1e-15);
 /// p.validate()?;
 /// # Ok::<(), isoscatter_contour::ContourError>(())
 /// ```
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 #[non_exhaustive]
 pub struct ContourParams {
-    /// Target spacing `h` of the surface samples (see [`crate::sampling`]).
+    /// The lattice step `h` the surface is meshed on (at most; see [`crate::lattice`]).
     pub spacing: f64,
     /// The projection's guarantee: an emitted point `x` satisfies
     /// `|F(x) - iso| <= tolerance * |∇F(x)|`; Newton stops at the first iterate that does
@@ -52,8 +57,19 @@ pub struct ContourParams {
     /// A sample meeting `|∇F| <= min_gradient` (or a non-finite value or gradient) is dropped
     /// as a vanishing gradient. Units: value per unit-cube length; default 0.
     pub min_gradient: f64,
-    /// Whether to also emit the marching-tetrahedra triangles with projected vertices.
-    pub triangles: bool,
+    /// Whether to send the mesh's faces to the sink (the points, its vertices, always go).
+    pub mesh: bool,
+    /// The box the surface is meshed in, unit-cube units: `None` for the covered box `T`;
+    /// the facade sets the data's bounding box (no surface is extrapolated beyond the data).
+    #[serde(skip)]
+    pub domain: Option<isoscatter_core::Aabb>,
+    /// How far beyond its owned box a block's surface tracking may go, as a fraction of the
+    /// box's side (at least one lattice cell): a piece of surface that enters the box from a
+    /// neighbour's side is found from the seeds on that side.
+    pub reach: f64,
+    /// Whether to seed also where `F` disagrees with linear interpolation inside a
+    /// tetrahedron (7 field values per tetrahedron near the isovalue; see [`crate::seeds`]).
+    pub nonlinear_seeds: bool,
     /// Stencils processed per batch (the order of output never depends on it; it bounds the
     /// memory held between the workers and the sink).
     pub batch_size: usize,
@@ -69,7 +85,10 @@ impl ContourParams {
             max_iterations: DEFAULT_MAX_ITERATIONS,
             max_travel: 2.0 * cell,
             min_gradient: 0.0,
-            triangles: false,
+            mesh: false,
+            domain: None,
+            reach: DEFAULT_REACH,
+            nonlinear_seeds: true,
             batch_size: 256,
         }
     }
@@ -101,6 +120,14 @@ impl ContourParams {
         }
         if !(self.min_gradient.is_finite() && self.min_gradient >= 0.0) {
             return bad("min_gradient", self.min_gradient, "a number >= 0");
+        }
+        if !(self.reach.is_finite() && (0.0..=1.0).contains(&self.reach)) {
+            return bad("reach", self.reach, "a number in [0, 1]");
+        }
+        if let Some(d) = &self.domain {
+            if !(0..3).all(|a| d.min[a].is_finite() && d.max[a].is_finite() && d.min[a] <= d.max[a]) {
+                return bad("domain", f64::NAN, "a finite, non-empty box");
+            }
         }
         if self.batch_size == 0 {
             return bad("batch_size", 0.0, "at least 1");

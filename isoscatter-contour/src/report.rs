@@ -56,26 +56,61 @@ pub struct ContourReport {
     /// Tetrahedra of all local tetrahedrizations.
     pub tets: u64,
     /// Marching-tetrahedra triangles (all isovalues) of the tetrahedra that touch their
-    /// stencil's owned box (the others cannot hold an owned sample and are skipped).
+    /// stencil's owned box: the linear sheets the seeds come from.
     pub triangles: u64,
-    /// Samples taken on the triangles inside the owned boxes.
+    /// Seed samples taken on those triangles inside the owned boxes.
     pub samples: u64,
-    /// Samples projected onto the surface and emitted.
-    pub projected: u64,
-    /// Samples dropped by the projection, by reason.
+    /// Seed samples whose projection failed, by reason (they give no projected seed; the
+    /// surface is still found from the others).
     pub dropped: DropCounts,
-    /// Newton steps taken by the emitted points.
+    /// Newton steps of the seed projections.
     pub newton_iterations: u64,
+    /// Field values checked against the linear interpolation (edge midpoints and centroids
+    /// of tetrahedra near the isovalue).
+    pub nonlinear_checks: u64,
+    /// Of those, where `F` lies on the other side of the isovalue (each gives seeds).
+    pub nonlinear_seeds: u64,
+    /// Distinct seed cells (all isovalues).
+    pub seeds: u64,
+    /// Lattice cells per axis.
+    pub lattice_cells: [usize; 3],
+    /// The lattice's largest cell side (unit-cube units).
+    pub lattice_step: f64,
+    /// Surface cells visited by the tracking (a cell near a block's side may be visited by
+    /// both neighbours).
+    pub cells_visited: u64,
+    /// Surface cells meshed (each by its one owner).
+    pub cells_meshed: u64,
+    /// Field values computed at lattice nodes.
+    pub node_evaluations: u64,
+    /// Field evaluations of the vertices' edge iterations.
+    pub vertex_evaluations: u64,
+    /// Points emitted: the mesh's vertices, each once.
+    pub projected: u64,
     /// Emitted points per isovalue.
     pub points_per_isovalue: Vec<u64>,
-    /// Triangles emitted with projected vertices (when asked for).
-    pub triangles_emitted: u64,
-    /// Triangles not emitted because a vertex could not be projected.
-    pub triangles_dropped: u64,
+    /// Triangles of the mesh (all isovalues; counted whether or not they were sent).
+    pub faces: u64,
+    /// Triangles per isovalue.
+    pub faces_per_isovalue: Vec<u64>,
+    /// Mesh edges on the domain's boundary, where the domain cuts the surface (the mesh's
+    /// only edges with one triangle).
+    pub boundary_edges: u64,
+    /// Vertices whose edge iteration did not meet the tolerance (emitted all the same, so
+    /// that the mesh stays closed; 0 unless the gradient vanishes on the surface).
+    pub unconverged_vertices: u64,
+    /// The most vertices the weld held at once.
+    pub peak_weld_vertices: u64,
     /// Time building stencils (filler values and tetrahedrizations), summed over workers.
     pub build_seconds: f64,
-    /// Time marching, sampling and projecting, summed over workers.
+    /// Time marching and projecting the seeds, summed over workers.
     pub contour_seconds: f64,
+    /// Time tracking and meshing the blocks, summed over workers.
+    pub track_seconds: f64,
+    /// Wall-clock time of the seeding pass.
+    pub seed_seconds: f64,
+    /// Wall-clock time of the meshing pass.
+    pub mesh_seconds: f64,
     /// Wall-clock time of the whole run.
     pub wall_seconds: f64,
 }
@@ -100,23 +135,52 @@ impl ContourReport {
         self.tets += o.tets;
         self.triangles += o.triangles;
         self.samples += o.samples;
-        self.projected += o.projected;
         self.dropped.merge(&o.dropped);
         self.newton_iterations += o.newton_iterations;
-        if self.points_per_isovalue.len() < o.points_per_isovalue.len() {
-            self.points_per_isovalue
-                .resize(o.points_per_isovalue.len(), 0);
-        }
-        for (a, b) in self
-            .points_per_isovalue
-            .iter_mut()
-            .zip(&o.points_per_isovalue)
-        {
-            *a += b;
-        }
-        self.triangles_emitted += o.triangles_emitted;
-        self.triangles_dropped += o.triangles_dropped;
+        self.nonlinear_checks += o.nonlinear_checks;
+        self.nonlinear_seeds += o.nonlinear_seeds;
         self.build_seconds += o.build_seconds;
         self.contour_seconds += o.contour_seconds;
+    }
+
+    pub(crate) fn merge_block(&mut self, o: &crate::track::BlockOutput) {
+        self.cells_visited += o.cells_visited;
+        self.cells_meshed += o.cells_meshed;
+        self.node_evaluations += o.node_evaluations;
+        self.vertex_evaluations += o.vertex_evaluations;
+        self.faces += o.faces.len() as u64;
+        for f in &o.faces {
+            let i = f.iso as usize;
+            if self.faces_per_isovalue.len() <= i {
+                self.faces_per_isovalue.resize(i + 1, 0);
+            }
+            self.faces_per_isovalue[i] += 1;
+        }
+        self.track_seconds += o.seconds;
+    }
+
+    /// Adds the counts of another part of the same run (a distributed run's ranks), in
+    /// part order; the weld's counts are set by the weld, not added.
+    pub fn merge_part(&mut self, o: &ContourReport) {
+        let weld = (
+            std::mem::take(&mut self.points_per_isovalue),
+            self.projected,
+        );
+        self.merge_stencil(o);
+        self.points_per_isovalue = weld.0;
+        self.projected = weld.1;
+        self.seeds += o.seeds;
+        self.cells_visited += o.cells_visited;
+        self.cells_meshed += o.cells_meshed;
+        self.node_evaluations += o.node_evaluations;
+        self.vertex_evaluations += o.vertex_evaluations;
+        self.faces += o.faces;
+        if self.faces_per_isovalue.len() < o.faces_per_isovalue.len() {
+            self.faces_per_isovalue.resize(o.faces_per_isovalue.len(), 0);
+        }
+        for (a, b) in self.faces_per_isovalue.iter_mut().zip(&o.faces_per_isovalue) {
+            *a += b;
+        }
+        self.track_seconds += o.track_seconds;
     }
 }

@@ -10,18 +10,21 @@ pub struct SurfacePoint {
     pub position: Point3,
     /// The unit normal: the gradient's direction, toward increasing value.
     pub normal: Vector3,
-    /// The splat radius for point-based rendering (see [`crate::sampling`]).
+    /// The splat radius for point-based rendering: the lattice step, within which of a
+    /// vertex every point of the mesh lies (see [`crate::track`]).
     pub radius: f64,
     /// Which isovalue (index into the list given to the driver).
     pub iso: u32,
 }
 
-/// A triangle of the initial approximation with its vertices projected onto the surface,
-/// in the caller's coordinates, oriented so that its normal points toward increasing value.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Triangle {
-    /// The projected vertices.
-    pub vertices: [Point3; 3],
+/// A triangle of the welded mesh of one isovalue: three indices into the points of that
+/// isovalue, counted in the order the sink received them (the first point of isovalue `iso`
+/// is index 0). Counterclockwise seen from the side of increasing value, so that its normal
+/// `(v1 − v0) × (v2 − v0)` points toward increasing value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Face {
+    /// The vertices: indices into this isovalue's points.
+    pub vertices: [u32; 3],
     /// Which isovalue.
     pub iso: u32,
 }
@@ -33,14 +36,15 @@ pub struct SurfaceInfo {
     pub isovalues: Vec<f64>,
     /// Number of stencils to come.
     pub stencils: usize,
-    /// Whether triangles will be sent.
-    pub triangles: bool,
+    /// Whether faces will be sent.
+    pub mesh: bool,
 }
 
-/// Receives the surface in a fixed order: [`begin`](Self::begin), then for each stencil in
-/// id order its points (and triangles), then [`finish`](Self::finish). The order and the
-/// values never depend on the number of threads. A sink that writes to disk keeps memory
-/// bounded however large the surface.
+/// Receives the surface in a fixed order: [`begin`](Self::begin), then for each block in id
+/// order its new points and then (when a mesh was asked for) its faces, whose indices refer
+/// only to points already received, then [`finish`](Self::finish). The order and the values
+/// never depend on the number of threads. A sink that writes to disk keeps memory bounded
+/// however large the surface.
 pub trait Sink {
     /// Called once before any output.
     ///
@@ -55,12 +59,12 @@ pub trait Sink {
     /// # Errors
     /// Whatever the sink cannot do; the driver stops and reports it.
     fn points(&mut self, points: &[SurfacePoint]) -> Result<(), SinkError>;
-    /// Receives the next triangles (only when they were asked for).
+    /// Receives the next faces (only when a mesh was asked for).
     ///
     /// # Errors
     /// Whatever the sink cannot do; the driver stops and reports it.
-    fn triangles(&mut self, triangles: &[Triangle]) -> Result<(), SinkError> {
-        let _ = triangles;
+    fn faces(&mut self, faces: &[Face]) -> Result<(), SinkError> {
+        let _ = faces;
         Ok(())
     }
     /// Called once after the last output (not after an error or a cancellation).
@@ -79,8 +83,8 @@ impl<S: Sink + ?Sized> Sink for &mut S {
     fn points(&mut self, points: &[SurfacePoint]) -> Result<(), SinkError> {
         (**self).points(points)
     }
-    fn triangles(&mut self, triangles: &[Triangle]) -> Result<(), SinkError> {
-        (**self).triangles(triangles)
+    fn faces(&mut self, faces: &[Face]) -> Result<(), SinkError> {
+        (**self).faces(faces)
     }
     fn finish(&mut self) -> Result<(), SinkError> {
         (**self).finish()
@@ -92,10 +96,20 @@ impl<S: Sink + ?Sized> Sink for &mut S {
 pub struct Surface {
     /// The isovalues (indexed by [`SurfacePoint::iso`]).
     pub isovalues: Vec<f64>,
-    /// The points, in stencil order.
+    /// The points (the mesh's vertices), in block order, all isovalues.
     pub points: Vec<SurfacePoint>,
-    /// The triangles with projected vertices (empty unless asked for).
-    pub triangles: Vec<Triangle>,
+    /// The faces (empty unless a mesh was asked for); their indices count the points of
+    /// their own isovalue ([`Surface::mesh`] resolves them).
+    pub faces: Vec<Face>,
+}
+
+/// One isovalue's indexed mesh, resolved from a [`Surface`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// The vertices.
+    pub vertices: Vec<SurfacePoint>,
+    /// The triangles, indices into `vertices`.
+    pub faces: Vec<[u32; 3]>,
 }
 
 impl Surface {
@@ -115,21 +129,33 @@ impl Surface {
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
     }
+    /// The indexed mesh of isovalue number `iso`.
+    pub fn mesh(&self, iso: u32) -> Mesh {
+        Mesh {
+            vertices: self.points_of(iso).copied().collect(),
+            faces: self
+                .faces
+                .iter()
+                .filter(|f| f.iso == iso)
+                .map(|f| f.vertices)
+                .collect(),
+        }
+    }
 }
 
 impl Sink for Surface {
     fn begin(&mut self, info: &SurfaceInfo) -> Result<(), SinkError> {
         self.isovalues = info.isovalues.clone();
         self.points.clear();
-        self.triangles.clear();
+        self.faces.clear();
         Ok(())
     }
     fn points(&mut self, points: &[SurfacePoint]) -> Result<(), SinkError> {
         self.points.extend_from_slice(points);
         Ok(())
     }
-    fn triangles(&mut self, triangles: &[Triangle]) -> Result<(), SinkError> {
-        self.triangles.extend_from_slice(triangles);
+    fn faces(&mut self, faces: &[Face]) -> Result<(), SinkError> {
+        self.faces.extend_from_slice(faces);
         Ok(())
     }
 }
