@@ -66,11 +66,12 @@ pub use isoscatter_mesh as mesh;
 pub use nalgebra;
 
 pub use isoscatter_contour::{
-    ContourParams, ContourReport, DropCounts, Progress, Sink, SinkError, Surface, SurfaceInfo,
-    SurfacePoint, Triangle,
+    ContourParams, ContourReport, DropCounts, Face, Mesh, Progress, Sink, SinkError, Surface,
+    SurfaceInfo, SurfacePoint,
 };
 pub use isoscatter_core::{
-    Aabb, BinningGrid, BinningRule, DataError, DuplicatePolicy, HardyConstant, InUnitCube, InWorld,
+    Aabb, BinningGrid, BinningRule, DataError, Domain, DuplicatePolicy, HardyConstant, InUnitCube,
+    InWorld,
     Normalization, Octree, Params, Point3, ScalarField, ScatteredData, Vector3,
 };
 pub use isoscatter_interp::{InterpError, MpuField};

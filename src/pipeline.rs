@@ -5,7 +5,8 @@ use crate::error::Error;
 use crate::report::{Report, Timings};
 use isoscatter_contour::{run, ContourParams, ProgressFn, Sink, Surface};
 use isoscatter_core::{
-    BinningGrid, InUnitCube, Normalization, Octree, Params, Point3, ScalarField, ScatteredData,
+    Aabb, BinningGrid, Domain, InUnitCube, Normalization, Octree, Params, Point3, ScalarField,
+    ScatteredData,
 };
 use isoscatter_interp::{MpuField, MpuOptions};
 use isoscatter_mesh::stencil::Stencils;
@@ -15,8 +16,9 @@ use std::time::Instant;
 #[derive(Default)]
 #[non_exhaustive]
 pub struct Options<'a> {
-    /// Also emit the marching-tetrahedra triangles with projected vertices.
-    pub triangles: bool,
+    /// Also send the mesh's faces (an indexed, welded triangle mesh whose vertices are the
+    /// points) to the sink.
+    pub mesh: bool,
     /// Called after each batch of stencils; return `ControlFlow::Break(())` to cancel.
     pub progress: Option<&'a mut ProgressFn<'a>>,
     /// Contour parameters replacing the ones derived from [`Params`] (spacing, tolerance,
@@ -31,7 +33,7 @@ pub struct Options<'a> {
 impl std::fmt::Debug for Options<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Options")
-            .field("triangles", &self.triangles)
+            .field("mesh", &self.mesh)
             .field("progress", &self.progress.is_some())
             .field("contour", &self.contour)
             .field("interpolant", &self.interpolant)
@@ -152,13 +154,15 @@ pub(crate) struct Prepared {
 
 /// The contour parameters of a run: `options` if given, else derived from the binning cell and
 /// `params` (spacing, Newton tolerance and iterations, a gradient floor a trillionth of the
-/// data's range per unit length); `triangles` added.
+/// data's range per unit length), the domain from `params.domain` (`unit`: the data's
+/// unit-cube positions); `mesh` added.
 pub(crate) fn contour_params(
     grid: &BinningGrid,
     data: &ScatteredData,
     params: &Params,
     contour: Option<ContourParams>,
-    triangles: bool,
+    mesh: bool,
+    unit: &[Point3],
 ) -> ContourParams {
     let (lo, hi) = data.value_range();
     let mut cp = contour.unwrap_or_else(|| {
@@ -172,8 +176,21 @@ pub(crate) fn contour_params(
         cp.min_gradient = 1e-12 * (hi - lo);
         cp
     });
-    cp.triangles |= triangles;
+    cp.mesh |= mesh;
+    if cp.domain.is_none() && params.domain == Domain::DataBox {
+        cp.domain = data_box(unit);
+    }
     cp
+}
+
+/// The bounding box of `unit` (exact: the same coordinates as the points).
+fn data_box(unit: &[Point3]) -> Option<Aabb> {
+    let first = unit.first()?;
+    let mut b = Aabb::new(*first, *first);
+    for p in unit {
+        b.grow(p);
+    }
+    Some(b)
 }
 
 /// One message per finite isovalue outside the data's range (its surface is empty).
@@ -220,7 +237,14 @@ impl Prepared {
         let t = Instant::now();
         let stencils = Stencils::new(grid, &self.unit, data.values(), field, params.stencil_width)?;
         let regularization = t.elapsed().as_secs_f64();
-        let cp = contour_params(grid, data, params, options.contour, options.triangles);
+        let cp = contour_params(
+            grid,
+            data,
+            params,
+            options.contour,
+            options.mesh,
+            &self.unit,
+        );
         let messages = range_messages(data, isovalues);
         let t = Instant::now();
         let contour = run(

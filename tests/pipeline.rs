@@ -168,21 +168,22 @@ fn a_user_field_is_used_for_projection() {
     let params = Params::default();
     let mut surf = Surface::new();
     let mut o = Options::default();
-    o.triangles = true;
+    o.mesh = true;
     let rep = extract_with_field(&data, &t, &[0.0], &params, &mut surf, o).unwrap();
     assert_eq!(rep.local_rbfs, 0);
-    assert!(surf.len() > 1000 && !surf.triangles.is_empty());
+    assert!(surf.len() > 1000 && !surf.faces.is_empty());
     // World span 3: the unit-cube tolerance is 3 × newton_tol in world units.
     for p in &surf.points {
         assert!(t.value(&p.position).abs() <= 3.0 * params.newton_tol * (1.0 + 1e-9));
     }
-    for tri in &surf.triangles {
-        for v in &tri.vertices {
-            assert!(t.value(v).abs() <= 3.0 * params.newton_tol * (1.0 + 1e-9));
-        }
-    }
-    // Over Delaunay stencils: no holes (20 000 true points each within 2h of an output
-    // point) and few near pairs (< 2 % of the points with a neighbour closer than h/10).
+    // The welded mesh over Delaunay stencils: a closed torus (Euler characteristic 0); the
+    // data's box [0.5, 3.5] × [-2.5, 0.5] × [-0.5, 1.5] (up to the sampling) holds it whole.
+    let mesh = surf.mesh(0);
+    let c = isoscatter::contour::check::check_mesh(&mesh, None);
+    assert!(c.is_watertight() && c.boundary_edges == 0, "{c:?}");
+    assert_eq!((c.components, c.euler), (1, 0), "{c:?}");
+    assert_eq!(isoscatter::contour::check::self_intersections(&mesh, 0.1), 0);
+    // No holes: 20 000 true points each within 2h of an output point; no point twice.
     let h = 3.0 * rep.spacing; // world units: the data's longest side is 3
     let pts: Vec<Point3> = surf.points.iter().map(|p| p.position).collect();
     let grid_of = |r: f64| {
@@ -230,15 +231,11 @@ fn a_user_field_is_used_for_projection() {
             "hole near {q:?}"
         );
     }
-    let close = pts
+    let twice = pts
         .iter()
-        .filter(|q| nearest(&gh, h, q, true) < 0.1 * h)
+        .filter(|q| nearest(&gh, h, q, true) == 0.0)
         .count();
-    eprintln!(
-        "torus over Delaunay stencils: {} points, {close} closer than h/10",
-        pts.len()
-    );
-    assert!((close as f64) < 0.02 * pts.len() as f64);
+    assert_eq!(twice, 0, "points emitted twice");
 }
 
 #[test]

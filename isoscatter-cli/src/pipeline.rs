@@ -102,7 +102,7 @@ pub fn run(job: &Job<'_>) -> Result<Outcome, CliError> {
         ControlFlow::Continue(())
     };
     let mut opts = Options::default();
-    opts.triangles = job.meshes.is_some();
+    opts.mesh = job.meshes.is_some();
     opts.progress = Some(&mut on_progress);
     opts.interpolant.kernel = job.kernel;
     let result = isoscatter::extract_into(job.data, &job.isovalues, &job.params, &mut sink, opts);

@@ -250,11 +250,10 @@ fn extract_several_isovalues_with_mesh_and_report() {
         let c = isoscatter_cli::input::read_ply_columns(&m, &["x"]).unwrap();
         let tris = r["outputs"][k]["triangles"].as_u64().unwrap();
         assert!(tris > 0);
-        assert_eq!(
-            c.count as u64,
-            3 * tris,
-            "a soup: three vertices per triangle"
-        );
+        // An indexed mesh: its vertices are the points, each once (a closed surface has
+        // about twice as many triangles as vertices).
+        assert_eq!(c.count, s.len(), "the mesh's vertices are the points");
+        assert!(tris as usize > c.count && (tris as usize) < 3 * c.count, "{tris} triangles");
         assert!(stdout.contains(&format!("surf-iso{iso}.ply")), "{stdout}");
     }
 }

@@ -9,12 +9,12 @@
 //! themselves, are the seeds: from any one of them the tracking follows the whole connected
 //! piece of the surface.
 //!
-//! The linear sheet can miss a piece of `F`'s surface inside a tetrahedron: where `F` at an
-//! edge midpoint or at the centroid lies on the other side of the isovalue than its vertices'
-//! linear interpolation says. Such tetrahedra (among those whose value range comes within
-//! its own width of the isovalue) are checked at those 7 points, and where `F` disagrees
-//! the point's cell, and the cell of the root of `F` between it and the opposite-signed
-//! vertex, become seeds too.
+//! The linear sheet can miss a piece of `F`'s surface near a tetrahedron it does not cross:
+//! where `F` at an edge midpoint or at the centroid lies on the other side of the isovalue
+//! than its vertices' linear interpolation says. Such tetrahedra (those whose value range
+//! comes within half its width of the isovalue without reaching it) are checked at those 7
+//! points, and where `F` disagrees the point's cell, and the cell of the root of `F` between
+//! it and the opposite-signed vertex, become seeds too.
 
 use crate::driver::LocalMesh;
 use crate::lattice::{self, Lattice};
@@ -71,8 +71,18 @@ pub fn seed_stencil<F: ScalarField + ?Sized>(
         }
     }
     let h = lattice.max_step();
+    // A stencil's seeds stay within its owned box grown by the box's side on every axis (a
+    // projection may travel up to `max_travel`): the blocks a stencil seeds are then its
+    // neighbours within two windows, which is what a part of the stencils
+    // (`StencilSource::neighbour_span`) relies on to see the same seeds as the whole.
+    let near = Aabb::new(
+        Point3::from([0, 1, 2].map(|a| ob.min[a] - (ob.max[a] - ob.min[a]))),
+        Point3::from([0, 1, 2].map(|a| ob.max[a] + (ob.max[a] - ob.min[a]))),
+    );
     let push = |ii: usize, p: &Point3, seeds: &mut Vec<(u32, u64)>| {
-        lattice.cells_at(p, |c| seeds.push((ii as u32, lattice::key(c))));
+        if near.contains(p) {
+            lattice.cells_at(p, |c| seeds.push((ii as u32, lattice::key(c))));
+        }
     };
     for (ii, &iso) in isovalues.iter().enumerate() {
         let tris = &mut scratch.triangles;
@@ -130,8 +140,12 @@ fn nonlinear_seeds<F: ScalarField + ?Sized>(
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
             (l.min(v), h.max(v))
         });
+    // Tetrahedra the linear sheet crosses are seeded by it (the tracking follows F's surface
+    // from there); the others are checked when the isovalue lies within half their value
+    // range beyond it, where F can bend across the isovalue between the vertices.
     let w = hi - lo;
-    if !(iso >= lo - w && iso <= hi + w) {
+    let straddles = lo < iso && iso <= hi;
+    if straddles || !(iso >= lo - 0.5 * w && iso <= hi + 0.5 * w) {
         return;
     }
     let mut check = |x: Point3, lin: f64, ends: &[usize]| {

@@ -61,4 +61,4 @@ pub use geometry::{Aabb, Point3, Vector3};
 pub use nalgebra;
 pub use normalize::Normalization;
 pub use octree::{Node, NodeId, Octree, MAX_DEPTH};
-pub use params::{HardyConstant, Params};
+pub use params::{Domain, HardyConstant, Params};

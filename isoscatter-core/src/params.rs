@@ -50,9 +50,27 @@ pub struct Params {
     pub binning: BinningRule,
     /// Width of a stencil in cells (paper: 3, stencils at stride `width - 1`).
     pub stencil_width: usize,
-    /// Target spacing of the surface samples; `None` ties it to the binning cell size
-    /// (see the contouring crate for the rule).
+    /// The step of the lattice the surface is meshed on, unit-cube units; `None` ties it to
+    /// the binning cell size (see the contouring crate for the rule).
     pub spacing: Option<f64>,
+    /// Where the surface is emitted: by default only inside the data's bounding box.
+    pub domain: Domain,
+}
+
+/// Where the surface is emitted.
+///
+/// The stencils cover a box `T` half a cell to a cell larger than the data's bounding box on
+/// every side (the paper's surrounding layer); there the interpolant is extrapolated, and its
+/// error is about ten times its error inside (measured on the analogs), so by default the
+/// surface stops at the data's box.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub enum Domain {
+    /// The data's bounding box (the default): no surface beyond the data's extent.
+    #[default]
+    DataBox,
+    /// The whole covered box `T` (the paper's extent, with the extrapolated layer).
+    CoveredBox,
 }
 
 impl Default for Params {
@@ -82,6 +100,7 @@ impl Params {
             binning: BinningRule::default(),
             stencil_width: 3,
             spacing: None,
+            domain: Domain::DataBox,
         }
     }
 

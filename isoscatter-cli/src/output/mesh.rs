@@ -1,22 +1,41 @@
-//! [`PlyMeshWriter`]: the projected triangle soup as a binary little-endian PLY, streamed.
+//! [`PlyMeshWriter`]: an indexed triangle mesh as a binary little-endian PLY, streamed.
 //!
-//! Vertices are written as triangles come (three per triangle, not shared: a soup); the faces
-//! `(3i, 3i + 1, 3i + 2)` follow from the count alone and are appended at the end, and both
-//! counts in the header are fixed-width fields patched then.
+//! Vertices (with normal, splat radius and value, as the point files) are written to the
+//! file as they come; faces are written to a second temporary file beside it and appended
+//! when the mesh is complete (a PLY file holds all vertices before all faces), so neither is
+//! held in memory. Both counts in the header are fixed-width fields patched at the end.
 
 use std::io::{self, Seek, SeekFrom, Write};
 use std::path::Path;
 
-use super::{AtomicFile, Precision};
+use super::ply::PLY_PROPERTIES;
+use super::{AtomicFile, Precision, SurfacePoint};
 
 const COUNT_WIDTH: usize = 12;
 const BUFFER: usize = 1 << 20;
 
-/// Writes triangles (three vertices each) to a binary PLY with `vertex` and `face` elements.
+/// Writes an indexed triangle mesh to a binary PLY with `vertex` and `face` elements.
+///
+/// # Examples
+/// ```
+/// use isoscatter_cli::output::{PlyMeshWriter, SurfacePoint};
+/// let path = std::env::temp_dir().join("isoscatter-doc-mesh.ply");
+/// let mut w = PlyMeshWriter::create(&path, &[])?;
+/// for x in [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+///     w.push_vertex(&SurfacePoint { position: x, normal: [0.0, 0.0, 1.0], radius: 0.1, value: 0.5 })?;
+/// }
+/// w.push_face([0, 1, 2])?;
+/// assert_eq!(w.finish()?, (3, 1));
+/// # std::fs::remove_file(&path)?;
+/// # Ok::<(), std::io::Error>(())
+/// ```
 #[derive(Debug)]
 pub struct PlyMeshWriter {
     file: AtomicFile,
+    faces: SideFile,
     buf: Vec<u8>,
+    face_buf: Vec<u8>,
+    vertices: u64,
     triangles: u64,
     vertex_count_at: u64,
     face_count_at: u64,
@@ -24,26 +43,27 @@ pub struct PlyMeshWriter {
 }
 
 impl PlyMeshWriter {
-    /// Creates the (temporary) file for `path` and writes the header (`float` coordinates).
+    /// Creates the (temporary) files for `path` and writes the header (`float` properties).
     ///
     /// # Errors
-    /// When the file cannot be created or written.
+    /// When the files cannot be created or written.
     pub fn create(path: &Path, comments: &[String]) -> io::Result<Self> {
         Self::create_with(path, comments, Precision::Float)
     }
 
-    /// As [`create`](Self::create), with coordinates of type `precision`.
+    /// As [`create`](Self::create), with properties of type `precision`.
     ///
     /// # Errors
-    /// When the file cannot be created or written.
+    /// When the files cannot be created or written.
     pub fn create_with(path: &Path, comments: &[String], precision: Precision) -> io::Result<Self> {
         let mut file = AtomicFile::create(path)?;
+        let faces = SideFile::create(file.tmp_path())?;
         let mut h = super::ply::header_start(comments);
         h.push_str("element vertex ");
         let vertex_count_at = h.len() as u64;
         h.push_str(&"0".repeat(COUNT_WIDTH));
         h.push('\n');
-        for c in ["x", "y", "z"] {
+        for c in PLY_PROPERTIES {
             h.push_str(&format!("property {} {c}\n", precision.name()));
         }
         h.push_str("element face ");
@@ -53,7 +73,10 @@ impl PlyMeshWriter {
         file.file().write_all(h.as_bytes())?;
         Ok(Self {
             file,
+            faces,
             buf: Vec::with_capacity(BUFFER + 64),
+            face_buf: Vec::with_capacity(BUFFER + 16),
+            vertices: 0,
             triangles: 0,
             vertex_count_at,
             face_count_at,
@@ -61,20 +84,37 @@ impl PlyMeshWriter {
         })
     }
 
-    /// Appends one triangle.
+    /// Appends one vertex (its index is the number of vertices before it).
     ///
     /// # Errors
     /// When writing fails.
-    pub fn push(&mut self, t: &[[f64; 3]; 3]) -> io::Result<()> {
-        for v in t {
-            for c in v {
-                self.precision.put(&mut self.buf, *c);
-            }
+    pub fn push_vertex(&mut self, p: &SurfacePoint) -> io::Result<()> {
+        for v in p.position.iter().chain(&p.normal).chain([&p.radius, &p.value]) {
+            self.precision.put(&mut self.buf, *v);
         }
-        self.triangles += 1;
+        self.vertices += 1;
         if self.buf.len() >= BUFFER {
             self.file.file().write_all(&self.buf)?;
             self.buf.clear();
+        }
+        Ok(())
+    }
+
+    /// Appends one triangle (vertex indices, counterclockwise seen from its normal's side).
+    ///
+    /// # Errors
+    /// When writing fails, or an index does not fit a PLY `int`.
+    pub fn push_face(&mut self, f: [u32; 3]) -> io::Result<()> {
+        self.face_buf.push(3);
+        for i in f {
+            let i = i32::try_from(i)
+                .map_err(|_| io::Error::other("a vertex index does not fit a PLY int"))?;
+            self.face_buf.extend_from_slice(&i.to_le_bytes());
+        }
+        self.triangles += 1;
+        if self.face_buf.len() >= BUFFER {
+            self.faces.file.write_all(&self.face_buf)?;
+            self.face_buf.clear();
         }
         Ok(())
     }
@@ -84,34 +124,55 @@ impl PlyMeshWriter {
         self.triangles
     }
 
-    /// Writes the faces, patches the counts and renames the file onto its destination.
-    /// Returns the number of triangles.
+    /// Appends the faces, patches the counts and renames the file onto its destination.
+    /// Returns the numbers of vertices and triangles.
     ///
     /// # Errors
-    /// When writing fails, or the vertex indices would not fit a PLY `int`.
-    pub fn finish(mut self) -> io::Result<u64> {
-        let n = self.triangles;
-        if 3 * n > i32::MAX as u64 {
-            return Err(io::Error::other("too many triangles for one PLY file"));
-        }
-        for i in 0..n as i32 {
-            self.buf.push(3);
-            for k in 0..3 {
-                self.buf.extend_from_slice(&(3 * i + k).to_le_bytes());
-            }
-            if self.buf.len() >= BUFFER {
-                self.file.file().write_all(&self.buf)?;
-                self.buf.clear();
-            }
-        }
+    /// When writing fails.
+    pub fn finish(mut self) -> io::Result<(u64, u64)> {
         let f = self.file.file();
         f.write_all(&self.buf)?;
+        let side = &mut self.faces.file;
+        side.write_all(&self.face_buf)?;
+        side.flush()?;
+        side.seek(SeekFrom::Start(0))?;
+        let f = self.file.file();
+        io::copy(&mut self.faces.file, f)?;
         f.seek(SeekFrom::Start(self.vertex_count_at))?;
-        f.write_all(format!("{:0w$}", 3 * n, w = COUNT_WIDTH).as_bytes())?;
+        f.write_all(format!("{:0w$}", self.vertices, w = COUNT_WIDTH).as_bytes())?;
         f.seek(SeekFrom::Start(self.face_count_at))?;
-        f.write_all(format!("{:0w$}", n, w = COUNT_WIDTH).as_bytes())?;
+        f.write_all(format!("{:0w$}", self.triangles, w = COUNT_WIDTH).as_bytes())?;
         f.seek(SeekFrom::End(0))?;
         self.file.commit()?;
-        Ok(n)
+        Ok((self.vertices, self.triangles))
+    }
+}
+
+/// The faces' temporary file (`<temporary name>.faces`), read back at the end and removed
+/// whatever happens.
+#[derive(Debug)]
+struct SideFile {
+    file: std::fs::File,
+    path: std::path::PathBuf,
+}
+
+impl SideFile {
+    fn create(beside: &Path) -> io::Result<Self> {
+        let mut p = beside.as_os_str().to_owned();
+        p.push(".faces");
+        let path = std::path::PathBuf::from(p);
+        let file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&path)?;
+        Ok(Self { file, path })
+    }
+}
+
+impl Drop for SideFile {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
     }
 }

@@ -1,9 +1,10 @@
 //! [`PlySink`]: the pipeline's [`Sink`] that streams each isovalue's points (and, if asked,
-//! its projected triangles) into its own PLY file as the stencils are processed.
+//! its welded mesh: the same points as vertices, and the faces) into its own PLY files as the
+//! blocks are processed.
 
 use std::path::PathBuf;
 
-use isoscatter::{Sink, SinkError, SurfaceInfo, SurfacePoint as Emitted, Triangle};
+use isoscatter::{Face, Sink, SinkError, SurfaceInfo, SurfacePoint as Emitted};
 
 use super::{PlyMeshWriter, PlyPointWriter, Precision, SurfacePoint};
 
@@ -23,7 +24,7 @@ pub struct PlySink {
 
 impl PlySink {
     /// A sink writing the points of isovalue `i` to `points[i]` and, when `meshes` is given,
-    /// its triangles to `meshes[i]`; `comments` go into every header (with the isovalue).
+    /// its mesh (vertices and faces) to `meshes[i]`; `comments` go into every header (with the isovalue).
     pub fn new(points: Vec<PathBuf>, meshes: Option<Vec<PathBuf>>, comments: Vec<String>) -> Self {
         Self {
             points,
@@ -111,25 +112,34 @@ impl Sink for PlySink {
                 .get_mut(i)
                 .and_then(Option::as_mut)
                 .ok_or("a point of an unknown isovalue")?;
-            w.push(&SurfacePoint {
+            let q = SurfacePoint {
                 position: [p.position.x, p.position.y, p.position.z],
                 normal: [p.normal.x, p.normal.y, p.normal.z],
                 radius: p.radius,
                 value: self.isovalues[i],
-            })
-            .map_err(|e| io_err(e, &self.points[i]))?;
+            };
+            w.push(&q).map_err(|e| io_err(e, &self.points[i]))?;
+            if let Some(m) = self.mesh_writers.get_mut(i).and_then(Option::as_mut) {
+                m.push_vertex(&q).map_err(|e| {
+                    let path = self
+                        .meshes
+                        .as_ref()
+                        .map(|m| m[i].clone())
+                        .unwrap_or_default();
+                    io_err(e, &path)
+                })?;
+            }
         }
         Ok(())
     }
 
-    fn triangles(&mut self, triangles: &[Triangle]) -> Result<(), SinkError> {
-        for t in triangles {
+    fn faces(&mut self, faces: &[Face]) -> Result<(), SinkError> {
+        for t in faces {
             let i = t.iso as usize;
             let Some(w) = self.mesh_writers.get_mut(i).and_then(Option::as_mut) else {
                 continue; // no mesh asked for
             };
-            let v = t.vertices.map(|p| [p.x, p.y, p.z]);
-            w.push(&v).map_err(|e| {
+            w.push_face(t.vertices).map_err(|e| {
                 let path = self
                     .meshes
                     .as_ref()
@@ -154,7 +164,7 @@ impl Sink for PlySink {
                     .as_ref()
                     .map(|m| m[i].clone())
                     .unwrap_or_default();
-                self.triangle_counts[i] = w.finish().map_err(|e| io_err(e, &path))?;
+                self.triangle_counts[i] = w.finish().map_err(|e| io_err(e, &path))?.1;
             }
         }
         Ok(())
