@@ -30,9 +30,7 @@ fn truth_points(
     let mut tries = 0;
     while out.len() < n && tries < 200 * n {
         tries += 1;
-        let mut p = Point3::from(
-            [0, 1, 2].map(|a| r.range(bounds.min[a], bounds.max[a])),
-        );
+        let mut p = Point3::from([0, 1, 2].map(|a| r.range(bounds.min[a], bounds.max[a])));
         let start = p;
         let mut ok = false;
         for _ in 0..30 {
@@ -121,13 +119,13 @@ fn run(
         .filter(|p| !b.contains(&p.position))
         .count();
     let m = interior * l;
-    let inner = Aabb::new(
-        b.min + Vector3::new(m, m, m),
-        b.max - Vector3::new(m, m, m),
-    );
+    let inner = Aabb::new(b.min + Vector3::new(m, m, m), b.max - Vector3::new(m, m, m));
     let tp = truth_points(truth, iso, &b, &inner, 20_000);
     let grid = Grid::new(surface.points.iter().map(|p| p.position), radius * l);
-    let missed = tp.iter().filter(|p| !grid.has_within(p, radius * l)).count();
+    let missed = tp
+        .iter()
+        .filter(|p| !grid.has_within(p, radius * l))
+        .count();
     println!(
         "{name:<18} points {:>8} | out→truth rms {rms:.2e} p99 {p99:.2e} | truth→out covered {:.2} % of {} (radius {radius}) | outside data box {outside} | {wall:.2} s",
         surface.len(),
@@ -158,12 +156,28 @@ fn main() {
     if all || which == "buckyball" {
         let data = buckyball::generate(1);
         let f = buckyball::Buckyball::new();
-        run("buckyball", &data, &f, buckyball::ISOVALUE, spacing, radius, 0.0);
+        run(
+            "buckyball",
+            &data,
+            &f,
+            buckyball::ISOVALUE,
+            spacing,
+            radius,
+            0.0,
+        );
     }
     if all || which == "silicium" {
         let data = silicium::generate(1);
         let f = silicium::Silicium::new();
-        run("silicium", &data, &f, silicium::ISOVALUE, spacing, radius, 0.05);
+        run(
+            "silicium",
+            &data,
+            &f,
+            silicium::ISOVALUE,
+            spacing,
+            radius,
+            0.05,
+        );
     }
     if all || which == "sphere" {
         let s = SphereDistance {

@@ -71,8 +71,7 @@ pub use isoscatter_contour::{
 };
 pub use isoscatter_core::{
     Aabb, BinningGrid, BinningRule, DataError, Domain, DuplicatePolicy, HardyConstant, InUnitCube,
-    InWorld,
-    Normalization, Octree, Params, Point3, ScalarField, ScatteredData, Vector3,
+    InWorld, Normalization, Octree, Params, Point3, ScalarField, ScatteredData, Vector3,
 };
 pub use isoscatter_interp::{InterpError, MpuField};
 pub use isoscatter_mesh::MeshError;

@@ -182,7 +182,10 @@ fn a_user_field_is_used_for_projection() {
     let c = isoscatter::contour::check::check_mesh(&mesh, None);
     assert!(c.is_watertight() && c.boundary_edges == 0, "{c:?}");
     assert_eq!((c.components, c.euler), (1, 0), "{c:?}");
-    assert_eq!(isoscatter::contour::check::self_intersections(&mesh, 0.1), 0);
+    assert_eq!(
+        isoscatter::contour::check::self_intersections(&mesh, 0.1),
+        0
+    );
     // No holes: 20 000 true points each within 2h of an output point; no point twice.
     let h = 3.0 * rep.spacing; // world units: the data's longest side is 3
     let pts: Vec<Point3> = surf.points.iter().map(|p| p.position).collect();
@@ -277,11 +280,14 @@ fn the_report_has_table_1_and_serializes() {
     assert_eq!(rep.data_points, 5000);
     assert!(rep.local_rbfs > 0);
     assert_eq!(rep.contour.projected as usize, s.len());
-    assert_eq!(
-        rep.contour.samples,
-        rep.contour.projected + rep.contour.dropped.total()
-    );
+    assert!(rep.contour.samples >= rep.contour.dropped.total());
     assert!(rep.contour.stencils > 0 && rep.contour.tets > 0 && rep.contour.triangles > 0);
+    assert!(rep.contour.seeds > 0 && rep.contour.faces > 0);
+    assert_eq!(rep.contour.points_per_isovalue, vec![s.len() as u64]);
+    assert_eq!(
+        rep.contour.boundary_edges, 0,
+        "the sphere lies inside the data"
+    );
     let t = &rep.timings;
     assert!((t.preprocess - (t.octree + t.local_rbf + t.regularization)).abs() < 1e-9);
     let json = serde_json::to_value(&rep).unwrap();

@@ -120,9 +120,15 @@ pub struct ParamArgs {
     /// Stencil width in cells [default: 3, the paper's].
     #[arg(long, value_name = "W")]
     pub stencil_width: Option<usize>,
-    /// Output point spacing, in the input's units [default: tied to the binning cell size].
+    /// Step of the lattice the surface is meshed on, in the input's units (the mesh's
+    /// vertices are about half a step apart) [default: 2/3 of the binning cell].
     #[arg(long, value_name = "H")]
     pub spacing: Option<f64>,
+    /// Where the surface is emitted: `data` (the data's bounding box) or `covered` (the
+    /// paper's covered box, half a cell to a cell beyond the data, where the interpolant is
+    /// extrapolated) [default: data].
+    #[arg(long, value_name = "DOMAIN")]
+    pub domain: Option<String>,
 }
 
 /// `extract`.
@@ -466,7 +472,8 @@ fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         )));
     }
     let cloud = SurfaceCloud::read_ply(&a.surface, &a.value)?;
-    if cloud.normals.is_none() {
+    let faces = crate::input::read_ply_faces(&a.surface)?;
+    if cloud.normals.is_none() && faces.is_none() {
         o.warn(&format!(
             "{}: no nx ny nz: drawn without shading",
             a.surface.display()
@@ -479,23 +486,27 @@ fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
             a.value
         ));
     }
-    let img = render(
-        &cloud,
-        &RenderOptions {
-            width,
-            height,
-            view,
-            color,
-            splat_scale: a.splat_scale,
-            ..Default::default()
-        },
-    );
+    let ro = RenderOptions {
+        width,
+        height,
+        view,
+        color,
+        splat_scale: a.splat_scale,
+        ..Default::default()
+    };
+    let img = match &faces {
+        Some(f) => crate::render::render_mesh(&cloud, f, &ro),
+        None => render(&cloud, &ro),
+    };
     img.write_png(&a.output)
         .map_err(|e| CliError::write(&a.output, e))?;
+    let what = match &faces {
+        Some(f) => format!("{} triangles", f.len()),
+        None => format!("{} points", cloud.len()),
+    };
     o.say(&format!(
-        "{}: {} points rendered, {width}×{height}",
-        a.output.display(),
-        cloud.len()
+        "{}: {what} rendered, {width}×{height}",
+        a.output.display()
     ));
     Ok(())
 }
@@ -551,6 +562,17 @@ pub fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, CliError> {
             return Err(CliError::Usage(format!("--spacing {h}: a positive number")));
         }
         p.spacing = Some(norm.length_to_unit(h));
+    }
+    if let Some(d) = &a.domain {
+        p.domain = match d.to_ascii_lowercase().as_str() {
+            "data" => isoscatter::Domain::DataBox,
+            "covered" => isoscatter::Domain::CoveredBox,
+            other => {
+                return Err(CliError::Usage(format!(
+                    "--domain {other}: expected data or covered"
+                )))
+            }
+        };
     }
     p.validate().map_err(|e| CliError::Usage(format!("{e}")))?;
     Ok(p)
@@ -725,12 +747,13 @@ fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         t.elapsed().as_secs_f64()
     ));
     let ply = a.output.join(format!("{stem}.ply"));
+    let mesh = a.output.join(format!("{stem}-mesh.ply"));
     let job = pipeline::Job {
         data: &data,
         name: name.into(),
         isovalues: vec![iso],
         outputs: vec![ply.clone()],
-        meshes: None,
+        meshes: Some(vec![mesh.clone()]),
         params: Params::default(),
         progress: progress::enabled(o.quiet),
         kernel: Kernel::Auto,
@@ -739,10 +762,12 @@ fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     let outcome = with_threads(a.threads, || pipeline::run(&job))??;
     let report = a.output.join("report.json");
     write_json(&report, &outcome.json)?;
-    let cloud = SurfaceCloud::read_ply(&ply, "value")?;
+    let cloud = SurfaceCloud::read_ply(&mesh, "value")?;
+    let faces = crate::input::read_ply_faces(&mesh)?.unwrap_or_default();
     let png = a.output.join(format!("{stem}.png"));
-    render(
+    crate::render::render_mesh(
         &cloud,
+        &faces,
         &RenderOptions {
             view,
             ..Default::default()
@@ -752,9 +777,11 @@ fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     .map_err(|e| CliError::write(&png, e))?;
     o.say(&outcome.table1);
     o.say(&format!(
-        "wrote {} ({} points at isovalue {iso}), {} and {}",
+        "wrote {} ({} points at isovalue {iso}), {} ({} triangles), {} and {}",
         ply.display(),
         outcome.points[0],
+        mesh.display(),
+        faces.len(),
         png.display(),
         report.display()
     ));

@@ -235,6 +235,7 @@ fn extract_several_isovalues_with_mesh_and_report() {
         let m = d.join(format!("mesh-iso{iso}.ply"));
         let s = isoscatter_cli::surface::SurfaceCloud::read_ply(&p, "value").unwrap();
         assert!(s.len() > 100, "{iso}: {} points", s.len());
+        let npts = s.len();
         assert_eq!(r["outputs"][k]["points"], s.len() as u64);
         let want: f64 = iso.parse().unwrap();
         assert!(s.values.unwrap().iter().all(|&v| v == want as f32 as f64));
@@ -252,8 +253,11 @@ fn extract_several_isovalues_with_mesh_and_report() {
         assert!(tris > 0);
         // An indexed mesh: its vertices are the points, each once (a closed surface has
         // about twice as many triangles as vertices).
-        assert_eq!(c.count, s.len(), "the mesh's vertices are the points");
-        assert!(tris as usize > c.count && (tris as usize) < 3 * c.count, "{tris} triangles");
+        assert_eq!(c.count, npts, "the mesh's vertices are the points");
+        assert!(
+            tris as usize > c.count && (tris as usize) < 3 * c.count,
+            "{tris} triangles"
+        );
         assert!(stdout.contains(&format!("surf-iso{iso}.ply")), "{stdout}");
     }
 }

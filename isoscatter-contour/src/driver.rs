@@ -156,7 +156,11 @@ struct Pooled<'p, W> {
 
 impl<'p, W> Pooled<'p, W> {
     fn take(pool: &'p Mutex<Vec<W>>, make: impl FnOnce() -> W) -> Self {
-        let item = pool.lock().ok().and_then(|mut p| p.pop()).unwrap_or_else(make);
+        let item = pool
+            .lock()
+            .ok()
+            .and_then(|mut p| p.pop())
+            .unwrap_or_else(make);
         Self {
             item: Some(item),
             pool,
@@ -188,7 +192,6 @@ pub fn covered_box<S: StencilSource + ?Sized>(source: &S) -> Option<Aabb> {
     b
 }
 
-
 /// The lattice of a run: `params.spacing` over `params.domain` (or the covered box),
 /// clipped to the covered box (where the stencils and the field live).
 ///
@@ -198,17 +201,15 @@ pub fn run_lattice(params: &ContourParams, covered: &Aabb) -> Result<Lattice, Co
     let d = params.domain.unwrap_or(*covered);
     let min = Point3::from([0, 1, 2].map(|a| d.min[a].max(covered.min[a])));
     let max = Point3::from([0, 1, 2].map(|a| d.max[a].min(covered.max[a]).max(min[a])));
-    Lattice::new(Aabb::new(min, max), params.spacing).map_err(|e| {
-        ContourError::InvalidParameter {
-            name: "spacing",
-            value: params.spacing,
-            reason: match e {
-                crate::lattice::LatticeError::Invalid => "a positive number over a finite domain",
-                crate::lattice::LatticeError::TooFine { .. } => {
-                    "at most 1,048,574 lattice cells along each axis of the domain"
-                }
-            },
-        }
+    Lattice::new(Aabb::new(min, max), params.spacing).map_err(|e| ContourError::InvalidParameter {
+        name: "spacing",
+        value: params.spacing,
+        reason: match e {
+            crate::lattice::LatticeError::Invalid => "a positive number over a finite domain",
+            crate::lattice::LatticeError::TooFine { .. } => {
+                "at most 1,048,574 lattice cells along each axis of the domain"
+            }
+        },
     })
 }
 
@@ -225,7 +226,9 @@ fn block_cells(owned: &OwnedBox, lattice: &Lattice, reach: f64) -> (CellRange, C
         lo..hi.max(lo)
     });
     let r: CellRange = [0, 1, 2].map(|a| {
-        let m = (reach * (b.max[a] - b.min[a]) / lattice.step[a]).ceil().max(1.0);
+        let m = (reach * (b.max[a] - b.min[a]) / lattice.step[a])
+            .ceil()
+            .max(1.0);
         let m = m.min(lattice.cells[a] as f64) as u32;
         o[a].start.saturating_sub(m)..(o[a].end + m).min(lattice.cells[a] as u32)
     });
@@ -444,9 +447,17 @@ where
     };
     let layout: Vec<(CellRange, CellRange)> = blocks
         .clone()
-        .map(|id| block_cells(&OwnedBox::new(source.owned_box(id), &covered), &lattice, params.reach))
+        .map(|id| {
+            block_cells(
+                &OwnedBox::new(source.owned_box(id), &covered),
+                &lattice,
+                params.reach,
+            )
+        })
         .collect();
-    let layered = layout.windows(2).all(|w| w[0].0[2].start <= w[1].0[2].start);
+    let layered = layout
+        .windows(2)
+        .all(|w| w[0].0[2].start <= w[1].0[2].start);
     let tpool: Mutex<Vec<TrackScratch>> = Mutex::new(Vec::new());
     let mut outs: Vec<BlockOutput> = (0..batch.min(blocks.len().max(1)))
         .map(|_| BlockOutput::default())

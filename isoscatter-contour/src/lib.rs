@@ -1,46 +1,42 @@
 //! # isoscatter-contour
 //!
-//! The point-based isosurface of Co, Hamann, Joy et al. (2005, §6): over each stencil's local
-//! tetrahedrization, [marching tetrahedra](marching) give an initial triangle approximation of
-//! `F = iso`; the triangles are [sampled](sampling) on a global lattice of spacing `h`, only
-//! the samples inside the stencil's owned box are kept, and each is
-//! [projected](projection) onto the surface of the interpolant by Newton's method. The
-//! [driver] marches the stencils in parallel (rayon), streams the points into a [`Sink`] in
-//! stencil order (the output does not depend on the number of threads) and counts everything
-//! in a [`ContourReport`].
+//! The surface of `F = iso` from a domain cover of local tetrahedrizations (Co, Hamann, Joy
+//! et al. 2005, §6, extended), as a welded, watertight triangle mesh whose vertices lie on
+//! `F = iso`:
+//! - **seeds** ([`seeds`]): over each stencil's tetrahedrization, [marching tetrahedra](marching)
+//!   give the paper's linear sheets; their [samples](sampling), [projected](projection) onto
+//!   `F = iso` by Newton's method, mark the cells of one global [`lattice`] where the surface
+//!   is;
+//! - **tracking** ([`track`]): each stencil's owned box is a block of lattice cells; from the
+//!   seeds in its reach, a block follows the surface over the lattice and meshes the cells it
+//!   owns by marching tetrahedra over their Kuhn split, each [vertex](vertex) the root of `F`
+//!   on its lattice edge;
+//! - **the weld** ([`weld`]): the blocks' meshes joined by lattice edge, in block order, into
+//!   one indexed mesh per isovalue, streamed into a [`Sink`].
 //!
-//! The crate accepts any [`ScalarField`](isoscatter_core::ScalarField) (unit-cube
-//! coordinates, as the stencils): it never depends on a particular interpolant.
+//! The [driver] runs both passes in parallel (rayon); the output does not depend on the
+//! number of threads. The crate accepts any [`ScalarField`](isoscatter_core::ScalarField)
+//! (unit-cube coordinates, as the stencils): it never depends on a particular interpolant.
 //!
 //! ## Entry points
-//! - [`run`]: the marching stencil over any [`StencilSource`] (the mesh crate's
-//!   `Stencils`, or [`KuhnStencils`] for a regular lattice).
-//! - [`contour_stencil`]: one stencil.
+//! - [`run`]: the whole surface from any [`StencilSource`] (the mesh crate's `Stencils`, or
+//!   [`KuhnStencils`] for a regular lattice).
+//! - [`mesh_range`]: a part of the blocks, with the weld left to the caller (a distributed
+//!   run).
 //! - [`ContourParams::for_cell_size`]: the defaults tied to the binning cell size.
+//! - [`check::check_mesh`]: the mesh's invariants (manifold, orientation, Euler
+//!   characteristic, area), for tests and users.
 //!
 //! ## Guarantees
-//! - Every emitted point `x` satisfies `|F(x) − iso| <= tolerance · |∇F(x)|` with `F` and
-//!   `∇F` evaluated at `x`; samples that do not get there are dropped and counted by reason.
-//! - The owned boxes tile the covered box with a half-open rule ([`sampling::OwnedBox`]):
-//!   no sample is taken twice by overlapping stencils and none is missed between them.
-//!
-//! - A stencil whose values all lie on one side of every isovalue (none `>= iso` or none
-//!   `< iso`) cannot meet the surface and is skipped before its tetrahedrization.
-//!
-//! ## Measurements (2-core machine, shared and loaded; `examples/table1.rs` of the root package)
-//! Points to surface, the whole pipeline, default parameters:
-//!
-//! | data set | points | l_b | stencils (skipped) | tets | samples | total | peak RSS |
-//! |---|---|---|---|---|---|---|---|
-//! | buckyball analog | 20,000 | 4 | 729 (457) | 0.20 M | 6,257 | 0.63 s | 18 MB |
-//! | silicium analog | 17,532 | 4 | 144 (1) | 0.35 M | 7,527 | 0.58 s | 19 MB |
-//! | head analog | 345,452 | 5 | 4,913 (3,730) | 5.1 M | 31,290 | 14.1 s | 257 MB |
-//!
-//! On analytic fields over Kuhn stencils (tests/analytic.rs): every point within the
-//! tolerance of the exact sphere and torus, every true surface point within `2h` of an
-//! output point, 0.25 % (sphere) and 0.52 % (torus) of the points with a neighbour closer
-//! than `h/10` (where the projection axis changes between neighbouring triangles).
-//!
+//! - Every emitted point `x` satisfies `|F(x) − iso| <= tolerance · |∇F(x)|`, or is counted
+//!   in [`ContourReport::unconverged_vertices`] (only where `∇F` vanishes).
+//! - The mesh is closed and oriented (normals toward increasing value): every edge lies in
+//!   two triangles, but edges on the domain's faces (counted in
+//!   [`ContourReport::boundary_edges`]); its vertices stay on their lattice edges, so it does
+//!   not intersect itself; every vertex is emitted once.
+//! - The output does not depend on how the lattice is cut into blocks.
+//! - A stencil whose values all lie on one side of every isovalue is skipped before its
+//!   tetrahedrization.
 //! ## Example
 //! ```
 //! use isoscatter_contour::{run, ContourParams, KuhnStencils, Surface};
@@ -49,7 +45,8 @@
 //! let sphere = SphereDistance { center: Point3::new(0.5, 0.5, 0.5), radius: 0.3 };
 //! let cube = Aabb::new(Point3::origin(), Point3::new(1.0, 1.0, 1.0));
 //! let stencils = KuhnStencils::new(&sphere, cube, [16; 3], 2);
-//! let params = ContourParams::for_cell_size(1.0 / 16.0);
+//! let mut params = ContourParams::for_cell_size(1.0 / 16.0);
+//! params.mesh = true;
 //! let mut surface = Surface::new();
 //! let report = run(&stencils, &sphere, &[0.0], &params, &Normalization::identity(),
 //!                  &mut surface, None)?;
@@ -57,6 +54,10 @@
 //! for p in &surface.points {
 //!     assert!(((p.position - sphere.center).norm() - 0.3).abs() <= params.tolerance);
 //! }
+//! // A closed surface of genus 0.
+//! let check = isoscatter_contour::check::check_mesh(&surface.mesh(0), None);
+//! assert!(check.is_watertight() && check.boundary_edges == 0);
+//! assert_eq!(check.euler, 2);
 //! # Ok::<(), isoscatter_contour::ContourError>(())
 //! ```
 #![forbid(unsafe_code)]

@@ -125,7 +125,8 @@ impl ContourParams {
             return bad("reach", self.reach, "a number in [0, 1]");
         }
         if let Some(d) = &self.domain {
-            if !(0..3).all(|a| d.min[a].is_finite() && d.max[a].is_finite() && d.min[a] <= d.max[a]) {
+            if !(0..3).all(|a| d.min[a].is_finite() && d.max[a].is_finite() && d.min[a] <= d.max[a])
+            {
                 return bad("domain", f64::NAN, "a finite, non-empty box");
             }
         }

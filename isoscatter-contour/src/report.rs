@@ -176,9 +176,14 @@ impl ContourReport {
         self.vertex_evaluations += o.vertex_evaluations;
         self.faces += o.faces;
         if self.faces_per_isovalue.len() < o.faces_per_isovalue.len() {
-            self.faces_per_isovalue.resize(o.faces_per_isovalue.len(), 0);
+            self.faces_per_isovalue
+                .resize(o.faces_per_isovalue.len(), 0);
         }
-        for (a, b) in self.faces_per_isovalue.iter_mut().zip(&o.faces_per_isovalue) {
+        for (a, b) in self
+            .faces_per_isovalue
+            .iter_mut()
+            .zip(&o.faces_per_isovalue)
+        {
             *a += b;
         }
         self.track_seconds += o.track_seconds;

@@ -50,8 +50,14 @@ fn corner2(c: u8) -> [i32; 3] {
 }
 
 fn tet_case(tet: [u8; 4], mask: u8) -> Vec<TableTriangle> {
-    let inside: Vec<u8> = (0..4).filter(|i| mask >> i & 1 == 1).map(|i| tet[i]).collect();
-    let outside: Vec<u8> = (0..4).filter(|i| mask >> i & 1 == 0).map(|i| tet[i]).collect();
+    let inside: Vec<u8> = (0..4)
+        .filter(|i| mask >> i & 1 == 1)
+        .map(|i| tet[i])
+        .collect();
+    let outside: Vec<u8> = (0..4)
+        .filter(|i| mask >> i & 1 == 0)
+        .map(|i| tet[i])
+        .collect();
     let tris: Vec<TableTriangle> = match (inside.len(), outside.len()) {
         (1, 3) => vec![[
             (inside[0], outside[0]),
@@ -66,7 +72,10 @@ fn tet_case(tet: [u8; 4], mask: u8) -> Vec<TableTriangle> {
         (2, 2) => {
             let (i0, i1, o0, o1) = (inside[0], inside[1], outside[0], outside[1]);
             // The quadrilateral i0o0 – i0o1 – i1o1 – i1o0, split along i0o0 – i1o1.
-            vec![[(i0, o0), (i0, o1), (i1, o1)], [(i0, o0), (i1, o1), (i1, o0)]]
+            vec![
+                [(i0, o0), (i0, o1), (i1, o1)],
+                [(i0, o0), (i1, o1), (i1, o0)],
+            ]
         }
         _ => Vec::new(),
     };

@@ -66,7 +66,11 @@ impl Welder {
     ///
     /// # Errors
     /// The sink's error, or a message when an isovalue's points outgrow `u32` indices.
-    pub fn push<S: Sink + ?Sized>(&mut self, out: &BlockOutput, sink: &mut S) -> Result<(), SinkError> {
+    pub fn push<S: Sink + ?Sized>(
+        &mut self,
+        out: &BlockOutput,
+        sink: &mut S,
+    ) -> Result<(), SinkError> {
         self.local.clear();
         self.points.clear();
         self.faces.clear();

@@ -109,7 +109,6 @@ fn on_sphere(n: usize, seed: u64) -> Vec<Vector3> {
         .collect()
 }
 
-
 fn torus_points(t: &TorusDistance, n: usize, seed: u64) -> Vec<Point3> {
     let mut r = Rng::new(seed);
     (0..n)
@@ -138,7 +137,12 @@ fn check_cover(surf: &Surface, truth: &[Point3], h: f64) {
         .iter()
         .filter(|t| grid.nearest(t, false).is_none())
         .count();
-    assert_eq!(holes, 0, "{holes} of {} true points without an output point within h", truth.len());
+    assert_eq!(
+        holes,
+        0,
+        "{holes} of {} true points without an output point within h",
+        truth.len()
+    );
     // No point twice: the weld emits each lattice edge's vertex once.
     let mut keys: Vec<[u64; 3]> = surf
         .points
@@ -210,12 +214,31 @@ fn sphere_and_torus_meshes_are_closed_manifolds_of_the_right_area() {
     let t = torus();
     let pi = std::f64::consts::PI;
     for (name, field, euler, area) in [
-        ("sphere", &s as &dyn ScalarField, 2, 4.0 * pi * s.radius * s.radius),
-        ("torus", &t as &dyn ScalarField, 0, 4.0 * pi * pi * t.major * t.minor),
+        (
+            "sphere",
+            &s as &dyn ScalarField,
+            2,
+            4.0 * pi * s.radius * s.radius,
+        ),
+        (
+            "torus",
+            &t as &dyn ScalarField,
+            0,
+            4.0 * pi * pi * t.major * t.minor,
+        ),
     ] {
         let st = KuhnStencils::new(field, cube(), [CELLS; 3], 2);
         let mut surf = Surface::new();
-        let rep = run(&st, field, &[0.0], &p, &Normalization::identity(), &mut surf, None).unwrap();
+        let rep = run(
+            &st,
+            field,
+            &[0.0],
+            &p,
+            &Normalization::identity(),
+            &mut surf,
+            None,
+        )
+        .unwrap();
         let mesh = surf.mesh(0);
         let c = check_mesh(&mesh, None);
         eprintln!("{name}: {c:?}");
@@ -224,7 +247,11 @@ fn sphere_and_torus_meshes_are_closed_manifolds_of_the_right_area() {
         assert_eq!(rep.boundary_edges, 0);
         assert_eq!(c.components, 1, "{name}");
         assert_eq!(c.euler, euler, "{name}");
-        assert!((c.area / area - 1.0).abs() < 0.005, "{name}: area {} vs {area}", c.area);
+        assert!(
+            (c.area / area - 1.0).abs() < 0.005,
+            "{name}: area {} vs {area}",
+            c.area
+        );
         assert_eq!(self_intersections(&mesh, 0.02), 0, "{name}");
         // Oriented toward increasing value: the faces' normals agree with the gradient, but
         // for slivers near lattice nodes (vertices close together on the edges at a node),
@@ -240,7 +267,10 @@ fn sphere_and_torus_meshes_are_closed_manifolds_of_the_right_area() {
             }
         }
         eprintln!("{name}: {down} faces downhill, area {down_area:e}");
-        assert!(down_area < 1e-6 * c.area, "{name}: {down} faces downhill, area {down_area}");
+        assert!(
+            down_area < 1e-6 * c.area,
+            "{name}: {down} faces downhill, area {down_area}"
+        );
         assert_eq!(rep.faces as usize, mesh.faces.len());
     }
 }
@@ -277,8 +307,14 @@ fn seams_change_nothing_against_a_single_block() {
     };
     let (sa, sb, sc) = (set(&a), set(&b), set(&c));
     assert!(!sa.0.is_empty());
-    assert_eq!(sa.0, sb.0, "points differ between 2-cell blocks and one block");
-    assert_eq!(sa.1, sb.1, "faces differ between 2-cell blocks and one block");
+    assert_eq!(
+        sa.0, sb.0,
+        "points differ between 2-cell blocks and one block"
+    );
+    assert_eq!(
+        sa.1, sb.1,
+        "faces differ between 2-cell blocks and one block"
+    );
     assert_eq!(sa, sc);
 }
 
@@ -292,7 +328,16 @@ fn a_plane_through_lattice_nodes_is_meshed_once_and_closed_up_to_the_box() {
     p.spacing = 1.0 / 16.0;
     p.mesh = true;
     let mut s = Surface::new();
-    let rep = run(&st, &plane, &[0.0], &p, &Normalization::identity(), &mut s, None).unwrap();
+    let rep = run(
+        &st,
+        &plane,
+        &[0.0],
+        &p,
+        &Normalization::identity(),
+        &mut s,
+        None,
+    )
+    .unwrap();
     let mesh = s.mesh(0);
     let c = check_mesh(&mesh, Some((&cube(), 1e-12)));
     assert!(c.is_watertight(), "{c:?}");
@@ -320,7 +365,10 @@ fn several_isovalues_in_one_pass() {
             assert!(((q.position - s.center).norm() - r).abs() <= p.tolerance);
         }
         let c = check_mesh(&surf.mesh(i as u32), None);
-        assert!(c.is_watertight() && c.boundary_edges == 0 && c.euler == 2, "{iso}: {c:?}");
+        assert!(
+            c.is_watertight() && c.boundary_edges == 0 && c.euler == 2,
+            "{iso}: {c:?}"
+        );
     }
     // Counts grow with the area (r²).
     let ratio = rep.points_per_isovalue[2] as f64 / rep.points_per_isovalue[0] as f64;

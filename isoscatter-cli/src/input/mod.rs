@@ -7,6 +7,7 @@
 
 mod delimited;
 mod ply;
+mod ply_faces;
 mod vtk;
 mod xyz;
 
@@ -15,6 +16,7 @@ use std::path::{Path, PathBuf};
 use isoscatter::core::Point3;
 
 pub use self::ply::{read_ply_columns, PlyColumns};
+pub use self::ply_faces::read_ply_faces;
 
 /// A file format the readers understand.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

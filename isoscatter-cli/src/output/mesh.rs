@@ -89,7 +89,12 @@ impl PlyMeshWriter {
     /// # Errors
     /// When writing fails.
     pub fn push_vertex(&mut self, p: &SurfacePoint) -> io::Result<()> {
-        for v in p.position.iter().chain(&p.normal).chain([&p.radius, &p.value]) {
+        for v in p
+            .position
+            .iter()
+            .chain(&p.normal)
+            .chain([&p.radius, &p.value])
+        {
             self.precision.put(&mut self.buf, *v);
         }
         self.vertices += 1;

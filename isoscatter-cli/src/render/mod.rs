@@ -1,5 +1,6 @@
-//! A splat renderer for point-based surfaces: good enough to see a surface at a glance, and
-//! the source of the README's pictures.
+//! A splat renderer for point-based surfaces, and a rasterizer for triangle meshes
+//! ([`render_mesh`]): good enough to see a surface at a glance, and the source of the
+//! README's pictures.
 //!
 //! Orthographic view along a chosen direction, fitted to the bounding box; each point is a
 //! disk of its splat radius in screen space, kept or hidden by a depth buffer; two-sided
@@ -8,8 +9,10 @@
 //! value (a viridis-like map) or uniform.
 
 mod image;
+mod mesh;
 
 pub use image::Image;
+pub use mesh::render_mesh;
 
 use crate::surface::SurfaceCloud;
 

@@ -28,13 +28,19 @@ pub struct IsolineParams {
     pub join_distance: f64,
 }
 
+/// The default sample spacing of the isolines as a fraction of the binning cell side.
+pub const PLANE_SPACING_PER_CELL: f64 = 1.0 / 3.0;
+
 impl IsolineParams {
     /// The defaults for a binning grid of cell side `cell`: [`ContourParams::for_cell_size`]
-    /// (spacing `cell / 3`, tolerance 1e-5, 20 iterations, travel `2 cell`) and a join
-    /// distance of one cell.
+    /// with the plane's sample spacing `cell / 3` ([`PLANE_SPACING_PER_CELL`]; the
+    /// isolines are still sampled along the segments), tolerance 1e-5, 20 iterations, travel
+    /// `2 cell`, and a join distance of one cell.
     pub fn for_cell_size(cell: f64) -> Self {
+        let mut contour = ContourParams::for_cell_size(cell);
+        contour.spacing = cell * PLANE_SPACING_PER_CELL;
         Self {
-            contour: ContourParams::for_cell_size(cell),
+            contour,
             join_distance: cell,
         }
     }
