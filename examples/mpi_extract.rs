@@ -213,7 +213,7 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
         precision: job.precision,
     });
     let mut opts = Options::default();
-    opts.triangles = job.meshes.is_some();
+    opts.mesh = job.meshes.is_some();
     opts.interpolant.kernel = job.kernel;
     let cpu0 = distributed::cpu::process_cpu_seconds();
     let out = distributed::extract_into(
@@ -255,11 +255,22 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
             .get(i)
             .copied()
             .unwrap_or(0);
-        println!(
+        let mut line = format!(
             "{}: {n} points on the isosurface {}",
             path.display(),
             job.isovalues[i]
         );
+        if let Some(m) = &job.meshes {
+            let f = out
+                .report
+                .contour
+                .faces_per_isovalue
+                .get(i)
+                .copied()
+                .unwrap_or(0);
+            line.push_str(&format!("; {}: {f} triangles", m[i].display()));
+        }
+        println!("{line}");
     }
     println!(
         "done in {:.2} s on {} ranks (imbalance {:.2})",

@@ -1,5 +1,5 @@
 //! The distributed driver under `mpirun`: the PLY files of `mpi_extract extract` at 1, 2 and 3
-//! ranks are byte-identical to those of `isoscatter extract` (points and triangle soups, two
+//! ranks are byte-identical to those of `isoscatter extract` (points and welded meshes, two
 //! isovalues); a panic on one rank aborts the job instead of hanging it; a cancellation or a
 //! failing sink on one rank is an error on every rank; a launcher whose size differs from
 //! MPI's world, and ranks given different input, are reported.
@@ -126,6 +126,24 @@ fn child_faults() {
     let (first, rep) = distributed::extract(&world, &data, &iso, &p).expect("a clean run");
     let own = rep.ranks[0].contour.projected;
     assert!(rep.ranks[1].contour.projected > 0, "rank 1 has points");
+    // the weld's counts reach every rank, and its shares add up
+    let c = &rep.report.contour;
+    let shares: u64 = rep.ranks.iter().map(|r| r.contour.projected).sum();
+    if c.projected != shares || c.points_per_isovalue.iter().sum::<u64>() != shares {
+        bad.push(format!(
+            "weld counts: {} points, shares {shares}",
+            c.projected
+        ));
+    }
+    if let Some(s) = &first {
+        if s.points.len() as u64 != c.projected {
+            bad.push(format!(
+                "{} points welded, {} reported",
+                s.points.len(),
+                c.projected
+            ));
+        }
+    }
 
     // cancellation on rank 1 (its range holds more than one batch of stencils)
     let mut cancel = |_: &Progress| {

@@ -12,15 +12,20 @@
 //! 3. estimates the cost of its share of the stencils ([`partition::estimate_costs`]),
 //!    all-gathers the estimates, and cuts the stencil ids into `P` contiguous ranges of equal
 //!    estimated cost ([`partition::balanced_ranges`]);
-//! 4. contours its range with the one-machine driver ([`isoscatter_contour::run`], rayon
-//!    inside) over a [`StencilRange`], which keeps the whole grid's covered box so that each
-//!    stencil's points are those of a one-process run, bit for bit;
-//! 5. sends its output to rank 0 in rank order ([`wire`]): rank 0 streams its own range
-//!    straight into the caller's sink, then replays every other rank's, chunk by chunk.
+//! 4. contours its range with the one-machine driver's [`mesh_range`] (rayon inside) over
+//!    the whole [`Stencils`]: it seeds the stencils within
+//!    [`StencilSource::neighbour_span`] of its range (a little more than the range: the work at a range's borders is done
+//!    twice, by design) and meshes its own blocks on the one global lattice, each block's
+//!    vertices and faces bit for bit those of a one-process run;
+//! 5. hands its blocks to rank 0, in block order: rank 0 welds its own straight into the
+//!    caller's sink while it computes them, then receives every other rank's ([`wire`]:
+//!    vertices keyed by lattice edge, faces, exact bits) in rank order, chunk by chunk, and
+//!    welds them into the same [`Welder`].
 //!
-//! The sink on rank 0 thus receives the same points and triangles, in the same order, as
-//! [`crate::extract_into`] gives it on one machine: a file written from it is
-//! byte-identical (tested with the PLY writer of `isoscatter extract` at 1, 2 and 3 ranks).
+//! Rank 0's sink thus receives the same points and faces, in the same order, as
+//! [`crate::extract_into`] gives it on one machine (the weld sees the same blocks in the same
+//! order): a file written from it is byte-identical (tested with the PLY writer of
+//! `isoscatter extract`, points and meshes, at 1, 2 and 3 ranks).
 //!
 //! After each phase the ranks agree on whether any failed (one all-reduce), so an error on
 //! one rank becomes an error on all ([`DistributedError::OtherRank`]) instead of a hang; a
@@ -30,8 +35,10 @@
 //! The whole data, its unit-cube copy, the octree, the binning grid, the interpolant (local
 //! RBFs) and the regularization's values: as much memory as a one-process run's
 //! preprocessing (see `docs/DISTRIBUTED.md` for the numbers and for what a partitioned
-//! version would hold), plus its own output until it is sent (60 bytes a point). Rank 0 holds
-//! one chunk of another rank's output at a time ([`wire::CHUNK_BYTES`]).
+//! version would hold); the seed cells of its range; and its own blocks' output until it is
+//! sent ([`wire::VERTEX_BYTES`] a block vertex, [`wire::FACE_BYTES`] a face). Rank 0 holds
+//! the weld's index (about one layer of blocks) and one chunk of another rank's output at a
+//! time ([`wire::CHUNK_BYTES`]).
 //!
 //! # Threads
 //! MPI is called only from the calling thread; rayon's workers never call it. Initialize MPI
@@ -57,24 +64,25 @@ mod error;
 mod hash;
 pub mod launcher;
 pub mod partition;
-mod range;
 mod report;
 pub mod wire;
 
 pub use error::DistributedError;
-pub use range::StencilRange;
 pub use report::{DistributedReport, RankStats};
 
 use crate::pipeline::{contour_params, range_messages, Options, Prepared};
 use crate::report::{Report, Timings};
 use crate::Error;
-use isoscatter_contour::{run, ContourError, Sink, SinkError, Surface, SurfaceInfo};
-use isoscatter_contour::{SurfacePoint, Triangle};
+use isoscatter_contour::track::BlockOutput;
+use isoscatter_contour::{finish_report, mesh_range, ContourError, ContourReport, StencilSource};
+use isoscatter_contour::{Sink, SinkError, Surface, SurfaceInfo, Welder};
 use isoscatter_core::{Params, ScatteredData};
 use isoscatter_interp::MpuField;
 use isoscatter_mesh::stencil::Stencils;
 use mpi::topology::{Communicator, SimpleCommunicator};
 use mpi::traits::*;
+use report::{WeldCounts, WeldShare};
+use std::ops::Range;
 use std::time::Instant;
 
 /// The write status codes of the root (sent with the stats).
@@ -109,8 +117,8 @@ pub fn extract<C: Communicator>(
 /// rank calls it with the same data, isovalues, parameters and options). `sink` is used on
 /// rank 0 only, and receives exactly what [`crate::extract_into`] would send it on one
 /// machine; the other ranks' sinks are not touched. `options.progress` sees each rank's own
-/// range of stencils; a cancellation on any rank ends the run with an error on every rank
-/// (the others once their own range is done).
+/// range of blocks (both passes: [`isoscatter_contour::Progress`]); a cancellation on any
+/// rank ends the run with an error on every rank (the others once their own range is done).
 ///
 /// # Errors
 /// - [`DistributedError::LauncherMismatch`] or [`DistributedError::InputMismatch`] before
@@ -145,7 +153,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         hash::f64s_fingerprint(isovalues),
         hash::text_fingerprint(&format!(
             "{params:?} {:?} {}",
-            options.contour, options.triangles
+            options.contour, options.mesh
         )),
     ];
     let all = comm::all_gather_u64s(&comm, &prints);
@@ -189,7 +197,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.timings.regularization = t.elapsed().as_secs_f64();
     stats.timings.preprocess =
         stats.timings.octree + stats.timings.local_rbf + stats.timings.regularization;
-    let cp = contour_params(&grid, data, params, options.contour, options.triangles);
+    let cp = contour_params(&grid, data, params, options.contour, options.mesh, &unit);
     let messages = range_messages(data, isovalues);
 
     // 3. the partition
@@ -209,36 +217,45 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.estimated_cost = all_costs[stats.stencils.clone()].iter().sum();
     stats.estimate_seconds = t_iso.elapsed().as_secs_f64();
 
-    // 4. this rank's stencils
-    let source = StencilRange::new(&stencils, stats.stencils.clone());
-    let info = SurfaceInfo {
-        isovalues: isovalues.to_vec(),
-        stencils: total,
-        triangles: cp.triangles,
-    };
-    let mut encoded = wire::EncodingSink::new();
+    // 4. this rank's blocks: welded on rank 0, encoded elsewhere
+    let t = Instant::now();
+    let mut root = RootWeld::new(isovalues.len(), cp.mesh, layered_by_id(&stencils));
+    let mut encoded = wire::BlockEncoder::new();
     let contour = if rank == 0 {
-        let mut root = RootSink { inner: sink, info };
-        run(
-            &source,
-            &field,
-            isovalues,
-            &cp,
-            &norm,
-            &mut root,
-            options.progress,
-        )
+        begin(sink, isovalues, total, &cp).and_then(|()| {
+            mesh_range(
+                &stencils,
+                stats.stencils.clone(),
+                &field,
+                isovalues,
+                &cp,
+                &norm,
+                &mut |out: &BlockOutput, forget: Option<u32>| root.push(out, forget, sink),
+                options.progress,
+            )
+        })
     } else {
-        run(
-            &source,
+        mesh_range(
+            &stencils,
+            stats.stencils.clone(),
             &field,
             isovalues,
             &cp,
             &norm,
-            &mut encoded,
+            &mut |out: &BlockOutput, forget: Option<u32>| {
+                encoded.block(out, forget);
+                Ok(())
+            },
             options.progress,
         )
     };
+    let contour = contour.map(|mut c| {
+        c.wall_seconds = t.elapsed().as_secs_f64();
+        c
+    });
+    if rank == 0 && contour.is_ok() {
+        root.end_rank();
+    }
     stats.contour = agree(&comm, "contouring", contour.map_err(|e| pipeline(e.into())))?;
 
     // 5. the gather to rank 0, in rank order
@@ -246,31 +263,47 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.contour_cpu_seconds = cpu2 - cpu1;
     let t = Instant::now();
     let mut write: Result<(), DistributedError> = Ok(());
+    let mut weld = None;
     if rank == 0 {
-        let (mut pb, mut tb) = (Vec::<SurfacePoint>::new(), Vec::<Triangle>::new());
         for (r, range) in ranges.iter().enumerate().skip(1) {
             let from = comm.process_at_rank(r as i32);
             let (chunks, _) = from.receive::<u64>();
             stats.bytes_received += 8;
+            let mut decoder = wire::BlockDecoder::new(isovalues.len());
+            let protocol = |reason| DistributedError::Protocol {
+                from: r,
+                to: 0,
+                reason,
+            };
             for _ in 0..chunks {
                 let (chunk, _) = from.receive_vec::<u8>();
                 stats.bytes_received += chunk.len() as u64;
                 if write.is_err() {
                     continue; // drain: the sender must not be left waiting
                 }
-                write = wire::replay(&chunk, sink, &mut pb, &mut tb).map_err(|e| match e {
-                    wire::ReplayError::Decode(d) => DistributedError::Protocol {
-                        from: r,
-                        to: 0,
-                        reason: d.reason(),
-                    },
-                    wire::ReplayError::Sink(s) => sink_error(rank, range.start, s),
-                });
+                write = decoder
+                    .chunk(&chunk, &mut |out, forget| {
+                        root.push_from(range, out, forget, sink)
+                    })
+                    .map_err(|e| match e {
+                        wire::DecodeFailure::Decode(d) => protocol(d.reason()),
+                        wire::DecodeFailure::Emit(PushError::Order) => {
+                            protocol("block out of order or out of its rank's range")
+                        }
+                        wire::DecodeFailure::Emit(PushError::Sink(id, s)) => {
+                            sink_error(rank, id, s)
+                        }
+                    });
             }
+            if write.is_ok() {
+                write = decoder.finish().map_err(|d| protocol(d.reason()));
+            }
+            root.end_rank();
         }
         if write.is_ok() {
             write = sink.finish().map_err(|s| sink_error(rank, total, s));
         }
+        weld = Some(root.counts());
     } else {
         let chunks = encoded.into_chunks();
         let to = comm.process_at_rank(0);
@@ -286,24 +319,31 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.timings.isosurface = t_iso.elapsed().as_secs_f64();
     stats.timings.total = t_start.elapsed().as_secs_f64();
 
-    // 6. the stats, and the root's write status, to everyone
+    // 6. the stats, the root's write status and the weld's counts, to everyone
     let status = if write.is_ok() {
         WRITE_OK
     } else {
         WRITE_FAILED
     };
-    let words = report::encode(&stats, status);
+    let words = report::encode(&stats, status, weld.as_ref());
     let all = comm::all_gather_u64s(&comm, &words);
     let mut ranks = Vec::with_capacity(size);
     let mut root_status = WRITE_OK;
+    let mut weld = WeldCounts::default();
     for (r, w) in all.iter().enumerate() {
-        let (mut s, st) = report::decode(w).ok_or(DistributedError::Protocol {
+        let malformed = DistributedError::Protocol {
             from: r,
             to: rank,
             reason: "malformed stats",
-        })?;
+        };
+        let (mut s, st, k) = report::decode(w).ok_or(malformed)?;
         if r == 0 {
             root_status = st;
+            weld = k.ok_or(DistributedError::Protocol {
+                from: 0,
+                to: rank,
+                reason: "no weld counts",
+            })?;
         }
         let n = w.len() as u64 * 8;
         if r == rank {
@@ -319,13 +359,13 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
             phase: "writing",
         });
     }
-    let mut contour = isoscatter_contour::ContourReport {
-        points_per_isovalue: vec![0; isovalues.len()],
-        ..Default::default()
-    };
+    for (s, share) in ranks.iter_mut().zip(&weld.ranks) {
+        share.apply(&mut s.contour);
+    }
+    ranks[0].contour.peak_weld_vertices = weld.peak;
+    let contour = report::merge_contour(&ranks, &weld);
     let mut timings = Timings::default();
     for s in &ranks {
-        report::merge_contour(&mut contour, &s.contour);
         report::max_timings(&mut timings, &s.timings);
     }
     let report = Report {
@@ -347,6 +387,131 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         messages,
     };
     Ok(DistributedReport { report, ranks })
+}
+
+/// The sink's `begin` for the whole run, after the checks the one-process driver makes
+/// before it (so that a run it refuses does not touch the sink either).
+fn begin<S: Sink + ?Sized>(
+    sink: &mut S,
+    isovalues: &[f64],
+    stencils: usize,
+    cp: &isoscatter_contour::ContourParams,
+) -> Result<(), ContourError> {
+    cp.validate()?;
+    if let Some((index, &value)) = isovalues.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(ContourError::NonFiniteIsovalue { index, value });
+    }
+    sink.begin(&SurfaceInfo {
+        isovalues: isovalues.to_vec(),
+        stencils,
+        mesh: cp.mesh,
+    })
+    .map_err(|source| ContourError::Sink {
+        stencils_done: 0,
+        source,
+    })
+}
+
+/// Whether the owned boxes' lower `z` never decreases with the id. Then the blocks of the
+/// whole run come in layer order, as do those of every range, and the forget values each
+/// rank's [`mesh_range`] passes are the whole run's: rank 0 applies them. Otherwise rank 0
+/// forgets nothing (in a layered run forgetting only frees memory, so the output is the
+/// same either way). The mesh crate's plans number the windows `z` slowest: always true.
+fn layered_by_id<S: StencilSource + ?Sized>(source: &S) -> bool {
+    let z = |id| source.owned_box(id).min[2];
+    (1..source.len()).all(|id| z(id - 1) <= z(id))
+}
+
+/// Why rank 0 could not weld a block.
+#[derive(Debug)]
+enum PushError {
+    /// Its id is not after the last one, or not in its sender's range.
+    Order,
+    /// The sink failed (at block `.0`).
+    Sink(usize, SinkError),
+}
+
+/// Rank 0's weld: every block of the run, in block order, into the caller's sink, and what
+/// each rank's blocks added.
+#[derive(Debug)]
+struct RootWeld {
+    welder: Welder,
+    layered: bool,
+    /// The block pushed last.
+    last: Option<usize>,
+    /// The weld's counts when the current rank's blocks began.
+    mark: WeldShare,
+    /// What the blocks of each rank done added.
+    shares: Vec<WeldShare>,
+}
+
+impl RootWeld {
+    fn new(isovalues: usize, mesh: bool, layered: bool) -> Self {
+        Self {
+            welder: Welder::new(isovalues, mesh),
+            layered,
+            last: None,
+            mark: WeldShare {
+                points_per_isovalue: vec![0; isovalues],
+                ..WeldShare::default()
+            },
+            shares: Vec::new(),
+        }
+    }
+
+    fn push<S: Sink + ?Sized>(
+        &mut self,
+        out: &BlockOutput,
+        forget: Option<u32>,
+        sink: &mut S,
+    ) -> Result<(), SinkError> {
+        if let (true, Some(z0)) = (self.layered, forget) {
+            self.welder.forget_below(z0);
+        }
+        self.last = Some(out.id);
+        self.welder.push(out, sink)
+    }
+
+    /// [`push`](Self::push) for a block received from the rank of `range`.
+    fn push_from<S: Sink + ?Sized>(
+        &mut self,
+        range: &Range<usize>,
+        out: &BlockOutput,
+        forget: Option<u32>,
+        sink: &mut S,
+    ) -> Result<(), PushError> {
+        if !range.contains(&out.id) || self.last.is_some_and(|l| l >= out.id) {
+            return Err(PushError::Order);
+        }
+        self.push(out, forget, sink)
+            .map_err(|e| PushError::Sink(out.id, e))
+    }
+
+    fn current(&self) -> WeldShare {
+        WeldShare {
+            points_per_isovalue: self.welder.counts().iter().map(|&c| c as u64).collect(),
+            unconverged_vertices: self.welder.unconverged,
+            boundary_edges: self.welder.boundary_edges,
+        }
+    }
+
+    /// Closes the current rank's share.
+    fn end_rank(&mut self) {
+        let now = self.current();
+        self.shares.push(now.since(&self.mark));
+        self.mark = now;
+    }
+
+    /// The weld's counts, the whole run's by [`finish_report`].
+    fn counts(&self) -> WeldCounts {
+        let mut whole = ContourReport::default();
+        finish_report(&mut whole, &self.welder);
+        WeldCounts {
+            total: WeldShare::of(&whole),
+            peak: whole.peak_weld_vertices,
+            ranks: self.shares.clone(),
+        }
+    }
 }
 
 fn sink_error(rank: usize, stencils_done: usize, source: SinkError) -> DistributedError {
@@ -373,24 +538,158 @@ fn agree<T>(
     }
 }
 
-/// Rank 0's view of the caller's sink during its own range: `begin` announces the whole run,
-/// `finish` waits for the other ranks' output.
-struct RootSink<'s, S: Sink + ?Sized> {
-    inner: &'s mut S,
-    info: SurfaceInfo,
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::distributed::partition::even_ranges;
+    use isoscatter_contour::{run, ContourParams, Face, SurfacePoint};
+    use isoscatter_core::analytic::SphereDistance;
+    use isoscatter_core::{datasets, Aabb, BinningGrid, Normalization, Octree, Point3};
 
-impl<S: Sink + ?Sized> Sink for RootSink<'_, S> {
-    fn begin(&mut self, _local: &SurfaceInfo) -> Result<(), SinkError> {
-        self.inner.begin(&self.info)
+    fn bits(s: &Surface) -> (Vec<u64>, Vec<Face>) {
+        let p = |p: &SurfacePoint| {
+            [
+                p.position.x,
+                p.position.y,
+                p.position.z,
+                p.normal.x,
+                p.normal.y,
+                p.normal.z,
+                p.radius,
+            ]
+            .map(f64::to_bits)
+            .into_iter()
+            .chain([p.iso as u64])
+        };
+        (s.points.iter().flat_map(p).collect(), s.faces.clone())
     }
-    fn points(&mut self, points: &[SurfacePoint]) -> Result<(), SinkError> {
-        self.inner.points(points)
+
+    /// What [`extract_into`] does without MPI: each part meshes its range with the whole
+    /// stencils; part 0 welds straight into the sink, the others go through the wire; the
+    /// welded surface is the whole run's, bit for bit, points and faces, and so are the
+    /// weld's counts.
+    #[test]
+    fn parts_through_the_wire_weld_to_the_whole_run() {
+        let field = SphereDistance {
+            center: Point3::new(0.5, 0.5, 0.5),
+            radius: 0.3,
+        };
+        let pts = datasets::uniform_cube(4000, 5);
+        let vals: Vec<f64> = pts
+            .iter()
+            .map(|p| isoscatter_core::ScalarField::value(&field, p))
+            .collect();
+        let grid = BinningGrid::new(&Octree::new(&pts), &Params::default().binning).unwrap();
+        let stencils = Stencils::new(&grid, &pts, &vals, &field, 3).unwrap();
+        let mut cp = ContourParams::for_cell_size(grid.cell_size());
+        cp.mesh = true;
+        let norm = Normalization::fit(&Aabb::new(Point3::origin(), Point3::new(1.0, 1.0, 1.0)));
+        let iso = [0.0, 0.1];
+        let mut whole = Surface::new();
+        let reference = run(&stencils, &field, &iso, &cp, &norm, &mut whole, None).unwrap();
+        assert!(whole.len() > 500 && whole.faces.len() > 1000);
+        assert!(layered_by_id(&stencils));
+        for parts in [1, 2, 3, 7] {
+            let mut joined = Surface::new();
+            begin(&mut joined, &iso, stencils.len(), &cp).unwrap();
+            let mut root = RootWeld::new(iso.len(), cp.mesh, true);
+            let mut reports = Vec::new();
+            let mut wire_bytes = 0;
+            for (r, range) in even_ranges(stencils.len(), parts).iter().enumerate() {
+                let mut enc = wire::BlockEncoder::new();
+                let rep = if r == 0 {
+                    mesh_range(
+                        &stencils,
+                        range.clone(),
+                        &field,
+                        &iso,
+                        &cp,
+                        &norm,
+                        &mut |o: &BlockOutput, f: Option<u32>| root.push(o, f, &mut joined),
+                        None,
+                    )
+                } else {
+                    mesh_range(
+                        &stencils,
+                        range.clone(),
+                        &field,
+                        &iso,
+                        &cp,
+                        &norm,
+                        &mut |o: &BlockOutput, f: Option<u32>| {
+                            enc.block(o, f);
+                            Ok(())
+                        },
+                        None,
+                    )
+                }
+                .unwrap();
+                let mut dec = wire::BlockDecoder::new(iso.len());
+                for c in enc.into_chunks() {
+                    wire_bytes += c.len();
+                    dec.chunk(&c, &mut |o, f| root.push_from(range, o, f, &mut joined))
+                        .unwrap();
+                }
+                dec.finish().unwrap();
+                root.end_rank();
+                reports.push(RankStats {
+                    contour: rep,
+                    ..RankStats::default()
+                });
+            }
+            joined.finish().unwrap();
+            assert_eq!(bits(&joined), bits(&whole), "{parts} parts");
+            assert_eq!(wire_bytes > 0, parts > 1);
+            let weld = root.counts();
+            let sum: u64 = weld.ranks.iter().flat_map(|s| &s.points_per_isovalue).sum();
+            assert_eq!(sum, reference.projected);
+            let m = report::merge_contour(&reports, &weld);
+            for (a, b, what) in [
+                (m.stencils, reference.stencils, "stencils"),
+                (m.tets, reference.tets, "tets"),
+                (m.samples, reference.samples, "samples"),
+                (m.cells_meshed, reference.cells_meshed, "cells meshed"),
+                (m.faces, reference.faces, "faces"),
+                (m.projected, reference.projected, "points"),
+                (m.boundary_edges, reference.boundary_edges, "boundary edges"),
+                (
+                    m.unconverged_vertices,
+                    reference.unconverged_vertices,
+                    "unconverged",
+                ),
+                (
+                    m.peak_weld_vertices,
+                    reference.peak_weld_vertices,
+                    "weld peak",
+                ),
+            ] {
+                assert_eq!(a, b, "{what}, {parts} parts");
+            }
+            assert_eq!(m.points_per_isovalue, reference.points_per_isovalue);
+            assert_eq!(m.faces_per_isovalue, reference.faces_per_isovalue);
+            assert_eq!(m.lattice_cells, reference.lattice_cells);
+            assert!(m.seeds >= reference.seeds);
+        }
     }
-    fn triangles(&mut self, triangles: &[Triangle]) -> Result<(), SinkError> {
-        self.inner.triangles(triangles)
-    }
-    fn finish(&mut self) -> Result<(), SinkError> {
-        Ok(())
+
+    /// Blocks out of order or outside their sender's range are refused.
+    #[test]
+    fn rank_0_refuses_blocks_out_of_order() {
+        let mut root = RootWeld::new(1, false, true);
+        let mut s = Surface::new();
+        let b = |id| BlockOutput {
+            id,
+            ..BlockOutput::default()
+        };
+        assert!(root.push_from(&(2..5), &b(2), None, &mut s).is_ok());
+        assert!(matches!(
+            root.push_from(&(2..5), &b(2), None, &mut s),
+            Err(PushError::Order)
+        ));
+        assert!(matches!(
+            root.push_from(&(2..5), &b(5), None, &mut s),
+            Err(PushError::Order)
+        ));
+        assert!(root.push_from(&(2..5), &b(4), None, &mut s).is_ok());
     }
 }

@@ -2,13 +2,17 @@
 //! the plan numbering windows x fastest), balanced by an estimate of each stencil's cost.
 //!
 //! # The cost estimate
-//! A stencil's cost is dominated by its Delaunay tetrahedrization and its contouring, and
-//! both happen only when an isovalue lies within its values ([`straddles`]); the driver skips
-//! the others after gathering their points. So the estimate gathers each stencil's points
-//! (the cheap part of building it) and weighs them: [`STRADDLING_WEIGHT`] per point for a
-//! stencil that will be tetrahedrized and contoured, [`SKIPPED_WEIGHT`] per point for one that
-//! will be skipped. The weights are integers so that every rank, summing the same costs in
-//! the same order, draws the same boundaries.
+//! A stencil's cost is dominated by its Delaunay tetrahedrization and the seeding over it,
+//! which happen only when an isovalue lies within its values ([`straddles`]; the driver
+//! skips the others after gathering their points), and by the meshing of its block, which
+//! follows the surface over the lattice: the surface crosses (nearly) only the blocks of such
+//! stencils. So the estimate gathers each stencil's points (the cheap part of building it)
+//! and weighs them: [`STRADDLING_WEIGHT`] per point for a stencil that will be tetrahedrized,
+//! seeded and meshed, [`SKIPPED_WEIGHT`] per point for one that will be skipped. The weights
+//! are integers so that every rank, summing the same costs in the same order, draws the same
+//! boundaries. A range's rank also seeds the stencils within the driver's neighbour span
+//! around it (the seeds its blocks' tracking may reach): a cost at the range's borders that
+//! the estimate does not count, about the same for every range.
 
 use isoscatter_core::ScalarField;
 use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
@@ -20,7 +24,8 @@ use std::ops::Range;
 /// to [`SKIPPED_WEIGHT`]. On the head data set a tetrahedrized point costs about 3.7 µs of
 /// CPU and a skipped one about 25 ns (a ratio near 150); the skipped stencils then weigh
 /// about 1 % of the estimate at 40 and 0.3 % at 150, and the measured balance is within 2 %
-/// at 2 and 4 ranks (see `docs/DISTRIBUTED.md`).
+/// at 2 and 4 ranks (see `docs/DISTRIBUTED.md`). Measured with the per-stencil sampling
+/// driver that preceded the lattice mesh; not measured again since.
 pub const STRADDLING_WEIGHT: u64 = 40;
 /// Cost per point of a stencil no isovalue crosses (gathered and skipped).
 pub const SKIPPED_WEIGHT: u64 = 1;

@@ -10,7 +10,8 @@ use std::ops::Range;
 pub struct RankStats {
     /// The rank (in the caller's communicator).
     pub rank: usize,
-    /// The stencil ids it contoured.
+    /// The stencil ids whose blocks it meshed (it seeds from a few more around them: see
+    /// [`isoscatter_contour::mesh_range`]).
     pub stencils: Range<usize>,
     /// Their estimated cost (see [`partition`](super::partition)).
     pub estimated_cost: u64,
@@ -26,15 +27,24 @@ pub struct RankStats {
     /// CPU seconds of this process (all threads) in the replicated preprocessing (NaN where
     /// the platform does not say: see [`cpu`](super::cpu)).
     pub preprocess_cpu_seconds: f64,
-    /// CPU seconds of this process in the cost estimate and the contouring of its range.
+    /// CPU seconds of this process in the cost estimate and the contouring of its range (on
+    /// rank 0 with the welding of its own blocks).
     pub contour_cpu_seconds: f64,
-    /// CPU seconds of this process in the gather (rank 0: receiving, decoding, writing).
+    /// CPU seconds of this process in the gather (rank 0: receiving, decoding, welding,
+    /// writing).
     pub gather_cpu_seconds: f64,
     /// Bytes this rank sent to other ranks (its output, the estimates, the report).
     pub bytes_sent: u64,
     /// Bytes this rank received from other ranks.
     pub bytes_received: u64,
-    /// Its own contouring counts (CPU seconds in `build_seconds` and `contour_seconds`).
+    /// Its own contouring counts: its range's stencils, its seeding (`seeds` counts the
+    /// distinct seed cells of the stencils it seeded, so that cells near a range's border
+    /// count on both ranks), its blocks' cells, evaluations and faces; CPU seconds in
+    /// `build_seconds`, `contour_seconds` and `track_seconds`, its own wall-clock seconds in
+    /// `seed_seconds`, `mesh_seconds` and `wall_seconds` (on rank 0 with the welding of its
+    /// own blocks). The weld's counts (`projected`, `points_per_isovalue`,
+    /// `unconverged_vertices`, `boundary_edges`) are what its blocks added to the welded
+    /// mesh on rank 0; `peak_weld_vertices` is the weld's, on rank 0 (0 elsewhere).
     pub contour: ContourReport,
 }
 
@@ -44,9 +54,13 @@ pub struct RankStats {
 pub struct DistributedReport {
     /// The run's report as [`extract_into`](crate::extract_into) gives it for one process:
     /// the counts of the preprocessing (identical on every rank), the contouring's counts
-    /// summed over the ranks, and each timing the largest over the ranks (the critical path;
-    /// `contour.build_seconds` and `contour.contour_seconds` are CPU seconds summed over all
-    /// ranks' workers).
+    /// summed over the ranks ([`ContourReport::merge_part`]), the weld's counts (points,
+    /// unconverged vertices, boundary edges, the weld's peak) from the one weld on rank 0,
+    /// and each timing the largest over the ranks (the critical path;
+    /// `contour.build_seconds`, `contour.contour_seconds` and `contour.track_seconds` are
+    /// CPU seconds summed over all ranks' workers). The counts equal a one-process run's
+    /// except `contour.seeds`, which counts a seed cell near a range's border on each rank
+    /// that seeds it.
     pub report: Report,
     /// Each rank's share, in rank order.
     pub ranks: Vec<RankStats>,
@@ -66,35 +80,85 @@ impl DistributedReport {
     }
 }
 
-/// Merges `o` into `into`: counts summed, `max_stencil_points` and `wall_seconds` the largest.
-pub fn merge_contour(into: &mut ContourReport, o: &ContourReport) {
-    into.stencils += o.stencils;
-    into.stencils_skipped += o.stencils_skipped;
-    into.stencil_points += o.stencil_points;
-    into.synthetic_points += o.synthetic_points;
-    into.max_stencil_points = into.max_stencil_points.max(o.max_stencil_points);
-    into.tets += o.tets;
-    into.triangles += o.triangles;
-    into.samples += o.samples;
-    into.projected += o.projected;
-    into.dropped.merge(&o.dropped);
-    into.newton_iterations += o.newton_iterations;
-    if into.points_per_isovalue.len() < o.points_per_isovalue.len() {
-        into.points_per_isovalue
-            .resize(o.points_per_isovalue.len(), 0);
+/// What the weld on rank 0 counted for the blocks of one rank (or of all): the points they
+/// added to the welded mesh per isovalue, of those the vertices that did not meet the
+/// tolerance, and the mesh's edges on the domain's boundary.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct WeldShare {
+    /// Points added, per isovalue.
+    pub points_per_isovalue: Vec<u64>,
+    /// Of those, vertices whose edge iteration did not meet the tolerance.
+    pub unconverged_vertices: u64,
+    /// Boundary edges of their faces.
+    pub boundary_edges: u64,
+}
+
+impl WeldShare {
+    /// The weld's counts of `report` (as [`isoscatter_contour::finish_report`] sets them).
+    pub fn of(report: &ContourReport) -> Self {
+        Self {
+            points_per_isovalue: report.points_per_isovalue.clone(),
+            unconverged_vertices: report.unconverged_vertices,
+            boundary_edges: report.boundary_edges,
+        }
     }
-    for (a, b) in into
-        .points_per_isovalue
-        .iter_mut()
-        .zip(&o.points_per_isovalue)
-    {
-        *a += b;
+
+    /// Sets the weld's counts of `report` to these.
+    pub fn apply(&self, report: &mut ContourReport) {
+        report.points_per_isovalue = self.points_per_isovalue.clone();
+        report.projected = self.points_per_isovalue.iter().sum();
+        report.unconverged_vertices = self.unconverged_vertices;
+        report.boundary_edges = self.boundary_edges;
     }
-    into.triangles_emitted += o.triangles_emitted;
-    into.triangles_dropped += o.triangles_dropped;
-    into.build_seconds += o.build_seconds;
-    into.contour_seconds += o.contour_seconds;
-    into.wall_seconds = into.wall_seconds.max(o.wall_seconds);
+
+    /// `self − earlier`, item by item (the weld's counters only grow).
+    pub fn since(&self, earlier: &WeldShare) -> WeldShare {
+        WeldShare {
+            points_per_isovalue: self
+                .points_per_isovalue
+                .iter()
+                .enumerate()
+                .map(|(i, &n)| n - earlier.points_per_isovalue.get(i).copied().unwrap_or(0))
+                .collect(),
+            unconverged_vertices: self.unconverged_vertices - earlier.unconverged_vertices,
+            boundary_edges: self.boundary_edges - earlier.boundary_edges,
+        }
+    }
+}
+
+/// The weld's counts, sent by rank 0 with its stats: the whole run's (from
+/// [`isoscatter_contour::finish_report`]), the most vertices the weld held, and each rank's
+/// share.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct WeldCounts {
+    /// The whole mesh's.
+    pub total: WeldShare,
+    /// `peak_weld_vertices`.
+    pub peak: u64,
+    /// Per rank, in rank order.
+    pub ranks: Vec<WeldShare>,
+}
+
+/// The run's contouring counts from the ranks' own (in rank order) and the weld's: counts
+/// summed ([`ContourReport::merge_part`]), the weld's counts those of the one weld, the lattice
+/// that of every rank, and the wall-clock times the largest over the ranks.
+pub fn merge_contour(ranks: &[RankStats], weld: &WeldCounts) -> ContourReport {
+    let mut c = ContourReport::default();
+    if let Some(r0) = ranks.first() {
+        c.lattice_cells = r0.contour.lattice_cells;
+        c.lattice_step = r0.contour.lattice_step;
+    }
+    weld.total.apply(&mut c);
+    for s in ranks {
+        let o = &s.contour;
+        c.merge_part(o);
+        c.seed_seconds = c.seed_seconds.max(o.seed_seconds);
+        c.mesh_seconds = c.mesh_seconds.max(o.mesh_seconds);
+        c.wall_seconds = c.wall_seconds.max(o.wall_seconds);
+    }
+    weld.total.apply(&mut c);
+    c.peak_weld_vertices = weld.peak;
+    c
 }
 
 /// Each timing the largest of the two.
@@ -110,121 +174,232 @@ pub fn max_timings(into: &mut Timings, o: &Timings) {
 /// A status code sent with the stats: what happened to the root's writing.
 pub type WriteStatus = u64;
 
-/// `s` as `u64` words (floats by their bits), for the all-gather; with `status`.
-pub fn encode(s: &RankStats, status: WriteStatus) -> Vec<u64> {
-    let f = f64::to_bits;
+/// Appends `u64` words.
+struct Words(Vec<u64>);
+
+impl Words {
+    fn u(&mut self, v: u64) -> &mut Self {
+        self.0.push(v);
+        self
+    }
+    fn f(&mut self, v: f64) -> &mut Self {
+        self.u(v.to_bits())
+    }
+    fn list(&mut self, v: &[u64]) -> &mut Self {
+        self.u(v.len() as u64);
+        self.0.extend_from_slice(v);
+        self
+    }
+    fn share(&mut self, s: &WeldShare) -> &mut Self {
+        self.u(s.unconverged_vertices)
+            .u(s.boundary_edges)
+            .list(&s.points_per_isovalue)
+    }
+}
+
+/// Reads `u64` words; `None` past the end.
+struct Read<'a>(&'a [u64]);
+
+impl Read<'_> {
+    fn u(&mut self) -> Option<u64> {
+        let (&v, rest) = self.0.split_first()?;
+        self.0 = rest;
+        Some(v)
+    }
+    fn z(&mut self) -> Option<usize> {
+        usize::try_from(self.u()?).ok()
+    }
+    fn f(&mut self) -> Option<f64> {
+        self.u().map(f64::from_bits)
+    }
+    fn list(&mut self) -> Option<Vec<u64>> {
+        let n = self.z()?;
+        if n > self.0.len() {
+            return None;
+        }
+        let (v, rest) = self.0.split_at(n);
+        self.0 = rest;
+        Some(v.to_vec())
+    }
+    fn share(&mut self) -> Option<WeldShare> {
+        Some(WeldShare {
+            unconverged_vertices: self.u()?,
+            boundary_edges: self.u()?,
+            points_per_isovalue: self.list()?,
+        })
+    }
+}
+
+/// `s` as `u64` words (floats by their bits), for the all-gather; with `status` and, from
+/// rank 0, the weld's counts.
+pub fn encode(s: &RankStats, status: WriteStatus, weld: Option<&WeldCounts>) -> Vec<u64> {
     let t = &s.timings;
     let c = &s.contour;
     let d = &c.dropped;
-    let mut v = vec![
-        status,
-        s.rank as u64,
-        s.stencils.start as u64,
-        s.stencils.end as u64,
-        s.estimated_cost,
-        f(t.octree),
-        f(t.local_rbf),
-        f(t.regularization),
-        f(t.preprocess),
-        f(t.isosurface),
-        f(t.total),
-        f(s.estimate_seconds),
-        f(s.gather_seconds),
-        f(s.preprocess_cpu_seconds),
-        f(s.contour_cpu_seconds),
-        f(s.gather_cpu_seconds),
-        s.bytes_sent,
-        s.bytes_received,
-        c.stencils,
-        c.stencils_skipped,
-        c.stencil_points,
-        c.synthetic_points,
-        c.max_stencil_points,
-        c.tets,
-        c.triangles,
-        c.samples,
-        c.projected,
-        d.vanishing_gradient,
-        d.diverged,
-        d.left_domain,
-        d.not_converged,
-        c.newton_iterations,
-        c.triangles_emitted,
-        c.triangles_dropped,
-        f(c.build_seconds),
-        f(c.contour_seconds),
-        f(c.wall_seconds),
-        c.points_per_isovalue.len() as u64,
-    ];
-    v.extend_from_slice(&c.points_per_isovalue);
-    v
+    let mut w = Words(Vec::with_capacity(80));
+    w.u(status)
+        .u(s.rank as u64)
+        .u(s.stencils.start as u64)
+        .u(s.stencils.end as u64)
+        .u(s.estimated_cost);
+    w.f(t.octree)
+        .f(t.local_rbf)
+        .f(t.regularization)
+        .f(t.preprocess)
+        .f(t.isosurface)
+        .f(t.total);
+    w.f(s.estimate_seconds)
+        .f(s.gather_seconds)
+        .f(s.preprocess_cpu_seconds)
+        .f(s.contour_cpu_seconds)
+        .f(s.gather_cpu_seconds)
+        .u(s.bytes_sent)
+        .u(s.bytes_received);
+    w.u(c.stencils)
+        .u(c.stencils_skipped)
+        .u(c.stencil_points)
+        .u(c.synthetic_points)
+        .u(c.max_stencil_points)
+        .u(c.tets)
+        .u(c.triangles)
+        .u(c.samples);
+    w.u(d.vanishing_gradient)
+        .u(d.diverged)
+        .u(d.left_domain)
+        .u(d.not_converged);
+    w.u(c.newton_iterations)
+        .u(c.nonlinear_checks)
+        .u(c.nonlinear_seeds)
+        .u(c.seeds);
+    for &n in &c.lattice_cells {
+        w.u(n as u64);
+    }
+    w.f(c.lattice_step)
+        .u(c.cells_visited)
+        .u(c.cells_meshed)
+        .u(c.node_evaluations)
+        .u(c.vertex_evaluations)
+        .u(c.projected)
+        .list(&c.points_per_isovalue)
+        .u(c.faces)
+        .list(&c.faces_per_isovalue)
+        .u(c.boundary_edges)
+        .u(c.unconverged_vertices)
+        .u(c.peak_weld_vertices);
+    w.f(c.build_seconds)
+        .f(c.contour_seconds)
+        .f(c.track_seconds)
+        .f(c.seed_seconds)
+        .f(c.mesh_seconds)
+        .f(c.wall_seconds);
+    match weld {
+        None => {
+            w.u(0);
+        }
+        Some(k) => {
+            w.u(1).share(&k.total).u(k.peak).u(k.ranks.len() as u64);
+            for r in &k.ranks {
+                w.share(r);
+            }
+        }
+    }
+    w.0
 }
 
-/// The inverse of [`encode`]: the stats and the status, or `None` for a malformed message.
-pub fn decode(v: &[u64]) -> Option<(RankStats, WriteStatus)> {
-    const FIXED: usize = 38;
-    if v.len() < FIXED {
-        return None;
-    }
-    let n = v[FIXED - 1] as usize;
-    if v.len() != FIXED + n {
-        return None;
-    }
-    let f = |i: usize| f64::from_bits(v[i]);
-    let s = RankStats {
-        rank: v[1] as usize,
-        stencils: v[2] as usize..v[3] as usize,
-        estimated_cost: v[4],
-        timings: Timings {
-            octree: f(5),
-            local_rbf: f(6),
-            regularization: f(7),
-            preprocess: f(8),
-            isosurface: f(9),
-            total: f(10),
-        },
-        estimate_seconds: f(11),
-        gather_seconds: f(12),
-        preprocess_cpu_seconds: f(13),
-        contour_cpu_seconds: f(14),
-        gather_cpu_seconds: f(15),
-        bytes_sent: v[16],
-        bytes_received: v[17],
-        contour: ContourReport {
-            stencils: v[18],
-            stencils_skipped: v[19],
-            stencil_points: v[20],
-            synthetic_points: v[21],
-            max_stencil_points: v[22],
-            tets: v[23],
-            triangles: v[24],
-            samples: v[25],
-            projected: v[26],
-            dropped: DropCounts {
-                vanishing_gradient: v[27],
-                diverged: v[28],
-                left_domain: v[29],
-                not_converged: v[30],
-            },
-            newton_iterations: v[31],
-            triangles_emitted: v[32],
-            triangles_dropped: v[33],
-            build_seconds: f(34),
-            contour_seconds: f(35),
-            wall_seconds: f(36),
-            points_per_isovalue: v[FIXED..].to_vec(),
-        },
+/// The inverse of [`encode`]: the stats, the status and the weld's counts if sent, or `None`
+/// for a malformed message.
+pub fn decode(v: &[u64]) -> Option<(RankStats, WriteStatus, Option<WeldCounts>)> {
+    let mut r = Read(v);
+    let status = r.u()?;
+    let rank = r.z()?;
+    let stencils = r.z()?..r.z()?;
+    let estimated_cost = r.u()?;
+    let timings = Timings {
+        octree: r.f()?,
+        local_rbf: r.f()?,
+        regularization: r.f()?,
+        preprocess: r.f()?,
+        isosurface: r.f()?,
+        total: r.f()?,
     };
-    Some((s, v[0]))
+    let mut s = RankStats {
+        rank,
+        stencils,
+        estimated_cost,
+        timings,
+        estimate_seconds: r.f()?,
+        gather_seconds: r.f()?,
+        preprocess_cpu_seconds: r.f()?,
+        contour_cpu_seconds: r.f()?,
+        gather_cpu_seconds: r.f()?,
+        bytes_sent: r.u()?,
+        bytes_received: r.u()?,
+        contour: ContourReport::default(),
+    };
+    s.contour = ContourReport {
+        stencils: r.u()?,
+        stencils_skipped: r.u()?,
+        stencil_points: r.u()?,
+        synthetic_points: r.u()?,
+        max_stencil_points: r.u()?,
+        tets: r.u()?,
+        triangles: r.u()?,
+        samples: r.u()?,
+        dropped: DropCounts {
+            vanishing_gradient: r.u()?,
+            diverged: r.u()?,
+            left_domain: r.u()?,
+            not_converged: r.u()?,
+        },
+        newton_iterations: r.u()?,
+        nonlinear_checks: r.u()?,
+        nonlinear_seeds: r.u()?,
+        seeds: r.u()?,
+        lattice_cells: [r.z()?, r.z()?, r.z()?],
+        lattice_step: r.f()?,
+        cells_visited: r.u()?,
+        cells_meshed: r.u()?,
+        node_evaluations: r.u()?,
+        vertex_evaluations: r.u()?,
+        projected: r.u()?,
+        points_per_isovalue: r.list()?,
+        faces: r.u()?,
+        faces_per_isovalue: r.list()?,
+        boundary_edges: r.u()?,
+        unconverged_vertices: r.u()?,
+        peak_weld_vertices: r.u()?,
+        build_seconds: r.f()?,
+        contour_seconds: r.f()?,
+        track_seconds: r.f()?,
+        seed_seconds: r.f()?,
+        mesh_seconds: r.f()?,
+        wall_seconds: r.f()?,
+    };
+    let weld = match r.u()? {
+        0 => None,
+        1 => {
+            let total = r.share()?;
+            let peak = r.u()?;
+            let n = r.z()?;
+            let ranks = (0..n.min(v.len()))
+                .map(|_| r.share())
+                .collect::<Option<Vec<_>>>()?;
+            if ranks.len() != n {
+                return None;
+            }
+            Some(WeldCounts { total, peak, ranks })
+        }
+        _ => return None,
+    };
+    r.0.is_empty().then_some((s, status, weld))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn stats_survive_the_encoding() {
-        let s = RankStats {
+    fn stats() -> RankStats {
+        RankStats {
             rank: 3,
             stencils: 10..20,
             estimated_cost: 77,
@@ -238,7 +413,7 @@ mod tests {
             },
             estimate_seconds: 0.01,
             gather_seconds: 0.02,
-            preprocess_cpu_seconds: 1.5,
+            preprocess_cpu_seconds: f64::NAN,
             contour_cpu_seconds: 2.5,
             gather_cpu_seconds: 0.125,
             bytes_sent: 1 << 40,
@@ -252,7 +427,6 @@ mod tests {
                 tets: 5000,
                 triangles: 60,
                 samples: 700,
-                projected: 690,
                 dropped: DropCounts {
                     vanishing_gradient: 1,
                     diverged: 2,
@@ -260,45 +434,119 @@ mod tests {
                     not_converged: 4,
                 },
                 newton_iterations: 1400,
+                nonlinear_checks: 11,
+                nonlinear_seeds: 12,
+                seeds: 13,
+                lattice_cells: [14, 15, 16],
+                lattice_step: 0.0625,
+                cells_visited: 17,
+                cells_meshed: 18,
+                node_evaluations: 19,
+                vertex_evaluations: 20,
+                projected: 690,
                 points_per_isovalue: vec![600, 90],
-                triangles_emitted: 5,
-                triangles_dropped: 6,
+                faces: 21,
+                faces_per_isovalue: vec![21],
+                boundary_edges: 22,
+                unconverged_vertices: 23,
+                peak_weld_vertices: 24,
                 build_seconds: 0.3,
                 contour_seconds: 0.7,
+                track_seconds: 0.8,
+                seed_seconds: 0.9,
+                mesh_seconds: 1.1,
                 wall_seconds: 0.6,
             },
+        }
+    }
+
+    /// Bit for bit (the CPU seconds may be NaN): compare the encodings.
+    #[test]
+    fn stats_survive_the_encoding() {
+        let s = stats();
+        let weld = WeldCounts {
+            total: WeldShare {
+                points_per_isovalue: vec![5, 6],
+                unconverged_vertices: 1,
+                boundary_edges: 2,
+            },
+            peak: 40,
+            ranks: vec![WeldShare::default(), WeldShare::of(&s.contour)],
         };
-        let v = encode(&s, 2);
-        assert_eq!(decode(&v), Some((s, 2)));
-        assert_eq!(decode(&v[..v.len() - 1]), None);
+        for w in [None, Some(&weld)] {
+            let v = encode(&s, 2, w);
+            let (d, st, k) = decode(&v).expect("decodes");
+            assert_eq!(encode(&d, st, k.as_ref()), v);
+            assert_eq!((st, k.as_ref()), (2, w));
+            assert_eq!(d.contour, s.contour);
+            assert_eq!(decode(&v[..v.len() - 1]), None);
+            assert_eq!(decode(&[v.clone(), vec![0]].concat()), None);
+        }
         assert_eq!(decode(&[]), None);
     }
 
     #[test]
-    fn merging_sums_counts_and_keeps_the_longest_wall_time() {
-        let a = ContourReport {
-            stencils: 2,
-            projected: 5,
-            max_stencil_points: 9,
-            points_per_isovalue: vec![5],
-            wall_seconds: 1.0,
-            build_seconds: 0.5,
-            ..ContourReport::default()
+    fn merging_sums_counts_keeps_the_longest_wall_time_and_the_welds_counts() {
+        let part = |stencils, faces: Vec<u64>, max, wall, build| RankStats {
+            contour: ContourReport {
+                stencils,
+                faces: faces.iter().sum(),
+                faces_per_isovalue: faces,
+                max_stencil_points: max,
+                wall_seconds: wall,
+                build_seconds: build,
+                lattice_cells: [4, 5, 6],
+                // a rank's own share of the weld: not summed again
+                projected: 3,
+                points_per_isovalue: vec![3],
+                ..ContourReport::default()
+            },
+            ..RankStats::default()
         };
-        let b = ContourReport {
-            stencils: 3,
-            projected: 7,
-            max_stencil_points: 4,
-            points_per_isovalue: vec![7],
-            wall_seconds: 2.0,
-            build_seconds: 0.25,
-            ..ContourReport::default()
+        let a = part(2, vec![4], 9, 1.0, 0.5);
+        let b = part(3, vec![1, 2], 4, 2.0, 0.25);
+        let weld = WeldCounts {
+            total: WeldShare {
+                points_per_isovalue: vec![5, 7],
+                unconverged_vertices: 1,
+                boundary_edges: 8,
+            },
+            peak: 6,
+            ranks: Vec::new(),
         };
-        let mut m = ContourReport::default();
-        merge_contour(&mut m, &a);
-        merge_contour(&mut m, &b);
-        assert_eq!((m.stencils, m.projected, m.max_stencil_points), (5, 12, 9));
-        assert_eq!(m.points_per_isovalue, vec![12]);
+        let m = merge_contour(&[a, b], &weld);
+        assert_eq!((m.stencils, m.max_stencil_points), (5, 9));
+        assert_eq!((m.faces, m.faces_per_isovalue.clone()), (7, vec![5, 2]));
+        assert_eq!(
+            (m.projected, m.points_per_isovalue.clone()),
+            (12, vec![5, 7])
+        );
+        assert_eq!(
+            (
+                m.unconverged_vertices,
+                m.boundary_edges,
+                m.peak_weld_vertices
+            ),
+            (1, 8, 6)
+        );
+        assert_eq!(m.lattice_cells, [4, 5, 6]);
         assert_eq!((m.wall_seconds, m.build_seconds), (2.0, 0.75));
+    }
+
+    #[test]
+    fn shares_are_differences() {
+        let a = WeldShare {
+            points_per_isovalue: vec![5, 7],
+            unconverged_vertices: 1,
+            boundary_edges: 8,
+        };
+        let b = WeldShare {
+            points_per_isovalue: vec![2],
+            unconverged_vertices: 1,
+            boundary_edges: 3,
+        };
+        let d = a.since(&b);
+        assert_eq!(d.points_per_isovalue, vec![3, 7]);
+        assert_eq!((d.unconverged_vertices, d.boundary_edges), (0, 5));
     }
 }
