@@ -282,6 +282,21 @@ fn driver() {
         ref_mesh.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "the reference run succeeds");
+    // and without a mesh (the faces are then not sent between the ranks)
+    let ref_points = dir.join("ref-points.ply");
+    let code = isoscatter_cli::run([
+        "isoscatter",
+        "-q",
+        "extract",
+        &csv_s,
+        "--iso",
+        "0.3",
+        "--iso",
+        "0.15",
+        "-o",
+        ref_points.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "the reference run without a mesh succeeds");
     let names = |base: &Path| -> Vec<PathBuf> {
         [0.3, 0.15]
             .iter()
@@ -297,32 +312,39 @@ fn driver() {
         assert!(n > 2000, "{}: a reference surface ({n} bytes)", f.display());
     }
 
-    for np in [1, 2, 3] {
-        let out = dir.join(format!("np{np}.ply"));
+    let ref_points = names(&ref_points);
+    for (np, with_mesh) in [1, 2, 3].into_iter().flat_map(|n| [(n, true), (n, false)]) {
+        let tag = if with_mesh { "" } else { "-points" };
+        let out = dir.join(format!("np{np}{tag}.ply"));
         let mesh = dir.join(format!("np{np}-mesh.ply"));
-        let o = mpirun(
-            np,
+        let mut args = vec![
+            "-v",
             "extract",
-            &[
-                "-v",
-                "extract",
-                &csv_s,
-                "--iso",
-                "0.3",
-                "--iso",
-                "0.15",
-                "-o",
-                out.to_str().unwrap(),
-                "--mesh",
-                mesh.to_str().unwrap(),
-            ],
-        );
+            &csv_s,
+            "--iso",
+            "0.3",
+            "--iso",
+            "0.15",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        if with_mesh {
+            args.extend(["--mesh", mesh.to_str().unwrap()]);
+        }
+        let o = mpirun(np, "extract", &args);
         if !o.status.success() {
             failures.push(format!("-np {np}: mpirun failed\n{}", show(&o)));
             continue;
         }
-        let got: Vec<PathBuf> = names(&out).into_iter().chain(names(&mesh)).collect();
-        for (g, r) in got.iter().zip(&ref_files) {
+        let (got, refs): (Vec<PathBuf>, &[PathBuf]) = if with_mesh {
+            (
+                names(&out).into_iter().chain(names(&mesh)).collect(),
+                &ref_files,
+            )
+        } else {
+            (names(&out), &ref_points)
+        };
+        for (g, r) in got.iter().zip(refs) {
             // Open MPI refusing to start exits 0: the file must exist
             if !g.exists() {
                 failures.push(format!("-np {np}: no {}\n{}", g.display(), show(&o)));
@@ -412,5 +434,8 @@ fn driver() {
         }
         std::process::exit(1);
     }
-    println!("test result: ok (mpirun at 1, 2 and 3 ranks, panic, faults, mismatches)");
+    println!(
+        "test result: ok (mpirun at 1, 2 and 3 ranks, points and meshes, panic, faults, \
+         mismatches)"
+    );
 }

@@ -36,7 +36,8 @@
 //! RBFs) and the regularization's values: as much memory as a one-process run's
 //! preprocessing (see `docs/DISTRIBUTED.md` for the numbers and for what a partitioned
 //! version would hold); the seed cells of its range; and its own blocks' output until it is
-//! sent ([`wire::VERTEX_BYTES`] a block vertex, [`wire::FACE_BYTES`] a face). Rank 0 holds
+//! sent ([`wire::VERTEX_BYTES`] a block vertex, [`wire::FACE_BYTES`] a face when the run
+//! asks for a mesh). Rank 0 holds
 //! the weld's index (about one layer of blocks) and one chunk of another rank's output at a
 //! time ([`wire::CHUNK_BYTES`]).
 //!
@@ -220,7 +221,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     // 4. this rank's blocks: welded on rank 0, encoded elsewhere
     let t = Instant::now();
     let mut root = RootWeld::new(isovalues.len(), cp.mesh, layered_by_id(&stencils));
-    let mut encoded = wire::BlockEncoder::new();
+    let mut encoded = wire::BlockEncoder::new(cp.mesh);
     let contour = if rank == 0 {
         begin(sink, isovalues, total, &cp).and_then(|()| {
             mesh_range(
@@ -282,9 +283,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
                     continue; // drain: the sender must not be left waiting
                 }
                 write = decoder
-                    .chunk(&chunk, &mut |out, forget| {
-                        root.push_from(range, out, forget, sink)
-                    })
+                    .chunk(&chunk, &mut |got| root.push_from(range, got, sink))
                     .map_err(|e| match e {
                         wire::DecodeFailure::Decode(d) => protocol(d.reason()),
                         wire::DecodeFailure::Emit(PushError::Order) => {
@@ -443,6 +442,9 @@ struct RootWeld {
     mark: WeldShare,
     /// What the blocks of each rank done added.
     shares: Vec<WeldShare>,
+    /// The boundary edges of the faces not sent (a run without a mesh): the weld counts
+    /// those of the faces it sees.
+    omitted_boundary_edges: u64,
 }
 
 impl RootWeld {
@@ -456,6 +458,7 @@ impl RootWeld {
                 ..WeldShare::default()
             },
             shares: Vec::new(),
+            omitted_boundary_edges: 0,
         }
     }
 
@@ -476,14 +479,15 @@ impl RootWeld {
     fn push_from<S: Sink + ?Sized>(
         &mut self,
         range: &Range<usize>,
-        out: &BlockOutput,
-        forget: Option<u32>,
+        got: wire::Received<'_>,
         sink: &mut S,
     ) -> Result<(), PushError> {
+        let out = got.block;
         if !range.contains(&out.id) || self.last.is_some_and(|l| l >= out.id) {
             return Err(PushError::Order);
         }
-        self.push(out, forget, sink)
+        self.omitted_boundary_edges += got.omitted_boundary_edges;
+        self.push(out, got.forget, sink)
             .map_err(|e| PushError::Sink(out.id, e))
     }
 
@@ -491,7 +495,7 @@ impl RootWeld {
         WeldShare {
             points_per_isovalue: self.welder.counts().iter().map(|&c| c as u64).collect(),
             unconverged_vertices: self.welder.unconverged,
-            boundary_edges: self.welder.boundary_edges,
+            boundary_edges: self.welder.boundary_edges + self.omitted_boundary_edges,
         }
     }
 
@@ -502,10 +506,12 @@ impl RootWeld {
         self.mark = now;
     }
 
-    /// The weld's counts, the whole run's by [`finish_report`].
+    /// The weld's counts, the whole run's by [`finish_report`] (with the boundary edges of
+    /// the faces not sent).
     fn counts(&self) -> WeldCounts {
         let mut whole = ContourReport::default();
         finish_report(&mut whole, &self.welder);
+        whole.boundary_edges += self.omitted_boundary_edges;
         WeldCounts {
             total: WeldShare::of(&whole),
             peak: whole.peak_weld_vertices,
@@ -582,21 +588,30 @@ mod tests {
         let grid = BinningGrid::new(&Octree::new(&pts), &Params::default().binning).unwrap();
         let stencils = Stencils::new(&grid, &pts, &vals, &field, 3).unwrap();
         let mut cp = ContourParams::for_cell_size(grid.cell_size());
-        cp.mesh = true;
+        // a domain that cuts the surfaces: boundary edges to count
+        cp.domain = Some(Aabb::new(
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(0.7, 1.0, 1.0),
+        ));
         let norm = Normalization::fit(&Aabb::new(Point3::origin(), Point3::new(1.0, 1.0, 1.0)));
         let iso = [0.0, 0.1];
-        let mut whole = Surface::new();
-        let reference = run(&stencils, &field, &iso, &cp, &norm, &mut whole, None).unwrap();
-        assert!(whole.len() > 500 && whole.faces.len() > 1000);
         assert!(layered_by_id(&stencils));
-        for parts in [1, 2, 3, 7] {
+        for (mesh, parts) in [true, false]
+            .into_iter()
+            .flat_map(|m| [1, 2, 3, 7].map(|p| (m, p)))
+        {
+            cp.mesh = mesh;
+            let mut whole = Surface::new();
+            let reference = run(&stencils, &field, &iso, &cp, &norm, &mut whole, None).unwrap();
+            assert!(whole.len() > 500 && (whole.faces.len() > 1000) == mesh);
+            assert!(reference.boundary_edges > 0);
             let mut joined = Surface::new();
             begin(&mut joined, &iso, stencils.len(), &cp).unwrap();
             let mut root = RootWeld::new(iso.len(), cp.mesh, true);
             let mut reports = Vec::new();
             let mut wire_bytes = 0;
             for (r, range) in even_ranges(stencils.len(), parts).iter().enumerate() {
-                let mut enc = wire::BlockEncoder::new();
+                let mut enc = wire::BlockEncoder::new(mesh);
                 let rep = if r == 0 {
                     mesh_range(
                         &stencils,
@@ -627,7 +642,7 @@ mod tests {
                 let mut dec = wire::BlockDecoder::new(iso.len());
                 for c in enc.into_chunks() {
                     wire_bytes += c.len();
-                    dec.chunk(&c, &mut |o, f| root.push_from(range, o, f, &mut joined))
+                    dec.chunk(&c, &mut |got| root.push_from(range, got, &mut joined))
                         .unwrap();
                 }
                 dec.finish().unwrap();
@@ -638,7 +653,7 @@ mod tests {
                 });
             }
             joined.finish().unwrap();
-            assert_eq!(bits(&joined), bits(&whole), "{parts} parts");
+            assert_eq!(bits(&joined), bits(&whole), "{parts} parts, mesh {mesh}");
             assert_eq!(wire_bytes > 0, parts > 1);
             let weld = root.counts();
             let sum: u64 = weld.ranks.iter().flat_map(|s| &s.points_per_isovalue).sum();
@@ -663,7 +678,7 @@ mod tests {
                     "weld peak",
                 ),
             ] {
-                assert_eq!(a, b, "{what}, {parts} parts");
+                assert_eq!(a, b, "{what}, {parts} parts, mesh {mesh}");
             }
             assert_eq!(m.points_per_isovalue, reference.points_per_isovalue);
             assert_eq!(m.faces_per_isovalue, reference.faces_per_isovalue);
@@ -677,19 +692,26 @@ mod tests {
     fn rank_0_refuses_blocks_out_of_order() {
         let mut root = RootWeld::new(1, false, true);
         let mut s = Surface::new();
-        let b = |id| BlockOutput {
-            id,
-            ..BlockOutput::default()
+        let blocks: Vec<BlockOutput> = (0..6)
+            .map(|id| BlockOutput {
+                id,
+                ..BlockOutput::default()
+            })
+            .collect();
+        let b = |id: usize| wire::Received {
+            block: &blocks[id],
+            forget: None,
+            omitted_boundary_edges: 0,
         };
-        assert!(root.push_from(&(2..5), &b(2), None, &mut s).is_ok());
+        assert!(root.push_from(&(2..5), b(2), &mut s).is_ok());
         assert!(matches!(
-            root.push_from(&(2..5), &b(2), None, &mut s),
+            root.push_from(&(2..5), b(2), &mut s),
             Err(PushError::Order)
         ));
         assert!(matches!(
-            root.push_from(&(2..5), &b(5), None, &mut s),
+            root.push_from(&(2..5), b(5), &mut s),
             Err(PushError::Order)
         ));
-        assert!(root.push_from(&(2..5), &b(4), None, &mut s).is_ok());
+        assert!(root.push_from(&(2..5), b(4), &mut s).is_ok());
     }
 }

@@ -8,7 +8,7 @@
 //! - `B` opens a block ([`BLOCK_HEADER_BYTES`] in all): `id` (`u64`), the forget flag (`u8`,
 //!   1 for `Some`) and value (`u32`), the numbers of vertices and faces to come (`u32`
 //!   each), `cells_visited`, `cells_meshed`, `node_evaluations`, `vertex_evaluations`
-//!   (`u64` each) and `seconds` (`f64`);
+//!   (`u64` each), `seconds` (`f64`) and the boundary edges of the faces not sent (`u64`);
 //! - `V`, a `u32` count, then that many vertices of the open block: `edge` (`u64`), `x y z
 //!   nx ny nz radius` (`f64`), `iso` (`u32`), `converged` (`u8`): [`VERTEX_BYTES`] each;
 //! - `F`, a `u32` count, then that many faces: three vertex indices and `iso` (`u32` each)
@@ -16,7 +16,9 @@
 //!
 //! A block's vertices come first, then its faces, in records of at most 2^18 items, so that
 //! a large block may span chunks; the block is complete once its announced counts have
-//! come. A block with neither vertex nor face is not sent: welding it changes nothing, and
+//! come. When the run asks for no mesh, the faces are not sent (the sink gets none): the
+//! header then announces none and carries their boundary-edge count, the one thing of
+//! theirs the weld counts ([`BlockEncoder::new`]). A block with neither vertex nor face is not sent: welding it changes nothing, and
 //! its forget value is implied by the next block's (the layers of a layered run only grow).
 
 use isoscatter_contour::track::{BlockFace, BlockOutput, BlockVertex};
@@ -24,7 +26,7 @@ use isoscatter_contour::SurfacePoint;
 use isoscatter_core::{Point3, Vector3};
 
 /// Bytes of a block's header record (its tag included).
-pub const BLOCK_HEADER_BYTES: usize = 1 + 8 + 1 + 4 + 4 + 4 + 4 * 8 + 8;
+pub const BLOCK_HEADER_BYTES: usize = 1 + 8 + 1 + 4 + 4 + 4 + 4 * 8 + 8 + 8;
 /// Bytes of one encoded vertex.
 pub const VERTEX_BYTES: usize = 8 + 7 * 8 + 4 + 1;
 /// Bytes of one encoded face.
@@ -42,12 +44,17 @@ pub struct BlockEncoder {
     blocks: u64,
     vertices: u64,
     faces: u64,
+    send_faces: bool,
 }
 
 impl BlockEncoder {
-    /// An empty encoder.
-    pub fn new() -> Self {
-        Self::default()
+    /// An empty encoder; `faces`: whether to send the blocks' faces (a run that asks for a
+    /// mesh), or only their boundary-edge counts.
+    pub fn new(faces: bool) -> Self {
+        Self {
+            send_faces: faces,
+            ..Self::default()
+        }
     }
 
     /// The chunks, in order.
@@ -65,7 +72,7 @@ impl BlockEncoder {
         self.vertices
     }
 
-    /// Faces encoded.
+    /// Faces encoded (none unless faces are sent).
     pub fn face_count(&self) -> u64 {
         self.faces
     }
@@ -95,7 +102,13 @@ impl BlockEncoder {
             return;
         }
         let nv = u32::try_from(out.vertices.len()).expect("fewer than 2^32 vertices a block");
-        let nf = u32::try_from(out.faces.len()).expect("fewer than 2^32 faces a block");
+        let faces: &[BlockFace] = if self.send_faces { &out.faces } else { &[] };
+        let omitted: u64 = if self.send_faces {
+            0
+        } else {
+            out.faces.iter().map(|f| f.boundary_edges as u64).sum()
+        };
+        let nf = u32::try_from(faces.len()).expect("fewer than 2^32 faces a block");
         let c = self.chunk_for(BLOCK_HEADER_BYTES);
         c.push(b'B');
         c.extend_from_slice(&(out.id as u64).to_le_bytes());
@@ -109,6 +122,7 @@ impl BlockEncoder {
             out.node_evaluations,
             out.vertex_evaluations,
             out.seconds.to_bits(),
+            omitted,
         ] {
             c.extend_from_slice(&v.to_le_bytes());
         }
@@ -134,7 +148,7 @@ impl BlockEncoder {
                 c.push(v.converged as u8);
             }
         }
-        for part in out.faces.chunks(MAX_RECORD_ITEMS) {
+        for part in faces.chunks(MAX_RECORD_ITEMS) {
             let c = self.chunk_for(5 + part.len() * FACE_BYTES);
             c.push(b'F');
             c.extend_from_slice(&(part.len() as u32).to_le_bytes());
@@ -148,7 +162,7 @@ impl BlockEncoder {
         }
         self.blocks += 1;
         self.vertices += out.vertices.len() as u64;
-        self.faces += out.faces.len() as u64;
+        self.faces += faces.len() as u64;
     }
 }
 
@@ -226,8 +240,19 @@ impl Reader<'_> {
     }
 }
 
-/// The callback of [`BlockDecoder::chunk`]: a complete block and its forget value.
-pub type BlockFn<'a, E> = dyn FnMut(&BlockOutput, Option<u32>) -> Result<(), E> + 'a;
+/// A complete block, as decoded.
+#[derive(Clone, Copy, Debug)]
+pub struct Received<'b> {
+    /// The block (without faces when they were not sent).
+    pub block: &'b BlockOutput,
+    /// Its forget value.
+    pub forget: Option<u32>,
+    /// The boundary edges of the faces that were not sent (0 when they were).
+    pub omitted_boundary_edges: u64,
+}
+
+/// The callback of [`BlockDecoder::chunk`].
+pub type BlockFn<'a, E> = dyn FnMut(Received<'_>) -> Result<(), E> + 'a;
 
 /// Decodes one rank's chunks, in order, into complete blocks (see the [module docs](self)),
 /// holding at most one block. Every value that the weld would index with is checked, so
@@ -237,6 +262,7 @@ pub struct BlockDecoder {
     isovalues: usize,
     block: BlockOutput,
     forget: Option<u32>,
+    omitted: u64,
     /// The vertices and faces the open block still expects; `None`: no block open.
     expect: Option<(usize, usize)>,
 }
@@ -248,12 +274,12 @@ impl BlockDecoder {
             isovalues,
             block: BlockOutput::default(),
             forget: None,
+            omitted: 0,
             expect: None,
         }
     }
 
-    /// Decodes `chunk`, calling `emit` with each block (and its forget value) once it is
-    /// complete. A record that is malformed reaches `emit` in no part.
+    /// Decodes `chunk`, calling `emit` with each block once it is complete. A record that is malformed reaches `emit` in no part.
     ///
     /// # Errors
     /// [`DecodeFailure::Decode`] for malformed bytes, [`DecodeFailure::Emit`] when `emit`
@@ -268,7 +294,12 @@ impl BlockDecoder {
             self.record(&mut r).map_err(DecodeFailure::Decode)?;
             if self.expect == Some((0, 0)) {
                 self.expect = None;
-                emit(&self.block, self.forget).map_err(DecodeFailure::Emit)?;
+                emit(Received {
+                    block: &self.block,
+                    forget: self.forget,
+                    omitted_boundary_edges: self.omitted,
+                })
+                .map_err(DecodeFailure::Emit)?;
             }
         }
         Ok(())
@@ -300,6 +331,7 @@ impl BlockDecoder {
                 let (cells_visited, cells_meshed) = (r.u64()?, r.u64()?);
                 let (node_evaluations, vertex_evaluations) = (r.u64()?, r.u64()?);
                 let seconds = r.f64()?;
+                self.omitted = r.u64()?;
                 let b = &mut self.block;
                 b.clear(id);
                 b.cells_visited = cells_visited;
@@ -478,12 +510,14 @@ mod tests {
         v
     }
 
-    fn decode_all(chunks: &[Vec<u8>], n_iso: usize) -> Vec<(Vec<u64>, Option<u32>)> {
+    type Got = (Vec<u64>, Option<u32>, u64);
+
+    fn decode_all(chunks: &[Vec<u8>], n_iso: usize) -> Vec<Got> {
         let mut dec = BlockDecoder::new(n_iso);
         let mut got = Vec::new();
         for c in chunks {
-            dec.chunk::<()>(c, &mut |b, f| {
-                got.push((bits(b), f));
+            dec.chunk::<()>(c, &mut |r| {
+                got.push((bits(r.block), r.forget, r.omitted_boundary_edges));
                 Ok(())
             })
             .unwrap();
@@ -498,14 +532,20 @@ mod tests {
             blocks in prop::collection::vec(
                 (prop::collection::vec(any::<f64>(), 0..20), 0usize..6, any::<Option<u32>>()),
                 0..20),
+            faces in any::<bool>(),
         ) {
-            let mut enc = BlockEncoder::new();
+            let mut enc = BlockEncoder::new(faces);
             let mut sent = Vec::new();
             for (k, (xs, nf, forget)) in blocks.iter().enumerate() {
-                let b = block(k, xs, *nf, 2);
+                let mut b = block(k, xs, *nf, 2);
                 enc.block(&b, *forget);
                 if !(b.vertices.is_empty() && b.faces.is_empty()) {
-                    sent.push((bits(&b), *forget));
+                    let mut omitted = 0;
+                    if !faces {
+                        omitted = b.faces.iter().map(|f| f.boundary_edges as u64).sum();
+                        b.faces.clear();
+                    }
+                    sent.push((bits(&b), *forget, omitted));
                 }
             }
             let bytes = enc.bytes();
@@ -513,7 +553,9 @@ mod tests {
             let nb = enc.block_count() as usize;
             let records: usize = blocks
                 .iter()
-                .map(|(xs, nf, _)| usize::from(!xs.is_empty()) * (1 + usize::from(*nf > 0)))
+                .map(|(xs, nf, _)| {
+                    usize::from(!xs.is_empty()) * (1 + usize::from(faces && *nf > 0))
+                })
                 .sum();
             prop_assert_eq!(bytes, nb * BLOCK_HEADER_BYTES + nv * VERTEX_BYTES
                 + nf * FACE_BYTES + 5 * records);
@@ -525,27 +567,27 @@ mod tests {
     fn a_block_larger_than_a_record_spans_records() {
         let xs: Vec<f64> = (0..MAX_RECORD_ITEMS + 3).map(|i| i as f64).collect();
         let b = block(5, &xs, MAX_RECORD_ITEMS + 1, 3);
-        let mut enc = BlockEncoder::new();
+        let mut enc = BlockEncoder::new(true);
         enc.block(&b, Some(9));
         let chunks = enc.into_chunks();
-        assert_eq!(decode_all(&chunks, 3), vec![(bits(&b), Some(9))]);
+        assert_eq!(decode_all(&chunks, 3), vec![(bits(&b), Some(9), 0)]);
         // split the stream anywhere between records: the decoder keeps the open block
         let all = chunks.concat();
         let cut = BLOCK_HEADER_BYTES + 5 + MAX_RECORD_ITEMS * VERTEX_BYTES;
         let parts = vec![all[..cut].to_vec(), all[cut..].to_vec()];
-        assert_eq!(decode_all(&parts, 3), vec![(bits(&b), Some(9))]);
+        assert_eq!(decode_all(&parts, 3), vec![(bits(&b), Some(9), 0)]);
     }
 
     #[test]
     fn malformed_streams_are_refused() {
         let b = block(2, &[1.0, 2.0, 3.0], 2, 2);
-        let mut enc = BlockEncoder::new();
+        let mut enc = BlockEncoder::new(true);
         enc.block(&b, None);
         let chunk = enc.into_chunks().remove(0);
         let run = |c: &[u8], n_iso: usize| -> Result<usize, DecodeError> {
             let mut dec = BlockDecoder::new(n_iso);
             let mut n = 0;
-            dec.chunk::<()>(c, &mut |_, _| {
+            dec.chunk::<()>(c, &mut |_| {
                 n += 1;
                 Ok(())
             })
