@@ -12,8 +12,9 @@ use isoscatter::core::{
 
 use crate::error::CliError;
 use crate::info::DataInfo;
-use crate::input::{read_points, Format, ReadOptions};
+use crate::input::{read_points_from, Format, ReadOptions, Source};
 use crate::output::Precision;
+use crate::paths::{check_outputs, is_special, Output};
 use crate::render::{parse_size, parse_view, render, ColorMode, RenderOptions};
 use crate::surface::SurfaceCloud;
 use crate::{pipeline, progress};
@@ -53,7 +54,8 @@ pub enum Command {
 /// How to read an input file.
 #[derive(Debug, Args)]
 pub struct InputArgs {
-    /// The data file (.csv, .tsv, .xyz, .ply, .vtk).
+    /// The data file (.csv, .tsv, .xyz, .ply, .vtk), or `-` for standard input (with
+    /// --format for CSV, TSV and XYZ).
     pub input: PathBuf,
     /// The format, overriding the extension: csv, tsv, xyz, ply, vtk.
     #[arg(long, value_name = "FORMAT")]
@@ -78,50 +80,55 @@ pub struct ParamArgs {
     #[arg(long)]
     pub paper: bool,
     /// Sphere of influence radius, times the interpolation node's diagonal [default: 0.75].
-    #[arg(long, value_name = "A")]
+    #[arg(long, value_name = "A", allow_hyphen_values = true)]
     pub alpha: Option<f64>,
     /// A fixed Hardy multiquadric constant c for every node, unit-cube units (the paper:
     /// 0.025) [default: per node, see --hardy-nn].
-    #[arg(long, value_name = "C", conflicts_with = "hardy_nn")]
+    #[arg(
+        long,
+        value_name = "C",
+        conflicts_with = "hardy_nn",
+        allow_hyphen_values = true
+    )]
     pub hardy_c: Option<f64>,
     /// Choose c per node as FACTOR × the mean nearest-neighbour distance of its points
     /// (Hardy: 0.815) [default: 3.0, measured more accurate and better conditioned].
-    #[arg(long, value_name = "FACTOR")]
+    #[arg(long, value_name = "FACTOR", allow_hyphen_values = true)]
     pub hardy_nn: Option<f64>,
     /// N: subdivide an interpolation node until its sphere holds at most N points
     /// [default: 100].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub max_rbf_points: Option<usize>,
     /// Grow a node's sphere until it holds at least this many points [default: 15].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub min_rbf_points: Option<usize>,
     /// Projection tolerance: every point x satisfies |F(x) - iso| <= T |grad F(x)|, unit-cube
     /// units [default: 1e-5; the paper: 0.01].
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     pub newton_tol: Option<f64>,
     /// Newton projection gives up after this many steps (the sample is dropped and counted)
     /// [default: 20].
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
     pub newton_max_iterations: Option<u32>,
     /// Binning grid level l_b [default: the median rule].
-    #[arg(long, value_name = "LEVEL")]
+    #[arg(long, value_name = "LEVEL", allow_hyphen_values = true)]
     pub binning_level: Option<u8>,
     /// The lowest level the median rule may give [default: 2].
-    #[arg(long, value_name = "LEVEL")]
+    #[arg(long, value_name = "LEVEL", allow_hyphen_values = true)]
     pub binning_min_level: Option<u8>,
     /// Collapse guard: raise l_b while more than half of the points lie in cells holding more
     /// than this many points [default: 64].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub max_points_per_cell: Option<usize>,
     /// Explosion guard: lower l_b while the grid has more cells than this (and never raise
     /// past it) [default: 4194304].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub max_cells: Option<usize>,
     /// Stencil width in cells [default: 3, the paper's].
-    #[arg(long, value_name = "W")]
+    #[arg(long, value_name = "W", allow_hyphen_values = true)]
     pub stencil_width: Option<usize>,
     /// Output point spacing, in the input's units [default: tied to the binning cell size].
-    #[arg(long, value_name = "H")]
+    #[arg(long, value_name = "H", allow_hyphen_values = true)]
     pub spacing: Option<f64>,
 }
 
@@ -136,7 +143,7 @@ pub struct ExtractArgs {
         long = "iso",
         required = true,
         value_name = "V",
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub iso: Vec<f64>,
     /// The output PLY file (2D data: the isolines' CSV, or an .svg/.png contour map with
@@ -152,9 +159,14 @@ pub struct ExtractArgs {
     /// Write the report (Table 1 timings, all counts) as JSON here.
     #[arg(long, value_name = "REPORT.json")]
     pub report: Option<PathBuf>,
-    /// Worker threads [default: all cores].
-    #[arg(long, value_name = "N")]
+    /// Worker threads [default: all cores; at most 4 per core without --allow-large].
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub threads: Option<usize>,
+    /// Lift the limits that keep a run from exhausting the machine: threads (4 per core),
+    /// estimated surface samples (10^8 per isovalue), alpha (4), points per local RBF (2000),
+    /// stencil width (8).
+    #[arg(long)]
+    pub allow_large: bool,
     /// The instructions that evaluate the interpolant: auto (the fastest this CPU runs),
     /// portable (the same results on every machine), avx2, avx512 (each falls back to the
     /// best one below it the CPU runs). The report says which one ran.
@@ -176,9 +188,12 @@ pub struct DemoArgs {
     /// Folder for bucky.ply, bucky.png and report.json.
     #[arg(short, long, default_value = "isoscatter-demo")]
     pub output: PathBuf,
-    /// Worker threads [default: all cores].
-    #[arg(long, value_name = "N")]
+    /// Worker threads [default: all cores; at most 4 per core without --allow-large].
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub threads: Option<usize>,
+    /// Allow more than 4 threads per core.
+    #[arg(long)]
+    pub allow_large: bool,
     /// Seed of the data set.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -192,14 +207,18 @@ pub struct DemoArgs {
 /// `render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// The surface (PLY with x y z and, for shading, nx ny nz; radius if present).
+    /// The surface (PLY with x y z and, for shading, nx ny nz; radius if present), or `-` for
+    /// standard input.
     pub surface: PathBuf,
-    /// The PNG file to write.
+    /// The PNG file to write (`-`: standard output).
     #[arg(short, long, value_name = "OUT.png")]
     pub output: PathBuf,
-    /// Image size.
+    /// Image size (at most 16384 per side, and about 8 GiB of memory without --allow-large).
     #[arg(long, default_value = "800x600", value_name = "WxH")]
     pub size: String,
+    /// Allow a picture that needs more than 8 GiB of memory.
+    #[arg(long)]
+    pub allow_large: bool,
     /// Direction toward the viewer: x, -y, iso, … or X,Y,Z.
     #[arg(
         long,
@@ -212,7 +231,12 @@ pub struct RenderArgs {
     #[arg(long, default_value = "normal")]
     pub color: String,
     /// Multiply the splat radii by this (larger closes gaps between splats).
-    #[arg(long, default_value_t = 1.4, value_name = "S")]
+    #[arg(
+        long,
+        default_value_t = 1.4,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
     pub splat_scale: f64,
     /// The vertex property used by --color value.
     #[arg(long, default_value = "value", value_name = "NAME")]
@@ -236,12 +260,19 @@ pub(crate) struct Out<'a> {
     pub(crate) err: &'a mut dyn Write,
     pub(crate) quiet: bool,
     pub(crate) verbose: u8,
+    /// An output goes to standard output: messages go to `err` instead.
+    pub(crate) stdout_taken: bool,
 }
 
 impl Out<'_> {
     pub(crate) fn say(&mut self, s: &str) {
         if !self.quiet {
-            let _ = writeln!(self.out, "{s}");
+            let w = if self.stdout_taken {
+                &mut *self.err
+            } else {
+                &mut *self.out
+            };
+            let _ = writeln!(w, "{s}");
         }
     }
     pub(crate) fn note(&mut self, s: &str) {
@@ -257,18 +288,34 @@ impl Out<'_> {
 }
 
 /// Runs the command line `args` (the first item is the program name) with the process's
-/// stdout and stderr; returns the exit code (0 done, 1 failure, 2 usage).
+/// stdout and stderr; returns the exit code (0 done, 1 failure, 2 usage). Usage messages are
+/// coloured only when the stream they go to is a terminal and `NO_COLOR` is not set.
 pub fn run<I, T>(args: I) -> i32
 where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
+    use std::io::IsTerminal;
+    let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
+    let color = [
+        !no_color && std::io::stdout().is_terminal(),
+        !no_color && std::io::stderr().is_terminal(),
+    ];
     let (mut o, mut e) = (std::io::stdout(), std::io::stderr());
-    run_with(args, &mut o, &mut e)
+    run_colored(args, &mut o, &mut e, color)
 }
 
-/// [`run`] with the messages written to `out` and `err`.
+/// [`run`] with the messages written to `out` and `err` (never coloured).
 pub fn run_with<I, T>(args: I, out: &mut dyn Write, err: &mut dyn Write) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    run_colored(args, out, err, [false, false])
+}
+
+/// [`run_with`], colouring the usage messages on `out` and `err` as `color` says.
+fn run_colored<I, T>(args: I, out: &mut dyn Write, err: &mut dyn Write, color: [bool; 2]) -> i32
 where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
@@ -277,7 +324,12 @@ where
         Ok(c) => c,
         Err(e) => {
             let code = if e.use_stderr() { 2 } else { 0 };
-            let text = e.render().ansi().to_string();
+            let styled = e.render();
+            let text = if color[usize::from(code != 0)] {
+                styled.ansi().to_string()
+            } else {
+                styled.to_string()
+            };
             let _ = if code == 0 {
                 write!(out, "{text}")
             } else {
@@ -291,6 +343,7 @@ where
         err,
         quiet: cli.quiet,
         verbose: cli.verbose,
+        stdout_taken: false,
     };
     match dispatch(cli.command, &mut o) {
         Ok(()) => 0,
@@ -401,25 +454,25 @@ pub fn duplicate_policy(s: &str) -> Result<DuplicatePolicy, CliError> {
     }
 }
 
-/// Reads and validates the data of an input file.
-fn load(a: &InputArgs, o: &mut Out<'_>) -> Result<ScatteredData, CliError> {
+/// Reads and validates the data of an opened input.
+fn load(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<ScatteredData, CliError> {
     let opts = read_options(a)?;
     let policy = duplicate_policy(&a.duplicates)?;
     let sp = progress::spinner(progress::enabled(o.quiet), "reading");
     let t = std::time::Instant::now();
-    let table = read_points(&a.input, &opts);
+    let table = read_points_from(src, &opts);
     sp.finish_and_clear();
     let table = table?;
     o.note(&format!(
         "read {} points (values: `{}`) from {} in {:.2} s",
         table.positions.len(),
         table.value_name,
-        a.input.display(),
+        src.name().display(),
         t.elapsed().as_secs_f64()
     ));
     let data = ScatteredData::with_policy(table.positions, table.values, policy).map_err(|e| {
         CliError::Data {
-            path: a.input.clone(),
+            path: src.name().to_path_buf(),
             source: e,
         }
     })?;
@@ -427,20 +480,33 @@ fn load(a: &InputArgs, o: &mut Out<'_>) -> Result<ScatteredData, CliError> {
     if d.merged > 0 {
         o.warn(&format!(
             "{}: {} duplicate points merged ({} groups with differing values, largest spread {})",
-            a.input.display(),
+            src.name().display(),
             d.merged,
             d.conflicting_groups,
             d.max_value_spread
         ));
     }
+    let thin = data.thickness();
+    if thin < NEARLY_PLANAR {
+        o.warn(&format!(
+            "{}: the data are nearly planar (thickness {thin:.1e} of their extent): the \
+             interpolant is extrapolated across the thin direction, and the surface may be \
+             unreliable there",
+            src.name().display()
+        ));
+    }
     Ok(data)
 }
 
+/// Data thinner than this fraction of their extent (across their best plane) get a warning.
+pub const NEARLY_PLANAR: f64 = 1e-3;
+
 fn info(a: InfoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
-    if crate::plane::wants_2d(&a.input)? {
-        return crate::plane::info(&a.input, a.json, o);
+    let mut src = Source::open(&a.input.input)?;
+    if crate::plane::wants_2d(&a.input, &mut src)? {
+        return crate::plane::info(&a.input, &mut src, a.json, o);
     }
-    let data = load(&a.input, o)?;
+    let data = load(&a.input, &mut src, o)?;
     let i = DataInfo::new(&data, &Params::default()).map_err(CliError::Params)?;
     if a.json {
         let s = serde_json::to_string_pretty(&i).expect("plain data serializes");
@@ -451,31 +517,49 @@ fn info(a: InfoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Bytes of memory per output pixel of the renderer: 2×2 supersampling of a depth (8 bytes),
+/// a facing flag (1), a blend accumulator (56) and the picture (3).
+pub const RENDER_BYTES_PER_PIXEL: u64 = 4 * (8 + 1 + 56 + 3);
+
+/// The memory a picture may take without `--allow-large` (8 GiB).
+pub const RENDER_MAX_BYTES: u64 = 8 << 30;
+
 fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     let (width, height) =
         parse_size(&a.size).map_err(|e| CliError::Usage(format!("--size {e}")))?;
+    let bytes = width as u64 * height as u64 * RENDER_BYTES_PER_PIXEL;
+    if bytes > RENDER_MAX_BYTES && !a.allow_large {
+        return Err(CliError::Usage(format!(
+            "--size {width}x{height}: the renderer needs about {:.1} GiB of memory (limit {} \
+             GiB); choose a smaller size, or --allow-large to go on",
+            bytes as f64 / (1u64 << 30) as f64,
+            RENDER_MAX_BYTES >> 30
+        )));
+    }
     let view = parse_view(&a.view).map_err(|e| CliError::Usage(format!("--view {e}")))?;
     let color: ColorMode = a
         .color
         .parse()
         .map_err(|e| CliError::Usage(format!("--color {e}")))?;
-    if !(a.splat_scale.is_finite() && a.splat_scale > 0.0) {
+    if !(a.splat_scale.is_finite() && a.splat_scale > 0.0 && a.splat_scale <= 1000.0) {
         return Err(CliError::Usage(format!(
-            "--splat-scale {}: a positive number",
+            "--splat-scale {}: a positive number up to 1000",
             a.splat_scale
         )));
     }
-    let cloud = SurfaceCloud::read_ply(&a.surface, &a.value)?;
+    check_outputs(&[&a.surface], &[Output::new("-o", &a.output)])?;
+    if a.output.as_os_str() == "-" {
+        o.stdout_taken = true;
+    }
+    let mut src = Source::open(&a.surface)?;
+    let cloud = SurfaceCloud::read_ply_from(&mut src, &a.value)?;
+    let name = src.name().display().to_string();
     if cloud.normals.is_none() {
-        o.warn(&format!(
-            "{}: no nx ny nz: drawn without shading",
-            a.surface.display()
-        ));
+        o.warn(&format!("{name}: no nx ny nz: drawn without shading"));
     }
     if color == ColorMode::Value && cloud.values.is_none() {
         o.warn(&format!(
-            "{}: no vertex property `{}`: one colour for all",
-            a.surface.display(),
+            "{name}: no vertex property `{}`: one colour for all",
             a.value
         ));
     }
@@ -557,7 +641,8 @@ pub fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, CliError> {
 }
 
 /// The output path of isovalue number `k` of `n`: `out` itself for one isovalue, else
-/// `STEM-iso<V>.EXT`.
+/// `STEM-iso<V>.EXT`, `V` in its shortest form that reads back to the same number (`1e300`,
+/// `0.5`, `-1`).
 pub fn output_path(out: &Path, iso: f64, n: usize) -> PathBuf {
     if n == 1 {
         return out.to_path_buf();
@@ -570,7 +655,49 @@ pub fn output_path(out: &Path, iso: f64, n: usize) -> PathBuf {
         .extension()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "ply".into());
-    out.with_file_name(format!("{stem}-iso{iso}.{ext}"))
+    out.with_file_name(format!("{stem}-iso{}.{ext}", short_number(iso)))
+}
+
+/// The shortest text that reads back to `v` (`{:?}` of an `f64`, without a trailing `.0`):
+/// `1e300` rather than 301 digits, `-1` rather than `-1.0`.
+pub fn short_number(v: f64) -> String {
+    let s = format!("{v:?}");
+    match s.strip_suffix(".0") {
+        Some(t) => t.to_string(),
+        None => s,
+    }
+}
+
+/// The most threads per available core without `--allow-large`.
+pub const THREADS_PER_CORE: usize = 4;
+
+/// The most threads even with `--allow-large`.
+pub const MAX_THREADS: usize = 1 << 16;
+
+/// Checks `--threads` against the machine: at most [`THREADS_PER_CORE`] per core unless
+/// `allow_large`, and never more than [`MAX_THREADS`].
+///
+/// # Errors
+/// [`CliError::Usage`] naming the number and the limit.
+pub fn check_threads(threads: Option<usize>, allow_large: bool) -> Result<(), CliError> {
+    let Some(n) = threads else { return Ok(()) };
+    if n == 0 {
+        return Err(CliError::Usage("--threads 0: at least 1".into()));
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let soft = THREADS_PER_CORE * cores;
+    if n > MAX_THREADS {
+        return Err(CliError::Usage(format!(
+            "--threads {n}: at most {MAX_THREADS}"
+        )));
+    }
+    if n > soft && !allow_large {
+        return Err(CliError::Usage(format!(
+            "--threads {n}: more than {THREADS_PER_CORE} per core ({cores} cores: at most \
+             {soft}); --allow-large to go on"
+        )));
+    }
+    Ok(())
 }
 
 pub(crate) fn with_threads<R: Send>(
@@ -590,6 +717,195 @@ pub(crate) fn with_threads<R: Send>(
     }
 }
 
+/// The most surface samples per isovalue that `--spacing` may ask for without
+/// `--allow-large` (by the estimate of [`estimated_samples`]).
+pub const MAX_SAMPLES: f64 = 1e8;
+
+/// The number of surface samples a spacing `h` (unit-cube units) gives per isovalue, about:
+/// the area of the data box's surface (unit-cube units, at most 6) over `h²`. A rough
+/// estimate: a surface inside the box has an area of that order unless it folds a lot.
+pub fn estimated_samples(unit_extent: [f64; 3], h: f64) -> f64 {
+    let [a, b, c] = unit_extent;
+    let area = (2.0 * (a * b + b * c + c * a)).max(1e-300);
+    area / (h * h)
+}
+
+/// The number of isoline samples a spacing `h` gives per isovalue in 2D, about: the
+/// perimeter of the data box (unit-square units, at most 4) over `h`.
+pub fn estimated_samples_2d(unit_extent: [f64; 2], h: f64) -> f64 {
+    2.0 * (unit_extent[0] + unit_extent[1]) / h
+}
+
+/// The limits on the method's parameters that do not depend on the data (range checks and
+/// the runaway limits that `allow_large` lifts).
+///
+/// # Errors
+/// [`CliError::Usage`] naming the option and the number.
+pub fn check_param_ranges(a: &ParamArgs, allow_large: bool) -> Result<(), CliError> {
+    let u = |m: String| Err(CliError::Usage(m));
+    let large = "; --allow-large to go on";
+    if let Some(v) = a.alpha {
+        if !(v.is_finite() && v > 0.0) {
+            return u(format!("--alpha {v}: a positive number"));
+        }
+        if v > 4.0 && !allow_large {
+            return u(format!(
+                "--alpha {v}: spheres of more than 4 node diagonals hold most of the data at \
+                 every level, and the local fits grow without bound{large}"
+            ));
+        }
+    }
+    for (flag, v) in [("--hardy-c", a.hardy_c), ("--hardy-nn", a.hardy_nn)] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v > 0.0) {
+                return u(format!("{flag} {v}: a positive number"));
+            }
+        }
+    }
+    if let Some(v) = a.newton_tol {
+        if !(v.is_finite() && v > 0.0) {
+            return u(format!("--newton-tol {v}: a positive number"));
+        }
+    }
+    if let Some(v) = a.spacing {
+        if !(v.is_finite() && v > 0.0) {
+            return u(format!("--spacing {v}: a positive number"));
+        }
+    }
+    if let Some(k) = a.newton_max_iterations {
+        if !(1..=10_000).contains(&k) {
+            return u(format!("--newton-max-iterations {k}: from 1 to 10000"));
+        }
+    }
+    if let Some(n) = a.max_rbf_points {
+        if n == 0 {
+            return u("--max-rbf-points 0: at least 1".into());
+        }
+        if n > 2000 && !allow_large {
+            return u(format!(
+                "--max-rbf-points {n}: a dense local solve of more than 2000 points (O(N³) \
+                 each){large}"
+            ));
+        }
+    }
+    if let (Some(lo), Some(hi)) = (a.min_rbf_points, a.max_rbf_points) {
+        if lo > hi {
+            return u(format!(
+                "--min-rbf-points {lo}: at most --max-rbf-points {hi}"
+            ));
+        }
+    }
+    if let Some(n) = a.min_rbf_points {
+        if n > 2000 && !allow_large {
+            return u(format!("--min-rbf-points {n}: more than 2000{large}"));
+        }
+    }
+    let max_level = isoscatter::core::octree::MAX_DEPTH;
+    for (flag, l) in [
+        ("--binning-level", a.binning_level),
+        ("--binning-min-level", a.binning_min_level),
+    ] {
+        if let Some(l) = l {
+            if l > max_level {
+                return u(format!("{flag} {l}: at most {max_level}"));
+            }
+        }
+    }
+    if let Some(n) = a.max_cells {
+        if n == 0 || n > MAX_GRID_CELLS {
+            return u(format!(
+                "--max-cells {n}: from 1 to {MAX_GRID_CELLS} (2^31)"
+            ));
+        }
+    }
+    if let Some(n) = a.max_points_per_cell {
+        if n == 0 {
+            return u("--max-points-per-cell 0: at least 1".into());
+        }
+    }
+    if let Some(w) = a.stencil_width {
+        if w < 2 {
+            return u(format!("--stencil-width {w}: at least 2"));
+        }
+        if w > 8 && !allow_large {
+            return u(format!(
+                "--stencil-width {w}: stencils of more than 8³ cells are no longer local{large}"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The most cells a binning grid may have (the core's hard limit, 2^31).
+pub const MAX_GRID_CELLS: usize = 1 << 31;
+
+/// The checks of the parameters that depend on the data (3D): the binning grid of a fixed
+/// level (or floor) against `max_cells`, and the estimated samples of `--spacing`.
+///
+/// # Errors
+/// [`CliError::Usage`] naming the option, the estimate and the limit.
+pub fn check_resources(
+    a: &ParamArgs,
+    p: &Params,
+    unit_extent: [f64; 3],
+    allow_large: bool,
+) -> Result<(), CliError> {
+    let cells = |l: u8| -> f64 {
+        unit_extent
+            .iter()
+            .map(|e| (e * (1u64 << l) as f64).floor() + 3.0)
+            .product()
+    };
+    let limit = p.binning.max_cells as f64;
+    for (flag, l) in [
+        ("--binning-level", a.binning_level),
+        ("--binning-min-level", a.binning_min_level),
+    ] {
+        if let Some(l) = l {
+            let c = cells(l);
+            if c > limit {
+                return Err(CliError::Usage(format!(
+                    "{flag} {l}: a binning grid of about {c:.3e} cells, more than --max-cells \
+                     {} (at most {MAX_GRID_CELLS})",
+                    p.binning.max_cells
+                )));
+            }
+        }
+    }
+    if let (Some(h), Some(hu)) = (a.spacing, p.spacing) {
+        let n = estimated_samples(unit_extent, hu);
+        if n > MAX_SAMPLES && !allow_large {
+            return Err(CliError::Usage(format!(
+                "--spacing {h}: about {n:.1e} surface samples per isovalue (the data box's \
+                 surface over the spacing squared), more than {MAX_SAMPLES:.0e}; choose a \
+                 larger spacing, or --allow-large to go on"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// [`check_resources`]' spacing estimate for 2D data (the isolines' samples).
+///
+/// # Errors
+/// [`CliError::Usage`] naming the spacing, the estimate and the limit.
+pub(crate) fn check_spacing_2d(
+    a: &ParamArgs,
+    p: &Params,
+    allow_large: bool,
+) -> Result<(), CliError> {
+    if let (Some(h), Some(hu)) = (a.spacing, p.spacing) {
+        let n = estimated_samples_2d([1.0, 1.0], hu);
+        if n > MAX_SAMPLES && !allow_large {
+            return Err(CliError::Usage(format!(
+                "--spacing {h}: about {n:.1e} isoline samples per isovalue, more than \
+                 {MAX_SAMPLES:.0e}; choose a larger spacing, or --allow-large to go on"
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     if let Some(v) = a.iso.iter().find(|v| !v.is_finite()) {
         return Err(CliError::Usage(format!("--iso {v}: not a finite number")));
@@ -599,16 +915,52 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     if sorted.windows(2).any(|w| w[0] == w[1]) {
         return Err(CliError::Usage("the same --iso is given twice".into()));
     }
-    if crate::plane::wants_2d(&a.input)? {
-        return crate::plane::extract(a, o);
+    check_threads(a.threads, a.allow_large)?;
+    check_param_ranges(&a.params, a.allow_large)?;
+    let n = a.iso.len();
+    for (flag, p) in [("-o", Some(&a.output)), ("--mesh", a.mesh.as_ref())] {
+        if let Some(p) = p {
+            if n > 1 && is_special(p) {
+                return Err(CliError::Usage(format!(
+                    "{flag} {}: several isovalues are written to one file each, named after \
+                     it: give a file path",
+                    p.display()
+                )));
+            }
+        }
+    }
+    let mut src = Source::open(&a.input.input)?;
+    if crate::plane::wants_2d(&a.input, &mut src)? {
+        return crate::plane::extract(a, &mut src, o);
+    }
+    let outputs: Vec<PathBuf> = a
+        .iso
+        .iter()
+        .map(|&v| output_path(&a.output, v, n))
+        .collect();
+    let meshes: Option<Vec<PathBuf>> = a
+        .mesh
+        .as_ref()
+        .map(|m| a.iso.iter().map(|&v| output_path(m, v, n)).collect());
+    let mut planned: Vec<Output> = outputs.iter().map(|p| Output::new("-o", p)).collect();
+    if let Some(m) = &meshes {
+        planned.extend(m.iter().map(|p| Output::new("--mesh", p)));
+    }
+    if let Some(r) = &a.report {
+        planned.push(Output::new("--report", r));
+    }
+    check_outputs(&[&a.input.input], &planned)?;
+    if planned.iter().any(|p| p.path.as_os_str() == "-") {
+        o.stdout_taken = true;
     }
     if !a.plot.is_empty() {
         o.warn("--plot draws 2D contour maps: ignored for 3D data");
     }
-    let data = load(&a.input, o)?;
+    let data = load(&a.input, &mut src, o)?;
     let norm = Normalization::fit(&data.bounds());
     let params = params(&a.params, &norm)?;
-    let n = a.iso.len();
+    let ext = data.bounds().extent() * norm.scale;
+    check_resources(&a.params, &params, [ext.x, ext.y, ext.z], a.allow_large)?;
     let name = a
         .input
         .input
@@ -618,15 +970,8 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         data: &data,
         name,
         isovalues: a.iso.clone(),
-        outputs: a
-            .iso
-            .iter()
-            .map(|&v| output_path(&a.output, v, n))
-            .collect(),
-        meshes: a
-            .mesh
-            .as_ref()
-            .map(|m| a.iso.iter().map(|&v| output_path(m, v, n)).collect()),
+        outputs,
+        meshes,
         params,
         progress: progress::enabled(o.quiet),
         kernel: a.kernel,
@@ -658,7 +1003,11 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     for (i, path) in job.outputs.iter().enumerate() {
         let mut line = format!(
             "{}: {} points on the isosurface {}",
-            path.display(),
+            if path.as_os_str() == "-" {
+                "standard output".into()
+            } else {
+                path.display().to_string()
+            },
             outcome.points[i],
             job.isovalues[i]
         );
@@ -705,13 +1054,17 @@ fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
             [0.35, -1.0, 0.6],
         ),
         "head" => ("head", "head", datasets::head::ISOVALUE, [0.8, -1.0, 0.35]),
-        "franke" => return crate::plane::demo(a, o),
+        "franke" => {
+            check_threads(a.threads, a.allow_large)?;
+            return crate::plane::demo(a, o);
+        }
         other => {
             return Err(CliError::Usage(format!(
                 "--data {other}: expected buckyball, silicium, head or franke"
             )))
         }
     };
+    check_threads(a.threads, a.allow_large)?;
     std::fs::create_dir_all(&a.output).map_err(|e| CliError::write(&a.output, e))?;
     let t = std::time::Instant::now();
     let data = match name {

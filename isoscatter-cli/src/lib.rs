@@ -49,6 +49,7 @@ pub mod error;
 pub mod info;
 pub mod input;
 pub mod output;
+pub mod paths;
 pub mod pipeline;
 pub mod plane;
 pub mod progress;

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::input::{read_ply_columns, InputError};
+use crate::input::{read_ply_columns_from, InputError, Source};
 
 /// Points with optional normals, splat radii and values.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -34,8 +34,17 @@ impl SurfaceCloud {
     /// # Errors
     /// [`InputError`] for unreadable files and files without `x`, `y` or `z`.
     pub fn read_ply(path: &Path, value_name: &str) -> Result<Self, InputError> {
-        let c = read_ply_columns(
-            path,
+        Self::read_ply_from(&mut Source::open(path)?, value_name)
+    }
+
+    /// [`read_ply`](Self::read_ply) of an opened [`Source`].
+    ///
+    /// # Errors
+    /// As [`read_ply`](Self::read_ply).
+    pub fn read_ply_from(src: &mut Source<'_>, value_name: &str) -> Result<Self, InputError> {
+        let path = &src.name().to_path_buf();
+        let c = read_ply_columns_from(
+            src,
             &["x", "y", "z", "nx", "ny", "nz", "radius", value_name],
         )?;
         let mut cols = c.columns.into_iter();

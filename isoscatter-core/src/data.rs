@@ -93,6 +93,8 @@ impl ScatteredData {
         check_finite(positions.iter().map(|p| [p.x, p.y, p.z]), &values)?;
         let given = positions.len();
         let (positions, values, duplicates) = merge_duplicates(positions, values, policy, key)?;
+        // the invariant, whatever merging did: every value is finite
+        check_finite(positions.iter().map(|p| [p.x, p.y, p.z]), &values)?;
         if positions.len() < 4 {
             return Err(DataError::TooFewPoints {
                 given,
@@ -161,6 +163,51 @@ impl ScatteredData {
     /// What merging duplicates did.
     pub fn duplicates(&self) -> DuplicateReport {
         self.duplicates
+    }
+
+    /// How thin the data are across their best-fitting plane, relative to their extent: the
+    /// square root of the ratio of the smallest to the largest eigenvalue of the covariance of
+    /// the positions (a uniform slab of thickness `t` and side 1 gives about `t`; data filling
+    /// a cube about 1). Data with a 3D extent can still be nearly planar: the interpolant is
+    /// then extrapolated across the thin direction.
+    ///
+    /// # Performance
+    /// O(n).
+    pub fn thickness(&self) -> f64 {
+        let b = self.bounds;
+        // halves, so that neither the centre nor the differences overflow
+        let c = [0, 1, 2].map(|a| 0.5 * b.min[a] + 0.5 * b.max[a]);
+        let half = [0, 1, 2]
+            .map(|a| 0.5 * b.max[a] - 0.5 * b.min[a])
+            .into_iter()
+            .fold(0.0, f64::max);
+        if !(half > 0.0 && half.is_finite()) {
+            return f64::NAN;
+        }
+        let n = self.positions.len() as f64;
+        let u = |p: &Point3| [0, 1, 2].map(|a| (0.5 * p[a] - 0.5 * c[a]) / half);
+        let mut mean = [0.0; 3];
+        for p in &self.positions {
+            let q = u(p);
+            for a in 0..3 {
+                mean[a] += q[a] / n;
+            }
+        }
+        let mut cov = nalgebra::Matrix3::<f64>::zeros();
+        for p in &self.positions {
+            let q = u(p);
+            let d = nalgebra::Vector3::new(q[0] - mean[0], q[1] - mean[1], q[2] - mean[2]);
+            cov += d * d.transpose() / n;
+        }
+        let e = cov.symmetric_eigenvalues();
+        let (lo, hi) = e
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+        if hi > 0.0 {
+            (lo.max(0.0) / hi).sqrt()
+        } else {
+            f64::NAN
+        }
     }
 
     /// The smallest and largest value.
@@ -256,7 +303,7 @@ pub(crate) fn merge_duplicates<P, K: Ord>(
                         });
                     }
                     DuplicatePolicy::Average => {
-                        merged_value.push((first, sum / group.len() as f64))
+                        merged_value.push((first, mean(group, &values, sum, lo, hi)))
                     }
                     DuplicatePolicy::KeepFirst => {}
                 }
@@ -284,6 +331,57 @@ pub(crate) fn merge_duplicates<P, K: Ord>(
     Ok((p, v, report))
 }
 
+/// The mean of the values of `group` (whose sum is `sum`, smallest `lo`, largest `hi`), without
+/// overflow: the plain `sum / n` when the sum is finite (the common case, unchanged), else the
+/// sum of `v / n`; clamped to `[lo, hi]`, where the mean lies, against rounding.
+fn mean(group: &[u32], values: &[f64], sum: f64, lo: f64, hi: f64) -> f64 {
+    let n = group.len() as f64;
+    let m = if sum.is_finite() {
+        sum / n
+    } else {
+        group.iter().map(|&i| values[i as usize] / n).sum()
+    };
+    m.clamp(lo, hi)
+}
+
+/// `x · 2^e`, exact unless the result is subnormal (as `ldexp`).
+pub(crate) fn ldexp(mut x: f64, mut e: i32) -> f64 {
+    let p = |k: i32| f64::from_bits(((k + 1023) as u64) << 52);
+    while e > 1000 {
+        x *= p(1000);
+        e -= 1000;
+    }
+    while e < -1000 {
+        x *= p(-1000);
+        e += 1000;
+    }
+    x * p(e)
+}
+
+/// The power of two `e` such that `max_abs · 2^e` lies in `(0.5, 1]`, about (0 for 0).
+/// Multiplying coordinates by `2^e` is exact, and brings them to a scale where the exact
+/// predicates neither underflow (coordinates of 1e-300) nor overflow (1e300).
+pub(crate) fn unit_exponent(max_abs: f64) -> i32 {
+    if max_abs > 0.0 && max_abs.is_finite() {
+        -(max_abs.log2().ceil() as i32)
+    } else {
+        0
+    }
+}
+
+/// Whether the (distinct) points fail to span 3D, decided with exact predicates on the
+/// coordinates scaled by a power of two to the unit scale (exact, and so the same answer as at
+/// the raw scale where that one does not underflow).
+pub(crate) fn degeneracy(points: &[Point3]) -> Option<Degeneracy> {
+    let m = points
+        .iter()
+        .flat_map(|p| [p.x.abs(), p.y.abs(), p.z.abs()])
+        .fold(0.0, f64::max);
+    let e = unit_exponent(m);
+    let scaled: Vec<Point3> = points.iter().map(|p| p.map(|c| ldexp(c, e))).collect();
+    degeneracy_at_scale(&scaled)
+}
+
 fn c3(p: &Point3) -> robust::Coord3D<f64> {
     robust::Coord3D {
         x: p.x,
@@ -292,8 +390,7 @@ fn c3(p: &Point3) -> robust::Coord3D<f64> {
     }
 }
 
-/// Whether the (distinct) points fail to span 3D, decided with exact predicates.
-pub(crate) fn degeneracy(points: &[Point3]) -> Option<Degeneracy> {
+fn degeneracy_at_scale(points: &[Point3]) -> Option<Degeneracy> {
     let p0 = points[0];
     let Some(p1) = points.iter().find(|p| **p != p0) else {
         return Some(Degeneracy::Coincident);
@@ -397,6 +494,76 @@ mod tests {
             .collect();
         let e = ScatteredData::new(flat, vec![0.0; 16]).unwrap_err();
         assert_eq!(e, DataError::Degenerate(Degeneracy::Coplanar));
+    }
+
+    #[test]
+    fn degeneracy_is_scale_invariant() {
+        // a tetrahedron with some jitter, scaled from 1e-310 to 1e300: never degenerate
+        let base: Vec<Point3> = (0..20)
+            .map(|i| {
+                let t = i as f64;
+                Point3::new((t * 0.37).sin(), (t * 0.71).cos(), (t * 1.3).sin() * 0.5)
+            })
+            .collect();
+        for s in [1e-310, 1e-300, 1e-200, 1e-110, 1.0, 1e100, 1e200, 1e300] {
+            let p: Vec<Point3> = base.iter().map(|q| q * s).collect();
+            let d = ScatteredData::new(p, vec![1.0; 20]);
+            assert!(d.is_ok(), "scale {s}: {:?}", d.err());
+        }
+        // a plane stays a plane at every scale
+        for s in [1e-300, 1e-110, 1.0, 1e300] {
+            let flat: Vec<_> = (0..4)
+                .flat_map(|i| {
+                    (0..4).map(move |j| Point3::new(i as f64 * s, j as f64 * s, (i + j) as f64 * s))
+                })
+                .collect();
+            let e = ScatteredData::new(flat, vec![0.0; 16]).unwrap_err();
+            assert_eq!(e, DataError::Degenerate(Degeneracy::Coplanar), "scale {s}");
+        }
+        assert_eq!(ldexp(3.0, 0), 3.0);
+        assert_eq!(ldexp(ldexp(1e-310, 1100), -1100), 1e-310);
+    }
+
+    #[test]
+    fn averaging_huge_duplicates_stays_finite() {
+        let mut p = tet();
+        p.push(p[1]);
+        p.push(p[1]);
+        let v = vec![0.0, 1.7e308, 2.0, 3.0, 1.6e308, 1.75e308];
+        let d = ScatteredData::new(p.clone(), v).unwrap();
+        let m = d.values()[1];
+        assert!(m.is_finite() && (1.6e308..=1.75e308).contains(&m), "{m}");
+        assert!((m - 1.6833333333333333e308).abs() < 1e294, "{m}");
+        let v = vec![0.0, -1.7e308, 2.0, 3.0, -1.7e308, -1.7e308];
+        let d = ScatteredData::new(p.clone(), v).unwrap();
+        assert_eq!(d.values()[1], -1.7e308);
+        // ordinary values: the plain mean, bit for bit
+        let v = vec![0.0, 0.1, 2.0, 3.0, 0.2, 0.7];
+        let d = ScatteredData::new(p, v).unwrap();
+        assert_eq!(d.values()[1], (0.1 + 0.2 + 0.7) / 3.0);
+        assert!(d.values().iter().all(|v| v.is_finite()));
+    }
+
+    #[test]
+    fn thickness_tells_slabs_from_volumes() {
+        let cube: Vec<Point3> = (0..1000)
+            .map(|i| Point3::new((i % 10) as f64, ((i / 10) % 10) as f64, (i / 100) as f64))
+            .collect();
+        let d = ScatteredData::new(cube.clone(), vec![0.0; 1000]).unwrap();
+        assert!(d.thickness() > 0.9, "{}", d.thickness());
+        let slab: Vec<Point3> = cube
+            .iter()
+            .map(|p| Point3::new(p.x, p.y, p.z * 1e-5))
+            .collect();
+        let d = ScatteredData::new(slab, vec![0.0; 1000]).unwrap();
+        assert!(
+            d.thickness() < 1e-4 && d.thickness() > 1e-7,
+            "{}",
+            d.thickness()
+        );
+        let huge: Vec<Point3> = cube.iter().map(|p| p * 1e300).collect();
+        let d = ScatteredData::new(huge, vec![0.0; 1000]).unwrap();
+        assert!(d.thickness() > 0.9, "{}", d.thickness());
     }
 
     #[test]

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use isoscatter::core::Point3;
 
-use super::{parse_finite, InputError, Location, PointTable};
+use super::{fix_line_error, parse_finite, InputError, Location, PointTable, Source};
 
 const DEFAULT_COLUMNS: [&str; 4] = ["x", "y", "z", "value"];
 
@@ -12,18 +12,25 @@ const DEFAULT_COLUMNS: [&str; 4] = ["x", "y", "z", "value"];
 /// value by name (case-insensitive), default `x,y,z,value`. Lines starting with `#` are
 /// comments; fields are trimmed.
 pub(super) fn read(
-    path: &Path,
+    src: &mut Source<'_>,
     delimiter: u8,
     columns: Option<&[String; 4]>,
 ) -> Result<PointTable, InputError> {
-    let file = std::fs::File::open(path).map_err(|e| InputError::io(path, e))?;
+    let path = &src.name().to_path_buf();
     let mut rdr = csv::ReaderBuilder::new()
         .delimiter(delimiter)
         .has_headers(true)
         .comment(Some(b'#'))
         .trim(csv::Trim::All)
-        .from_reader(std::io::BufReader::new(file));
+        .from_reader(src);
     let header = rdr.headers().map_err(|e| csv_error(path, e))?.clone();
+    if header.iter().all(str::is_empty) {
+        return Err(InputError::malformed(
+            path,
+            Location::Line(1),
+            "no header line (only comments or blank lines)",
+        ));
+    }
     let wanted: Vec<String> = match columns {
         Some(c) => c.to_vec(),
         None => DEFAULT_COLUMNS.iter().map(|s| s.to_string()).collect(),
@@ -40,8 +47,9 @@ pub(super) fn read(
                     Location::Line(1),
                     format!(
                         "no column `{name}` in the header (columns: {}); choose them with \
-                         --columns X,Y,Z,VALUE",
-                        have.join(", ")
+                         --columns X,Y,Z,VALUE{}",
+                        have.join(", "),
+                        separator_hint(&have, delimiter)
                     ),
                 )
             })?;
@@ -75,10 +83,34 @@ pub(super) fn read(
     Ok(table)
 }
 
+/// A hint when a header of one field holds another separator (`;`, a tab, a comma).
+pub(crate) fn separator_hint(header: &[&str], delimiter: u8) -> String {
+    let [only] = header else {
+        return String::new();
+    };
+    let found = [(';', "`;`"), ('\t', "tabs"), (',', "commas"), ('|', "`|`")]
+        .into_iter()
+        .find(|(c, _)| *c as u8 != delimiter && only.contains(*c));
+    match found {
+        Some(('\t', what)) => {
+            format!("; the header seems separated by {what}: read it with --format tsv")
+        }
+        Some((',', what)) => {
+            format!("; the header seems separated by {what}: read it with --format csv")
+        }
+        Some((_, what)) => format!(
+            "; the header seems separated by {what}, but this reader splits at {}: convert \
+             the separators",
+            if delimiter == b'\t' { "tabs" } else { "commas" }
+        ),
+        None => String::new(),
+    }
+}
+
 fn csv_error(path: &Path, e: csv::Error) -> InputError {
     let line = e.position().map(|p| p.line());
     match e.into_kind() {
-        csv::ErrorKind::Io(io) => InputError::io(path, io),
+        csv::ErrorKind::Io(io) => fix_line_error(InputError::io(path, io), path),
         csv::ErrorKind::UnequalLengths {
             pos,
             expected_len,

@@ -7,6 +7,7 @@
 
 mod delimited;
 mod ply;
+mod source;
 mod vtk;
 mod xyz;
 
@@ -14,7 +15,11 @@ use std::path::{Path, PathBuf};
 
 use isoscatter::core::Point3;
 
-pub use self::ply::{read_ply_columns, PlyColumns};
+pub(crate) use self::delimited::separator_hint;
+pub use self::ply::{read_ply_columns, read_ply_columns_from, PlyColumns};
+pub(crate) use self::source::fix_line_error;
+pub use self::source::{Source, MAX_LINE};
+pub(crate) use self::xyz::field_hint;
 
 /// A file format the readers understand.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -36,6 +41,30 @@ impl Format {
     pub fn from_path(path: &Path) -> Option<Self> {
         let ext = path.extension()?.to_str()?.to_ascii_lowercase();
         Self::from_name(&ext)
+    }
+
+    /// The format of a name as given to `--format` (`csv`, `tsv`, `xyz`, `txt`, `ply`, `vtk`).
+    /// The format of `src`: `explicit` if given, else by the extension of its name, else by
+    /// its first bytes (`ply`, `# vtk`).
+    ///
+    /// # Errors
+    /// [`InputError::Unsupported`] when none of these tells.
+    pub fn of(src: &mut Source<'_>, explicit: Option<Format>) -> Result<Self, InputError> {
+        if let Some(f) = explicit.or_else(|| Format::from_path(src.name())) {
+            return Ok(f);
+        }
+        let head = src.peek(16)?;
+        if head.starts_with(b"ply\n") || head.starts_with(b"ply\r\n") {
+            return Ok(Format::Ply);
+        }
+        if head.to_ascii_lowercase().starts_with(b"# vtk") {
+            return Ok(Format::Vtk);
+        }
+        Err(InputError::unsupported(
+            src.name(),
+            "unknown format: use a .csv, .tsv, .xyz, .ply or .vtk file, or --format (needed for \
+             CSV, TSV and XYZ on standard input)",
+        ))
     }
 
     /// The format of a name as given to `--format` (`csv`, `tsv`, `xyz`, `txt`, `ply`, `vtk`).
@@ -163,28 +192,55 @@ impl InputError {
     }
 }
 
-/// Reads the points and values of `path` by `opts`.
+/// Reads the points and values of `path` (standard input for `-`) by `opts`.
 ///
 /// # Errors
 /// [`InputError`] naming the file and, where it applies, the line or byte.
 pub fn read_points(path: &Path, opts: &ReadOptions) -> Result<PointTable, InputError> {
-    let format = match opts.format.or_else(|| Format::from_path(path)) {
-        Some(f) => f,
-        None => {
-            return Err(InputError::unsupported(
-                path,
-                "unknown format: use a .csv, .tsv, .xyz, .ply or .vtk file, or --format",
-            ))
-        }
-    };
+    read_points_from(&mut Source::open(path)?, opts)
+}
+
+/// Reads the points and values of an opened [`Source`] by `opts` (the format by
+/// [`Format::of`]).
+///
+/// # Errors
+/// [`InputError`] naming the source and, where it applies, the line or byte.
+pub fn read_points_from(
+    src: &mut Source<'_>,
+    opts: &ReadOptions,
+) -> Result<PointTable, InputError> {
+    let format = Format::of(src, opts.format)?;
+    if src.is_empty()? {
+        return Err(InputError::unsupported(src.name(), "the file is empty"));
+    }
     let table = match format {
-        Format::Csv => delimited::read(path, b',', opts.columns.as_ref())?,
-        Format::Tsv => delimited::read(path, b'\t', opts.columns.as_ref())?,
-        Format::Xyz => xyz::read(path)?,
-        Format::Ply => ply::read_points(path, opts.value.as_deref())?,
-        Format::Vtk => vtk::read(path, opts.value.as_deref())?,
+        Format::Csv => delimited::read(src, b',', opts.columns.as_ref())?,
+        Format::Tsv => delimited::read(src, b'\t', opts.columns.as_ref())?,
+        Format::Xyz => xyz::read(src)?,
+        Format::Ply => ply::read_points(src, opts.value.as_deref())?,
+        Format::Vtk => vtk::read(src, opts.value.as_deref())?,
     };
     Ok(table)
+}
+
+/// Reads the points and values of `bytes` as `format` (named `name` in messages): the entry
+/// point of the fuzz targets.
+///
+/// # Errors
+/// As [`read_points_from`].
+pub fn read_bytes(
+    bytes: &[u8],
+    name: &Path,
+    format: Format,
+    opts: &ReadOptions,
+) -> Result<PointTable, InputError> {
+    let size = Some(bytes.len() as u64);
+    let mut src = Source::from_reader(name, Box::new(bytes), size)?;
+    let opts = ReadOptions {
+        format: Some(format),
+        ..opts.clone()
+    };
+    read_points_from(&mut src, &opts)
 }
 
 /// Parses a number of a text format, refusing NaN and infinities.

@@ -8,7 +8,7 @@ use ply_rs_bw::ply::{Encoding, Property, PropertyAccess, PropertyAccessResult, P
 
 use isoscatter::core::Point3;
 
-use super::{check_finite, InputError, Location, PointTable};
+use super::{check_finite, fix_line_error, InputError, Location, PointTable, Source};
 
 /// Properties that are never the scalar value by default.
 const NOT_VALUES: [&str; 11] = [
@@ -95,25 +95,39 @@ fn scalar_size(t: &PropertyType) -> Option<u64> {
 /// [`InputError`] with the line (ascii) or byte and vertex (binary) where the file broke, or
 /// naming a missing `vertex` element.
 pub fn read_ply_columns(path: &Path, wanted: &[&str]) -> Result<PlyColumns, InputError> {
+    read_ply_columns_from(&mut Source::open(path)?, wanted)
+}
+
+/// [`read_ply_columns`] of an opened [`Source`].
+///
+/// # Errors
+/// As [`read_ply_columns`].
+pub fn read_ply_columns_from(
+    src: &mut Source<'_>,
+    wanted: &[&str],
+) -> Result<PlyColumns, InputError> {
     let wanted: Vec<String> = wanted.iter().map(|s| s.to_string()).collect();
-    read_selected(path, |_| Ok(wanted))
+    read_selected(src, |_| Ok(wanted))
 }
 
 /// Reads the vertex properties that `pick` chooses from the header's property names.
 fn read_selected(
-    path: &Path,
+    src: &mut Source<'_>,
     pick: impl FnOnce(&[String]) -> Result<Vec<String>, InputError>,
 ) -> Result<PlyColumns, InputError> {
-    let file = std::fs::File::open(path).map_err(|e| InputError::io(path, e))?;
-    let mut reader = Reader::new(Counting {
-        inner: std::io::BufReader::new(file),
-        pos: 0,
-    });
+    let path = &src.name().to_path_buf();
+    if src.is_empty()? {
+        return Err(InputError::unsupported(path, "the file is empty"));
+    }
+    let mut reader = Reader::new(Counting { inner: src, pos: 0 });
     let parser = Parser::<Row>::new();
     let header = parser.read_header(&mut reader).map_err(|e| {
         let at = Location::Line(e.line().unwrap_or(reader.line().max(1)) as u64);
         InputError::malformed(path, at, format!("bad PLY header: {e}"))
     })?;
+    if header.encoding != Encoding::Ascii {
+        reader.get_mut().inner.unlimit_lines();
+    }
     let Some(vdef) = header.elements.get("vertex") else {
         return Err(InputError::unsupported(path, "no `vertex` element"));
     };
@@ -186,6 +200,36 @@ fn read_selected(
             out.columns[k] = Some(col);
         }
     }
+    // Data after the last element: the header declares fewer elements than the body holds.
+    let end = reader.get_ref().pos;
+    let mut rest = Vec::new();
+    Read::by_ref(reader.get_mut())
+        .take(4096)
+        .read_to_end(&mut rest)
+        .map_err(|e| fix_line_error(InputError::io(path, e), path))?;
+    if let Some(i) = rest.iter().position(|b| !b.is_ascii_whitespace()) {
+        let at = match header.encoding {
+            Encoding::Ascii => {
+                let rows: usize = header.elements.values().map(|e| e.count).sum();
+                let blank = rest[..i].iter().filter(|&&b| b == b'\n').count();
+                Location::Line(header_lines(&header) + (rows + blank) as u64 + 1)
+            }
+            _ => Location::Byte(end + i as u64),
+        };
+        let counts: Vec<String> = header
+            .elements
+            .iter()
+            .map(|(n, e)| format!("{} `{n}`", e.count))
+            .collect();
+        return Err(InputError::malformed(
+            path,
+            at,
+            format!(
+                "data after the last element: the header declares {}, the body holds more",
+                counts.join(", ")
+            ),
+        ));
+    }
     Ok(out)
 }
 
@@ -224,9 +268,13 @@ fn choose_value(path: &Path, names: &[String], value: Option<&str>) -> Result<St
 
 /// Reads x, y, z and the value property (`value`, or the only scalar that is not a
 /// coordinate, normal, colour or radius).
-pub(super) fn read_points(path: &Path, value: Option<&str>) -> Result<PointTable, InputError> {
+pub(super) fn read_points(
+    src: &mut Source<'_>,
+    value: Option<&str>,
+) -> Result<PointTable, InputError> {
+    let path = &src.name().to_path_buf();
     let mut chosen = String::new();
-    let c = read_selected(path, |names| {
+    let c = read_selected(src, |names| {
         chosen = choose_value(path, names, value)?;
         Ok(["x", "y", "z", chosen.as_str()].map(String::from).to_vec())
     })?;

@@ -13,7 +13,9 @@ use std::path::Path;
 
 use isoscatter::core::Point3;
 
-use super::{InputError, Location, PointTable};
+use std::io::BufRead;
+
+use super::{fix_line_error, InputError, Location, PointTable, Source};
 
 struct Cursor<'a> {
     buf: &'a [u8],
@@ -104,8 +106,17 @@ impl<'a> Cursor<'a> {
 
     /// Reads `n` numbers of type `ty` (ascii tokens or big-endian binary), for `what`.
     fn numbers(&mut self, n: usize, ty: &str, what: &str) -> Result<Array, InputError> {
+        let left = self.buf.len() - self.pos;
+        // an ascii number takes at least two bytes (a digit and a separator, but for the
+        // last), a binary one at least one: a count beyond that cannot be honest
+        if (!self.binary && n > left / 2 + 1) || (self.binary && n > left) {
+            return Err(self.err(
+                self.pos,
+                format!("{what}: {n} numbers declared, but only {left} bytes follow"),
+            ));
+        }
         let mut out = Array {
-            values: Vec::with_capacity(n.min(1 << 24)),
+            values: Vec::with_capacity(n),
             bad: None,
         };
         if !self.binary {
@@ -194,11 +205,31 @@ fn count(c: &Cursor, pos: usize, s: Option<&str>, what: &str) -> Result<usize, I
         .ok_or_else(|| c.err_line(pos, format!("{what}: expected a count")))
 }
 
+/// `a × b` for a count of numbers, or an error naming both when it overflows.
+fn times(c: &Cursor, pos: usize, a: usize, b: usize, what: &str) -> Result<usize, InputError> {
+    a.checked_mul(b)
+        .ok_or_else(|| c.err_line(pos, format!("{what}: {a} × {b} numbers is too many")))
+}
+
 /// Reads a legacy VTK file's points and one point-data scalar array.
-pub(super) fn read(path: &Path, value: Option<&str>) -> Result<PointTable, InputError> {
-    let buf = std::fs::read(path).map_err(|e| InputError::io(path, e))?;
+pub(super) fn read(src: &mut Source<'_>, value: Option<&str>) -> Result<PointTable, InputError> {
+    let path = &src.name().to_path_buf();
+    // the first line under the line limit (a file of no line breaks stops here), the rest
+    // whole: binary sections have no lines
+    let mut buf = Vec::new();
+    src.read_until(b'\n', &mut buf)
+        .map_err(|e| fix_line_error(InputError::io(path, e), path))?;
+    src.unlimit_lines();
+    if buf.to_ascii_lowercase().starts_with(b"# vtk datafile") {
+        buf.extend_from_slice(&src.read_all()?);
+    }
+    read_bytes(&buf, path, value)
+}
+
+/// Reads a legacy VTK file held in `buf` (named `path` in messages).
+fn read_bytes(buf: &[u8], path: &Path, value: Option<&str>) -> Result<PointTable, InputError> {
     let mut c = Cursor {
-        buf: &buf,
+        buf,
         pos: 0,
         path,
         binary: false,
@@ -256,7 +287,7 @@ pub(super) fn read(path: &Path, value: Option<&str>) -> Result<PointTable, Input
             "POINTS" => {
                 let n = count(&c, p, w.next(), "POINTS")?;
                 let ty = w.next().unwrap_or("float").to_string();
-                let a = c.numbers(3 * n, &ty, "POINTS")?;
+                let a = c.numbers(times(&c, p, 3, n, "POINTS")?, &ty, "POINTS")?;
                 if let Some((at, v)) = a.bad {
                     return Err(InputError::malformed(
                         path,
@@ -317,7 +348,8 @@ pub(super) fn read(path: &Path, value: Option<&str>) -> Result<PointTable, Input
                 {
                     c.keyword_line();
                 }
-                let a = c.numbers(nattr * ncomp, &ty, &format!("SCALARS {name}"))?;
+                let k = times(&c, p, nattr, ncomp, "SCALARS")?;
+                let a = c.numbers(k, &ty, &format!("SCALARS {name}"))?;
                 if in_point_data && ncomp == 1 {
                     arrays.push((name, a));
                 }
@@ -325,16 +357,14 @@ pub(super) fn read(path: &Path, value: Option<&str>) -> Result<PointTable, Input
             "LOOKUP_TABLE" => {
                 let _name = w.next();
                 let n = count(&c, p, w.next(), &kw)?;
-                c.numbers(4 * n, if c.binary { "unsigned_char" } else { "float" }, &kw)?;
+                let k = times(&c, p, 4, n, &kw)?;
+                c.numbers(k, if c.binary { "unsigned_char" } else { "float" }, &kw)?;
             }
             "COLOR_SCALARS" => {
                 let _name = w.next();
                 let k = count(&c, p, w.next(), &kw)?;
-                c.numbers(
-                    nattr * k,
-                    if c.binary { "unsigned_char" } else { "float" },
-                    &kw,
-                )?;
+                let k = times(&c, p, nattr, k, &kw)?;
+                c.numbers(k, if c.binary { "unsigned_char" } else { "float" }, &kw)?;
             }
             "VECTORS" | "NORMALS" | "TENSORS" | "TENSORS6" => {
                 let _name = w.next();
@@ -344,13 +374,15 @@ pub(super) fn read(path: &Path, value: Option<&str>) -> Result<PointTable, Input
                     "TENSORS6" => 6,
                     _ => 3,
                 };
-                c.numbers(nattr * k, &ty, &kw)?;
+                let k = times(&c, p, nattr, k, &kw)?;
+                c.numbers(k, &ty, &kw)?;
             }
             "TEXTURE_COORDINATES" => {
                 let _name = w.next();
                 let dim = count(&c, p, w.next(), &kw)?;
                 let ty = w.next().unwrap_or("float").to_string();
-                c.numbers(nattr * dim, &ty, &kw)?;
+                let k = times(&c, p, nattr, dim, &kw)?;
+                c.numbers(k, &ty, &kw)?;
             }
             "FIELD" => {
                 let _name = w.next();
@@ -364,7 +396,8 @@ pub(super) fn read(path: &Path, value: Option<&str>) -> Result<PointTable, Input
                     let ncomp = count(&c, pa, f.next(), &format!("FIELD array {name}"))?;
                     let ntup = count(&c, pa, f.next(), &format!("FIELD array {name}"))?;
                     let ty = f.next().unwrap_or("float").to_string();
-                    let a = c.numbers(ncomp * ntup, &ty, &format!("FIELD array {name}"))?;
+                    let what = format!("FIELD array {name}");
+                    let a = c.numbers(times(&c, pa, ncomp, ntup, &what)?, &ty, &what)?;
                     if in_point_data && ncomp == 1 && ntup == nattr {
                         arrays.push((name, a));
                     }
@@ -393,8 +426,38 @@ pub(super) fn read(path: &Path, value: Option<&str>) -> Result<PointTable, Input
             };
             let o = o.unwrap_or([0.0; 3]);
             let s = s.unwrap_or([1.0; 3]);
-            let d = d.map(|x| x.max(0.0) as usize);
-            let mut pts = Vec::with_capacity(d[0] * d[1] * d[2]);
+            if d.iter().any(|&x| !(x >= 1.0 && x.fract() == 0.0)) {
+                return Err(InputError::unsupported(
+                    path,
+                    format!(
+                        "DIMENSIONS {} {} {}: three positive integers expected",
+                        d[0], d[1], d[2]
+                    ),
+                ));
+            }
+            // checked, and bounded by the file: every lattice point has a value in the file
+            let total = d.iter().try_fold(1u64, |acc, &x| {
+                (x <= u64::MAX as f64).then(|| acc.checked_mul(x as u64))?
+            });
+            let n = match total {
+                Some(n) if n == npoint_data as u64 && n <= buf.len() as u64 => n as usize,
+                _ => {
+                    return Err(InputError::unsupported(
+                        path,
+                        format!(
+                            "DIMENSIONS {} {} {} make {} lattice points, but POINT_DATA has \
+                             {npoint_data} tuples in a file of {} bytes",
+                            d[0],
+                            d[1],
+                            d[2],
+                            total.map_or("too many".into(), |n| n.to_string()),
+                            buf.len()
+                        ),
+                    ))
+                }
+            };
+            let d = d.map(|x| x as usize);
+            let mut pts = Vec::with_capacity(n);
             for k in 0..d[2] {
                 for j in 0..d[1] {
                     for i in 0..d[0] {

@@ -1,18 +1,17 @@
 //! Whitespace-separated `x y z value` text (`.xyz`).
 
 use std::io::BufRead;
-use std::path::Path;
 
 use isoscatter::core::Point3;
 
-use super::{parse_finite, InputError, Location, PointTable};
+use super::{fix_line_error, parse_finite, InputError, Location, PointTable, Source};
 
 /// Reads lines of four numbers separated by spaces or tabs. Blank lines and lines starting
 /// with `#` are skipped; a first line that is not numeric (a header such as `x y z rho`) names
 /// the value column.
-pub(super) fn read(path: &Path) -> Result<PointTable, InputError> {
-    let file = std::fs::File::open(path).map_err(|e| InputError::io(path, e))?;
-    let mut r = std::io::BufReader::new(file);
+pub(super) fn read(src: &mut Source<'_>) -> Result<PointTable, InputError> {
+    let path = &src.name().to_path_buf();
+    let r = src;
     let mut table = PointTable {
         value_name: "value".into(),
         ..Default::default()
@@ -26,7 +25,7 @@ pub(super) fn read(path: &Path) -> Result<PointTable, InputError> {
             std::io::ErrorKind::InvalidData => {
                 InputError::malformed(path, Location::Line(n + 1), "not UTF-8 text")
             }
-            _ => InputError::io(path, e),
+            _ => fix_line_error(InputError::io(path, e), path),
         })?;
         if got == 0 {
             break;
@@ -47,7 +46,11 @@ pub(super) fn read(path: &Path) -> Result<PointTable, InputError> {
             return Err(InputError::malformed(
                 path,
                 Location::Line(n),
-                format!("{} fields where 4 (x y z value) are expected", fields.len()),
+                format!(
+                    "{} fields where 4 (x y z value) are expected{}",
+                    fields.len(),
+                    field_hint(t)
+                ),
             ));
         }
         let mut v = [0.0; 4];
@@ -59,4 +62,15 @@ pub(super) fn read(path: &Path) -> Result<PointTable, InputError> {
         table.values.push(v[3]);
     }
     Ok(table)
+}
+
+/// A hint for a line whose fields seem separated by something else than white space.
+pub(crate) fn field_hint(line: &str) -> &'static str {
+    if line.contains(',') {
+        "; fields are separated by spaces or tabs (for commas: --format csv)"
+    } else if line.contains(';') {
+        "; fields are separated by spaces or tabs, not `;`"
+    } else {
+        ""
+    }
 }

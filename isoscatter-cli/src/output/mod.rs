@@ -6,7 +6,9 @@ mod mesh;
 mod ply;
 mod sink;
 
-pub use atomic::AtomicFile;
+pub use atomic::{
+    install_signal_cleanup, remove_temporaries, resolve_links, AtomicFile, Destination,
+};
 pub use mesh::PlyMeshWriter;
 pub use ply::{PlyPointWriter, Precision, SurfacePoint, PLY_PROPERTIES};
 pub use sink::PlySink;

@@ -1,12 +1,11 @@
 //! Reading 2D scattered data: CSV/TSV with `x,y,value` columns and whitespace `.xyz` files
 //! with three numbers a line; and telling 2D files from 3D ones.
 
-use std::io::{BufRead, BufReader};
-use std::path::Path;
+use std::io::BufRead;
 
 use isoscatter::plane::Point2;
 
-use crate::input::{parse_finite, Format, InputError, Location};
+use crate::input::{fix_line_error, parse_finite, Format, InputError, Location, Source};
 
 /// Points and values of a 2D file, before validation.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -19,33 +18,18 @@ pub struct PointTable2 {
     pub value_name: String,
 }
 
-/// The first line that is not blank and not a `#` comment, if any.
-fn first_line(path: &Path) -> Result<Option<String>, InputError> {
-    let f = std::fs::File::open(path).map_err(|e| InputError::io(path, e))?;
-    let mut line = String::new();
-    let mut r = BufReader::new(f);
-    loop {
-        line.clear();
-        match r.read_line(&mut line) {
-            Ok(0) => return Ok(None),
-            Ok(_) => {}
-            // not text: let the 3D readers report it
-            Err(_) => return Ok(None),
-        }
-        let t = line.trim();
-        if !t.is_empty() && !t.starts_with('#') {
-            return Ok(Some(t.to_string()));
-        }
-    }
-}
-
-/// Whether `path` (of `format`) holds 2D data: a CSV/TSV header with `x` and `y` columns and
+/// Whether `src` (of `format`) holds 2D data: a CSV/TSV header with `x` and `y` columns and
 /// no `z` column, or an `.xyz` file whose first line has three fields. `columns` given with
-/// three names means 2D, with four 3D.
+/// three names means 2D, with four 3D. Only the first data line is read (into the source's
+/// prefix, so that the readers see it again).
 ///
 /// # Errors
-/// When the file cannot be opened.
-pub fn is_2d(path: &Path, format: Format, columns: Option<usize>) -> Result<bool, InputError> {
+/// When the source cannot be read.
+pub fn is_2d(
+    src: &mut Source<'_>,
+    format: Format,
+    columns: Option<usize>,
+) -> Result<bool, InputError> {
     if let Some(n) = columns {
         return Ok(n == 3);
     }
@@ -53,11 +37,13 @@ pub fn is_2d(path: &Path, format: Format, columns: Option<usize>) -> Result<bool
         Format::Csv => ',',
         Format::Tsv => '\t',
         Format::Xyz => {
-            return Ok(first_line(path)?.is_some_and(|l| l.split_whitespace().count() == 3));
+            return Ok(src
+                .first_data_line()?
+                .is_some_and(|l| l.split_whitespace().count() == 3));
         }
         Format::Ply | Format::Vtk => return Ok(false),
     };
-    let Some(header) = first_line(path)? else {
+    let Some(header) = src.first_data_line()? else {
         return Ok(false);
     };
     let names: Vec<String> = header
@@ -70,23 +56,36 @@ pub fn is_2d(path: &Path, format: Format, columns: Option<usize>) -> Result<bool
 
 /// Reads a 2D delimited file: `columns` names x, y and the value (default `x,y,value`; when
 /// the file has no `value` column and exactly one column besides x and y, that one).
+///
+/// # Errors
+/// [`InputError`] naming the line and field where the file broke.
 pub fn read_delimited(
-    path: &Path,
+    src: &mut Source<'_>,
     delimiter: u8,
     columns: Option<&[String; 3]>,
 ) -> Result<PointTable2, InputError> {
-    let file = std::fs::File::open(path).map_err(|e| InputError::io(path, e))?;
+    let path = &src.name().to_path_buf();
+    if src.is_empty()? {
+        return Err(InputError::unsupported(path, "the file is empty"));
+    }
     let mut rdr = csv::ReaderBuilder::new()
         .delimiter(delimiter)
         .has_headers(true)
         .comment(Some(b'#'))
         .trim(csv::Trim::All)
-        .from_reader(BufReader::new(file));
+        .from_reader(src);
     let bad = |line: u64, what: String| InputError::malformed(path, Location::Line(line), what);
-    let header = rdr
-        .headers()
-        .map_err(|e| bad(e.position().map_or(1, |p| p.line()), e.to_string()))?
-        .clone();
+    let csv_bad = |e: csv::Error| {
+        let line = e.position().map_or(1, |p| p.line());
+        if !e.is_io_error() {
+            return bad(line, e.to_string());
+        }
+        match e.into_kind() {
+            csv::ErrorKind::Io(io) => fix_line_error(InputError::io(path, io), path),
+            _ => bad(line, "read error".into()),
+        }
+    };
+    let header = rdr.headers().map_err(csv_bad)?.clone();
     let find = |name: &str| header.iter().position(|h| h.eq_ignore_ascii_case(name));
     let wanted: [String; 3] = match columns {
         Some(c) => c.clone(),
@@ -115,8 +114,9 @@ pub fn read_delimited(
                 1,
                 format!(
                     "no column `{name}` in the header (columns: {}); choose them with \
-                     --columns X,Y,VALUE",
-                    have.join(", ")
+                     --columns X,Y,VALUE{}",
+                    have.join(", "),
+                    crate::input::separator_hint(&have, delimiter)
                 ),
             )
         })?;
@@ -130,7 +130,7 @@ pub fn read_delimited(
         match rdr.read_record(&mut rec) {
             Ok(false) => break,
             Ok(true) => {}
-            Err(e) => return Err(bad(e.position().map_or(0, |p| p.line()), e.to_string())),
+            Err(e) => return Err(csv_bad(e)),
         }
         let line = rec.position().map_or(0, |p| p.line());
         let mut v = [0.0; 3];
@@ -151,9 +151,15 @@ pub fn read_delimited(
 
 /// Reads lines of three numbers `x y value`; blank lines and `#` comments are skipped; a
 /// first line of three non-numbers is a header naming the value.
-pub fn read_xyz(path: &Path) -> Result<PointTable2, InputError> {
-    let file = std::fs::File::open(path).map_err(|e| InputError::io(path, e))?;
-    let mut r = BufReader::new(file);
+///
+/// # Errors
+/// [`InputError`] naming the line and field where the file broke.
+pub fn read_xyz(src: &mut Source<'_>) -> Result<PointTable2, InputError> {
+    let path = &src.name().to_path_buf();
+    if src.is_empty()? {
+        return Err(InputError::unsupported(path, "the file is empty"));
+    }
+    let r = src;
     let mut t = PointTable2 {
         value_name: "value".into(),
         ..Default::default()
@@ -165,7 +171,7 @@ pub fn read_xyz(path: &Path) -> Result<PointTable2, InputError> {
             std::io::ErrorKind::InvalidData => {
                 InputError::malformed(path, Location::Line(n + 1), "not UTF-8 text")
             }
-            _ => InputError::io(path, e),
+            _ => fix_line_error(InputError::io(path, e), path),
         })?;
         if got == 0 {
             break;
@@ -186,7 +192,11 @@ pub fn read_xyz(path: &Path) -> Result<PointTable2, InputError> {
             return Err(InputError::malformed(
                 path,
                 Location::Line(n),
-                format!("{} fields where 3 (x y value) are expected", f.len()),
+                format!(
+                    "{} fields where 3 (x y value) are expected{}",
+                    f.len(),
+                    crate::input::field_hint(s)
+                ),
             ));
         }
         let mut v = [0.0; 3];

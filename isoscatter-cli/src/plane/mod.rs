@@ -20,31 +20,26 @@ use isoscatter::plane::{
 
 use crate::cli::{DemoArgs, ExtractArgs, InputArgs, Out};
 use crate::error::CliError;
-use crate::input::Format;
+use crate::input::{Format, Source};
+use crate::paths::{check_outputs, Output};
 
-/// Whether the input of `a` is 2D (see the module docs).
+/// Whether the input of `a`, opened as `src`, is 2D (see the module docs).
 ///
 /// # Errors
-/// A usage error for a bad `--columns` or `--format`; an input error when the file cannot be
-/// opened.
-pub fn wants_2d(a: &InputArgs) -> Result<bool, CliError> {
+/// An input error when the source cannot be read.
+pub fn wants_2d(a: &InputArgs, src: &mut Source<'_>) -> Result<bool, CliError> {
     let columns = a.columns.as_ref().map(|c| c.split(',').count());
-    let format = match &a.format {
-        Some(f) => Format::from_name(f),
-        None => Format::from_path(&a.input),
-    };
-    let Some(format) = format else {
+    let explicit = a.format.as_deref().and_then(Format::from_name);
+    let Ok(format) = Format::of(src, explicit) else {
         return Ok(false); // the 3D reader reports the unknown format
     };
-    Ok(input::is_2d(&a.input, format, columns)?)
+    Ok(input::is_2d(src, format, columns)?)
 }
 
 /// Reads and validates 2D data.
-fn load2(a: &InputArgs, o: &mut Out<'_>) -> Result<ScatteredData2, CliError> {
-    let format = match &a.format {
-        Some(f) => Format::from_name(f),
-        None => Format::from_path(&a.input),
-    };
+fn load2(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<ScatteredData2, CliError> {
+    let explicit = a.format.as_deref().and_then(Format::from_name);
+    let format = Format::of(src, explicit).ok();
     let columns = match &a.columns {
         Some(c) => {
             let v: Vec<String> = c.split(',').map(|s| s.trim().to_string()).collect();
@@ -55,9 +50,9 @@ fn load2(a: &InputArgs, o: &mut Out<'_>) -> Result<ScatteredData2, CliError> {
         None => None,
     };
     let table = match format {
-        Some(Format::Csv) => input::read_delimited(&a.input, b',', columns.as_ref())?,
-        Some(Format::Tsv) => input::read_delimited(&a.input, b'\t', columns.as_ref())?,
-        Some(Format::Xyz) => input::read_xyz(&a.input)?,
+        Some(Format::Csv) => input::read_delimited(src, b',', columns.as_ref())?,
+        Some(Format::Tsv) => input::read_delimited(src, b'\t', columns.as_ref())?,
+        Some(Format::Xyz) => input::read_xyz(src)?,
         _ => {
             return Err(CliError::Usage(format!(
                 "{}: 2D data is read from CSV, TSV or XYZ files",
@@ -99,6 +94,7 @@ fn outputs(out: &Path, plots: &[PathBuf]) -> Result<(PathBuf, Vec<PathBuf>), Cli
     };
     let mut pics = Vec::new();
     let csv = match ext(out).as_str() {
+        _ if crate::paths::is_special(out) => out.to_path_buf(),
         "csv" => out.to_path_buf(),
         "svg" | "png" => {
             pics.push(out.to_path_buf());
@@ -206,18 +202,32 @@ fn summary(o: &mut Out<'_>, lines: &Isolines, rep: &Report2) {
 ///
 /// # Errors
 /// Reading, the pipeline, or writing.
-pub(crate) fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
-    let data = load2(&a.input, o)?;
+pub(crate) fn extract(
+    a: ExtractArgs,
+    src: &mut Source<'_>,
+    o: &mut Out<'_>,
+) -> Result<(), CliError> {
+    let (csv, pics) = outputs(&a.output, &a.plot)?;
+    let mut planned = vec![Output::new("-o", &csv)];
+    planned.extend(pics.iter().map(|p| Output::new("--plot", p)));
+    if let Some(r) = &a.report {
+        planned.push(Output::new("--report", r));
+    }
+    check_outputs(&[&a.input.input], &planned)?;
+    if planned.iter().any(|p| p.path.as_os_str() == "-") {
+        o.stdout_taken = true;
+    }
+    let data = load2(&a.input, src, o)?;
     let norm = Normalization2::fit(&data.bounds());
     let n3 = Normalization {
         origin: Point3::origin(),
         scale: norm.scale,
     };
     let params = crate::cli::params(&a.params, &n3)?;
+    crate::cli::check_spacing_2d(&a.params, &params, a.allow_large)?;
     if a.mesh.is_some() {
         o.warn("--mesh has no meaning for 2D data: ignored");
     }
-    let (csv, pics) = outputs(&a.output, &a.plot)?;
     let (lines, rep) = crate::cli::with_threads(a.threads, || {
         run_2d(&data, &a.iso, &params, crate::progress::enabled(o.quiet))
     })??;
@@ -297,9 +307,14 @@ pub(crate) fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
 ///
 /// # Errors
 /// Reading or validating the data.
-pub(crate) fn info(a: &InputArgs, json: bool, o: &mut Out<'_>) -> Result<(), CliError> {
+pub(crate) fn info(
+    a: &InputArgs,
+    src: &mut Source<'_>,
+    json: bool,
+    o: &mut Out<'_>,
+) -> Result<(), CliError> {
     use isoscatter::plane::BinningGrid2;
-    let data = load2(a, o)?;
+    let data = load2(a, src, o)?;
     let b = data.bounds();
     let (lo, hi) = data.value_range();
     let norm = Normalization2::fit(&b);

@@ -71,6 +71,7 @@ impl ScatteredData2 {
         check_finite(positions.iter().map(|p| [p.x, p.y]), &values)?;
         let given = positions.len();
         let (positions, values, duplicates) = merge_duplicates(positions, values, policy, key)?;
+        check_finite(positions.iter().map(|p| [p.x, p.y]), &values)?;
         if positions.len() < 3 {
             return Err(DataError::TooFewPoints2 {
                 given,
@@ -157,8 +158,18 @@ fn key(p: &Point2) -> [u64; 2] {
 }
 
 /// Whether the (distinct) points fail to span the plane, decided with exact predicates.
+/// The coordinates are scaled by a power of two to the unit scale first (exact; as the 3D
+/// degeneracy test), so that tiny or huge coordinates do not underflow.
 pub(crate) fn degeneracy2(points: &[Point2]) -> Option<Degeneracy> {
-    let c = |p: &Point2| robust::Coord { x: p.x, y: p.y };
+    let m = points
+        .iter()
+        .flat_map(|p| [p.x.abs(), p.y.abs()])
+        .fold(0.0, f64::max);
+    let e = crate::data::unit_exponent(m);
+    let c = |p: &Point2| robust::Coord {
+        x: crate::data::ldexp(p.x, e),
+        y: crate::data::ldexp(p.y, e),
+    };
     let p0 = points[0];
     let Some(p1) = points.iter().find(|p| **p != p0) else {
         return Some(Degeneracy::Coincident);
