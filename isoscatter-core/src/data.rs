@@ -510,8 +510,8 @@ mod tests {
             let d = ScatteredData::new(p, vec![1.0; 20]);
             assert!(d.is_ok(), "scale {s}: {:?}", d.err());
         }
-        // a plane stays a plane at every scale
-        for s in [1e-300, 1e-110, 1.0, 1e300] {
+        // a plane stays a plane at every scale (powers of two keep it exactly planar)
+        for s in [ldexp(1.0, -1000), ldexp(1.0, -365), 1.0, ldexp(1.0, 995)] {
             let flat: Vec<_> = (0..4)
                 .flat_map(|i| {
                     (0..4).map(move |j| Point3::new(i as f64 * s, j as f64 * s, (i + j) as f64 * s))
