@@ -486,6 +486,8 @@ fn load(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<Scattere
             d.max_value_spread
         ));
     }
+    let (lo, hi) = data.value_range();
+    check_value_scale(src.name(), lo, hi)?;
     let thin = data.thickness();
     if thin < NEARLY_PLANAR {
         o.warn(&format!(
@@ -496,6 +498,38 @@ fn load(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<Scattere
         ));
     }
     Ok(data)
+}
+
+/// The values' scale the surface projection works at: the span of the values (when not
+/// constant) must be at least the first, their magnitude at most the second.
+pub const VALUE_SCALE: (f64, f64) = (1e-100, 1e100);
+
+/// A power of ten that brings values in `[lo, hi]` to about unit scale, as text (`1e-200`).
+pub fn value_scale_hint(lo: f64, hi: f64) -> String {
+    let m = lo.abs().max(hi.abs()).max(hi - lo);
+    let k = if m > 0.0 && m.is_finite() {
+        -(m.log10().round() as i32)
+    } else {
+        0
+    };
+    format!("1e{k}")
+}
+
+/// Refuses values at a scale the projection cannot work at ([`VALUE_SCALE`]).
+///
+/// # Errors
+/// [`CliError::ValueScale`] naming the file and the range.
+pub fn check_value_scale(path: &Path, lo: f64, hi: f64) -> Result<(), CliError> {
+    let m = lo.abs().max(hi.abs());
+    let span = hi - lo;
+    if m > VALUE_SCALE.1 || (span > 0.0 && span < VALUE_SCALE.0) || !span.is_finite() {
+        return Err(CliError::ValueScale {
+            path: path.to_path_buf(),
+            lo,
+            hi,
+        });
+    }
+    Ok(())
 }
 
 /// Data thinner than this fraction of their extent (across their best plane) get a warning.
@@ -1009,7 +1043,7 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
                 path.display().to_string()
             },
             outcome.points[i],
-            job.isovalues[i]
+            short_number(job.isovalues[i])
         );
         if let (Some(m), Some(t)) = (&job.meshes, outcome.triangles.get(i)) {
             line.push_str(&format!("; {}: {t} triangles", m[i].display()));

@@ -25,6 +25,27 @@ pub enum CliError {
         #[source]
         source: DataError,
     },
+    /// The values are at a scale the projection cannot work at (it squares gradients, which
+    /// overflow above about 1e150 and underflow below 1e-150): values beyond
+    /// [`VALUE_SCALE`](crate::cli::VALUE_SCALE) in magnitude, or spanning less than its
+    /// smallest.
+    #[error(
+        "{}: the values lie in [{lo:e}, {hi:e}]: the surface projection needs values of \
+         magnitude at most {max:e} spanning at least {min:e} (it squares gradients); scale the \
+         values and the isovalues alike (e.g. by {hint})",
+        path.display(),
+        min = crate::cli::VALUE_SCALE.0,
+        max = crate::cli::VALUE_SCALE.1,
+        hint = crate::cli::value_scale_hint(*lo, *hi)
+    )]
+    ValueScale {
+        /// The file.
+        path: PathBuf,
+        /// The smallest value.
+        lo: f64,
+        /// The largest value.
+        hi: f64,
+    },
     /// A parameter is out of range.
     #[error("{0}")]
     Params(DataError),

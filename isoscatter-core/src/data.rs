@@ -77,8 +77,8 @@ impl ScatteredData {
     /// # Errors
     /// [`DataError::LengthMismatch`], [`DataError::NonFiniteCoordinate`],
     /// [`DataError::NonFiniteValue`] (naming the first bad point), [`DataError::ConflictingDuplicates`]
-    /// (with [`DuplicatePolicy::Error`]), [`DataError::TooFewPoints`] and
-    /// [`DataError::Degenerate`].
+    /// (with [`DuplicatePolicy::Error`]), [`DataError::TooFewPoints`],
+    /// [`DataError::Degenerate`] and [`DataError::ExtentOutOfRange`].
     pub fn with_policy(
         positions: Vec<Point3>,
         values: Vec<f64>,
@@ -105,6 +105,7 @@ impl ScatteredData {
             return Err(DataError::Degenerate(d));
         }
         let bounds = Aabb::from_points(&positions).expect("at least 4 points");
+        check_extent(bounds.extent().max())?;
         Ok(Self {
             positions,
             values,
@@ -241,6 +242,15 @@ pub(crate) fn check_finite<const D: usize>(
         }
     }
     Ok(())
+}
+
+/// Refuses an extent whose reciprocal (the normalization's scale) or itself is not finite.
+pub(crate) fn check_extent(extent: f64) -> Result<(), DataError> {
+    if extent.is_finite() && (1.0 / extent).is_finite() {
+        Ok(())
+    } else {
+        Err(DataError::ExtentOutOfRange { extent })
+    }
 }
 
 /// The bit pattern used to compare coordinates exactly (`-0.0` equals `0.0`).
@@ -505,11 +515,20 @@ mod tests {
                 Point3::new((t * 0.37).sin(), (t * 0.71).cos(), (t * 1.3).sin() * 0.5)
             })
             .collect();
-        for s in [1e-310, 1e-300, 1e-200, 1e-110, 1.0, 1e100, 1e200, 1e300] {
+        for s in [1e-300, 1e-200, 1e-110, 1.0, 1e100, 1e200, 1e300] {
             let p: Vec<Point3> = base.iter().map(|q| q * s).collect();
             let d = ScatteredData::new(p, vec![1.0; 20]);
             assert!(d.is_ok(), "scale {s}: {:?}", d.err());
         }
+        // subnormal coordinates: not coplanar, but too small to normalize: said so
+        let p: Vec<Point3> = base.iter().map(|q| q * 1e-310).collect();
+        let e = degeneracy(&p);
+        assert_eq!(e, None);
+        let e = ScatteredData::new(p, vec![1.0; 20]).unwrap_err();
+        assert!(matches!(e, DataError::ExtentOutOfRange { .. }), "{e}");
+        let p: Vec<Point3> = base.iter().map(|q| q * 1.7e308).collect();
+        let e = ScatteredData::new(p, vec![1.0; 20]).unwrap_err();
+        assert!(matches!(e, DataError::ExtentOutOfRange { .. }), "{e}");
         // a plane stays a plane at every scale (powers of two keep it exactly planar)
         for s in [ldexp(1.0, -1000), ldexp(1.0, -365), 1.0, ldexp(1.0, 995)] {
             let flat: Vec<_> = (0..4)

@@ -76,6 +76,18 @@ pub enum DataError {
     /// [`ScatteredData2`](crate::plane::ScatteredData2)).
     #[error("the data has no 2D extent: {0}")]
     Degenerate2(Degeneracy),
+    /// The data's extent (the longest side of the bounding box) cannot be normalized to the
+    /// unit cube in floating point: below `1/f64::MAX` (about 5.6e-309, subnormal
+    /// coordinates) its reciprocal overflows, and it overflows itself when the coordinates span
+    /// more than `f64::MAX`.
+    #[error(
+        "the data's extent ({extent:e}) is out of the range that can be normalized (about \
+         5.6e-309 to 1.8e308): rescale the coordinates"
+    )]
+    ExtentOutOfRange {
+        /// The longest side of the bounding box (`inf` when it overflows).
+        extent: f64,
+    },
     /// Two points share their coordinates but not their values, under
     /// [`DuplicatePolicy::Error`](crate::DuplicatePolicy::Error).
     #[error("points {first} and {second} share coordinates but have values {first_value} and {second_value}")]

@@ -69,10 +69,12 @@ fn load2(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<Scatter
     let policy = crate::cli::duplicate_policy(&a.duplicates)?;
     let data = ScatteredData2::with_policy(table.positions, table.values, policy).map_err(|e| {
         CliError::Data {
-            path: a.input.clone(),
+            path: src.name().to_path_buf(),
             source: e,
         }
     })?;
+    let (lo, hi) = data.value_range();
+    crate::cli::check_value_scale(src.name(), lo, hi)?;
     let d = data.duplicates();
     if d.merged > 0 {
         o.warn(&format!(

@@ -82,6 +82,7 @@ impl ScatteredData2 {
             return Err(DataError::Degenerate2(d));
         }
         let bounds = Aabb2::from_points(&positions).expect("at least 3 points");
+        crate::data::check_extent(bounds.extent().max())?;
         Ok(Self {
             positions,
             values,
