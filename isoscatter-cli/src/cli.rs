@@ -486,8 +486,6 @@ fn load(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<Scattere
             d.max_value_spread
         ));
     }
-    let (lo, hi) = data.value_range();
-    check_value_scale(src.name(), lo, hi)?;
     let thin = data.thickness();
     if thin < NEARLY_PLANAR {
         o.warn(&format!(
@@ -991,6 +989,8 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         o.warn("--plot draws 2D contour maps: ignored for 3D data");
     }
     let data = load(&a.input, &mut src, o)?;
+    let (lo, hi) = data.value_range();
+    check_value_scale(src.name(), lo, hi)?;
     let norm = Normalization::fit(&data.bounds());
     let params = params(&a.params, &norm)?;
     let ext = data.bounds().extent() * norm.scale;

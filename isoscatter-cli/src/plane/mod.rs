@@ -73,8 +73,6 @@ fn load2(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<Scatter
             source: e,
         }
     })?;
-    let (lo, hi) = data.value_range();
-    crate::cli::check_value_scale(src.name(), lo, hi)?;
     let d = data.duplicates();
     if d.merged > 0 {
         o.warn(&format!(
@@ -220,6 +218,8 @@ pub(crate) fn extract(
         o.stdout_taken = true;
     }
     let data = load2(&a.input, src, o)?;
+    let (lo, hi) = data.value_range();
+    crate::cli::check_value_scale(src.name(), lo, hi)?;
     let norm = Normalization2::fit(&data.bounds());
     let n3 = Normalization {
         origin: Point3::origin(),
