@@ -126,7 +126,7 @@ impl<'a> Source<'a> {
         (&mut s.inner)
             .take(3)
             .read_to_end(&mut head)
-            .map_err(|e| s.error(e, 1))?;
+            .map_err(|e| s.error(e))?;
         if head == BOM {
             if let Some(n) = s.size.as_mut() {
                 *n = n.saturating_sub(3);
@@ -158,7 +158,7 @@ impl<'a> Source<'a> {
     /// When reading fails.
     pub fn is_empty(&mut self) -> Result<bool, InputError> {
         let e = self.fill_buf().map(|b| b.is_empty());
-        e.map_err(|e| self.error(e, 1))
+        e.map_err(|e| self.error(e))
     }
 
     /// The first line that is not blank and not a `#` comment, read into the prefix (so the
@@ -168,11 +168,9 @@ impl<'a> Source<'a> {
     /// When reading fails (a line longer than [`MAX_LINE`] among them).
     pub fn first_data_line(&mut self) -> Result<Option<String>, InputError> {
         let mut start = self.pos;
-        let mut line_no = 0u64;
         loop {
             // complete lines already in the prefix
             while let Some(i) = self.prefix[start..].iter().position(|&b| b == b'\n') {
-                line_no += 1;
                 let l = &self.prefix[start..start + i];
                 start += i + 1;
                 match std::str::from_utf8(l) {
@@ -189,8 +187,7 @@ impl<'a> Source<'a> {
             let n = self
                 .inner
                 .read_until(b'\n', &mut more)
-                .map_err(|e| InputError::io(&self.name, e))
-                .map_err(|e| fix_line_error(e, &self.name))?;
+                .map_err(|e| self.error(e))?;
             if n == 0 {
                 // the last line has no line break
                 let l = &self.prefix[start..];
@@ -202,7 +199,6 @@ impl<'a> Source<'a> {
                 });
             }
             self.prefix.extend_from_slice(&more);
-            let _ = line_no;
         }
     }
 
@@ -213,7 +209,7 @@ impl<'a> Source<'a> {
     pub fn peek(&mut self, n: usize) -> Result<&[u8], InputError> {
         while self.prefix.len() - self.pos < n {
             let mut more = vec![0u8; n - (self.prefix.len() - self.pos)];
-            let k = self.inner.read(&mut more).map_err(|e| self.error(e, 1))?;
+            let k = self.inner.read(&mut more).map_err(|e| self.error(e))?;
             if k == 0 {
                 break;
             }
@@ -229,13 +225,13 @@ impl<'a> Source<'a> {
     /// When reading fails.
     pub fn read_all(&mut self) -> Result<Vec<u8>, InputError> {
         let mut v = Vec::with_capacity(self.size.unwrap_or(0).min(1 << 30) as usize);
-        self.read_to_end(&mut v).map_err(|e| self.error(e, 1))?;
+        self.read_to_end(&mut v).map_err(|e| self.error(e))?;
         Ok(v)
     }
 
     /// The input error for an I/O error of this source (a line too long becomes a
     /// [`InputError::Malformed`] naming the line).
-    pub(crate) fn error(&self, e: io::Error, _line: u64) -> InputError {
+    pub(crate) fn error(&self, e: io::Error) -> InputError {
         fix_line_error(InputError::io(&self.name, e), &self.name)
     }
 }
