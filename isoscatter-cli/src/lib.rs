@@ -46,6 +46,7 @@
 
 pub mod cli;
 pub mod error;
+pub mod fuzz;
 pub mod info;
 pub mod input;
 pub mod output;

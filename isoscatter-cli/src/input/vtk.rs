@@ -497,6 +497,17 @@ fn read_bytes(buf: &[u8], path: &Path, value: Option<&str>) -> Result<PointTable
         None => 0,
     };
     let (name, arr) = arrays.swap_remove(chosen);
+    // several POINT_DATA sections may disagree: the chosen array's own length decides
+    if arr.values.len() != positions.len() {
+        return Err(InputError::unsupported(
+            path,
+            format!(
+                "array `{name}` has {} values but the data set has {} points",
+                arr.values.len(),
+                positions.len()
+            ),
+        ));
+    }
     if npoint_data != positions.len() {
         return Err(InputError::unsupported(
             path,

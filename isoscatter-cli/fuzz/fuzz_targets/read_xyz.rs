@@ -1,0 +1,10 @@
+//! Fuzz target: the XYZ reader on arbitrary bytes, as the command reads a file (byte order
+//! mark skipped, lines bounded). Any input must give points or an `InputError`, never a panic,
+//! and a table whose columns agree. The 2D reader of the same format runs too where it exists.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    isoscatter_cli::fuzz::check(isoscatter_cli::input::Format::Xyz, data);
+});
