@@ -64,16 +64,10 @@ fn folder_of(p: &Path) -> PathBuf {
     }
 }
 
-/// Whether a file can be created in `dir`: by creating (and removing) a probe file there.
+/// Whether a file can be created in `dir`: by creating (and removing) a temporary file there,
+/// as the outputs will (registered, so that a signal does not leave it behind).
 fn probe_writable(dir: &Path) -> std::io::Result<()> {
-    let probe = dir.join(format!(".isoscatter-probe.tmp-{}", std::process::id()));
-    std::fs::File::options()
-        .write(true)
-        .create_new(true)
-        .open(&probe)
-        .map(drop)?;
-    let _ = std::fs::remove_file(&probe);
-    Ok(())
+    crate::output::AtomicFile::create(&dir.join("isoscatter-probe")).map(drop)
 }
 
 fn display(p: &Path) -> String {
