@@ -237,7 +237,7 @@ fn extract_several_isovalues_with_mesh_and_report() {
         assert!(s.len() > 100, "{iso}: {} points", s.len());
         assert_eq!(r["outputs"][k]["points"], s.len() as u64);
         let want: f64 = iso.parse().unwrap();
-        assert!(s.values.unwrap().iter().all(|&v| v == want as f32 as f64));
+        assert!(s.values.as_ref().unwrap().iter().all(|&v| v == want as f32 as f64));
         // every point near its isosurface of the true field (the interpolant is close)
         let f = datasets::Buckyball::new();
         let vals: Vec<f64> = s

@@ -20,7 +20,9 @@ fn format_of(target: &str) -> Format {
 
 /// Replays every file under `fuzz/<kind>/<target>/`; returns how many.
 fn replay(kind: &str) -> usize {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz").join(kind);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fuzz")
+        .join(kind);
     let mut n = 0;
     let Ok(targets) = std::fs::read_dir(&root) else {
         return 0;
@@ -62,13 +64,21 @@ fn fuzz_seeds_are_valid_files() {
     for (target, files) in [
         ("read_csv", &["3d.csv", "bom.csv"][..]),
         ("read_xyz", &["4.xyz"][..]),
-        ("read_ply", &["ascii.ply", "faces.ply", "le.ply", "be.ply", "normals.ply"][..]),
+        (
+            "read_ply",
+            &["ascii.ply", "faces.ply", "le.ply", "be.ply", "normals.ply"][..],
+        ),
         ("read_vtk", &["poly.vtk", "bin.vtk", "v5.vtk"][..]),
     ] {
         for f in files {
             let bytes = std::fs::read(root.join(target).join(f)).unwrap();
-            let t = read_bytes(&bytes, Path::new(f), format_of(target), &ReadOptions::default())
-                .unwrap_or_else(|e| panic!("{f}: {e}"));
+            let t = read_bytes(
+                &bytes,
+                Path::new(f),
+                format_of(target),
+                &ReadOptions::default(),
+            )
+            .unwrap_or_else(|e| panic!("{f}: {e}"));
             assert_eq!(t.positions.len(), 6, "{f}");
         }
     }
