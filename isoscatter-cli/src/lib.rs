@@ -46,9 +46,11 @@
 
 pub mod cli;
 pub mod error;
+pub mod fuzz;
 pub mod info;
 pub mod input;
 pub mod output;
+pub mod paths;
 pub mod pipeline;
 pub mod plane;
 pub mod progress;
