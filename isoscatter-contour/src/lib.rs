@@ -9,7 +9,7 @@
 //!   is;
 //! - **tracking** ([`track`]): each stencil's owned box is a block of lattice cells; from the
 //!   seeds in its reach, a block follows the surface over the lattice and meshes the cells it
-//!   owns by marching tetrahedra over their Kuhn split, each [vertex](vertex) the root of `F`
+//!   owns by marching tetrahedra over their Kuhn split, each [vertex] the root of `F`
 //!   on its lattice edge;
 //! - **the weld** ([`weld`]): the blocks' meshes joined by lattice edge, in block order, into
 //!   one indexed mesh per isovalue, streamed into a [`Sink`].

@@ -67,8 +67,12 @@ pub struct ContourParams {
     /// box's side (at least one lattice cell): a piece of surface that enters the box from a
     /// neighbour's side is found from the seeds on that side.
     pub reach: f64,
-    /// Whether to seed also where `F` disagrees with linear interpolation inside a
+    /// Whether to seed also where `F` disagrees with linear interpolation near a
     /// tetrahedron (7 field values per tetrahedron near the isovalue; see [`crate::seeds`]).
+    /// Off by default: the tracking already follows `F`'s surface away from the linear
+    /// sheets, and the checks cost more than the rest of the contouring (measured on the
+    /// head analog: 2.38 M field values, 12 CPU-s, against 2 CPU-s for the seeds' sampling
+    /// and projection), for no point more on the buckyball analog.
     pub nonlinear_seeds: bool,
     /// Stencils processed per batch (the order of output never depends on it; it bounds the
     /// memory held between the workers and the sink).
@@ -88,7 +92,7 @@ impl ContourParams {
             mesh: false,
             domain: None,
             reach: DEFAULT_REACH,
-            nonlinear_seeds: true,
+            nonlinear_seeds: false,
             batch_size: 256,
         }
     }

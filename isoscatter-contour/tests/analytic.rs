@@ -529,3 +529,20 @@ fn an_isovalue_outside_the_range_gives_an_empty_surface() {
     assert_eq!(rep.tets, 0);
     assert_eq!(rep.faces, 0);
 }
+
+/// The optional seeds where `F` departs from the linear sheets: checked, and on a surface
+/// the tracking already finds whole, they change nothing.
+#[test]
+fn nonlinear_seeds_are_checked_and_change_nothing_on_a_connected_surface() {
+    let t = torus();
+    let p = params();
+    let (a, ra) = extract(&t, &[0.0], &p);
+    let mut q = p.clone();
+    q.nonlinear_seeds = true;
+    let (b, rb) = extract(&t, &[0.0], &q);
+    assert_eq!(ra.nonlinear_checks, 0);
+    assert!(rb.nonlinear_checks > 0);
+    assert!(rb.seeds >= ra.seeds);
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(a.faces, b.faces);
+}

@@ -31,6 +31,16 @@ fn unregister(list: &mut Vec<PathBuf>, p: &Path) {
     }
 }
 
+/// Registers `p`, a temporary file of this process, for removal on SIGINT and SIGTERM.
+pub(crate) fn register_temporary(p: &Path) {
+    live().push(p.to_path_buf());
+}
+
+/// Forgets `p` (removed or renamed by its owner).
+pub(crate) fn unregister_temporary(p: &Path) {
+    unregister(&mut live(), p);
+}
+
 /// Removes every temporary file this process has open (called on SIGINT and SIGTERM).
 /// Returns how many were removed.
 pub fn remove_temporaries() -> usize {

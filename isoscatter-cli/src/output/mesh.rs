@@ -172,6 +172,7 @@ impl SideFile {
             .create(true)
             .truncate(true)
             .open(&path)?;
+        super::atomic::register_temporary(&path);
         Ok(Self { file, path })
     }
 }
@@ -179,5 +180,6 @@ impl SideFile {
 impl Drop for SideFile {
     fn drop(&mut self) {
         let _ = std::fs::remove_file(&self.path);
+        super::atomic::unregister_temporary(&self.path);
     }
 }
