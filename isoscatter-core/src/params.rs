@@ -12,6 +12,43 @@ pub enum HardyConstant {
     /// Per node, `factor ×` the mean nearest-neighbour distance of the node's points
     /// (Hardy's rule: factor 0.815).
     NearestNeighbour(f64),
+    /// Per node, the best of `steps` factors of the mean nearest-neighbour distance, in a
+    /// geometric ladder from `min` to `max`, by leave-one-out cross-validation: Rippa's rule
+    /// gives every leave-one-out residual as `λ_i / (A⁻¹)_ii` from the same factorization,
+    /// and the factor with the smallest sum of squared residuals is kept. Costs `steps`
+    /// factorizations and inverses per node.
+    CrossValidated {
+        /// The smallest factor tried.
+        min: f64,
+        /// The largest factor tried (at least `min`).
+        max: f64,
+        /// How many factors (1 to 16); 1 is `NearestNeighbour(min)`.
+        steps: u8,
+    },
+}
+
+impl HardyConstant {
+    /// The factors of the mean nearest-neighbour distance this rule tries, smallest first
+    /// (empty for [`Fixed`](Self::Fixed)).
+    pub fn factors(&self) -> impl Iterator<Item = f64> {
+        let (min, max, steps) = match *self {
+            HardyConstant::Fixed(_) => (1.0, 1.0, 0),
+            HardyConstant::NearestNeighbour(f) => (f, f, 1),
+            HardyConstant::CrossValidated { min, max, steps } => (min, max, steps),
+        };
+        let ratio = if steps > 1 {
+            (max / min).powf(1.0 / f64::from(steps - 1))
+        } else {
+            1.0
+        };
+        (0..steps).map(move |k| {
+            if k + 1 == steps {
+                max
+            } else {
+                min * ratio.powi(i32::from(k))
+            }
+        })
+    }
 }
 
 /// The parameters of the method. Lengths are in unit-cube units (the data's longest side is
@@ -116,14 +153,27 @@ impl Params {
                 reason,
             })
         };
-        if !(self.alpha.is_finite() && self.alpha > 0.0) {
-            return bad("alpha", self.alpha, "a positive number");
+        // At alpha <= 1/2 the spheres of a cell's children no longer cover the cell (the
+        // sphere of radius alpha × diagonal around a cell's centre just reaches its corners at
+        // 1/2): points lie in no sphere and the field jumps there.
+        if !(self.alpha.is_finite() && self.alpha > 0.5) {
+            return bad("alpha", self.alpha, "a number greater than 1/2");
         }
+        let positive = |c: f64| c.is_finite() && c > 0.0;
         match self.hardy_c {
-            HardyConstant::Fixed(c) | HardyConstant::NearestNeighbour(c)
-                if !(c.is_finite() && c > 0.0) =>
-            {
+            HardyConstant::Fixed(c) | HardyConstant::NearestNeighbour(c) if !positive(c) => {
                 return bad("hardy_c", c, "a positive number")
+            }
+            HardyConstant::CrossValidated { min, max, steps } => {
+                if !positive(min) {
+                    return bad("hardy_c", min, "a positive smallest factor");
+                }
+                if !(positive(max) && max >= min) {
+                    return bad("hardy_c", max, "a largest factor at least the smallest");
+                }
+                if !(1..=16).contains(&steps) {
+                    return bad("hardy_c", f64::from(steps), "1 to 16 steps");
+                }
             }
             _ => {}
         }
@@ -149,5 +199,53 @@ impl Params {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn alpha_must_exceed_one_half() {
+        for (alpha, ok) in [
+            (0.75, true),
+            (0.500_001, true),
+            (0.5, false),
+            (0.45, false),
+            (0.0, false),
+            (f64::NAN, false),
+        ] {
+            let mut p = Params::default();
+            p.alpha = alpha;
+            assert_eq!(p.validate().is_ok(), ok, "alpha {alpha}");
+        }
+    }
+
+    #[test]
+    fn cross_validated_ladders_are_checked_and_geometric() {
+        let cv = |min, max, steps| HardyConstant::CrossValidated { min, max, steps };
+        for (rule, ok) in [
+            (cv(1.0, 8.0, 4), true),
+            (cv(2.0, 2.0, 1), true),
+            (cv(0.0, 8.0, 4), false),
+            (cv(4.0, 2.0, 3), false),
+            (cv(1.0, 8.0, 0), false),
+            (cv(1.0, 8.0, 17), false),
+            (cv(1.0, f64::INFINITY, 3), false),
+        ] {
+            let mut p = Params::default();
+            p.hardy_c = rule;
+            assert_eq!(p.validate().is_ok(), ok, "{rule:?}");
+        }
+        let f: Vec<f64> = cv(1.0, 8.0, 4).factors().collect();
+        assert_eq!(f.len(), 4);
+        for (a, b) in f.iter().zip([1.0, 2.0, 4.0, 8.0]) {
+            assert!((a - b).abs() < 1e-12, "{f:?}");
+        }
+        assert_eq!(f[3], 8.0);
+        let one: Vec<f64> = HardyConstant::NearestNeighbour(3.0).factors().collect();
+        assert_eq!(one, vec![3.0]);
+        assert_eq!(HardyConstant::Fixed(0.025).factors().count(), 0);
     }
 }

@@ -2,13 +2,23 @@
 //! the analytic fields for each Hardy-constant rule and with/without the constant term, node
 //! statistics on the paper-sized data sets, and evaluation throughput.
 //!
-//! `cargo run --release -p isoscatter-interp --example measure -- [accuracy] [build] [eval] [crules]`
-//! (environment: `FACT=lblt|lu|full` and `KERNEL=portable|avx2` for `build`/`eval`, `FACTORS=0.815,3.0` for `crules`)
+//! `cargo run --release -p isoscatter-interp --example measure -- [accuracy] [build] [eval] [crules] [between]`
+//! (environment: `FACT=lblt|lu|full` and `KERNEL=portable|avx2` for `build`/`eval`, `FACTORS=0.815,3.0` for `crules`;
+//! for `between`: `DATA=bucky,si,head,sphere-u,sphere-c,torus-u,torus-c` and
+//! `RULES=nn3,nn3l,cv1-8-4l,...`, see [`rule`])
+//!
+//! `between` measures the field between the data points: `|F - f|` at random points near the
+//! true isosurface (within 1 % of the domain's side, by the first-order distance
+//! `|f - iso| / |∇f|`), RMS, 99th percentile and maximum, the mean signed error, the share of
+//! points where `F - iso` and `f - iso` differ in sign, and the interpolation error at the data
+//! points; with the build time of each rule, measured back to back in the same run.
 
 use isoscatter_core::analytic::{Gyroid, MarschnerLobb, SphereDistance, TorusDistance};
+use isoscatter_core::datasets::{buckyball, head, silicium};
 use isoscatter_core::datasets::{clustered_cube, uniform_cube, Rng};
+use isoscatter_core::{Aabb, Vector3};
 use isoscatter_core::{HardyConstant, InWorld, Params, Point3, ScalarField, ScatteredData};
-use isoscatter_interp::{Factorization, Kernel, LocalMethod, MpuField, MpuOptions};
+use isoscatter_interp::{Factorization, Kernel, LocalMethod, MpuField, MpuOptions, Polynomial};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -78,7 +88,11 @@ fn accuracy(sizes: &[usize]) {
                     let mut params = Params::default();
                     params.hardy_c = c;
                     let opts = MpuOptions {
-                        constant_term,
+                        polynomial: if constant_term {
+                            Polynomial::Constant
+                        } else {
+                            Polynomial::None
+                        },
                         ..MpuOptions::default()
                     };
                     let t = Instant::now();
@@ -296,8 +310,210 @@ fn eval(m: &MpuField, label: &str) {
     }
 }
 
+/// A Hardy rule and polynomial from a name: `nn<factor>`, `fixed<c>`, `cv<min>-<max>-<steps>`,
+/// each optionally followed by `c` (constant term) or `l` (linear term); `default` is the
+/// default of `Params` and `MpuOptions`.
+fn rule(name: &str) -> (Params, MpuOptions) {
+    let mut params = Params::default();
+    let mut opts = MpuOptions::default();
+    if name == "default" {
+        return (params, opts);
+    }
+    let (body, poly) = match name.as_bytes().last() {
+        Some(b'l') => (&name[..name.len() - 1], Polynomial::Linear),
+        Some(b'c') => (&name[..name.len() - 1], Polynomial::Constant),
+        _ => (name, Polynomial::None),
+    };
+    opts.polynomial = poly;
+    params.hardy_c = if let Some(f) = body.strip_prefix("nn") {
+        HardyConstant::NearestNeighbour(f.parse().expect("nn<factor>"))
+    } else if let Some(c) = body.strip_prefix("fixed") {
+        HardyConstant::Fixed(c.parse().expect("fixed<c>"))
+    } else if let Some(r) = body.strip_prefix("cv") {
+        let v: Vec<&str> = r.split('-').collect();
+        HardyConstant::CrossValidated {
+            min: v[0].parse().expect("cv<min>-<max>-<steps>"),
+            max: v[1].parse().expect("cv<min>-<max>-<steps>"),
+            steps: v[2].parse().expect("cv<min>-<max>-<steps>"),
+        }
+    } else {
+        panic!("unknown rule {name}")
+    };
+    (params, opts)
+}
+
+/// A data set with its true field, isovalue and box (world coordinates).
+struct Case {
+    name: &'static str,
+    data: ScatteredData,
+    truth: Box<dyn ScalarField>,
+    iso: f64,
+    bounds: Aabb,
+}
+
+fn to_box(p: Point3) -> Point3 {
+    Point3::from(p.coords * 2.0 - Vector3::repeat(1.0))
+}
+
+fn case(name: &str) -> Case {
+    let cube = Aabb::new(Point3::new(-1.0, -1.0, -1.0), Point3::new(1.0, 1.0, 1.0));
+    let analytic = |name: &'static str, truth: Box<dyn ScalarField>, pts: Vec<Point3>| {
+        let pts: Vec<Point3> = pts.into_iter().map(to_box).collect();
+        let vals = pts.iter().map(|p| truth.value(p)).collect();
+        Case {
+            name,
+            data: ScatteredData::new(pts, vals).unwrap(),
+            truth,
+            iso: 0.0,
+            bounds: cube,
+        }
+    };
+    let sphere = || {
+        Box::new(SphereDistance {
+            center: Point3::origin(),
+            radius: 0.6,
+        }) as Box<dyn ScalarField>
+    };
+    let torus = || {
+        Box::new(TorusDistance {
+            center: Point3::origin(),
+            major: 0.5,
+            minor: 0.2,
+        }) as Box<dyn ScalarField>
+    };
+    match name {
+        "bucky" => Case {
+            name: "buckyball",
+            data: buckyball::generate(7),
+            truth: Box::new(buckyball::Buckyball::new()),
+            iso: buckyball::ISOVALUE,
+            bounds: buckyball::Buckyball::bounds(),
+        },
+        "si" => Case {
+            name: "silicium",
+            data: silicium::generate(1),
+            truth: Box::new(silicium::Silicium::new()),
+            iso: silicium::ISOVALUE,
+            bounds: silicium::Silicium::bounds(),
+        },
+        "head" => Case {
+            name: "head",
+            data: head::generate(1),
+            truth: Box::new(head::SheppLogan::new()),
+            iso: head::ISOVALUE,
+            bounds: head::SheppLogan::bounds(),
+        },
+        "sphere-u" => analytic("sphere-uniform", sphere(), uniform_cube(20_000, 1)),
+        "sphere-c" => analytic("sphere-clustered", sphere(), clustered_cube(20_000, 1)),
+        "torus-u" => analytic("torus-uniform", torus(), uniform_cube(20_000, 1)),
+        "torus-c" => analytic("torus-clustered", torus(), clustered_cube(20_000, 1)),
+        other => panic!("unknown data set {other}"),
+    }
+}
+
+/// `n` points of the box whose first-order distance `|f - iso| / |∇f|` to the true
+/// isosurface is at most `band` (world units), by rejection (seeded).
+fn near_surface(c: &Case, n: usize, band: f64) -> Vec<Point3> {
+    let b = c.bounds;
+    let chunk = 65_536usize;
+    let mut out = Vec::with_capacity(n);
+    for round in 0u64..4_000 {
+        let cand: Vec<Point3> = (0..chunk as u64)
+            .into_par_iter()
+            .filter_map(|i| {
+                let mut r = Rng::new(round.wrapping_mul(0x9E37_79B9) ^ (i << 20) ^ 0xB4D);
+                let p = Point3::new(
+                    r.range(b.min.x, b.max.x),
+                    r.range(b.min.y, b.max.y),
+                    r.range(b.min.z, b.max.z),
+                );
+                let (v, g) = c.truth.value_and_gradient(&p);
+                ((v - c.iso).abs() <= band * g.norm()).then_some(p)
+            })
+            .collect();
+        out.extend(cand);
+        if out.len() >= n {
+            break;
+        }
+    }
+    out.truncate(n);
+    out
+}
+
+fn percentile(v: &mut [f64], q: f64) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+/// |F - f| between the data points (near the isosurface) and at them, per rule.
+fn between() {
+    let sets = std::env::var("DATA").unwrap_or("bucky,si,sphere-u,sphere-c,torus-u,torus-c".into());
+    let rules = std::env::var("RULES").unwrap_or("nn3,nn3c,nn3l,cv1-8-4,cv1-8-4l".into());
+    println!(
+        "data,rule,n,test,rms,p99,max,mean_signed,sign_flips,data_max,data_rms,range,\
+         build_s,fit_s,locals,fallbacks,retried,rescued,c_median"
+    );
+    for set in sets.split(',') {
+        let c = case(set);
+        let side = (0..3)
+            .map(|a| c.bounds.max[a] - c.bounds.min[a])
+            .fold(0.0, f64::max);
+        let test = near_surface(&c, 50_000, 0.01 * side);
+        let truth: Vec<f64> = test.par_iter().map(|p| c.truth.value(p)).collect();
+        let (lo, hi) = c.data.value_range();
+        for name in rules.split(',') {
+            let (params, opts) = rule(name);
+            let m = MpuField::build_with(&c.data, &params, &opts).unwrap();
+            let s = m.stats();
+            let n = *m.normalization();
+            let f: Vec<f64> = test.par_iter().map(|p| m.value(&n.to_unit(p))).collect();
+            let mut e: Vec<f64> = f.iter().zip(&truth).map(|(a, b)| (a - b).abs()).collect();
+            let k = e.len() as f64;
+            let rms = (e.iter().map(|x| x * x).sum::<f64>() / k).sqrt();
+            let mean: f64 = f.iter().zip(&truth).map(|(a, b)| a - b).sum::<f64>() / k;
+            let flips = f
+                .iter()
+                .zip(&truth)
+                .filter(|(a, b)| (**a - c.iso).signum() != (**b - c.iso).signum())
+                .count() as f64
+                / k;
+            let max = e.iter().cloned().fold(0.0, f64::max);
+            let p99 = percentile(&mut e, 0.99);
+            let at: Vec<f64> = c
+                .data
+                .positions()
+                .par_iter()
+                .zip(c.data.values())
+                .map(|(p, v)| (m.value(&n.to_unit(p)) - v).abs())
+                .collect();
+            let dmax = at.iter().cloned().fold(0.0, f64::max);
+            let drms = (at.iter().map(|x| x * x).sum::<f64>() / at.len() as f64).sqrt();
+            println!(
+                "{},{name},{},{},{rms:.3e},{p99:.3e},{max:.3e},{mean:+.2e},{flips:.4},{dmax:.1e},{drms:.1e},{:.3},{:.3},{:.3},{},{},{},{},{:.2e}",
+                c.name,
+                c.data.len(),
+                test.len(),
+                hi - lo,
+                s.construction_time().as_secs_f64(),
+                s.fit_time.as_secs_f64(),
+                s.local_count,
+                s.fallbacks,
+                s.retried,
+                s.solved_rescued,
+                s.hardy_c.median,
+            );
+        }
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "between") {
+        between();
+        if args.len() == 1 {
+            return;
+        }
+    }
     let all = args.is_empty();
     let has = |s: &str| all || args.iter().any(|a| a == s);
     if args.iter().any(|a| a == "crules") {

@@ -9,15 +9,33 @@ use crate::solve::{solve_checked, Factorization, SolveStatus};
 use faer::Mat;
 use isoscatter_core::{HardyConstant, Point3, ScalarField, Vector3};
 
+/// The polynomial term added to each local multiquadric, with the side conditions that make
+/// the bordered system square (`Pᵀλ = 0`, the standard saddle-point formulation).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
+#[non_exhaustive]
+pub enum Polynomial {
+    /// No polynomial: `H = f̄ + Σ λ_i φ_i` with `f̄` the mean of the fitted values (which
+    /// reproduces constants exactly as well).
+    #[default]
+    None,
+    /// A constant `a`, with `Σ λ_i = 0`.
+    Constant,
+    /// A linear polynomial `a + b·(x - x̄)` (`x̄` the centroid of the points), with
+    /// `Σ λ_i = 0` and `Σ λ_i (p_i - x̄) = 0`: reproduces linear functions exactly. Needs the
+    /// points to span the space (a node whose points are coplanar fails its solve and is
+    /// retried, see [`MpuStats::retried`](crate::MpuStats::retried)).
+    Linear,
+}
+
 /// How a local multiquadric interpolant is fitted.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HardyOptions {
-    /// Hardy's constant `c`: fixed, or a factor of the mean nearest-neighbour distance of the
-    /// fitted points. Unit-cube units.
+    /// Hardy's constant `c`: fixed, a factor of the mean nearest-neighbour distance of the
+    /// fitted points, or the best of a ladder of such factors by leave-one-out
+    /// cross-validation. Unit-cube units.
     pub c: HardyConstant,
-    /// Add a constant term `a` with the side condition `Σ λ_i = 0` (reproduces constants
-    /// exactly). Without it, `H = f̄ + Σ λ_i φ_i` with `f̄` the mean of the fitted values.
-    pub constant_term: bool,
+    /// The polynomial term.
+    pub polynomial: Polynomial,
     /// The dense factorization.
     pub factorization: Factorization,
     /// A solve is accepted when `max |f - A λ| <= tolerance × (value spread of the points)`.
@@ -28,24 +46,36 @@ impl Default for HardyOptions {
     fn default() -> Self {
         Self {
             c: isoscatter_core::Params::default().hardy_c,
-            constant_term: false,
+            polynomial: Polynomial::default(),
             factorization: Factorization::default(),
             tolerance: 1e-9,
         }
     }
 }
 
+/// Hardy's factor (0.815 × the mean nearest-neighbour distance): the retry of a node whose
+/// solve failed with the chosen `c` (the best-conditioned rule measured), before the Shepard
+/// fallback.
+pub(crate) const RETRY_FACTOR: f64 = 0.815;
+
 /// The result of fitting one local system (shared by [`HardyRbf`] and the MPU nodes).
 #[derive(Clone, Debug)]
 pub(crate) struct LocalFit {
     /// One coefficient per point (all 0 on [`SolveStatus::Fallback`]).
     pub lambdas: Vec<f64>,
-    /// The constant added to the sum (the constant term, or the mean value).
+    /// The constant added to the sum (the constant term, or the mean value), at `anchor`.
     pub offset: f64,
+    /// The gradient `b` of the linear term `b·(x - anchor)` (zero without one; the first
+    /// `D` entries are used).
+    pub slope: [f64; 3],
+    /// Where the linear term is zero (the centroid of the points).
+    pub anchor: [f64; 3],
     /// Hardy's constant used.
     pub c: f64,
     pub status: SolveStatus,
     pub residual: f64,
+    /// Whether the fit is the Hardy retry of a failed one.
+    pub retried: bool,
 }
 
 /// The mean nearest-neighbour distance of `pts` (brute force: `pts` is a local set), in any
@@ -79,31 +109,100 @@ fn dist2<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
     s
 }
 
-/// Hardy's constant for the points `pts` under `rule`.
+/// The most candidates a rule can give ([`HardyConstant::CrossValidated`] allows 16 steps).
+const MAX_CANDIDATES: usize = 16;
+
+/// The candidate constants of `rule` for the points `pts` (one for `Fixed` and
+/// `NearestNeighbour`), smallest first, and how many there are.
+pub(crate) fn hardy_candidates<const D: usize>(
+    rule: HardyConstant,
+    pts: &[[f64; D]],
+) -> Result<([f64; MAX_CANDIDATES], usize), InterpError> {
+    let mut out = [0.0; MAX_CANDIDATES];
+    let check = |c: f64| {
+        if c.is_finite() && c > 0.0 {
+            Ok(c)
+        } else {
+            Err(InterpError::BadHardyConstant(c))
+        }
+    };
+    if let HardyConstant::Fixed(c) = rule {
+        out[0] = check(c)?;
+        return Ok((out, 1));
+    }
+    let h = mean_nearest_neighbour(pts);
+    let mut n = 0;
+    for f in rule.factors() {
+        if n == MAX_CANDIDATES || !(f.is_finite() && f > 0.0) {
+            return Err(InterpError::BadHardyConstant(f));
+        }
+        // One point, or only coincident points: any positive c serves; take the factor.
+        let c = f * h;
+        out[n] = check(if c > 0.0 { c } else { f })?;
+        n += 1;
+    }
+    if n == 0 {
+        return Err(InterpError::BadHardyConstant(f64::NAN));
+    }
+    Ok((out, n))
+}
+
+/// Hardy's constant for the points `pts` under `rule` (the first candidate of a
+/// cross-validated rule).
 pub(crate) fn hardy_c<const D: usize>(
     rule: HardyConstant,
     pts: &[[f64; D]],
 ) -> Result<f64, InterpError> {
-    let c = match rule {
-        HardyConstant::Fixed(c) => c,
-        HardyConstant::NearestNeighbour(f) => {
-            if !(f.is_finite() && f > 0.0) {
-                return Err(InterpError::BadHardyConstant(f));
-            }
-            let c = f * mean_nearest_neighbour(pts);
-            // One point, or only coincident points: any positive c serves; take the factor.
-            if c > 0.0 {
-                c
-            } else {
-                f
+    hardy_candidates(rule, pts).map(|(c, _)| c[0])
+}
+
+/// The system of the local fit: `A` (bordered by the polynomial block) and the right-hand
+/// side. `pts` are relative to their centroid when there is a linear term.
+fn system<const D: usize>(
+    pts: &[[f64; D]],
+    centred: &[f64],
+    c: f64,
+    polynomial: Polynomial,
+    a: &mut Mat<f64>,
+    b: &mut Mat<f64>,
+    anchor: &[f64; D],
+) {
+    let n = pts.len();
+    let q = match polynomial {
+        Polynomial::None => 0,
+        Polynomial::Constant => 1,
+        Polynomial::Linear => 1 + D,
+    };
+    let m = n + q;
+    a.resize_with(m, m, |_, _| 0.0);
+    b.resize_with(m, 1, |_, _| 0.0);
+    let c2 = c * c;
+    for j in 0..n {
+        a[(j, j)] = c;
+        for i in j + 1..n {
+            let v = (dist2(&pts[i], &pts[j]) + c2).sqrt();
+            a[(i, j)] = v;
+            a[(j, i)] = v;
+        }
+    }
+    if q > 0 {
+        for i in 0..n {
+            a[(i, n)] = 1.0;
+            a[(n, i)] = 1.0;
+            for k in 1..q {
+                let v = pts[i][k - 1] - anchor[k - 1];
+                a[(i, n + k)] = v;
+                a[(n + k, i)] = v;
             }
         }
-        _ => return Err(InterpError::BadHardyConstant(f64::NAN)),
-    };
-    if c.is_finite() && c > 0.0 {
-        Ok(c)
-    } else {
-        Err(InterpError::BadHardyConstant(c))
+        for i in n..m {
+            for j in n..m {
+                a[(i, j)] = 0.0;
+            }
+        }
+    }
+    for i in 0..m {
+        b[(i, 0)] = if i < n { centred[i] } else { 0.0 };
     }
 }
 
@@ -114,7 +213,7 @@ pub(crate) fn fit_local<const D: usize>(
     opts: &HardyOptions,
 ) -> Result<LocalFit, InterpError> {
     let n = pts.len();
-    let c = hardy_c(opts.c, pts)?;
+    let (cands, ncand) = hardy_candidates(opts.c, pts)?;
     let mean = values.iter().sum::<f64>() / n.max(1) as f64;
     let (lo, hi) = values
         .iter()
@@ -122,48 +221,116 @@ pub(crate) fn fit_local<const D: usize>(
             (l.min(v), h.max(v))
         });
     let spread = hi - lo;
+    let mut anchor = [0.0; D];
+    if n > 0 {
+        for p in pts {
+            for k in 0..D {
+                anchor[k] += p[k];
+            }
+        }
+        for a in &mut anchor {
+            *a /= n as f64;
+        }
+    }
+    let mut anchor3 = [0.0; 3];
+    anchor3[..D].copy_from_slice(&anchor);
     if n == 0 || spread <= 0.0 || !spread.is_finite() {
         // Constant data: the interpolant is the constant, exactly.
         return Ok(LocalFit {
             lambdas: vec![0.0; n],
             offset: if n == 0 { 0.0 } else { mean },
-            c,
+            slope: [0.0; 3],
+            anchor: anchor3,
+            c: cands[(ncand - 1) / 2],
             status: SolveStatus::Direct,
             residual: 0.0,
+            retried: false,
         });
     }
-    let c2 = c * c;
-    let m = if opts.constant_term { n + 1 } else { n };
-    let mut a = Mat::<f64>::zeros(m, m);
-    for j in 0..n {
-        a[(j, j)] = c;
-        for i in j + 1..n {
-            let v = (dist2(&pts[i], &pts[j]) + c2).sqrt();
-            a[(i, j)] = v;
-            a[(j, i)] = v;
+    let centred: Vec<f64> = values.iter().map(|v| v - mean).collect();
+    let mut a = Mat::<f64>::zeros(0, 0);
+    let mut b = Mat::<f64>::zeros(0, 0);
+    // Leave-one-out cross-validation over the candidates (Rippa 1999): the residual of the
+    // fit without point i at point i is λ_i / (A⁻¹)_ii, from one factorization per candidate.
+    let mut c = cands[0];
+    if ncand > 1 {
+        let mut best = f64::INFINITY;
+        for &cand in &cands[..ncand] {
+            system(
+                pts,
+                &centred,
+                cand,
+                opts.polynomial,
+                &mut a,
+                &mut b,
+                &anchor,
+            );
+            let e = crate::solve::loo_error(&a, &b, n);
+            if e < best {
+                best = e;
+                c = cand;
+            }
+        }
+        if !best.is_finite() {
+            // No candidate factored: the middle one goes to the checked solve (and its
+            // rescues).
+            c = cands[(ncand - 1) / 2];
         }
     }
-    if opts.constant_term {
-        for i in 0..n {
-            a[(i, n)] = 1.0;
-            a[(n, i)] = 1.0;
-        }
-    }
-    let b = Mat::<f64>::from_fn(m, 1, |i, _| if i < n { values[i] - mean } else { 0.0 });
+    system(pts, &centred, c, opts.polynomial, &mut a, &mut b, &anchor);
     let s = solve_checked(&a, &b, opts.factorization, spread, opts.tolerance);
     let mut x = s.x;
-    let offset = if opts.constant_term && s.status != SolveStatus::Fallback {
-        mean + x[n]
-    } else {
-        mean
+    let ok = s.status != SolveStatus::Fallback;
+    let (offset, mut slope) = match opts.polynomial {
+        Polynomial::None => (mean, [0.0; 3]),
+        _ if !ok => (mean, [0.0; 3]),
+        Polynomial::Constant => (mean + x[n], [0.0; 3]),
+        Polynomial::Linear => {
+            let mut g = [0.0; 3];
+            g[..D].copy_from_slice(&x[n + 1..n + 1 + D]);
+            (mean + x[n], g)
+        }
     };
+    if !slope.iter().all(|v| v.is_finite()) {
+        slope = [0.0; 3];
+    }
     x.truncate(n);
     Ok(LocalFit {
         lambdas: x,
         offset,
+        slope,
+        anchor: anchor3,
         c,
         status: s.status,
         residual: s.residual,
+        retried: false,
+    })
+}
+
+/// [`fit_local`], and when its solve fails, one retry with Hardy's own rule
+/// ([`RETRY_FACTOR`]) and at most a constant term, before the Shepard fallback; a retry that
+/// passes is counted as rescued (and as retried).
+pub(crate) fn fit_local_with_retry<const D: usize>(
+    pts: &[[f64; D]],
+    values: &[f64],
+    opts: &HardyOptions,
+) -> Result<LocalFit, InterpError> {
+    let f = fit_local(pts, values, opts)?;
+    if f.status != SolveStatus::Fallback {
+        return Ok(f);
+    }
+    let retry = HardyOptions {
+        c: HardyConstant::NearestNeighbour(RETRY_FACTOR),
+        polynomial: opts.polynomial.min(Polynomial::Constant),
+        ..*opts
+    };
+    Ok(match fit_local(pts, values, &retry) {
+        Ok(r) if r.status != SolveStatus::Fallback => LocalFit {
+            status: SolveStatus::Rescued,
+            retried: true,
+            ..r
+        },
+        _ => f,
     })
 }
 
@@ -199,6 +366,8 @@ pub struct HardyRbf {
     points: Soa,
     lambdas: Vec<f64>,
     offset: f64,
+    slope: Vector3,
+    anchor: Point3,
     c: f64,
     status: SolveStatus,
     residual: f64,
@@ -217,7 +386,7 @@ impl HardyRbf {
     ) -> Result<Self, InterpError> {
         crate::mpu::validate(points, values)?;
         let pts: Vec<[f64; 3]> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
-        let fit = fit_local(&pts, values, opts)?;
+        let fit = fit_local_with_retry(&pts, values, opts)?;
         let mut soa = Soa::default();
         let coef = if fit.status == SolveStatus::Fallback {
             values
@@ -229,6 +398,8 @@ impl HardyRbf {
             points: soa,
             lambdas: fit.lambdas,
             offset: fit.offset,
+            slope: Vector3::from(fit.slope),
+            anchor: Point3::from(fit.anchor),
             c: fit.c,
             status: fit.status,
             residual: fit.residual,
@@ -243,9 +414,19 @@ impl HardyRbf {
     pub fn lambdas(&self) -> &[f64] {
         &self.lambdas
     }
-    /// The constant `a` added to the sum.
+    /// The constant `a` added to the sum (the value of the polynomial term at
+    /// [`anchor`](Self::anchor)).
     pub fn constant(&self) -> f64 {
         self.offset
+    }
+    /// The gradient `b` of the linear term `b·(x - anchor)` (zero unless
+    /// [`Polynomial::Linear`]).
+    pub fn slope(&self) -> Vector3 {
+        self.slope
+    }
+    /// The centroid of the points, where the linear term vanishes.
+    pub fn anchor(&self) -> Point3 {
+        self.anchor
     }
     /// How the system was solved.
     pub fn status(&self) -> SolveStatus {
@@ -269,7 +450,8 @@ impl ScalarField for HardyRbf {
             self.points.get(0..self.points.len()),
             self.c * self.c,
         );
-        (self.offset + v, Vector3::from(g))
+        let lin = self.slope.dot(&(p - self.anchor));
+        (self.offset + lin + v, Vector3::from(g) + self.slope)
     }
 }
 
@@ -285,11 +467,14 @@ mod tests {
             .collect()
     }
 
+    const POLYNOMIALS: [Polynomial; 3] =
+        [Polynomial::None, Polynomial::Constant, Polynomial::Linear];
+
     #[test]
-    fn interpolates_with_and_without_constant_term_for_every_factorization() {
+    fn interpolates_with_every_polynomial_rule_and_factorization() {
         let pts = cloud(80, 1, 0.2);
         let vals: Vec<f64> = pts.iter().map(|p| (7.0 * p.x).sin() + p.y * p.z).collect();
-        for constant_term in [false, true] {
+        for polynomial in POLYNOMIALS {
             for factorization in [
                 Factorization::Lblt,
                 Factorization::PartialPivLu,
@@ -298,21 +483,38 @@ mod tests {
                 for c in [
                     HardyConstant::Fixed(0.025),
                     HardyConstant::NearestNeighbour(0.815),
+                    HardyConstant::CrossValidated {
+                        min: 0.5,
+                        max: 8.0,
+                        steps: 5,
+                    },
                 ] {
                     let o = HardyOptions {
                         c,
-                        constant_term,
+                        polynomial,
                         factorization,
                         tolerance: 1e-9,
                     };
                     let h = HardyRbf::fit(&pts, &vals, &o).unwrap();
-                    assert_ne!(h.status(), SolveStatus::Fallback);
+                    assert_eq!(h.status(), SolveStatus::Direct, "{o:?}");
                     for (p, v) in pts.iter().zip(&vals) {
                         assert!((h.value(p) - v).abs() < 1e-8, "{o:?}");
                     }
-                    if constant_term {
+                    if polynomial != Polynomial::None {
                         let s: f64 = h.lambdas().iter().sum();
-                        assert!(s.abs() < 1e-6 * h.lambdas().iter().map(|l| l.abs()).sum::<f64>());
+                        let scale = h.lambdas().iter().map(|l| l.abs()).sum::<f64>();
+                        assert!(s.abs() < 1e-6 * scale);
+                    }
+                    if polynomial == Polynomial::Linear {
+                        // Σ λ_i (p_i - x̄) = 0, the side condition of the linear term.
+                        let mut m = Vector3::zeros();
+                        for (p, l) in pts.iter().zip(h.lambdas()) {
+                            m += (p - h.anchor()) * *l;
+                        }
+                        let scale = h.lambdas().iter().map(|l| l.abs()).sum::<f64>();
+                        assert!(m.norm() < 1e-6 * scale, "{m:?}");
+                    } else {
+                        assert_eq!(h.slope(), Vector3::zeros());
                     }
                 }
             }
@@ -320,15 +522,119 @@ mod tests {
     }
 
     #[test]
-    fn constant_term_reproduces_constants_exactly() {
+    fn every_polynomial_rule_reproduces_constants_exactly() {
         let pts = cloud(30, 2, 0.1);
-        for constant_term in [false, true] {
+        for polynomial in POLYNOMIALS {
             let o = HardyOptions {
-                constant_term,
+                polynomial,
                 ..HardyOptions::default()
             };
             let h = HardyRbf::fit(&pts, &[4.5; 30], &o).unwrap();
             assert_eq!(h.value(&Point3::new(0.3, 0.2, 0.9)), 4.5);
+        }
+    }
+
+    #[test]
+    fn the_linear_term_reproduces_linear_functions() {
+        let pts = cloud(40, 5, 0.1);
+        let f = |p: &Point3| 2.0 - 3.0 * p.x + 0.5 * p.y + 7.0 * p.z;
+        let vals: Vec<f64> = pts.iter().map(f).collect();
+        let o = HardyOptions {
+            polynomial: Polynomial::Linear,
+            ..HardyOptions::default()
+        };
+        let h = HardyRbf::fit(&pts, &vals, &o).unwrap();
+        for q in [Point3::new(0.05, 0.02, 0.07), Point3::new(0.3, -0.2, 0.5)] {
+            assert!(
+                (h.value(&q) - f(&q)).abs() < 1e-9,
+                "{}",
+                h.value(&q) - f(&q)
+            );
+            let g = h.gradient(&q);
+            assert!((g - Vector3::new(-3.0, 0.5, 7.0)).norm() < 1e-8);
+        }
+        // Without it, a multiquadric does not reproduce the plane away from the points.
+        let h0 = HardyRbf::fit(&pts, &vals, &HardyOptions::default()).unwrap();
+        let q = Point3::new(0.3, -0.2, 0.5);
+        assert!((h0.value(&q) - f(&q)).abs() > 1e-6);
+    }
+
+    /// Rippa's rule: λ_i / (A⁻¹)_ii is the residual at p_i of the fit without p_i, checked
+    /// against the refits themselves; and cross-validation picks the candidate whose
+    /// brute-force leave-one-out error is smallest.
+    #[test]
+    fn rippa_residuals_are_the_leave_one_out_residuals() {
+        let pts = cloud(25, 6, 0.2);
+        let f = |p: &Point3| (9.0 * p.x).sin() * (5.0 * p.y).cos() + p.z;
+        let vals: Vec<f64> = pts.iter().map(f).collect();
+        let brute = |factor: f64, polynomial: Polynomial| -> f64 {
+            // The fit of the full set gives c (as a fixed constant for the refits).
+            let o = HardyOptions {
+                c: HardyConstant::NearestNeighbour(factor),
+                polynomial,
+                ..HardyOptions::default()
+            };
+            let c = HardyRbf::fit(&pts, &vals, &o).unwrap().c();
+            let mut e = 0.0;
+            for i in 0..pts.len() {
+                let (mut p2, mut v2) = (pts.clone(), vals.clone());
+                p2.remove(i);
+                v2.remove(i);
+                let oi = HardyOptions {
+                    c: HardyConstant::Fixed(c),
+                    ..o
+                };
+                let hi = HardyRbf::fit(&p2, &v2, &oi).unwrap();
+                let r = hi.value(&pts[i]) - vals[i];
+                e += r * r;
+            }
+            e
+        };
+        for polynomial in [Polynomial::Constant, Polynomial::Linear] {
+            // (Rippa's rule is exact with a polynomial block; without one the node mean is
+            // the offset, which changes when a point leaves.)
+            let p3: Vec<[f64; 3]> = pts.iter().map(|p| [p.x, p.y, p.z]).collect();
+            let mut errs = Vec::new();
+            for factor in [0.5, 2.0, 8.0] {
+                let c = factor * mean_nearest_neighbour(&p3);
+                let mean = vals.iter().sum::<f64>() / vals.len() as f64;
+                let centred: Vec<f64> = vals.iter().map(|v| v - mean).collect();
+                let mut anchor = [0.0; 3];
+                for p in &p3 {
+                    for k in 0..3 {
+                        anchor[k] += p[k] / p3.len() as f64;
+                    }
+                }
+                let (mut a, mut b) = (Mat::zeros(0, 0), Mat::zeros(0, 0));
+                system(&p3, &centred, c, polynomial, &mut a, &mut b, &anchor);
+                let rippa = crate::solve::loo_error(&a, &b, p3.len());
+                let bf = brute(factor, polynomial);
+                assert!(
+                    (rippa - bf).abs() <= 1e-6 * bf,
+                    "{polynomial:?} {factor}: {rippa} vs {bf}"
+                );
+                errs.push((bf, factor));
+            }
+            let best =
+                errs.iter()
+                    .cloned()
+                    .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a });
+            let o = HardyOptions {
+                c: HardyConstant::CrossValidated {
+                    min: 0.5,
+                    max: 8.0,
+                    steps: 3,
+                },
+                polynomial,
+                ..HardyOptions::default()
+            };
+            let h = HardyRbf::fit(&pts, &vals, &o).unwrap();
+            let expect = best.1 * mean_nearest_neighbour(&p3);
+            assert!(
+                (h.c() - expect).abs() <= 1e-12 * expect,
+                "{} vs {expect}",
+                h.c()
+            );
         }
     }
 

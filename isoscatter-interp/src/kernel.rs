@@ -73,7 +73,8 @@ pub enum Kernel {
     /// otherwise the field uses `Portable`.
     Avx2,
     /// AVX-512F (x86-64): eight points per step, reciprocal square roots from `vrsqrt14pd`
-    /// by Newton steps; each term within a few ulp of [`Portable`](Self::Portable).
+    /// by Newton steps; each term within a few ulp of [`Portable`](Self::Portable). Needs
+    /// `c² ≥ 1e-300` at every node, otherwise the field uses `Portable`.
     Avx512,
 }
 
@@ -92,11 +93,14 @@ impl Kernel {
     }
 
     /// [`resolve`](Self::resolve) for a field whose smallest squared Hardy constant is
-    /// `min_c2`: `Avx2` needs `min_c2 ≥ 1e-36` and gives way to `Portable` below.
+    /// `min_c2`: `Avx2` needs `min_c2 ≥ 1e-36`, `Avx512` needs `min_c2 ≥ 1e-300`, and both
+    /// give way to `Portable` below (or for NaN).
     pub(crate) fn resolve_for(self, min_c2: f64) -> Kernel {
         match self.resolve() {
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 if min_c2.is_nan() || min_c2 < avx2::MIN_C2 => Kernel::Portable,
+            Kernel::Avx2 if !(min_c2 >= avx2::MIN_C2) => Kernel::Portable,
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 if !(min_c2 >= avx512::MIN_C2) => Kernel::Portable,
             k => k,
         }
     }
@@ -231,10 +235,48 @@ mod tests {
             assert_ne!(k.resolve(), Kernel::Auto);
             assert_ne!(k.resolve_for(1e-40), Kernel::Avx2);
             assert_eq!(k.resolve_for(1e-4), k.resolve());
+            // Subnormal c² (c = 1e-160) and NaN: only the portable kernel.
+            assert_eq!(k.resolve_for(1e-320), Kernel::Portable);
+            assert_eq!(k.resolve_for(f64::NAN), Kernel::Portable);
+            assert_eq!(k.resolve_for(1e-299), k.resolve().min_avx2_guard());
         }
         assert_eq!(Kernel::Portable.resolve(), Kernel::Portable);
         assert_eq!(Kernel::Auto.resolve(), Kernel::Avx512.resolve());
         assert_ne!(Kernel::Avx2.resolve(), Kernel::Avx512);
+    }
+
+    impl Kernel {
+        /// `Avx2` gives way to `Portable` below 1e-36; the others keep their resolution.
+        fn min_avx2_guard(self) -> Kernel {
+            if self == Kernel::Avx2 {
+                Kernel::Portable
+            } else {
+                self
+            }
+        }
+    }
+
+    /// At the smallest `c²` each kernel takes, it still matches the formula at the points
+    /// themselves (`d² = c²`), where the NaN of a subnormal estimate would show.
+    #[test]
+    fn every_kernel_is_exact_at_its_smallest_c2() {
+        let (soa, pts, coef) = cloud(19, 21, 1e-3);
+        for k in available() {
+            #[cfg(target_arch = "x86_64")]
+            let c2 = match k {
+                Kernel::Avx2 => avx2::MIN_C2,
+                Kernel::Avx512 => avx512::MIN_C2,
+                _ => 1e-320,
+            };
+            #[cfg(not(target_arch = "x86_64"))]
+            let c2 = 1e-320;
+            for p in &pts {
+                let (v, g) = k.multiquadric(p, soa.get(0..19), c2);
+                let (ev, _, scale) = reference(p, &pts, &coef, c2);
+                assert!(v.is_finite() && g.iter().all(|x| x.is_finite()), "{k:?}");
+                assert!((v - ev).abs() <= 1e-14 * scale, "{k:?}: {v} vs {ev}");
+            }
+        }
     }
 
     proptest! {

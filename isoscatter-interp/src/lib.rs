@@ -166,9 +166,9 @@ pub mod stats;
 
 pub use bspline::bspline;
 pub use error::InterpError;
-pub use hardy::{HardyOptions, HardyRbf};
+pub use hardy::{HardyOptions, HardyRbf, Polynomial};
 pub use kernel::Kernel;
 pub use mpu::MpuField;
-pub use options::{LocalMethod, MpuOptions};
+pub use options::{LocalMethod, MpuOptions, MAX_LEVEL};
 pub use solve::{Factorization, SolveStatus};
 pub use stats::{MpuStats, Summary};

@@ -4,7 +4,7 @@
 use crate::block::Soa;
 use crate::bspline::weight;
 use crate::error::InterpError;
-use crate::hardy::{fit_local, HardyOptions};
+use crate::hardy::{fit_local_with_retry, HardyOptions};
 use crate::kernel::Kernel;
 use crate::locator::Locator;
 use crate::options::{LocalMethod, MpuOptions};
@@ -39,7 +39,10 @@ struct Leaf {
     r2: f64,
     radius: f64,
     c2: f64,
+    /// The local interpolant's constant at `center`.
     offset: f64,
+    /// The gradient of its linear term `slope·(x - center)` (zero without one).
+    slope: [f64; 3],
     /// Points `start..end` of the field's point arrays.
     start: u32,
     end: u32,
@@ -204,6 +207,7 @@ impl MpuField {
         options: &MpuOptions,
     ) -> Result<Self, InterpError> {
         params.validate()?;
+        options.validate()?;
         if tree.len() != values.len() {
             return Err(InterpError::LengthMismatch {
                 points: tree.len(),
@@ -234,7 +238,7 @@ impl MpuField {
         }
         let hardy = HardyOptions {
             c: params.hardy_c,
-            constant_term: options.constant_term,
+            polynomial: options.polynomial,
             factorization: options.factorization,
             tolerance: options.solve_tolerance,
         };
@@ -272,33 +276,47 @@ impl MpuField {
                     LocalMethod::ModifiedShepard => NodeFit {
                         coef: vals,
                         offset: 0.0,
+                        slope: [0.0; 3],
                         c: 0.0,
                         status: None,
                         residual: 0.0,
+                        retried: false,
                     },
                     _ => {
                         // The rule was validated above: fitting cannot fail.
-                        match fit_local(buf, &vals, &hardy) {
-                            Ok(f) if f.status != SolveStatus::Fallback => NodeFit {
-                                coef: f.lambdas,
-                                offset: f.offset,
-                                c: f.c,
-                                status: Some(f.status),
-                                residual: f.residual,
-                            },
+                        match fit_local_with_retry(buf, &vals, &hardy) {
+                            Ok(f) if f.status != SolveStatus::Fallback => {
+                                // Move the linear term's anchor to the node's centre.
+                                let d: f64 = (0..3)
+                                    .map(|a| f.slope[a] * (spec.center[a] - f.anchor[a]))
+                                    .sum();
+                                NodeFit {
+                                    coef: f.lambdas,
+                                    offset: f.offset + d,
+                                    slope: f.slope,
+                                    c: f.c,
+                                    status: Some(f.status),
+                                    residual: f.residual,
+                                    retried: f.retried,
+                                }
+                            }
                             Ok(f) => NodeFit {
                                 coef: vals,
                                 offset: 0.0,
+                                slope: [0.0; 3],
                                 c: f.c,
                                 status: Some(SolveStatus::Fallback),
                                 residual: f.residual,
+                                retried: true,
                             },
                             Err(_) => NodeFit {
                                 coef: vals,
                                 offset: 0.0,
+                                slope: [0.0; 3],
                                 c: 0.0,
                                 status: Some(SolveStatus::Fallback),
                                 residual: f64::INFINITY,
+                                retried: false,
                             },
                         }
                     }
@@ -378,6 +396,7 @@ impl MpuField {
                     radius: spec.radius,
                     c2: fit.c * fit.c,
                     offset: fit.offset,
+                    slope: fit.slope,
                     start,
                     end: self.points.len() as u32,
                     shepard: fit.status.is_none_or(|s| s == SolveStatus::Fallback),
@@ -526,7 +545,8 @@ impl MpuField {
             shepard(x, pts, 2.0 * leaf.radius).unwrap_or((leaf.offset, Vector3::zeros()))
         } else {
             let (v, g) = self.kernel.multiquadric(x, pts, leaf.c2);
-            (leaf.offset + v, Vector3::from(g))
+            let s = Vector3::from(leaf.slope);
+            (leaf.offset + linear(leaf, x) + v, Vector3::from(g) + s)
         }
     }
 
@@ -536,7 +556,7 @@ impl MpuField {
             self.local(leaf, x).0
         } else {
             let pts = self.points.get(leaf.start as usize..leaf.end as usize);
-            leaf.offset + self.kernel.multiquadric_value(x, pts, leaf.c2)
+            leaf.offset + linear(leaf, x) + self.kernel.multiquadric_value(x, pts, leaf.c2)
         }
     }
 
@@ -611,14 +631,25 @@ fn default_domain(tree: &Octree, params: &Params) -> Aabb {
     }
 }
 
-/// One node's fit: coefficients (`λ`, or the values for Shepard nodes), offset, `c`, status
-/// (`None` for the Shepard method).
+/// The linear term of a node's interpolant at `x`, `slope·(x - center)`.
+#[inline]
+fn linear(leaf: &Leaf, x: &[f64; 3]) -> f64 {
+    leaf.slope[0] * (x[0] - leaf.center[0])
+        + leaf.slope[1] * (x[1] - leaf.center[1])
+        + leaf.slope[2] * (x[2] - leaf.center[2])
+}
+
+/// One node's fit: coefficients (`λ`, or the values for Shepard nodes), offset and slope at
+/// the node's centre, `c`, status (`None` for the Shepard method), and whether it needed the
+/// Hardy retry (passed: rescued; failed: a fallback).
 struct NodeFit {
     coef: Vec<f64>,
     offset: f64,
+    slope: [f64; 3],
     c: f64,
     status: Option<SolveStatus>,
     residual: f64,
+    retried: bool,
 }
 
 fn stats(pl: &Placement, fits: &[NodeFit], points: usize, terms: usize) -> MpuStats {
@@ -652,6 +683,7 @@ fn stats(pl: &Placement, fits: &[NodeFit], points: usize, terms: usize) -> MpuSt
         solved_refined: count(SolveStatus::Refined),
         solved_rescued: count(SolveStatus::Rescued),
         fallbacks: count(SolveStatus::Fallback),
+        retried: fits.iter().filter(|f| f.retried).count(),
         hardy_c: Summary::of(&cs),
         residual: Summary::of(&res),
         stored_terms: terms,

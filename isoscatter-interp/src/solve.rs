@@ -7,7 +7,7 @@
 //! default, partial-pivoting LU, was chosen by measurement (benchmark `factorization` and the
 //! residuals over all nodes; see the crate docs).
 
-use faer::linalg::solvers::{FullPivLu, Lblt, PartialPivLu, Solve};
+use faer::linalg::solvers::{DenseSolveCore, FullPivLu, Lblt, PartialPivLu, Solve};
 use faer::{Mat, Side};
 
 /// The dense factorization that solves the local systems.
@@ -72,6 +72,27 @@ pub(crate) fn residual(a: &Mat<f64>, x: &Mat<f64>, b: &Mat<f64>, scale: f64) -> 
         worst = worst.max(s.abs());
     }
     worst / scale
+}
+
+/// The leave-one-out error of the interpolant of `b` by the system `A` (the first `n` rows
+/// are the data, the rest a polynomial block): `Σ_{i<n} (x_i / (A⁻¹)_ii)²` with `x = A⁻¹ b`
+/// (Rippa 1999: `x_i / (A⁻¹)_ii` is the residual at point `i` of the fit without it). One
+/// partial-pivoting LU and its inverse; infinity when anything is not finite.
+pub(crate) fn loo_error(a: &Mat<f64>, b: &Mat<f64>, n: usize) -> f64 {
+    let lu = PartialPivLu::new(a.as_ref());
+    let mut x = b.clone();
+    lu.solve_in_place(&mut x);
+    let inv = lu.inverse();
+    let mut e = 0.0;
+    for i in 0..n {
+        let r = x[(i, 0)] / inv[(i, i)];
+        e += r * r;
+    }
+    if e.is_finite() {
+        e
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// Solves `A x = b` (A symmetric, both triangles stored) with `f`, checks the residual against

@@ -71,6 +71,11 @@ pub struct MpuStats {
     pub solved_rescued: usize,
     /// Local systems that failed every solve: modified-Shepard fallback nodes.
     pub fallbacks: usize,
+    /// Local systems that failed with the chosen Hardy constant and were retried with
+    /// Hardy's rule (0.815 × the mean nearest-neighbour distance, at most a constant term):
+    /// those that passed are counted in `solved_rescued` too, those that failed in
+    /// `fallbacks`.
+    pub retried: usize,
     /// Hardy's constant over the nodes.
     pub hardy_c: Summary,
     /// The relative residual of the accepted solves.

@@ -7,7 +7,7 @@ use isoscatter_core::{
     BinningGrid, HardyConstant, InWorld, Octree, Params, Point3, ScalarField, ScatteredData,
     Vector3,
 };
-use isoscatter_interp::{InterpError, Kernel, LocalMethod, MpuField, MpuOptions};
+use isoscatter_interp::{InterpError, Kernel, LocalMethod, MpuField, MpuOptions, Polynomial};
 use proptest::prelude::*;
 
 fn smooth(p: &Point3) -> f64 {
@@ -76,10 +76,11 @@ proptest! {
     }
 
     #[test]
-    fn interpolates_lattices(k in 3usize..10, constant_term in any::<bool>()) {
+    fn interpolates_lattices(k in 3usize..10, poly in 0usize..3) {
         let pts = lattice(k);
         let vals: Vec<f64> = pts.iter().map(smooth).collect();
-        let o = MpuOptions { constant_term, ..MpuOptions::default() };
+        let polynomial = [Polynomial::None, Polynomial::Constant, Polynomial::Linear][poly];
+        let o = MpuOptions { polynomial, ..MpuOptions::default() };
         let e = interpolation_error(&pts, &vals, &o, &Params::default());
         prop_assert!(e < 1e-6, "error {e}");
     }
@@ -456,5 +457,133 @@ fn near_coincident_points_are_counted_and_never_nan() {
     // The fallback still interpolates.
     for (p, v) in pts.iter().zip(&vals) {
         assert!((m.value(p) - v).abs() < 1e-6 * 8.0, "{p:?}");
+    }
+}
+
+/// A Hardy constant far too large for the data (30 × the point spacing) makes local systems
+/// fail; each is retried with Hardy's rule, which passes: none falls back to Shepard, the
+/// retries are counted, and the field still interpolates.
+#[test]
+fn failed_fits_are_retried_with_hardys_rule_before_the_fallback() {
+    let pts = uniform_cube(3000, 17);
+    let vals: Vec<f64> = pts.iter().map(smooth).collect();
+    let params = params_with(HardyConstant::NearestNeighbour(30.0));
+    let m = MpuField::from_unit_points(&pts, &vals, &params, &MpuOptions::default()).unwrap();
+    let s = m.stats();
+    assert!(s.retried > 10, "{s:?}");
+    assert_eq!(s.fallbacks, 0, "{s:?}");
+    assert!(s.solved_rescued >= s.retried, "{s:?}");
+    assert_eq!(
+        s.solved_direct + s.solved_refined + s.solved_rescued + s.fallbacks,
+        s.local_count
+    );
+    let e = interpolation_error(&pts, &vals, &MpuOptions::default(), &params);
+    assert!(e < 1e-6, "error {e}");
+}
+
+/// Near-coincident points with different values: no constant makes the system solvable, the
+/// retry fails too, and the node falls back to Shepard; counted as retried and as a fallback.
+#[test]
+fn hopeless_fits_are_counted_as_retried_fallbacks() {
+    let mut pts = uniform_cube(400, 11);
+    let mut vals: Vec<f64> = pts.iter().map(smooth).collect();
+    pts[1] = pts[0] + Vector3::new(1e-15, 0.0, 0.0);
+    vals[1] = vals[0] + 5.0;
+    let m = MpuField::from_unit_points(&pts, &vals, &Params::default(), &MpuOptions::default())
+        .unwrap();
+    let s = m.stats();
+    assert!(s.fallbacks > 0, "{s:?}");
+    assert!(s.retried >= s.fallbacks, "{s:?}");
+}
+
+#[test]
+fn alpha_at_most_one_half_is_rejected() {
+    let pts = uniform_cube(500, 3);
+    let vals: Vec<f64> = pts.iter().map(smooth).collect();
+    for (alpha, ok) in [(0.3, false), (0.5, false), (0.45, false), (0.51, true)] {
+        let mut p = Params::default();
+        p.alpha = alpha;
+        let r = MpuField::from_unit_points(&pts, &vals, &p, &MpuOptions::default());
+        assert_eq!(r.is_ok(), ok, "alpha {alpha}");
+        if let Ok(m) = r {
+            // Just above 1/2 the spheres still cover the whole box.
+            let mut rng = Rng::new(4);
+            for _ in 0..20_000 {
+                assert!(m.weight_sum(&random_in(m.domain(), &mut rng)) > 0.0);
+            }
+        }
+    }
+}
+
+/// `max_level` above 30 is rejected; at 30, clusters of coincident and near-coincident points
+/// drive the nodes to the cap and the weight sum stays at least `b(1) = 1/8` (alpha 0.75) at
+/// the points and around them.
+#[test]
+fn max_level_is_capped_and_deep_nodes_keep_their_weights() {
+    let mut pts = uniform_cube(300, 5);
+    let c = Point3::new(0.3, 0.6, 0.2);
+    for i in 0..150 {
+        pts.push(c);
+        pts.push(c + Vector3::new(i as f64 * 1e-12, 0.0, -(i as f64) * 3e-13));
+    }
+    let vals: Vec<f64> = pts.iter().map(smooth).collect();
+    let over = MpuOptions {
+        max_level: isoscatter_interp::MAX_LEVEL + 1,
+        ..MpuOptions::default()
+    };
+    assert!(matches!(
+        MpuField::from_unit_points(&pts, &vals, &Params::default(), &over),
+        Err(InterpError::Data(_))
+    ));
+    let m = MpuField::from_unit_points(&pts, &vals, &Params::default(), &MpuOptions::default())
+        .unwrap();
+    assert_eq!(m.stats().max_level, isoscatter_interp::MAX_LEVEL);
+    assert!(m.stats().oversized > 0);
+    let mut r = Rng::new(6);
+    for p in &pts {
+        assert!(
+            m.weight_sum(p) >= 0.125 * (1.0 - 1e-9),
+            "{}",
+            m.weight_sum(p)
+        );
+        for _ in 0..4 {
+            let q = p + Vector3::new(r.range(-1e-9, 1e-9), r.range(-1e-9, 1e-9), 0.0);
+            assert!(m.weight_sum(&q) >= 0.125 * (1.0 - 1e-9));
+        }
+        assert!(m.value(p).is_finite());
+    }
+}
+
+/// A Hardy constant so small that `c²` is subnormal (`Fixed(1e-160)`): the fast kernels'
+/// reciprocal-square-root estimates would give NaN at the data points; the field takes the
+/// portable kernel and interpolates.
+#[test]
+fn a_subnormal_c2_uses_the_portable_kernel_and_interpolates() {
+    let pts = uniform_cube(2000, 9);
+    let vals: Vec<f64> = pts.iter().map(smooth).collect();
+    let params = params_with(HardyConstant::Fixed(1e-160));
+    let m = MpuField::from_unit_points(&pts, &vals, &params, &MpuOptions::default()).unwrap();
+    assert_eq!(m.stats().kernel, Kernel::Portable);
+    for (p, v) in pts.iter().zip(&vals) {
+        let (f, g) = m.value_and_gradient(p);
+        assert!(g.iter().all(|x| x.is_finite()));
+        assert!((f - v).abs() < 1e-6, "{f} vs {v}");
+    }
+    // Just above each fast kernel's guard it keeps that kernel.
+    let m = MpuField::from_unit_points(
+        &pts,
+        &vals,
+        &params_with(HardyConstant::Fixed(1e-149)),
+        &MpuOptions::default(),
+    )
+    .unwrap();
+    let expect = if Kernel::Auto.resolve() == Kernel::Avx2 {
+        Kernel::Portable
+    } else {
+        Kernel::Auto.resolve()
+    };
+    assert_eq!(m.stats().kernel, expect);
+    for (p, v) in pts.iter().zip(&vals).take(500) {
+        assert!((m.value(p) - v).abs() < 1e-6);
     }
 }

@@ -10,7 +10,7 @@ use isoscatter_core::plane::{
 };
 use isoscatter_core::{HardyConstant, Params};
 use isoscatter_interp::plane::MpuField2;
-use isoscatter_interp::{InterpError, LocalMethod, MpuOptions};
+use isoscatter_interp::{InterpError, LocalMethod, MpuOptions, Polynomial};
 use proptest::prelude::*;
 
 fn smooth(p: &Point2) -> f64 {
@@ -70,10 +70,11 @@ proptest! {
     }
 
     #[test]
-    fn interpolates_lattices(k in 3usize..40, constant_term in any::<bool>()) {
+    fn interpolates_lattices(k in 3usize..40, poly in 0usize..3) {
         let pts = lattice(k);
         let vals: Vec<f64> = pts.iter().map(smooth).collect();
-        let o = MpuOptions { constant_term, ..MpuOptions::default() };
+        let polynomial = [Polynomial::None, Polynomial::Constant, Polynomial::Linear][poly];
+        let o = MpuOptions { polynomial, ..MpuOptions::default() };
         let e = interpolation_error(&pts, &vals, &o, &Params::default());
         prop_assert!(e < 1e-6, "error {e}");
     }
@@ -236,39 +237,30 @@ fn outside_the_box_the_field_extends_linearly_and_continuously() {
 }
 
 #[test]
-fn where_no_disc_reaches_the_nearest_node_answers() {
-    // alpha = 0.4 < 1/2: the discs no longer cover their cells' corners.
+fn alpha_at_most_one_half_is_rejected_and_just_above_it_the_discs_cover() {
+    // At alpha <= 1/2 the discs no longer cover their cells' corners (measured in 3D: F jumps
+    // by 0.27 across 1e-7 at alpha 0.45), so such an alpha is an error.
     let pts = uniform_square(3000, 12);
     let vals: Vec<f64> = pts.iter().map(smooth).collect();
-    let mut p = Params::default();
-    p.alpha = 0.4;
-    let m = MpuField2::from_unit_points(&pts, &vals, &p, &MpuOptions::default()).unwrap();
-    let mut r = Rng::new(13);
-    let mut uncovered = 0;
-    for _ in 0..20_000 {
-        let x = random_in(
-            &Aabb2::new(Point2::new(0.0, 0.0), Point2::new(1.0, 1.0)),
-            &mut r,
-        );
-        if m.weight_sum(&x) == 0.0 {
-            uncovered += 1;
-            let (v, g) = m.value_and_gradient(&x);
-            assert!(v.is_finite() && g.iter().all(|c| c.is_finite()));
-            assert_eq!(m.value(&x).to_bits(), v.to_bits());
-            // A local interpolant of nearby data: within the data's range, give or take.
-            assert!((-3.0..4.0).contains(&v), "{v} at {x:?}");
+    for (alpha, ok) in [(0.4, false), (0.5, false), (0.52, true)] {
+        let mut p = Params::default();
+        p.alpha = alpha;
+        let r = MpuField2::from_unit_points(&pts, &vals, &p, &MpuOptions::default());
+        assert_eq!(r.is_ok(), ok, "alpha {alpha}");
+        if let Ok(m) = r {
+            let mut rng = Rng::new(13);
+            for _ in 0..20_000 {
+                let x = random_in(
+                    &Aabb2::new(Point2::new(0.0, 0.0), Point2::new(1.0, 1.0)),
+                    &mut rng,
+                );
+                assert!(m.weight_sum(&x) > 0.0, "uncovered at {x:?}");
+            }
+            for (q, v) in pts.iter().zip(&vals) {
+                assert!((m.value(q) - v).abs() < 1e-6);
+            }
         }
     }
-    assert!(uncovered > 0, "alpha 0.4 should leave gaps");
-    // It still interpolates wherever a disc reaches.
-    let mut covered = 0;
-    for (q, v) in pts.iter().zip(&vals) {
-        if m.weight_sum(q) > 0.0 {
-            assert!((m.value(q) - v).abs() < 1e-6);
-            covered += 1;
-        }
-    }
-    assert!(covered > 2000);
 }
 
 #[test]

@@ -18,6 +18,12 @@ use std::arch::x86_64::{
     _mm512_reduce_add_pd, _mm512_rsqrt14_pd, _mm512_set1_pd, _mm512_setzero_pd, _mm512_sub_pd,
 };
 
+/// The smallest `c²` this kernel takes: `vrsqrt14pd` treats subnormal inputs as zero (its
+/// estimate is then infinite and `φ = d² r` NaN), and the Newton steps square the estimate, so
+/// `d² ≥ c²` must be a normal number with `1 / d²` finite, with room to spare. Below it the
+/// field uses the portable kernel ([`Kernel::resolve_for`](super::Kernel::resolve_for)).
+pub(crate) const MIN_C2: f64 = 1e-300;
+
 /// The lanes of one step.
 const LANES: usize = 8;
 

@@ -6,22 +6,18 @@ use super::locator::Locator;
 use super::placement::{dist2, place, LeafSpec, PlaceParams, Tree};
 use crate::bspline::weight;
 use crate::error::InterpError;
-use crate::hardy::{fit_local, hardy_c, HardyOptions, LocalFit};
+use crate::hardy::{fit_local_with_retry, hardy_c, HardyOptions};
 use crate::options::{LocalMethod, MpuOptions};
 use crate::solve::SolveStatus;
 use crate::stats::{MpuStats, Summary};
 use isoscatter_core::plane::{
     Aabb2, BinningGrid2, Normalization2, Point2, Quadtree, ScalarField2, ScatteredData2, Vector2,
 };
-use isoscatter_core::{DataError, HardyConstant, Params};
+use isoscatter_core::{DataError, Params};
 use rayon::prelude::*;
 use std::time::Instant;
 
 const NO_LEAF: u32 = u32::MAX;
-
-/// Hardy's factor (0.815 × the mean nearest-neighbour distance): the retry of a node whose
-/// solve failed with the chosen `c`.
-const RETRY_FACTOR: f64 = 0.815;
 
 /// A node of the flat evaluation hierarchy (depth-first order).
 #[derive(Clone, Copy, Debug)]
@@ -42,21 +38,26 @@ struct Leaf {
     r2: f64,
     radius: f64,
     c2: f64,
+    /// The local interpolant's constant at `center`.
     offset: f64,
+    /// The gradient of its linear term `slope·(x - center)` (zero without one).
+    slope: [f64; 2],
     /// Points `start..end` of the field's point arrays.
     start: u32,
     end: u32,
     shepard: bool,
 }
 
-/// One node's fit: coefficients (`λ`, or the values for Shepard nodes), offset, `c`, status
-/// (`None` for the Shepard method).
+/// One node's fit: coefficients (`λ`, or the values for Shepard nodes), offset and slope at
+/// the node's centre, `c`, status (`None` for the Shepard method), whether it was retried.
 struct NodeFit {
     coef: Vec<f64>,
     offset: f64,
+    slope: [f64; 2],
     c: f64,
     status: Option<SolveStatus>,
     residual: f64,
+    retried: bool,
 }
 
 /// Checks points and values at the boundary: same length, non-empty, finite.
@@ -264,6 +265,7 @@ impl MpuField2 {
         domain: Aabb2,
     ) -> Result<Self, InterpError> {
         params.validate()?;
+        options.validate()?;
         if tree.len() != values.len() {
             return Err(InterpError::LengthMismatch {
                 points: tree.len(),
@@ -290,7 +292,7 @@ impl MpuField2 {
         }
         let hardy = HardyOptions {
             c: params.hardy_c,
-            constant_term: options.constant_term,
+            polynomial: options.polynomial,
             factorization: options.factorization,
             tolerance: options.solve_tolerance,
         };
@@ -380,6 +382,7 @@ impl MpuField2 {
                     radius: spec.radius,
                     c2: fit.c * fit.c,
                     offset: fit.offset,
+                    slope: fit.slope,
                     start,
                     end: self.points.len() as u32,
                     shepard: fit.status.is_none_or(|s| s == SolveStatus::Fallback),
@@ -530,7 +533,8 @@ impl MpuField2 {
             shepard(x, pts, 2.0 * leaf.radius).unwrap_or((leaf.offset, Vector2::zeros()))
         } else {
             let (v, g) = multiquadric(x, pts, leaf.c2);
-            (leaf.offset + v, Vector2::from(g))
+            let s = Vector2::from(leaf.slope);
+            (leaf.offset + linear(leaf, x) + v, Vector2::from(g) + s)
         }
     }
 
@@ -540,7 +544,7 @@ impl MpuField2 {
             self.local(leaf, x).0
         } else {
             let pts = self.points.get(leaf.start as usize..leaf.end as usize);
-            leaf.offset + multiquadric_value(x, pts, leaf.c2)
+            leaf.offset + linear(leaf, x) + multiquadric_value(x, pts, leaf.c2)
         }
     }
 
@@ -614,48 +618,48 @@ fn fit_node(
     buf.clear();
     buf.extend(spec.positions.iter().map(|&i| pts[i as usize]));
     let vals: Vec<f64> = spec.positions.iter().map(|&i| values[i as usize]).collect();
-    let shepard = |vals: Vec<f64>, c, residual| NodeFit {
+    let shepard = |vals: Vec<f64>, c, residual, retried| NodeFit {
         coef: vals,
         offset: 0.0,
+        slope: [0.0; 2],
         c,
         status: Some(SolveStatus::Fallback),
         residual,
+        retried,
     };
     match local {
         LocalMethod::ModifiedShepard => NodeFit {
             status: None,
-            ..shepard(vals, 0.0, 0.0)
+            ..shepard(vals, 0.0, 0.0, false)
         },
         // The rule was validated: fitting cannot fail, but a failure would still be defined.
-        _ => match fit_local(buf, &vals, hardy).map(|f| {
-            if f.status != SolveStatus::Fallback {
-                return f;
+        // A failed solve is retried with Hardy's own rule before the Shepard fallback.
+        _ => match fit_local_with_retry(buf, &vals, hardy) {
+            Ok(f) if f.status != SolveStatus::Fallback => {
+                // Move the linear term's anchor to the node's centre.
+                let d: f64 = (0..2)
+                    .map(|a| f.slope[a] * (spec.center[a] - f.anchor[a]))
+                    .sum();
+                NodeFit {
+                    coef: f.lambdas,
+                    offset: f.offset + d,
+                    slope: [f.slope[0], f.slope[1]],
+                    c: f.c,
+                    status: Some(f.status),
+                    residual: f.residual,
+                    retried: f.retried,
+                }
             }
-            // One retry with Hardy's own rule, the best-conditioned one measured, before the
-            // Shepard fallback; counted as rescued.
-            let retry = HardyOptions {
-                c: HardyConstant::NearestNeighbour(RETRY_FACTOR),
-                ..*hardy
-            };
-            match fit_local(buf, &vals, &retry) {
-                Ok(r) if r.status != SolveStatus::Fallback => LocalFit {
-                    status: SolveStatus::Rescued,
-                    ..r
-                },
-                _ => f,
-            }
-        }) {
-            Ok(f) if f.status != SolveStatus::Fallback => NodeFit {
-                coef: f.lambdas,
-                offset: f.offset,
-                c: f.c,
-                status: Some(f.status),
-                residual: f.residual,
-            },
-            Ok(f) => shepard(vals, f.c, f.residual),
-            Err(_) => shepard(vals, 0.0, f64::INFINITY),
+            Ok(f) => shepard(vals, f.c, f.residual, true),
+            Err(_) => shepard(vals, 0.0, f64::INFINITY, false),
         },
     }
+}
+
+/// The linear term of a node's interpolant at `x`, `slope·(x - center)`.
+#[inline]
+fn linear(leaf: &Leaf, x: &[f64; 2]) -> f64 {
+    leaf.slope[0] * (x[0] - leaf.center[0]) + leaf.slope[1] * (x[1] - leaf.center[1])
 }
 
 fn count_cells(roots: &[Tree]) -> usize {
@@ -705,6 +709,7 @@ fn stats(
         solved_refined: count(SolveStatus::Refined),
         solved_rescued: count(SolveStatus::Rescued),
         fallbacks: count(SolveStatus::Fallback),
+        retried: fits.iter().filter(|f| f.retried).count(),
         hardy_c: Summary::of(&cs),
         residual: Summary::of(&res),
         stored_terms: terms,
