@@ -88,10 +88,13 @@ pub fn extract_into<S: Sink + ?Sized>(
     let t1 = Instant::now();
     let field = MpuField::from_octree(&pre.tree, data.values(), params, &options.interpolant)?;
     let rbf = t1.elapsed().as_secs_f64();
-    let local_rbfs = field.stats().local_count;
-    let kernel = format!("{:?}", field.stats().kernel);
+    let stats = field.stats().clone();
+    let kernel = format!("{:?}", stats.kernel);
     let mut report = pre.contour(data, &field, isovalues, params, sink, options)?;
-    report.local_rbfs = local_rbfs;
+    report.local_rbfs = stats.local_count;
+    report.local_fallbacks = stats.fallbacks;
+    report.local_rescued = stats.solved_rescued;
+    report.local_retried = stats.retried;
     report.kernel = kernel;
     report.timings.local_rbf = rbf;
     report.timings.preprocess += rbf;
@@ -282,6 +285,7 @@ impl Prepared {
             isovalues: isovalues.to_vec(),
             contour,
             messages,
+            ..Report::default()
         })
     }
 }

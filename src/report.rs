@@ -36,6 +36,16 @@ pub struct Report {
     pub duplicates_merged: usize,
     /// Local interpolants ("number of local RBFs"); 0 for a field given by the caller.
     pub local_rbfs: usize,
+    /// Local fits that failed every solve, including the retry with Hardy's rule, and fell
+    /// back to a local modified Shepard interpolant (still interpolating, less accurate
+    /// between the data points); 0 for a field given by the caller.
+    pub local_fallbacks: usize,
+    /// Local fits rescued after the chosen factorization failed its residual check: by
+    /// full-pivoting LU or by the retry with Hardy's rule (`local_retried`).
+    pub local_rescued: usize,
+    /// Local fits that failed with the chosen Hardy constant and were retried with Hardy's
+    /// rule (those that passed are also in `local_rescued`, the others in `local_fallbacks`).
+    pub local_retried: usize,
     /// The kernel that evaluated the interpolant (`Portable`, `Avx2`, `Avx512`:
     /// [`Kernel`](isoscatter_interp::Kernel), resolved for this CPU); empty for a field given
     /// by the caller.

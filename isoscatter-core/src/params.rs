@@ -112,13 +112,16 @@ pub enum Domain {
 
 impl Default for Params {
     /// The paper's parameters, except a tighter Newton tolerance (1e-5 instead of 0.01) and
-    /// Hardy's c from the local point spacing (`NearestNeighbour(3.0)` instead of `Fixed(0.025)`).
+    /// Hardy's c from the local point spacing (`NearestNeighbour(5.0)` instead of `Fixed(0.025)`).
     fn default() -> Self {
         Self {
             newton_tol: 1e-5,
-            // Measured in isoscatter-interp (crate docs): lower RMS error than Fixed(0.025) and
-            // than Hardy's 0.815 on uniform and clustered data, and no failed local solves.
-            hardy_c: HardyConstant::NearestNeighbour(3.0),
+            // Measured in isoscatter-interp (crate docs, example `measure between`): with the
+            // interpolant's default linear term, the lowest error between the data points of
+            // the factors tried at the cost of one factorization per node, on the buckyball,
+            // silicium and head analogs and the analytic fields, uniform and clustered (3.0
+            // before; NearestNeighbour(3.0) with `Polynomial::None` keeps the old field).
+            hardy_c: HardyConstant::NearestNeighbour(5.0),
             ..Self::paper()
         }
     }
@@ -216,8 +219,10 @@ mod tests {
             (0.0, false),
             (f64::NAN, false),
         ] {
-            let mut p = Params::default();
-            p.alpha = alpha;
+            let p = Params {
+                alpha,
+                ..Params::default()
+            };
             assert_eq!(p.validate().is_ok(), ok, "alpha {alpha}");
         }
     }
@@ -234,8 +239,10 @@ mod tests {
             (cv(1.0, 8.0, 17), false),
             (cv(1.0, f64::INFINITY, 3), false),
         ] {
-            let mut p = Params::default();
-            p.hardy_c = rule;
+            let p = Params {
+                hardy_c: rule,
+                ..Params::default()
+            };
             assert_eq!(p.validate().is_ok(), ok, "{rule:?}");
         }
         let f: Vec<f64> = cv(1.0, 8.0, 4).factors().collect();

@@ -2,7 +2,7 @@
 //! the analytic fields for each Hardy-constant rule and with/without the constant term, node
 //! statistics on the paper-sized data sets, and evaluation throughput.
 //!
-//! `cargo run --release -p isoscatter-interp --example measure -- [accuracy] [build] [eval] [crules] [between]`
+//! `cargo run --release -p isoscatter-interp --example measure -- [accuracy] [build] [eval] [crules] [between] [buildtime]`
 //! (environment: `FACT=lblt|lu|full` and `KERNEL=portable|avx2` for `build`/`eval`, `FACTORS=0.815,3.0` for `crules`;
 //! for `between`: `DATA=bucky,si,head,sphere-u,sphere-c,torus-u,torus-c` and
 //! `RULES=nn3,nn3l,cv1-8-4l,...`, see [`rule`])
@@ -506,8 +506,47 @@ fn between() {
     }
 }
 
+/// The interpolant's construction time (placement, fits, layout) under two rules, built
+/// alternately `REPEAT` times (default 7) in one run: medians, minima and their ratios
+/// (`RULES=nn3,default` by default: the previous default against the current one).
+fn build_time() {
+    let sets = std::env::var("DATA").unwrap_or("bucky,head".into());
+    let rules = std::env::var("RULES").unwrap_or("nn3,default".into());
+    let rules: Vec<&str> = rules.split(',').collect();
+    let repeat: usize = std::env::var("REPEAT").map_or(7, |r| r.parse().unwrap());
+    println!("data,rule,median_s,min_s,median_ratio,min_ratio");
+    for set in sets.split(',') {
+        let c = case(set);
+        let mut times = vec![Vec::new(); rules.len()];
+        for _ in 0..repeat {
+            for (k, name) in rules.iter().enumerate() {
+                let (params, opts) = rule(name);
+                let m = MpuField::build_with(&c.data, &params, &opts).unwrap();
+                times[k].push(m.stats().construction_time().as_secs_f64());
+            }
+        }
+        let med = |v: &mut Vec<f64>| percentile(v, 0.5);
+        let base_med = med(&mut times[0].clone());
+        let base_min = times[0].iter().cloned().fold(f64::INFINITY, f64::min);
+        for (k, name) in rules.iter().enumerate() {
+            let m = med(&mut times[k].clone());
+            let lo = times[k].iter().cloned().fold(f64::INFINITY, f64::min);
+            println!(
+                "{},{name},{m:.3},{lo:.3},{:.3},{:.3}",
+                c.name,
+                m / base_med,
+                lo / base_min
+            );
+        }
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "buildtime") {
+        build_time();
+        return;
+    }
     if args.iter().any(|a| a == "between") {
         between();
         if args.len() == 1 {

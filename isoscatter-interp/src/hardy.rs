@@ -15,15 +15,16 @@ use isoscatter_core::{HardyConstant, Point3, ScalarField, Vector3};
 #[non_exhaustive]
 pub enum Polynomial {
     /// No polynomial: `H = f̄ + Σ λ_i φ_i` with `f̄` the mean of the fitted values (which
-    /// reproduces constants exactly as well).
-    #[default]
+    /// reproduces constants exactly as well; the default before the linear term).
     None,
     /// A constant `a`, with `Σ λ_i = 0`.
     Constant,
     /// A linear polynomial `a + b·(x - x̄)` (`x̄` the centroid of the points), with
     /// `Σ λ_i = 0` and `Σ λ_i (p_i - x̄) = 0`: reproduces linear functions exactly. Needs the
     /// points to span the space (a node whose points are coplanar fails its solve and is
-    /// retried, see [`MpuStats::retried`](crate::MpuStats::retried)).
+    /// retried, see [`MpuStats::retried`](crate::MpuStats::retried)). The default: measured
+    /// more accurate between the data points (crate docs).
+    #[default]
     Linear,
 }
 
@@ -46,7 +47,7 @@ impl Default for HardyOptions {
     fn default() -> Self {
         Self {
             c: isoscatter_core::Params::default().hardy_c,
-            polynomial: Polynomial::default(),
+            polynomial: Polynomial::Linear,
             factorization: Factorization::default(),
             tolerance: 1e-9,
         }
@@ -554,7 +555,11 @@ mod tests {
             assert!((g - Vector3::new(-3.0, 0.5, 7.0)).norm() < 1e-8);
         }
         // Without it, a multiquadric does not reproduce the plane away from the points.
-        let h0 = HardyRbf::fit(&pts, &vals, &HardyOptions::default()).unwrap();
+        let none = HardyOptions {
+            polynomial: Polynomial::None,
+            ..HardyOptions::default()
+        };
+        let h0 = HardyRbf::fit(&pts, &vals, &none).unwrap();
         let q = Point3::new(0.3, -0.2, 0.5);
         assert!((h0.value(&q) - f(&q)).abs() > 1e-6);
     }

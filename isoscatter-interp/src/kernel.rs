@@ -98,9 +98,9 @@ impl Kernel {
     pub(crate) fn resolve_for(self, min_c2: f64) -> Kernel {
         match self.resolve() {
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 if !(min_c2 >= avx2::MIN_C2) => Kernel::Portable,
+            Kernel::Avx2 if min_c2.is_nan() || min_c2 < avx2::MIN_C2 => Kernel::Portable,
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx512 if !(min_c2 >= avx512::MIN_C2) => Kernel::Portable,
+            Kernel::Avx512 if min_c2.is_nan() || min_c2 < avx512::MIN_C2 => Kernel::Portable,
             k => k,
         }
     }

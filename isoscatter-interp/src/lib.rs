@@ -63,38 +63,83 @@
 //! - **Evaluation** walks a flat depth-first array with skip links, pruning every subtree whose
 //!   reach misses `x`: no stack, no allocation, `Sync`. The points of each node are stored as a
 //!   structure of arrays; square roots and divisions vectorize.
+//! - **Local fits**: `H(x) = Σ λ_i sqrt(|x - p_i|² + c²) + a + b·(x - x̄)` by default (the
+//!   linear term, [`Polynomial::Linear`], with the side conditions `Σ λ_i = 0`,
+//!   `Σ λ_i (p_i - x̄) = 0`: the standard saddle-point system), `c = 5 ×` the node's mean
+//!   nearest-neighbour distance.
 //! - **Solves**: dense, faer 0.24, checked: residual `max |f - Aλ|` at most
 //!   `solve_tolerance` (1e-9) × the node's value spread; otherwise one step of iterative
-//!   refinement, then full-pivoting LU, then a local modified Shepard fallback (still
-//!   interpolating), counted in [`MpuStats::fallbacks`]; never NaN.
+//!   refinement, then full-pivoting LU, then one retry with Hardy's rule (`c = 0.815 ×` the
+//!   mean nearest-neighbour distance, at most a constant term: [`MpuStats::retried`]), then a
+//!   local modified Shepard fallback (still interpolating), counted in
+//!   [`MpuStats::fallbacks`]; never NaN. The facade's report carries the three counts.
 //!
 //! ## Choices, from measurements
+//! **Between the data points** (example `measure between`): `|F - f|` at 50,000 random points
+//! within 1 % of the domain's side of the true isosurface (by `|f - iso| / |∇f|`), RMS / 99th
+//! percentile, and the largest interpolation error at the data points. Data: the buckyball
+//! (20,000 uniform points), silicium (17,532, clustered at the atoms) and head (345,452,
+//! clustered at the edges) analogs at isovalue 0.5, and the sphere and torus distance fields
+//! (`[-1, 1]³`, isovalue 0) on 20,000 uniform or `clustered_cube` points; value ranges 1.05,
+//! 0.99, 0.99, 1.6, 1.3.
+//!
+//! | data | `NearestNeighbour(3.0)`, no polynomial (before) | **`NearestNeighbour(5.0)` + linear** (default) | at the data points, before → after |
+//! |---|---|---|---|
+//! | buckyball | 4.84e-3 / 1.63e-2 | **3.28e-3 / 1.20e-2** | 2.4e-14 → 8.6e-13 |
+//! | silicium | 2.55e-2 / 1.28e-1 | **2.22e-2 / 1.06e-1** | 1.0e-13 → 4.3e-12 |
+//! | head | 1.27e-2 / 4.32e-2 | **1.14e-2 / 3.98e-2** | 6.0e-12 → 1.4e-10 |
+//! | sphere, uniform | 2.33e-4 / 7.48e-4 | **6.11e-5 / 2.21e-4** | 2.5e-15 → 2.8e-14 |
+//! | sphere, clustered | 3.72e-3 / 1.71e-2 | **9.25e-4 / 3.29e-3** | 6.3e-12 → 7.8e-11 |
+//! | torus, uniform | 4.02e-4 / 1.40e-3 | **3.53e-4 / 1.38e-3** | 1.4e-14 → 5.4e-13 |
+//! | torus, clustered | 4.47e-3 / 1.61e-2 | **4.26e-3 / 1.57e-2** | 6.3e-12 → 1.1e-10 |
+//!
+//! The largest error near the silicium surface rose from 0.38 to 0.56 (one spot; the 99th
+//! percentile fell). Points where `F - iso` and `f - iso` differ in sign: buckyball 1.64 % →
+//! 1.06 %, silicium 3.1 % → 2.4 %, head 1.09 % → 0.94 %. Rules tried on the same sets (RMS;
+//! in order buckyball, silicium, sphere u/c, torus u/c):
+//! - the factor alone, no polynomial: 5.0 gives 3.29e-3, 2.22e-2, 9.2e-5, 2.68e-3, 3.53e-4,
+//!   4.53e-3 (the linear term matters on clustered data, where nodes extrapolate);
+//! - a constant term at 3.0: within 1–3 % of none;
+//! - larger factors with the linear term: 8.0 gives 3.10e-3, 2.25e-2, 2.5e-5, 7.3e-4,
+//!   4.8e-4, 4.9e-3 (better on the smooth sphere, worse on the torus and silicium's maximum
+//!   0.78); 12.0 fails about 20 % of the buckyball's and silicium's solves (retried);
+//! - leave-one-out cross-validation per node ([`HardyConstant::CrossValidated`](isoscatter_core::HardyConstant::CrossValidated), Rippa's
+//!   rule, factors 1, 2, 4, 8, with the linear term): 3.40e-3, 2.22e-2, 2.5e-5, 7.4e-4,
+//!   2.8e-4, 3.6e-3, and 1.19e-2 on the head — better on the analytic fields, no better on
+//!   the analogs (worse on the head and the buckyball), at 5–10× the fit time (a
+//!   factorization and an inverse per candidate; head 40.6 s against 6.7 s). Kept as an
+//!   option, not the default (factors 2, 4.9, 12: similar, with more retries).
+//!
+//! Construction time (example `measure buildtime`, the two rules built alternately five times
+//! in one run, medians): buckyball 1.04×, silicium 1.04×, head 1.09× of the previous default
+//! (a system of `n + 4` instead of `n`; the head's nodes hold 21 points at the median).
+//!
+//! On uniform test points of `[-1, 1]³` (the table below, which measured the rules before
+//! the linear term), the default gives RMS / max 1.47e-4 / 2.3e-2 (sphere), 6.39e-4 / 2.6e-2
+//! (torus), 2.89e-3 / 6.9e-2 (gyroid), 8.51e-2 / 0.84 (Marschner–Lobb, under-resolved at
+//! 20,000 points, where larger c overshoots) at 20,000 points and 1.72e-5 / 2.3e-3,
+//! 1.39e-4 / 8.9e-3, 4.59e-4 / 1.0e-2, 4.59e-3 / 0.12 at 200,000 (tests assert 1.5× these).
+//!
 //! Accuracy at 100,000 uniform test points in `[-1, 1]³`, data uniform in `[-1, 1]³` (example
 //! `measure`, rows "20k / 200k points", RMS error; value ranges: sphere 1.6, torus 1.3,
-//! gyroid 3.0, Marschner–Lobb 1.0):
+//! gyroid 3.0, Marschner–Lobb 1.0), without a polynomial term:
 //!
 //! | c rule | sphere | torus | gyroid | Marschner–Lobb |
 //! |---|---|---|---|---|
 //! | Fixed(0.025) (paper)       | 1.06e-3 / 1.80e-4 | 1.22e-3 / 2.21e-4 | 1.39e-2 / 1.59e-3 | 6.54e-2 / 7.27e-3 |
 //! | NearestNeighbour(0.815) (Hardy) | 1.24e-3 / 4.23e-4 | 1.40e-3 / 4.44e-4 | 1.64e-2 / 3.46e-3 | 6.45e-2 / 1.34e-2 |
-//! | **NearestNeighbour(3.0)** (default) | **4.01e-4 / 1.29e-4** | **7.05e-4 / 1.83e-4** | **5.71e-3 / 1.19e-3** | 7.52e-2 / **6.24e-3** |
+//! | NearestNeighbour(3.0) (the previous default) | 4.01e-4 / 1.29e-4 | 7.05e-4 / 1.83e-4 | 5.71e-3 / 1.19e-3 | 7.52e-2 / 6.24e-3 |
 //! | modified Shepard           | 1.43e-2 / 5.36e-3 | 1.43e-2 / 5.38e-3 | 1.26e-1 / 4.29e-2 | 6.35e-2 / 3.92e-2 |
 //!
-//! Max errors (same order, default rule): 2.8e-2 / 4.4e-3, 2.5e-2 / 9.2e-3, 0.16 / 4.9e-2,
-//! 0.64 / 0.11 (Marschner–Lobb is under-resolved at 20k points: there every rule is poor and
-//! the larger c overshoots most). On 345,452 **clustered** points
-//! (`datasets::clustered_cube`, test points from the same distribution), gyroid of period
-//! 0.25 / Marschner–Lobb: Fixed(0.025) fails the solve check in 43,031 / 47,079 of 118,869
-//! nodes (36–40 % Shepard fallbacks; the points are far denser than c); RMS 1.94e-2 / 3.67e-2.
+//! On 345,452 **clustered** points (`datasets::clustered_cube`, test points from the same
+//! distribution), gyroid of period 0.25 / Marschner–Lobb: Fixed(0.025) fails the solve check
+//! in 43,031 / 47,079 of 118,869 nodes (36–40 % Shepard fallbacks, before the Hardy retry
+//! existed in 3D; the points are far denser than c); RMS 1.94e-2 / 3.67e-2.
 //! NearestNeighbour(0.815): no failure, RMS 2.85e-2 / 4.07e-2. NearestNeighbour(3.0): no
-//! failure (one refined solve), RMS 1.09e-2 / 3.27e-2 (max 0.28 / 0.33). Larger factors are
-//! more accurate still on uniform data but start failing solves on clustered data (4.5: 2
-//! fallbacks; 6.0: 17). Hence the default `NearestNeighbour(3.0)` (set in
-//! `isoscatter_core::Params::default`; `Params::paper()` keeps `Fixed(0.025)`).
-//!
-//! The constant term (`Σ λ = 0`) changes the RMS error by 1–4 %, in favour of *no* constant
-//! term in 6 of the 8 cases above (the node mean is then the offset, which reproduces
-//! constants exactly too): default off ([`MpuOptions::constant_term`]).
+//! failure (one refined solve), RMS 1.09e-2 / 3.27e-2. Larger factors failed solves on
+//! clustered data before the retry (4.5: 2 fallbacks; 6.0: 17); with it, they are rescued.
+//! `Params::paper()` keeps `Fixed(0.025)`; the previous default is
+//! `HardyConstant::NearestNeighbour(3.0)` with [`Polynomial::None`].
 //!
 //! The factorization (benchmark group `factorization`: a whole `HardyRbf::fit` of 30, 60 and
 //! 100 points in a ball, medians; loaded machine, so compare ratios): faer 0.24's

@@ -59,7 +59,7 @@ impl Default for MpuOptions {
     fn default() -> Self {
         Self {
             local: LocalMethod::Hardy,
-            polynomial: Polynomial::None,
+            polynomial: Polynomial::Linear,
             factorization: Factorization::PartialPivLu,
             solve_tolerance: 1e-9,
             domain: None,

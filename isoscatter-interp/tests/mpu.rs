@@ -332,16 +332,16 @@ fn cases() -> Vec<Case> {
 /// RMS and max error measured with the default parameters (example `measure`), per field in
 /// the order of [`cases`]; the tests assert 1.5 times these.
 const MEASURED_20K: [(f64, f64); 4] = [
-    (4.010e-4, 2.776e-2),
-    (7.050e-4, 2.480e-2),
-    (5.711e-3, 1.591e-1),
-    (7.517e-2, 6.364e-1),
+    (1.468e-4, 2.337e-2),
+    (6.389e-4, 2.620e-2),
+    (2.892e-3, 6.887e-2),
+    (8.508e-2, 8.397e-1),
 ];
 const MEASURED_200K: [(f64, f64); 4] = [
-    (1.291e-4, 4.401e-3),
-    (1.828e-4, 9.168e-3),
-    (1.185e-3, 4.876e-2),
-    (6.239e-3, 1.115e-1),
+    (1.719e-5, 2.270e-3),
+    (1.388e-4, 8.868e-3),
+    (4.594e-4, 1.033e-2),
+    (4.585e-3, 1.162e-1),
 ];
 
 fn accuracy(n: usize, measured: &[(f64, f64); 4]) {

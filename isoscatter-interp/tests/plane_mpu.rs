@@ -439,8 +439,8 @@ fn accuracy(f: &dyn ScalarField2, data: &[Point2], test: &[Point2]) -> (f64, f64
     ((s2 / test.len() as f64).sqrt(), max)
 }
 
-/// Bounds measured with the default parameters (example `plane_measure`), with margin ×1.5
-/// to ×2: a regression in the placement, the fit or the blend fails them.
+/// Bounds measured with the default parameters (this test's output), with margin ×2: a
+/// regression in the placement, the fit or the blend fails them.
 #[test]
 fn accuracy_on_the_circle_and_franke() {
     let circle = CircleDistance {
@@ -451,14 +451,14 @@ fn accuracy_on_the_circle_and_franke() {
     let test_uniform = uniform_square(100_000, 99);
     // (set, n, field, rms bound, max bound)
     let bounds: [(&str, usize, &str, f64, f64); 8] = [
-        ("uniform", 2_000, "circle", 6.0e-4, 2.5e-2),
-        ("uniform", 2_000, "franke", 4.0e-4, 1.2e-2),
-        ("uniform", 20_000, "circle", 7.0e-5, 4.0e-3),
-        ("uniform", 20_000, "franke", 7.0e-5, 4.0e-3),
-        ("clustered", 2_000, "circle", 3.0e-3, 8.0e-2),
-        ("clustered", 2_000, "franke", 3.0e-3, 0.1),
-        ("clustered", 20_000, "circle", 3.0e-4, 2.0e-2),
-        ("clustered", 20_000, "franke", 4.0e-4, 2.5e-2),
+        ("uniform", 2_000, "circle", 3.2e-4, 1.1e-2),
+        ("uniform", 2_000, "franke", 4.0e-4, 2.4e-2),
+        ("uniform", 20_000, "circle", 1.1e-5, 1.6e-3),
+        ("uniform", 20_000, "franke", 1.3e-5, 7.5e-4),
+        ("clustered", 2_000, "circle", 1.1e-3, 4.0e-2),
+        ("clustered", 2_000, "franke", 1.7e-3, 7.0e-2),
+        ("clustered", 20_000, "circle", 6.0e-5, 1.1e-2),
+        ("clustered", 20_000, "franke", 1.2e-4, 4.0e-3),
     ];
     for (set, n, name, rms_bound, max_bound) in bounds {
         let (data, test) = if set == "uniform" {

@@ -99,8 +99,9 @@ fn validate(points: &[Point2], values: &[f64]) -> Result<(), InterpError> {
 /// than `Params::max_rbf_points` (100) points is subdivided, a node whose disc holds fewer
 /// than `Params::min_rbf_points` (15) grows its radius to its 15th nearest data point. Hardy's
 /// constant follows `Params::hardy_c` per node, as in the volume (default
-/// `NearestNeighbour(3.0)`, 3 × the mean nearest-neighbour distance of the node's points).
-/// [`MpuOptions`] chooses the local method, the constant term, the factorization, the solve
+/// `NearestNeighbour(5.0)`, 5 × the mean nearest-neighbour distance of the node's points).
+/// [`MpuOptions`] chooses the local method, the polynomial term (default linear), the
+/// factorization, the solve
 /// tolerance and the deepest level; its `domain` (a 3D box) is not used: the covered box is
 /// the binning grid's, or the one given to
 /// [`from_quadtree_covering`](Self::from_quadtree_covering).
