@@ -112,16 +112,17 @@ pub enum Domain {
 
 impl Default for Params {
     /// The paper's parameters, except a tighter Newton tolerance (1e-5 instead of 0.01) and
-    /// Hardy's c from the local point spacing (`NearestNeighbour(5.0)` instead of `Fixed(0.025)`).
+    /// Hardy's c from the local point spacing (`NearestNeighbour(4.0)` instead of `Fixed(0.025)`).
     fn default() -> Self {
         Self {
             newton_tol: 1e-5,
             // Measured in isoscatter-interp (crate docs, example `measure between`): with the
-            // interpolant's default linear term, the lowest error between the data points of
-            // the factors tried at the cost of one factorization per node, on the buckyball,
-            // silicium and head analogs and the analytic fields, uniform and clustered (3.0
-            // before; NearestNeighbour(3.0) with `Polynomial::None` keeps the old field).
-            hardy_c: HardyConstant::NearestNeighbour(5.0),
+            // interpolant's default linear term, lower error between the data points than 3.0
+            // (the previous default) on the buckyball, silicium and head analogs and the
+            // analytic fields, uniform and clustered; 5.0 is a few % better on the analogs but
+            // worse on under-resolved Marschner–Lobb. NearestNeighbour(3.0) with
+            // `Polynomial::None` keeps the previous field.
+            hardy_c: HardyConstant::NearestNeighbour(4.0),
             ..Self::paper()
         }
     }

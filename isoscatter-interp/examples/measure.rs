@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release -p isoscatter-interp --example measure -- [accuracy] [build] [eval] [crules] [between] [buildtime]`
 //! (environment: `FACT=lblt|lu|full` and `KERNEL=portable|avx2` for `build`/`eval`, `FACTORS=0.815,3.0` for `crules`;
-//! for `between`: `DATA=bucky,si,head,sphere-u,sphere-c,torus-u,torus-c` and
+//! for `between`: `DATA=bucky,si,head,sphere-u,sphere-c,torus-u,torus-c,ml60,ml200` and
 //! `RULES=nn3,nn3l,cv1-8-4l,...`, see [`rule`])
 //!
 //! `between` measures the field between the data points: `|F - f|` at random points near the
@@ -407,6 +407,22 @@ fn case(name: &str) -> Case {
         "sphere-c" => analytic("sphere-clustered", sphere(), clustered_cube(20_000, 1)),
         "torus-u" => analytic("torus-uniform", torus(), uniform_cube(20_000, 1)),
         "torus-c" => analytic("torus-clustered", torus(), clustered_cube(20_000, 1)),
+        "ml60" => Case {
+            iso: 0.5,
+            ..analytic(
+                "marschner-lobb-60k",
+                Box::new(MarschnerLobb::default()),
+                uniform_cube(60_000, 3),
+            )
+        },
+        "ml200" => Case {
+            iso: 0.5,
+            ..analytic(
+                "marschner-lobb-200k",
+                Box::new(MarschnerLobb::default()),
+                uniform_cube(200_000, 3),
+            )
+        },
         other => panic!("unknown data set {other}"),
     }
 }

@@ -65,7 +65,7 @@
 //!   structure of arrays; square roots and divisions vectorize.
 //! - **Local fits**: `H(x) = Σ λ_i sqrt(|x - p_i|² + c²) + a + b·(x - x̄)` by default (the
 //!   linear term, [`Polynomial::Linear`], with the side conditions `Σ λ_i = 0`,
-//!   `Σ λ_i (p_i - x̄) = 0`: the standard saddle-point system), `c = 5 ×` the node's mean
+//!   `Σ λ_i (p_i - x̄) = 0`: the standard saddle-point system), `c = 4 ×` the node's mean
 //!   nearest-neighbour distance.
 //! - **Solves**: dense, faer 0.24, checked: residual `max |f - Aλ|` at most
 //!   `solve_tolerance` (1e-9) × the node's value spread; otherwise one step of iterative
@@ -81,22 +81,29 @@
 //! (20,000 uniform points), silicium (17,532, clustered at the atoms) and head (345,452,
 //! clustered at the edges) analogs at isovalue 0.5, and the sphere and torus distance fields
 //! (`[-1, 1]³`, isovalue 0) on 20,000 uniform or `clustered_cube` points; value ranges 1.05,
-//! 0.99, 0.99, 1.6, 1.3.
+//! 0.99, 0.99, 1.6, 1.3; Marschner–Lobb on 60,000 uniform points of `[-1, 1]³`, isovalue 0.5,
+//! range 1.0.
 //!
-//! | data | `NearestNeighbour(3.0)`, no polynomial (before) | **`NearestNeighbour(5.0)` + linear** (default) | at the data points, before → after |
+//! | data | `NearestNeighbour(3.0)`, no polynomial (before) | **`NearestNeighbour(4.0)` + linear** (default) | at the data points, before → after |
 //! |---|---|---|---|
-//! | buckyball | 4.84e-3 / 1.63e-2 | **3.28e-3 / 1.20e-2** | 2.4e-14 → 8.6e-13 |
-//! | silicium | 2.55e-2 / 1.28e-1 | **2.22e-2 / 1.06e-1** | 1.0e-13 → 4.3e-12 |
-//! | head | 1.27e-2 / 4.32e-2 | **1.14e-2 / 3.98e-2** | 6.0e-12 → 1.4e-10 |
-//! | sphere, uniform | 2.33e-4 / 7.48e-4 | **6.11e-5 / 2.21e-4** | 2.5e-15 → 2.8e-14 |
-//! | sphere, clustered | 3.72e-3 / 1.71e-2 | **9.25e-4 / 3.29e-3** | 6.3e-12 → 7.8e-11 |
-//! | torus, uniform | 4.02e-4 / 1.40e-3 | **3.53e-4 / 1.38e-3** | 1.4e-14 → 5.4e-13 |
-//! | torus, clustered | 4.47e-3 / 1.61e-2 | **4.26e-3 / 1.57e-2** | 6.3e-12 → 1.1e-10 |
+//! | buckyball | 4.84e-3 / 1.63e-2 | **3.82e-3 / 1.35e-2** | 2.4e-14 → 1.5e-13 |
+//! | silicium | 2.55e-2 / 1.28e-1 | **2.34e-2 / 1.14e-1** | 1.0e-13 → 1.2e-12 |
+//! | head | 1.27e-2 / 4.32e-2 | **1.18e-2 / 4.04e-2** | 6.0e-12 → 4.6e-11 |
+//! | sphere, uniform | 2.33e-4 / 7.48e-4 | **8.77e-5 / 3.11e-4** | 2.5e-15 → 5.2e-15 |
+//! | sphere, clustered | 3.72e-3 / 1.71e-2 | **1.05e-3 / 3.59e-3** | 6.3e-12 → 6.4e-11 |
+//! | torus, uniform | 4.02e-4 / 1.40e-3 | **3.51e-4 / 1.25e-3** | 1.4e-14 → 1.0e-13 |
+//! | torus, clustered | 4.47e-3 / 1.61e-2 | **3.99e-3 / 1.38e-2** | 6.3e-12 → 2.9e-11 |
+//! | Marschner–Lobb, 60,000 | 3.14e-2 / 1.03e-1 | **3.11e-2 / 1.04e-1** | 6.3e-13 → 3.9e-12 |
 //!
-//! The largest error near the silicium surface rose from 0.38 to 0.56 (one spot; the 99th
+//! The largest error near the silicium surface rose from 0.38 to 0.47 (one spot; the 99th
 //! percentile fell). Points where `F - iso` and `f - iso` differ in sign: buckyball 1.64 % →
-//! 1.06 %, silicium 3.1 % → 2.4 %, head 1.09 % → 0.94 %. Rules tried on the same sets (RMS;
+//! 1.27 %, silicium 3.1 % → 2.75 %, head 1.09 % → 1.00 %. Rules tried on the same sets (RMS;
 //! in order buckyball, silicium, sphere u/c, torus u/c):
+//! - 5.0 with the linear term: 3.28e-3, 2.22e-2, 6.1e-5, 9.3e-4, 3.53e-4, 4.26e-3, head
+//!   1.14e-2 — 4–14 % better than 4.0 on the analogs, but on Marschner–Lobb at 60,000 points
+//!   (three samples per ripple) the extracted surface inside the data box lies 3 % farther
+//!   from the truth than with 3.0, and the extrapolated layer outside it doubles the
+//!   pipeline test's RMS (6.1e-2 against 3.1e-2; 4.0: 2.7e-2), so 4.0 is the default;
 //! - the factor alone, no polynomial: 5.0 gives 3.29e-3, 2.22e-2, 9.2e-5, 2.68e-3, 3.53e-4,
 //!   4.53e-3 (the linear term matters on clustered data, where nodes extrapolate);
 //! - a constant term at 3.0: within 1–3 % of none;
@@ -111,14 +118,16 @@
 //!   option, not the default (factors 2, 4.9, 12: similar, with more retries).
 //!
 //! Construction time (example `measure buildtime`, the two rules built alternately five times
-//! in one run, medians): buckyball 1.04×, silicium 1.04×, head 1.09× of the previous default
-//! (a system of `n + 4` instead of `n`; the head's nodes hold 21 points at the median).
+//! in one run, medians): 1.05× (buckyball), 1.15× (silicium), 1.02× (head) of the
+//! previous default (a system of `n + 4` instead of `n`; the head's nodes hold 21 points at
+//! the median).
 //!
 //! On uniform test points of `[-1, 1]³` (the table below, which measured the rules before
-//! the linear term), the default gives RMS / max 1.47e-4 / 2.3e-2 (sphere), 6.39e-4 / 2.6e-2
-//! (torus), 2.89e-3 / 6.9e-2 (gyroid), 8.51e-2 / 0.84 (Marschner–Lobb, under-resolved at
-//! 20,000 points, where larger c overshoots) at 20,000 points and 1.72e-5 / 2.3e-3,
-//! 1.39e-4 / 8.9e-3, 4.59e-4 / 1.0e-2, 4.59e-3 / 0.12 at 200,000 (tests assert 1.5× these).
+//! the linear term), the default gives RMS / max 1.68e-4 / 2.5e-2 (sphere), 6.27e-4 / 2.5e-2
+//! (torus), 4.01e-3 / 9.8e-2 (gyroid), 8.04e-2 / 0.75 (Marschner–Lobb, under-resolved at
+//! 20,000 points, where larger c overshoots: 7 % worse than before) at 20,000 points and
+//! 2.00e-5 / 2.2e-3, 1.35e-4 / 9.0e-3, 6.46e-4 / 1.5e-2, 5.16e-3 / 0.12 at 200,000 (tests
+//! assert 1.5× these).
 //!
 //! Accuracy at 100,000 uniform test points in `[-1, 1]³`, data uniform in `[-1, 1]³` (example
 //! `measure`, rows "20k / 200k points", RMS error; value ranges: sphere 1.6, torus 1.3,

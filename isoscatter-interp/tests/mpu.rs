@@ -332,16 +332,16 @@ fn cases() -> Vec<Case> {
 /// RMS and max error measured with the default parameters (example `measure`), per field in
 /// the order of [`cases`]; the tests assert 1.5 times these.
 const MEASURED_20K: [(f64, f64); 4] = [
-    (1.468e-4, 2.337e-2),
-    (6.389e-4, 2.620e-2),
-    (2.892e-3, 6.887e-2),
-    (8.508e-2, 8.397e-1),
+    (1.679e-4, 2.509e-2),
+    (6.273e-4, 2.503e-2),
+    (4.005e-3, 9.759e-2),
+    (8.036e-2, 7.493e-1),
 ];
 const MEASURED_200K: [(f64, f64); 4] = [
-    (1.719e-5, 2.270e-3),
-    (1.388e-4, 8.868e-3),
-    (4.594e-4, 1.033e-2),
-    (4.585e-3, 1.162e-1),
+    (2.004e-5, 2.197e-3),
+    (1.353e-4, 8.977e-3),
+    (6.457e-4, 1.490e-2),
+    (5.163e-3, 1.223e-1),
 ];
 
 fn accuracy(n: usize, measured: &[(f64, f64); 4]) {

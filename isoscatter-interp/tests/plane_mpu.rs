@@ -451,14 +451,14 @@ fn accuracy_on_the_circle_and_franke() {
     let test_uniform = uniform_square(100_000, 99);
     // (set, n, field, rms bound, max bound)
     let bounds: [(&str, usize, &str, f64, f64); 8] = [
-        ("uniform", 2_000, "circle", 3.2e-4, 1.1e-2),
-        ("uniform", 2_000, "franke", 4.0e-4, 2.4e-2),
-        ("uniform", 20_000, "circle", 1.1e-5, 1.6e-3),
-        ("uniform", 20_000, "franke", 1.3e-5, 7.5e-4),
-        ("clustered", 2_000, "circle", 1.1e-3, 4.0e-2),
-        ("clustered", 2_000, "franke", 1.7e-3, 7.0e-2),
-        ("clustered", 20_000, "circle", 6.0e-5, 1.1e-2),
-        ("clustered", 20_000, "franke", 1.2e-4, 4.0e-3),
+        ("uniform", 2_000, "circle", 2.9e-4, 1.0e-2),
+        ("uniform", 2_000, "franke", 5.9e-4, 3.2e-2),
+        ("uniform", 20_000, "circle", 9.4e-6, 1.6e-3),
+        ("uniform", 20_000, "franke", 1.9e-5, 1.0e-3),
+        ("clustered", 2_000, "circle", 1.7e-3, 6.4e-2),
+        ("clustered", 2_000, "franke", 1.7e-3, 8.0e-2),
+        ("clustered", 20_000, "circle", 7.6e-5, 1.2e-2),
+        ("clustered", 20_000, "franke", 1.4e-4, 4.3e-3),
     ];
     for (set, n, name, rms_bound, max_bound) in bounds {
         let (data, test) = if set == "uniform" {

@@ -99,7 +99,7 @@ fn validate(points: &[Point2], values: &[f64]) -> Result<(), InterpError> {
 /// than `Params::max_rbf_points` (100) points is subdivided, a node whose disc holds fewer
 /// than `Params::min_rbf_points` (15) grows its radius to its 15th nearest data point. Hardy's
 /// constant follows `Params::hardy_c` per node, as in the volume (default
-/// `NearestNeighbour(5.0)`, 5 × the mean nearest-neighbour distance of the node's points).
+/// `NearestNeighbour(4.0)`, 4 × the mean nearest-neighbour distance of the node's points).
 /// [`MpuOptions`] chooses the local method, the polynomial term (default linear), the
 /// factorization, the solve
 /// tolerance and the deepest level; its `domain` (a 3D box) is not used: the covered box is

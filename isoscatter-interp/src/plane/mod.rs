@@ -42,18 +42,19 @@
 //! | NearestNeighbour(3.0) (the previous default) | 3.6e-4 / 3.7e-5 | 2.2e-4 / 4.0e-5 | 1.4e-3 / 1.6e-4 (1 / 0) | 1.8e-3 / 2.3e-4 (3 / 0) |
 //! | NearestNeighbour(4.5) | 2.3e-4 / 1.9e-5 | 1.4e-4 / 2.0e-5 | 1.2e-3 / 1.1e-4 (3 / 1) | 1.4e-3 / 1.6e-4 (3 / 0) |
 //! | NearestNeighbour(6.0) | 1.9e-4 / 1.3e-5 | 9.1e-5 / 1.0e-5 | 1.1e-3 / 8.2e-5 (8 / 3) | 1.2e-3 / 1.1e-4 (7 / 2) |
-//! | **NearestNeighbour(5.0) + linear term** (default) | 1.6e-4 / 5.5e-6 | 2.1e-4 / 6.4e-6 | 5.3e-4 / 3.0e-5 | 8.4e-4 / 5.7e-5 |
+//! | **NearestNeighbour(4.0) + linear term** (default) | 1.5e-4 / 4.7e-6 | 2.9e-4 / 9.3e-6 | 8.7e-4 / 3.8e-5 | 8.6e-4 / 7.0e-5 |
 //!
 //! In parentheses: nodes refined or rescued (most of them refitted with Hardy's 0.815 after
 //! the chosen c failed every check; without that retry they fall back to Shepard and the
 //! clustered errors of the fixed c are 2–4× larger). No node falls back to Shepard in this
 //! table. As in 3D, larger factors are more accurate and need more rescues; the paper's
 //! fixed c fails 5 % of the clustered nodes (the points are far denser than c). The rows
-//! above have no polynomial term. The 3D default (`NearestNeighbour(5.0)` with the
+//! above have no polynomial term. The 3D default (`NearestNeighbour(4.0)` with the
 //! linear term, [`Polynomial::Linear`](crate::Polynomial::Linear), chosen on 3D data) serves
 //! the plane too, since `Params::default()` and `MpuOptions` serve both: its row is the
-//! accuracy test's output (`tests/plane_mpu.rs`, the same sets and test points), 2–7× better
-//! than the previous default on all but uniform Franke at 2,000 points (within 5 %).
+//! accuracy test's output (`tests/plane_mpu.rs`, the same sets and test points), 1.6–8×
+//! better than the previous default except on Franke's function at 2,000 uniform points,
+//! where it is 1.3× worse (2.9e-4 against 2.2e-4).
 //!
 //! ## Performance
 //! Benchmark `plane` (criterion medians, shared 2-core machine under a load of 3–10 from
