@@ -411,7 +411,7 @@ fn case(name: &str) -> Case {
             iso: 0.5,
             ..analytic(
                 "marschner-lobb-60k",
-                Box::new(MarschnerLobb::default()),
+                Box::<MarschnerLobb>::default(),
                 uniform_cube(60_000, 3),
             )
         },
@@ -419,7 +419,7 @@ fn case(name: &str) -> Case {
             iso: 0.5,
             ..analytic(
                 "marschner-lobb-200k",
-                Box::new(MarschnerLobb::default()),
+                Box::<MarschnerLobb>::default(),
                 uniform_cube(200_000, 3),
             )
         },
