@@ -139,5 +139,80 @@ fn evaluation(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, factorization, construction, evaluation);
+/// The interpolant's construction on the buckyball analog under the previous rule
+/// (`NearestNeighbour(3.0)`, no polynomial), the default (`NearestNeighbour(4.0)` + linear) and
+/// per-node cross-validation; before the timings, `|F - f|` between the data points (RMS and
+/// 99th percentile at random points near the isosurface) and the largest error at the data
+/// points, printed once per rule (the example `measure between` has every data set).
+fn local_rules(c: &mut Criterion) {
+    use isoscatter_core::datasets::buckyball;
+    use isoscatter_core::HardyConstant;
+    use isoscatter_interp::Polynomial;
+    let mut g = c.benchmark_group("local_rules");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    let data = buckyball::generate(7);
+    let truth = buckyball::Buckyball::new();
+    let mut r = Rng::new(3);
+    let mut test = Vec::new();
+    while test.len() < 20_000 {
+        let p = Point3::new(
+            r.range(0.0, 128.0),
+            r.range(0.0, 128.0),
+            r.range(0.0, 128.0),
+        );
+        let (v, gr) = truth.value_and_gradient(&p);
+        if (v - buckyball::ISOVALUE).abs() <= 1.28 * gr.norm() {
+            test.push(p);
+        }
+    }
+    let mut previous = Params::default();
+    previous.hardy_c = HardyConstant::NearestNeighbour(3.0);
+    let mut cv = Params::default();
+    cv.hardy_c = HardyConstant::CrossValidated {
+        min: 1.0,
+        max: 8.0,
+        steps: 4,
+    };
+    let none = MpuOptions {
+        polynomial: Polynomial::None,
+        ..MpuOptions::default()
+    };
+    let rules = [
+        ("previous", previous, none),
+        ("default", Params::default(), MpuOptions::default()),
+        ("cross_validated", cv, MpuOptions::default()),
+    ];
+    for (name, params, opts) in &rules {
+        let m = MpuField::build_with(&data, params, opts).unwrap();
+        let n = *m.normalization();
+        let mut e: Vec<f64> = test
+            .par_iter()
+            .map(|p| (m.value(&n.to_unit(p)) - truth.value(p)).abs())
+            .collect();
+        e.sort_by(f64::total_cmp);
+        let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
+        let at = data
+            .positions()
+            .iter()
+            .zip(data.values())
+            .map(|(p, v)| (m.value(&n.to_unit(p)) - v).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "local_rules/{name}: between the points RMS {rms:.3e} p99 {:.3e}; at the points max {at:.1e}",
+            e[e.len() * 99 / 100]
+        );
+        g.bench_function(*name, |b| {
+            b.iter(|| MpuField::build_with(black_box(&data), params, opts).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    factorization,
+    construction,
+    evaluation,
+    local_rules
+);
 criterion_main!(benches);
