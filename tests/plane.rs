@@ -46,7 +46,11 @@ fn franke_with_the_interpolant_is_close_to_the_exact_isolines() {
     let (lines, rep) = extract_isolines(&data, &isos, &Params::default()).unwrap();
     assert!(rep.local_rbfs > 0);
     assert_eq!(rep.contour.projected as usize, lines.len());
-    assert_eq!(rep.contour.dropped.total(), 0, "{rep:?}");
+    // Only samples at the domain's edge may leave it (measured: 1 of 1,368 with the linear
+    // term of the local fits, 0 without); nothing else is dropped.
+    let d = &rep.contour.dropped;
+    assert_eq!(d.total(), d.left_domain, "{rep:?}");
+    assert!(d.left_domain * 500 <= rep.contour.samples, "{rep:?}");
     let mut worst = 0.0f64;
     let mut sum2 = 0.0;
     for q in &lines.points {
