@@ -190,6 +190,11 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     let field = agree(&comm, "preprocessing", field.map_err(pipeline))?;
     stats.timings.local_rbf = t.elapsed().as_secs_f64();
     let local_rbfs = field.stats().local_count;
+    let (local_fallbacks, local_rescued, local_retried) = (
+        field.stats().fallbacks,
+        field.stats().solved_rescued,
+        field.stats().retried,
+    );
     let kernel = format!("{:?}", field.stats().kernel);
     let t = Instant::now();
     let stencils = Stencils::new(&grid, &unit, data.values(), &field, params.stencil_width)
@@ -372,6 +377,9 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         data_points: data.len(),
         duplicates_merged: data.duplicates().merged,
         local_rbfs,
+        local_fallbacks,
+        local_rescued,
+        local_retried,
         kernel,
         empty_cells: grid.interior_empty_count(),
         regularization_evaluations: stencils.regularization().evaluations(),
