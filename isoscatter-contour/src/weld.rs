@@ -27,6 +27,8 @@ pub struct Welder {
     points: Vec<SurfacePoint>,
     faces: Vec<Face>,
     mesh: bool,
+    /// The layer below which everything is already forgotten.
+    forgotten: u32,
     /// Vertices that did not meet the tolerance (emitted all the same: the mesh needs them).
     pub unconverged: u64,
     /// Mesh edges on the domain's boundary (each counted once: it has one face).
@@ -56,7 +58,12 @@ impl Welder {
     }
 
     /// Drops every vertex whose edge starts below cell layer `z0`.
+    /// Cheap when called again with the same layer: only a new, higher layer scans the index.
     pub fn forget_below(&mut self, z0: u32) {
+        if z0 <= self.forgotten {
+            return;
+        }
+        self.forgotten = z0;
         for m in &mut self.index {
             m.retain(|&e, _| lattice::unedge(e).0[2] >= z0);
         }
