@@ -72,7 +72,7 @@ pub struct ContourParams {
     /// Off by default: the tracking already follows `F`'s surface away from the linear
     /// sheets, and the checks cost more than the rest of the contouring (measured on the
     /// head analog: 2.38 M field values, 12 CPU-s, against 2 CPU-s for the seeds' sampling
-    /// and projection), for no point more on the buckyball analog.
+    /// and projection); on a surface the tracking finds whole they change nothing (tested).
     pub nonlinear_seeds: bool,
     /// Stencils processed per batch (the order of output never depends on it; it bounds the
     /// memory held between the workers and the sink).
