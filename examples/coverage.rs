@@ -11,79 +11,13 @@
 //! uniform and 20,000 clustered points.
 
 use isoscatter::core::analytic::{SphereDistance, TorusDistance};
-use isoscatter::core::datasets::{self, buckyball, head, silicium, Rng};
+use isoscatter::core::datasets::{self, buckyball, head, silicium};
 use isoscatter::{Aabb, Params, Point3, ScalarField, ScatteredData, Vector3};
-use std::collections::HashMap;
 use std::time::Instant;
 
-/// Points on `truth = iso` inside `inner`: random starts in `bounds`, Newton onto the surface.
-fn truth_points(
-    truth: &dyn ScalarField,
-    iso: f64,
-    bounds: &Aabb,
-    inner: &Aabb,
-    n: usize,
-) -> Vec<Point3> {
-    let mut r = Rng::new(99);
-    let l = (bounds.max - bounds.min).max();
-    let mut out = Vec::with_capacity(n);
-    let mut tries = 0;
-    while out.len() < n && tries < 200 * n {
-        tries += 1;
-        let mut p = Point3::from([0, 1, 2].map(|a| r.range(bounds.min[a], bounds.max[a])));
-        let start = p;
-        let mut ok = false;
-        for _ in 0..30 {
-            let (f, g) = truth.value_and_gradient(&p);
-            let g2 = g.norm_squared();
-            if !(g2 > 0.0 && g2.is_finite()) {
-                break;
-            }
-            if (f - iso).abs() <= 1e-10 * g2.sqrt() * l {
-                ok = true;
-                break;
-            }
-            p -= g * ((f - iso) / g2);
-        }
-        if ok && (p - start).norm() < 0.05 * l && inner.contains(&p) {
-            out.push(p);
-        }
-    }
-    out
-}
-
-struct Grid {
-    cell: f64,
-    map: HashMap<[i64; 3], Vec<Point3>>,
-}
-
-impl Grid {
-    fn new(pts: impl Iterator<Item = Point3>, cell: f64) -> Self {
-        let mut map: HashMap<[i64; 3], Vec<Point3>> = HashMap::new();
-        for p in pts {
-            map.entry(Self::key(&p, cell)).or_default().push(p);
-        }
-        Self { cell, map }
-    }
-    fn key(p: &Point3, cell: f64) -> [i64; 3] {
-        [0, 1, 2].map(|a| (p[a] / cell).floor() as i64)
-    }
-    fn has_within(&self, p: &Point3, r: f64) -> bool {
-        let k = Self::key(p, self.cell);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    if let Some(v) = self.map.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
-                        if v.iter().any(|q| (q - p).norm() <= r) {
-                            return true;
-                        }
-                    }
-                }
-            }
-        }
-        false
-    }
-}
+#[path = "../tests/support/truth.rs"]
+mod truth;
+use truth::{distances, rms, truth_points, Grid};
 
 #[allow(clippy::too_many_arguments)]
 fn run(
@@ -102,16 +36,8 @@ fn run(
     let wall = t.elapsed().as_secs_f64();
     let b = data.bounds();
     let l = (b.max - b.min).max();
-    let mut d: Vec<f64> = surface
-        .points
-        .iter()
-        .map(|p| {
-            let (f, g) = truth.value_and_gradient(&p.position);
-            (f - iso).abs() / g.norm() / l
-        })
-        .collect();
-    d.sort_by(|a, b| a.total_cmp(b));
-    let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len().max(1) as f64).sqrt();
+    let d = distances(surface.points.iter().map(|p| &p.position), truth, iso, l);
+    let rms = rms(&d);
     let p99 = d.get(d.len() * 99 / 100).copied().unwrap_or(0.0);
     let outside = surface
         .points

@@ -3,7 +3,7 @@
 
 use crate::error::Error;
 use crate::report::{Report, Timings};
-use isoscatter_contour::{run, ContourParams, ProgressFn, Sink, Surface};
+use isoscatter_contour::{run, ContourParams, ContourReport, ProgressFn, Sink, Surface};
 use isoscatter_core::{
     Aabb, BinningGrid, Domain, InUnitCube, Normalization, Octree, Params, Point3, ScalarField,
     ScatteredData,
@@ -183,6 +183,9 @@ pub(crate) fn contour_params(
     if cp.domain.is_none() && params.domain == Domain::DataBox {
         cp.domain = data_box(unit);
     }
+    if cp.trust.is_none() {
+        cp.trust = params.trust;
+    }
     cp
 }
 
@@ -194,6 +197,27 @@ fn data_box(unit: &[Point3]) -> Option<Aabb> {
         b.grow(p);
     }
     Some(b)
+}
+
+/// The share of projected seed samples above which [`resolution_message`] warns.
+pub(crate) const THIN_WARNING: f64 = 0.01;
+
+/// A warning when more than [`THIN_WARNING`] of the projected seed samples lie where the
+/// surface is thinner than the lattice step ([`ContourReport::thin_samples`]): parts of the
+/// surface are then missing.
+pub(crate) fn resolution_message(c: &ContourReport, norm: &Normalization) -> Option<String> {
+    let projected = c.samples.saturating_sub(c.dropped.total());
+    let share = c.thin_samples as f64 / projected.max(1) as f64;
+    (share > THIN_WARNING).then(|| {
+        let h = norm.length_to_world(c.lattice_step);
+        format!(
+            "{:.1} % of the seed samples lie where the surface is thinner than the lattice \
+             step {h:.3e} (a shell, a gap or a fold): the mesh misses parts of it there; a \
+             smaller --spacing (for example {:.3e}) resolves them",
+            100.0 * share,
+            h / 3.0
+        )
+    })
 }
 
 /// One message per finite isovalue outside the data's range (its surface is empty).
@@ -248,7 +272,7 @@ impl Prepared {
             options.mesh,
             &self.unit,
         );
-        let messages = range_messages(data, isovalues);
+        let mut messages = range_messages(data, isovalues);
         let t = Instant::now();
         let contour = run(
             &stencils,
@@ -260,6 +284,7 @@ impl Prepared {
             options.progress,
         )?;
         let isosurface = t.elapsed().as_secs_f64();
+        messages.extend(resolution_message(&contour, &self.norm));
         let preprocess = self.octree_seconds + regularization;
         Ok(Report {
             timings: Timings {

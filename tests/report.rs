@@ -2,7 +2,7 @@
 //! reach `Report` (and report.json, which the CLI serializes from it).
 
 use isoscatter::core::datasets;
-use isoscatter::{extract, MpuField, Params, Point3, ScatteredData, Vector3};
+use isoscatter::{extract, MpuField, Params, Point3, ScalarField, ScatteredData, Vector3};
 
 #[test]
 fn local_fallbacks_and_retries_are_reported() {
@@ -37,4 +37,68 @@ fn local_fallbacks_and_retries_are_reported() {
         (rep.local_fallbacks, rep.local_rescued, rep.local_retried),
         (0, 0, 0)
     );
+}
+
+/// A spherical shell of `F > 1/2` about `thick` thick around radius 0.3: a Gaussian bump of
+/// the distance to the sphere.
+struct Shell {
+    thick: f64,
+}
+
+impl isoscatter::ScalarField for Shell {
+    fn value_and_gradient(&self, p: &Point3) -> (f64, Vector3) {
+        let d = p - Point3::new(0.5, 0.5, 0.5);
+        let r = d.norm();
+        // exp(-(t/w)²) = 1/2 at t = ± thick / 2.
+        let w = self.thick / 2.0 / std::f64::consts::LN_2.sqrt();
+        let t = (r - 0.3) / w;
+        let v = (-t * t).exp();
+        (v, d / r * (-2.0 * t / w * v))
+    }
+}
+
+#[test]
+fn a_shell_thinner_than_the_lattice_step_is_reported_and_a_finer_step_resolves_it() {
+    let shell = Shell { thick: 0.015 };
+    let pts = datasets::uniform_cube(20_000, 8);
+    let vals = pts.iter().map(|p| shell.value(p)).collect();
+    let data = ScatteredData::new(pts, vals).unwrap();
+    let run = |spacing: Option<f64>| {
+        let mut params = Params::default();
+        params.spacing = spacing;
+        let mut s = isoscatter::Surface::new();
+        isoscatter::extract_with_field(
+            &data,
+            &shell,
+            &[0.5],
+            &params,
+            &mut s,
+            isoscatter::Options::default(),
+        )
+        .unwrap()
+    };
+    // The default step (2/3 of a 1/16 cell, 0.042) is about three times the shell.
+    let coarse = run(None);
+    let c = &coarse.contour;
+    eprintln!("coarse: {} of {} samples thin", c.thin_samples, c.samples);
+    assert!(c.lattice_step > 2.0 * shell.thick);
+    assert!(c.thin_samples as f64 > 0.5 * c.samples as f64);
+    assert!(
+        coarse
+            .messages
+            .iter()
+            .any(|m| m.contains("thinner than the lattice")),
+        "{:?}",
+        coarse.messages
+    );
+    // A step a third of the shell resolves it: no sample is thin, and no warning.
+    let fine = run(Some(0.005));
+    let f = &fine.contour;
+    eprintln!("fine: {} of {} samples thin", f.thin_samples, f.samples);
+    assert_eq!(f.thin_samples, 0);
+    assert!(!fine
+        .messages
+        .iter()
+        .any(|m| m.contains("thinner than the lattice")));
+    assert!(f.projected > 4 * c.projected);
 }

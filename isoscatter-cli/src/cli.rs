@@ -136,6 +136,12 @@ pub struct ParamArgs {
     /// extrapolated) [default: data].
     #[arg(long, value_name = "DOMAIN")]
     pub domain: Option<String>,
+    /// Emit the surface only within K local data spacings of a data point (a trust region
+    /// inside the domain: holes in the data and the outside of a non-convex data set, where
+    /// the interpolant is extrapolation, get no surface; the report counts the cells cut)
+    /// [default: off; K in (0, 4]].
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
+    pub trust: Option<f64>,
 }
 
 /// `extract`.
@@ -694,6 +700,9 @@ pub fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, CliError> {
                 )))
             }
         };
+    }
+    if let Some(k) = a.trust {
+        p.trust = Some(k);
     }
     p.validate().map_err(|e| CliError::Usage(format!("{e}")))?;
     Ok(p)

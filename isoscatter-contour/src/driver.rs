@@ -30,7 +30,7 @@ use crate::seeds::{seed_stencil, SeedScratch};
 use crate::sink::{Sink, SurfaceInfo};
 use crate::track::{track_block, BlockOutput, CellRange, TrackJob, TrackScratch};
 use crate::weld::Welder;
-use isoscatter_core::{Aabb, Normalization, Point3, ScalarField};
+use isoscatter_core::{Aabb, Normalization, Point3, ScalarField, TrustRegion};
 use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
 use isoscatter_mesh::MeshError;
 use rayon::prelude::*;
@@ -82,6 +82,12 @@ pub trait StencilSource: Sync {
     fn neighbour_span(&self) -> usize {
         self.len()
     }
+    /// Whether `p` (unit-cube coordinates) lies within `k` local data spacings of the data
+    /// (the trust region of [`ContourParams::trust`]); by default, everywhere.
+    fn trusted(&self, p: &Point3, k: f64) -> bool {
+        let _ = (p, k);
+        true
+    }
     /// A fresh workspace.
     fn workspace(&self) -> Self::Workspace;
     /// Builds stencil `id` in `ws`, or returns `None` when no isosurface of `isovalues` can
@@ -110,6 +116,9 @@ impl<F: ScalarField> StencilSource for Stencils<'_, F> {
     fn neighbour_span(&self) -> usize {
         let [cx, cy, _] = self.plan().counts();
         2 * (cx * cy + cx + 1)
+    }
+    fn trusted(&self, p: &Point3, k: f64) -> bool {
+        TrustRegion::new(self.grid(), self.positions(), k).contains(p)
     }
     fn workspace(&self) -> StencilWorkspace {
         StencilWorkspace::default()
@@ -436,6 +445,7 @@ where
 
     // Pass 2: blocks.
     let t_mesh = Instant::now();
+    let trust = params.trust.map(|k| move |p: &Point3| source.trusted(p, k));
     done = n_done / 2;
     let job = TrackJob {
         field,
@@ -444,6 +454,9 @@ where
         seeds: &per_iso,
         tolerance: params.tolerance,
         to_world,
+        trusted: trust
+            .as_ref()
+            .map(|t| t as &(dyn Fn(&Point3) -> bool + Sync)),
     };
     let layout: Vec<(CellRange, CellRange)> = blocks
         .clone()

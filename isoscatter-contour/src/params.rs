@@ -63,6 +63,14 @@ pub struct ContourParams {
     /// the facade sets the data's bounding box (no surface is extrapolated beyond the data).
     #[serde(skip)]
     pub domain: Option<isoscatter_core::Aabb>,
+    /// The trust region: with `Some(k)`, a lattice cell is meshed only when its centre lies
+    /// within `k` local data spacings of a data point ([`StencilSource::trusted`],
+    /// [`isoscatter_core::trust`]); the surface gets a boundary where the region cuts it
+    /// (counted in [`ContourReport::boundary_edges`](crate::ContourReport), the cells cut in
+    /// `cells_cut`). `None` (the default): the whole domain.
+    ///
+    /// [`StencilSource::trusted`]: crate::StencilSource::trusted
+    pub trust: Option<f64>,
     /// How far beyond its owned box a block's surface tracking may go, as a fraction of the
     /// box's side (at least one lattice cell): a piece of surface that enters the box from a
     /// neighbour's side is found from the seeds on that side.
@@ -91,6 +99,7 @@ impl ContourParams {
             min_gradient: 0.0,
             mesh: false,
             domain: None,
+            trust: None,
             reach: DEFAULT_REACH,
             nonlinear_seeds: false,
             batch_size: 256,
@@ -132,6 +141,11 @@ impl ContourParams {
             if !(0..3).all(|a| d.min[a].is_finite() && d.max[a].is_finite() && d.min[a] <= d.max[a])
             {
                 return bad("domain", f64::NAN, "a finite, non-empty box");
+            }
+        }
+        if let Some(k) = self.trust {
+            if !(k.is_finite() && k > 0.0 && k <= isoscatter_core::trust::MAX_TRUST_FACTOR) {
+                return bad("trust", k, "a factor in (0, 4] (local data spacings)");
             }
         }
         if self.batch_size == 0 {

@@ -65,6 +65,12 @@ pub struct ContourReport {
     pub dropped: DropCounts,
     /// Newton steps of the seed projections.
     pub newton_iterations: u64,
+    /// Projected seed samples where the surface is thinner than the lattice step: `F` at one
+    /// step along the normal on both sides lies on the same side of the isovalue (a shell
+    /// or a gap thinner than `h`, or a fold of radius below `h`). The lattice's sign changes
+    /// miss such features in part, so the mesh has holes there; a smaller `spacing`
+    /// resolves them. Two field values per projected sample.
+    pub thin_samples: u64,
     /// Field values checked against the linear interpolation (edge midpoints and centroids
     /// of tetrahedra near the isovalue).
     pub nonlinear_checks: u64,
@@ -81,6 +87,9 @@ pub struct ContourReport {
     pub cells_visited: u64,
     /// Surface cells meshed (each by its one owner).
     pub cells_meshed: u64,
+    /// Surface cells not meshed because they lie outside the trust region
+    /// ([`ContourParams::trust`](crate::ContourParams::trust)).
+    pub cells_cut: u64,
     /// Field values computed at lattice nodes.
     pub node_evaluations: u64,
     /// Field evaluations of the vertices' edge iterations.
@@ -137,6 +146,7 @@ impl ContourReport {
         self.samples += o.samples;
         self.dropped.merge(&o.dropped);
         self.newton_iterations += o.newton_iterations;
+        self.thin_samples += o.thin_samples;
         self.nonlinear_checks += o.nonlinear_checks;
         self.nonlinear_seeds += o.nonlinear_seeds;
         self.build_seconds += o.build_seconds;
@@ -146,6 +156,7 @@ impl ContourReport {
     pub(crate) fn merge_block(&mut self, o: &crate::track::BlockOutput) {
         self.cells_visited += o.cells_visited;
         self.cells_meshed += o.cells_meshed;
+        self.cells_cut += o.cells_cut;
         self.node_evaluations += o.node_evaluations;
         self.vertex_evaluations += o.vertex_evaluations;
         self.faces += o.faces.len() as u64;
@@ -172,6 +183,7 @@ impl ContourReport {
         self.seeds += o.seeds;
         self.cells_visited += o.cells_visited;
         self.cells_meshed += o.cells_meshed;
+        self.cells_cut += o.cells_cut;
         self.node_evaluations += o.node_evaluations;
         self.vertex_evaluations += o.vertex_evaluations;
         self.faces += o.faces;

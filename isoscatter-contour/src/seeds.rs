@@ -9,6 +9,11 @@
 //! themselves, are the seeds: from any one of them the tracking follows the whole connected
 //! piece of the surface.
 //!
+//! Each projected sample also checks the surface's thickness at the lattice's resolution
+//! (two field values, one step along the normal on each side): where both lie on the same
+//! side of the isovalue the surface is thinner than the step, and the report counts it
+//! ([`ContourReport::thin_samples`]).
+//!
 //! The linear sheet can miss a piece of `F`'s surface near a tetrahedron it does not cross:
 //! where `F` at an edge midpoint or at the centroid lies on the other side of the isovalue
 //! than its vertices' linear interpolation says. Such tetrahedra (those whose value range
@@ -24,7 +29,7 @@ use crate::projection::project;
 use crate::report::ContourReport;
 use crate::sampling::{sample_triangle, OwnedBox};
 use crate::vertex::edge_vertex;
-use isoscatter_core::{Aabb, Point3, ScalarField};
+use isoscatter_core::{Aabb, Point3, ScalarField, Vector3};
 
 /// Per-worker scratch of the seeding.
 #[derive(Debug, Default)]
@@ -98,6 +103,7 @@ pub fn seed_stencil<F: ScalarField + ?Sized>(
                 match project(field, iso, &s.position, dom, params) {
                     Ok(p) => {
                         rep.newton_iterations += p.iterations as u64;
+                        rep.thin_samples += thin(field, iso, &p.position, &(p.normal * h)) as u64;
                         push(ii, &p.position, seeds);
                     }
                     Err(r) => rep.dropped.add(r),
@@ -118,6 +124,14 @@ pub fn seed_stencil<F: ScalarField + ?Sized>(
             }
         }
     }
+}
+
+/// Whether the surface at `p` (on `F = iso`) is thinner than `|step|` along `step` (the
+/// normal times the lattice step): `F` one step ahead and one step behind lie on the same
+/// side of the isovalue.
+fn thin<F: ScalarField + ?Sized>(field: &F, iso: f64, p: &Point3, step: &Vector3) -> bool {
+    let (a, b) = (field.value(&(p + step)), field.value(&(p - step)));
+    a.is_finite() && b.is_finite() && (a >= iso) == (b >= iso)
 }
 
 /// The 6 edges of a tetrahedron, as vertex pairs.

@@ -22,7 +22,7 @@
 use crate::lattice::{self, Lattice, CUBE_FACES, KUHN_TETS};
 use crate::sink::SurfacePoint;
 use crate::vertex::edge_vertex;
-use isoscatter_core::{Normalization, ScalarField};
+use isoscatter_core::{Normalization, Point3, ScalarField};
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::ops::Range;
 use std::sync::OnceLock;
@@ -157,6 +157,8 @@ pub struct BlockOutput {
     pub cells_visited: u64,
     /// Surface cells owned and meshed.
     pub cells_meshed: u64,
+    /// Surface cells owned but not meshed: outside the trust region.
+    pub cells_cut: u64,
     /// Field values computed at lattice nodes.
     pub node_evaluations: u64,
     /// Field evaluations of the edge iterations.
@@ -173,6 +175,7 @@ impl BlockOutput {
         self.faces.clear();
         self.cells_visited = 0;
         self.cells_meshed = 0;
+        self.cells_cut = 0;
         self.node_evaluations = 0;
         self.vertex_evaluations = 0;
         self.seconds = 0.0;
@@ -188,6 +191,7 @@ pub struct TrackScratch {
     stack: Vec<[u32; 3]>,
     owned: Vec<u64>,
     edges: FxHashMap<u64, u32>,
+    trusted: FxHashMap<u64, bool>,
 }
 
 /// Everything a block's tracking reads.
@@ -205,6 +209,23 @@ pub struct TrackJob<'a, F: ?Sized> {
     pub tolerance: f64,
     /// To the caller's coordinates.
     pub to_world: &'a Normalization,
+    /// The trust region (unit-cube coordinates), or `None` for all of the lattice: a cell is
+    /// meshed only when its centre is trusted.
+    pub trusted: Option<&'a (dyn Fn(&Point3) -> bool + Sync)>,
+}
+
+impl<F: ?Sized> TrackJob<'_, F> {
+    /// Whether cell `c` is meshed (its centre in the trust region), cached in `memo`.
+    fn cell_trusted(&self, c: [u32; 3], memo: &mut FxHashMap<u64, bool>) -> bool {
+        let Some(t) = self.trusted else {
+            return true;
+        };
+        *memo.entry(lattice::key(c)).or_insert_with(|| {
+            let lo = self.lattice.node(c);
+            let hi = self.lattice.node(c.map(|x| x + 1));
+            t(&Point3::from((lo.coords + hi.coords) / 2.0))
+        })
+    }
 }
 
 /// Tracks and meshes block `id`: `owned` are its cells, `reach` the cells its tracking may
@@ -219,6 +240,7 @@ pub fn track_block<F: ScalarField + ?Sized>(
 ) {
     out.clear(id);
     scratch.nodes.clear();
+    scratch.trusted.clear();
     if owned.iter().any(|r| r.is_empty()) {
         return;
     }
@@ -273,9 +295,13 @@ pub fn track_block<F: ScalarField + ?Sized>(
         // Mesh the owned surface cells in key order (the output depends on no visiting order).
         scratch.owned.sort_unstable();
         scratch.edges.clear();
-        out.cells_meshed += scratch.owned.len() as u64;
         for &ck in &scratch.owned {
             let c = lattice::unkey(ck);
+            if !job.cell_trusted(c, &mut scratch.trusted) {
+                out.cells_cut += 1;
+                continue;
+            }
+            out.cells_meshed += 1;
             let v = corner_values(job, c, &mut scratch.nodes, &mut out.node_evaluations);
             for (t, tet) in KUHN_TETS.iter().enumerate() {
                 let mask = (0..4).fold(0u8, |m, i| m | ((v[tet[i] as usize] >= iso) as u8) << i);
@@ -295,10 +321,13 @@ pub fn track_block<F: ScalarField + ?Sized>(
                             }
                         };
                     }
+                    let boundary = boundary_edges(job.lattice, c, tri, &mut |n| {
+                        !job.cell_trusted(n, &mut scratch.trusted)
+                    });
                     out.faces.push(BlockFace {
                         vertices: ids,
                         iso: ii as u32,
-                        boundary_edges: boundary_edges(job.lattice, c, tri),
+                        boundary_edges: boundary,
                     });
                 }
             }
@@ -362,8 +391,14 @@ fn corner_values<F: ScalarField + ?Sized>(
 
 /// How many edges of table triangle `tri` in cell `c` lie on the domain's boundary: an edge
 /// joins the crossings of two lattice edges of one tetrahedron face, and lies on the
-/// boundary when that face does (all its corners on one outer plane of the lattice).
-fn boundary_edges(l: &Lattice, c: [u32; 3], tri: &[(u8, u8); 3]) -> u8 {
+/// boundary when that face does (all its corners on one face of the cell that is an outer
+/// plane of the lattice, or that borders a cell `cut` says is not meshed).
+fn boundary_edges(
+    l: &Lattice,
+    c: [u32; 3],
+    tri: &[(u8, u8); 3],
+    cut: &mut dyn FnMut([u32; 3]) -> bool,
+) -> u8 {
     let mut n = 0;
     for k in 0..3 {
         let (e0, e1) = (tri[k], tri[(k + 1) % 3]);
@@ -372,7 +407,21 @@ fn boundary_edges(l: &Lattice, c: [u32; 3], tri: &[(u8, u8); 3]) -> u8 {
             let bit = 1u8 << a;
             let all_lo = corners.iter().all(|q| q & bit == 0);
             let all_hi = corners.iter().all(|q| q & bit != 0);
-            (all_lo && c[a] == 0) || (all_hi && c[a] as usize + 1 == l.cells[a])
+            let mut across = c;
+            if all_lo {
+                if c[a] == 0 {
+                    return true;
+                }
+                across[a] -= 1;
+            } else if all_hi {
+                if c[a] as usize + 1 == l.cells[a] {
+                    return true;
+                }
+                across[a] += 1;
+            } else {
+                return false;
+            }
+            cut(across)
         });
         n += on as u8;
     }

@@ -52,6 +52,7 @@ pub mod normalize;
 pub mod octree;
 pub mod params;
 pub mod plane;
+pub mod trust;
 
 pub use binning::{BinningGrid, BinningRule};
 pub use data::{DuplicatePolicy, DuplicateReport, ScatteredData};
@@ -62,3 +63,4 @@ pub use nalgebra;
 pub use normalize::Normalization;
 pub use octree::{Node, NodeId, Octree, MAX_DEPTH};
 pub use params::{Domain, HardyConstant, Params};
+pub use trust::TrustRegion;

@@ -92,6 +92,11 @@ pub struct Params {
     pub spacing: Option<f64>,
     /// Where the surface is emitted: by default only inside the data's bounding box.
     pub domain: Domain,
+    /// A tighter trust region inside the domain, or `None` (the default): with `Some(k)`
+    /// the surface is emitted only where a data point lies within `k` local data spacings
+    /// ([`crate::trust`]); elsewhere (holes in the data, beyond a non-convex boundary) the
+    /// interpolant is extrapolation. `k` in `(0, 4]`.
+    pub trust: Option<f64>,
 }
 
 /// Where the surface is emitted.
@@ -142,6 +147,7 @@ impl Params {
             stencil_width: 3,
             spacing: None,
             domain: Domain::DataBox,
+            trust: None,
         }
     }
 
@@ -196,6 +202,11 @@ impl Params {
         }
         if self.stencil_width < 2 {
             return bad("stencil_width", self.stencil_width as f64, "at least 2");
+        }
+        if let Some(k) = self.trust {
+            if !(k.is_finite() && k > 0.0 && k <= crate::trust::MAX_TRUST_FACTOR) {
+                return bad("trust", k, "a factor in (0, 4] (local data spacings)");
+            }
         }
         if let Some(h) = self.spacing {
             if !(h.is_finite() && h > 0.0) {

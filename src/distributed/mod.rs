@@ -71,7 +71,7 @@ pub mod wire;
 pub use error::DistributedError;
 pub use report::{DistributedReport, RankStats};
 
-use crate::pipeline::{contour_params, range_messages, Options, Prepared};
+use crate::pipeline::{contour_params, range_messages, resolution_message, Options, Prepared};
 use crate::report::{Report, Timings};
 use crate::Error;
 use isoscatter_contour::track::BlockOutput;
@@ -204,7 +204,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.timings.preprocess =
         stats.timings.octree + stats.timings.local_rbf + stats.timings.regularization;
     let cp = contour_params(&grid, data, params, options.contour, options.mesh, &unit);
-    let messages = range_messages(data, isovalues);
+    let mut messages = range_messages(data, isovalues);
 
     // 3. the partition
     let cpu1 = cpu::process_cpu_seconds();
@@ -390,8 +390,11 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         spacing: cp.spacing,
         tolerance: cp.tolerance,
         isovalues: isovalues.to_vec(),
+        messages: {
+            messages.extend(resolution_message(&contour, &norm));
+            messages
+        },
         contour,
-        messages,
     };
     Ok(DistributedReport { report, ranks })
 }

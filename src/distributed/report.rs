@@ -277,6 +277,8 @@ pub fn encode(s: &RankStats, status: WriteStatus, weld: Option<&WeldCounts>) -> 
     w.f(c.lattice_step)
         .u(c.cells_visited)
         .u(c.cells_meshed)
+        .u(c.cells_cut)
+        .u(c.thin_samples)
         .u(c.node_evaluations)
         .u(c.vertex_evaluations)
         .u(c.projected)
@@ -359,6 +361,8 @@ pub fn decode(v: &[u64]) -> Option<(RankStats, WriteStatus, Option<WeldCounts>)>
         lattice_step: r.f()?,
         cells_visited: r.u()?,
         cells_meshed: r.u()?,
+        cells_cut: r.u()?,
+        thin_samples: r.u()?,
         node_evaluations: r.u()?,
         vertex_evaluations: r.u()?,
         projected: r.u()?,
@@ -441,6 +445,8 @@ mod tests {
                 lattice_step: 0.0625,
                 cells_visited: 17,
                 cells_meshed: 18,
+                cells_cut: 25,
+                thin_samples: 26,
                 node_evaluations: 19,
                 vertex_evaluations: 20,
                 projected: 690,

@@ -473,6 +473,7 @@ mod tests {
             node_evaluations: 1 << 40,
             vertex_evaluations: 7,
             seconds: 0.25 * id as f64,
+            ..BlockOutput::default()
         }
     }
 

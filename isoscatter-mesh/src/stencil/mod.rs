@@ -472,6 +472,10 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     pub fn grid(&self) -> &'a BinningGrid {
         self.grid
     }
+    /// The data points the grid bins (unit-cube coordinates).
+    pub fn positions(&self) -> &'a [Point3] {
+        self.positions
+    }
     /// The field that values the synthetic points.
     pub fn field(&self) -> &'a F {
         self.field
