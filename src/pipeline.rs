@@ -3,6 +3,7 @@
 
 use crate::error::Error;
 use crate::report::{Report, Timings};
+use isoscatter_contour::params::THIN_SHARE;
 use isoscatter_contour::{run, ContourParams, ContourReport, ProgressFn, Sink, Surface};
 use isoscatter_core::{
     Aabb, BinningGrid, Domain, InUnitCube, Normalization, Octree, Params, Point3, ScalarField,
@@ -168,6 +169,7 @@ pub(crate) fn contour_params(
     unit: &[Point3],
 ) -> ContourParams {
     let (lo, hi) = data.value_range();
+    let contour_given = contour.as_ref().map(|_| ());
     let mut cp = contour.unwrap_or_else(|| {
         let mut cp = ContourParams::for_cell_size(grid.cell_size());
         if let Some(h) = params.spacing {
@@ -186,6 +188,9 @@ pub(crate) fn contour_params(
     if cp.trust.is_none() {
         cp.trust = params.trust;
     }
+    if contour_given.is_none() {
+        cp.max_refinement = params.max_refinement;
+    }
     cp
 }
 
@@ -199,23 +204,21 @@ fn data_box(unit: &[Point3]) -> Option<Aabb> {
     Some(b)
 }
 
-/// The share of projected seed samples above which [`resolution_message`] warns.
-pub(crate) const THIN_WARNING: f64 = 0.01;
-
-/// A warning when more than [`THIN_WARNING`] of the projected seed samples lie where the
-/// surface is thinner than the lattice step ([`ContourReport::thin_samples`]): parts of the
-/// surface are then missing.
+/// A warning when more than [`THIN_SHARE`] of the projected seed samples lie where the
+/// surface is thinner than the lattice step the run meshed at, after its refinement
+/// ([`ContourReport::thin_samples`]): parts of the surface are then missing.
 pub(crate) fn resolution_message(c: &ContourReport, norm: &Normalization) -> Option<String> {
-    let projected = c.samples.saturating_sub(c.dropped.total());
-    let share = c.thin_samples as f64 / projected.max(1) as f64;
-    (share > THIN_WARNING).then(|| {
+    let share = c.thin_share();
+    (share > THIN_SHARE).then(|| {
         let h = norm.length_to_world(c.lattice_step);
         format!(
             "{:.1} % of the seed samples lie where the surface is thinner than the lattice \
-             step {h:.3e} (a shell, a gap or a fold): the mesh misses parts of it there; a \
-             smaller --spacing (for example {:.3e}) resolves them",
+             step {h:.3e} (a shell, a gap or a fold; refined {} times): the mesh misses \
+             parts of it there; a smaller spacing (for example {:.3e}) or a larger \
+             max_refinement resolves them",
             100.0 * share,
-            h / 3.0
+            c.refinement,
+            h / 2.0
         )
     })
 }

@@ -73,14 +73,16 @@ fn the_buckyball_mesh_is_closed_oriented_and_embedded() {
         assert!(b.contains(&p.position), "a point outside the data's box");
     }
     // The true field's own mesh over the same lattice: the area of the interpolant's
-    // surface is within 2 % of it (the interpolant's error, not the mesh's: the mesh of an
-    // exact field is within 0.5 %, see the contour crate's tests).
+    // surface is within 0.5 % of it (measured +0.061 %; the mesh of an exact field is within
+    // 0.011 % of the true area at this step, see the contour crate's tests). The cage has
+    // genus 31 (32 rings): Euler characteristic -60.
     let t = truth_meshed(&data, &truth, buckyball::ISOVALUE, &params);
     let ct = check_mesh(&t.mesh(0), Some((&b, 1e-9 * l)));
     assert!(ct.is_watertight(), "{ct:?}");
     let ratio = c.area / ct.area;
     eprintln!("area {} vs the truth's {} ({ratio})", c.area, ct.area);
-    assert!((ratio - 1.0).abs() < 0.02, "{ratio}");
+    assert!((ratio - 1.0).abs() < 0.005, "{ratio}");
+    assert_eq!(c.euler, -60, "{c:?}");
     // The faces lie no farther from the truth than the points do (area-weighted).
     let (ar, pr) = (
         area_rms(&s, &truth, buckyball::ISOVALUE, l),
@@ -98,19 +100,20 @@ fn a_gyroid_cut_by_the_box_has_its_boundary_on_the_box_only() {
     let data = ScatteredData::new(pts, vals).unwrap();
     let b = data.bounds();
     let mut params = Params::default();
-    params.spacing = Some(0.02);
+    params.spacing = Some(0.01);
     let s = meshed(&data, 0.0, &params);
     let m = s.mesh(0);
     let c = check_mesh(&m, Some((&b, 1e-12)));
     eprintln!("gyroid: {c:?}");
     assert!(c.is_watertight(), "{c:?}");
     assert!(c.boundary_edges > 100, "the box cuts the gyroid");
-    assert_eq!(self_intersections(&m, 0.04), 0);
+    assert_eq!(self_intersections(&m, 0.02), 0);
     let t = truth_meshed(&data, &g, 0.0, &params);
     let ct = check_mesh(&t.mesh(0), Some((&b, 1e-12)));
     let ratio = c.area / ct.area;
     eprintln!("area {} vs the truth's {} ({ratio})", c.area, ct.area);
-    assert!((ratio - 1.0).abs() < 0.02, "{ratio}");
+    // Within 0.5 % (measured -0.083 %).
+    assert!((ratio - 1.0).abs() < 0.005, "{ratio}");
 }
 
 #[test]

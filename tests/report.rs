@@ -58,14 +58,14 @@ impl isoscatter::ScalarField for Shell {
 }
 
 #[test]
-fn a_shell_thinner_than_the_lattice_step_is_reported_and_a_finer_step_resolves_it() {
+fn a_shell_thinner_than_the_lattice_step_refines_the_lattice_or_is_warned() {
     let shell = Shell { thick: 0.015 };
     let pts = datasets::uniform_cube(20_000, 8);
     let vals = pts.iter().map(|p| shell.value(p)).collect();
     let data = ScatteredData::new(pts, vals).unwrap();
-    let run = |spacing: Option<f64>| {
+    let run = |max_refinement: u32| {
         let mut params = Params::default();
-        params.spacing = spacing;
+        params.max_refinement = max_refinement;
         let mut s = isoscatter::Surface::new();
         isoscatter::extract_with_field(
             &data,
@@ -77,28 +77,39 @@ fn a_shell_thinner_than_the_lattice_step_is_reported_and_a_finer_step_resolves_i
         )
         .unwrap()
     };
-    // The default step (2/3 of a 1/16 cell, 0.042) is about three times the shell.
-    let coarse = run(None);
+    let warned = |r: &isoscatter::Report| r.messages.iter().any(|m| m.contains("thinner than"));
+    // Without refinement, the default step (2/3 of a 1/16 cell, 0.042) is about three times
+    // the shell: most samples are thin, and the run warns.
+    let coarse = run(0);
     let c = &coarse.contour;
-    eprintln!("coarse: {} of {} samples thin", c.thin_samples, c.samples);
-    assert!(c.lattice_step > 2.0 * shell.thick);
-    assert!(c.thin_samples as f64 > 0.5 * c.samples as f64);
-    assert!(
-        coarse
-            .messages
-            .iter()
-            .any(|m| m.contains("thinner than the lattice")),
-        "{:?}",
-        coarse.messages
+    eprintln!(
+        "coarse: thin {:?} of {}",
+        c.thin_samples, c.projected_samples
     );
-    // A step a third of the shell resolves it: no sample is thin, and no warning.
-    let fine = run(Some(0.005));
+    assert_eq!(c.refinement, 0);
+    assert!(c.lattice_step > 2.0 * shell.thick);
+    assert!(c.thin_share() > 0.5);
+    assert!(warned(&coarse), "{:?}", coarse.messages);
+    // By default the step is halved until the shell is resolved: twice (0.0104 < 0.015).
+    let fine = run(2);
     let f = &fine.contour;
-    eprintln!("fine: {} of {} samples thin", f.thin_samples, f.samples);
-    assert_eq!(f.thin_samples, 0);
-    assert!(!fine
-        .messages
+    eprintln!(
+        "refined: thin {:?} of {}",
+        f.thin_samples, f.projected_samples
+    );
+    assert_eq!(f.refinement, 2);
+    approx::assert_relative_eq!(f.lattice_step, c.lattice_step / 4.0, max_relative = 1e-12);
+    assert!(f.thin_share() <= 0.01);
+    assert!(!warned(&fine), "{:?}", fine.messages);
+    assert!(f.projected > 8 * c.projected);
+    // A surface that is not thin is not refined.
+    let sphere_vals = data
+        .positions()
         .iter()
-        .any(|m| m.contains("thinner than the lattice")));
-    assert!(f.projected > 4 * c.projected);
+        .map(|p| (p - Point3::new(0.5, 0.5, 0.5)).norm())
+        .collect();
+    let sphere = ScatteredData::new(data.positions().to_vec(), sphere_vals).unwrap();
+    let (_, r) = extract(&sphere, &[0.3], &Params::default()).unwrap();
+    assert_eq!(r.contour.refinement, 0);
+    assert_eq!(r.contour.thin_samples[0], 0);
 }

@@ -142,6 +142,11 @@ pub struct ParamArgs {
     /// [default: off; K in (0, 4]].
     #[arg(long, value_name = "K", allow_hyphen_values = true)]
     pub trust: Option<f64>,
+    /// How many times the lattice step may be halved where the surface is thinner than it
+    /// (a shell, a gap or a fold the lattice would miss in part; each time quadruples the
+    /// mesh); 0 keeps --spacing [default: 2, at most 4].
+    #[arg(long, value_name = "R")]
+    pub max_refinement: Option<u32>,
 }
 
 /// `extract`.
@@ -703,6 +708,9 @@ pub fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, CliError> {
     }
     if let Some(k) = a.trust {
         p.trust = Some(k);
+    }
+    if let Some(r) = a.max_refinement {
+        p.max_refinement = r;
     }
     p.validate().map_err(|e| CliError::Usage(format!("{e}")))?;
     Ok(p)

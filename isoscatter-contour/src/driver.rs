@@ -22,8 +22,8 @@
 //! The surface itself is not held unless the sink keeps it.
 
 use crate::error::{ContourError, SinkError};
-use crate::lattice::Lattice;
-use crate::params::ContourParams;
+use crate::lattice::{self, Lattice};
+use crate::params::{ContourParams, THIN_SHARE};
 use crate::report::ContourReport;
 use crate::sampling::OwnedBox;
 use crate::seeds::{seed_stencil, SeedScratch};
@@ -293,6 +293,7 @@ where
             welder.push(out, sink)
         },
         progress,
+        None,
     )?;
     sink.finish().map_err(|e| sink_err(total, e))?;
     finish_report(&mut report, &welder);
@@ -327,13 +328,22 @@ fn sink_err(stencils_done: usize, source: SinkError) -> ContourError {
 /// below which no later block can use a vertex (when the blocks come in layer order).
 pub type EmitFn<'a> = dyn FnMut(&BlockOutput, Option<u32>) -> Result<(), SinkError> + 'a;
 
+/// How the parts of a distributed run agree between [`mesh_range`]'s two passes: every part
+/// calls it once, with its counts (summed over all parts in place: the refinement is decided
+/// from the whole run's) and whether its seeding failed; it returns whether any part failed.
+/// Without it a part decides from its own counts, which for the whole range are the run's.
+pub type AgreeFn<'a> = dyn FnMut(&mut [u64], bool) -> bool + 'a;
+
 /// The two passes for the blocks `blocks` of `source` (a part of its stencils, or all): the
 /// seeds of the stencils within [`StencilSource::neighbour_span`] of the range, then the
-/// blocks' meshes, handed to `emit` in block order. Returns the counts (without the weld's:
-/// see [`finish_report`]). A distributed run calls it per rank, and welds on one rank.
+/// lattice's refinement ([`ContourParams::max_refinement`], agreed by `agree` in a
+/// distributed run), then the blocks' meshes, handed to `emit` in block order. Returns the
+/// counts (without the weld's: see [`finish_report`]). A distributed run calls it per rank,
+/// and welds on one rank.
 ///
 /// # Errors
-/// As [`run`] (the sink's errors are `emit`'s).
+/// As [`run`] (the sink's errors are `emit`'s); [`ContourError::OtherPart`] when `agree`
+/// says another part failed.
 #[allow(clippy::too_many_arguments)]
 pub fn mesh_range<S, F>(
     source: &S,
@@ -344,6 +354,7 @@ pub fn mesh_range<S, F>(
     to_world: &Normalization,
     emit: &mut EmitFn<'_>,
     mut progress: Option<&mut ProgressFn<'_>>,
+    agree: Option<&mut AgreeFn<'_>>,
 ) -> Result<ContourReport, ContourError>
 where
     S: StencilSource + ?Sized,
@@ -360,80 +371,125 @@ where
         return Ok(report);
     };
     let lattice = run_lattice(params, &covered)?;
-    report.lattice_cells = lattice.cells;
-    report.lattice_step = lattice.max_step();
     let blocks = blocks.start.min(total)..blocks.end.min(total);
     let span = source.neighbour_span();
     let stencils = blocks.start.saturating_sub(span)..(blocks.end + span).min(total);
     let n_done = 2 * blocks.len();
-    let mut done;
     let batch = params.batch_size.max(1);
 
     // Pass 1: seeds.
     let t_seed = Instant::now();
-    let pool: Mutex<Vec<(S::Workspace, SeedScratch)>> = Mutex::new(Vec::new());
-    let mut seed_out: Vec<SeedOutput> = (0..batch.min(stencils.len().max(1)))
-        .map(|_| SeedOutput::default())
-        .collect();
+    report.thin_samples = vec![0; params.max_refinement as usize + 1];
     let mut seeds: Vec<(u32, u64)> = Vec::new();
-    let mut at = stencils.start;
-    while at < stencils.end {
-        let n = batch.min(stencils.end - at);
-        let base = at;
-        seed_out[..n].par_iter_mut().enumerate().for_each_init(
-            || Pooled::take(&pool, || (source.workspace(), SeedScratch::default())),
-            |pooled, (slot, out)| {
-                let Some((ws, scratch)) = pooled.item.as_mut() else {
-                    return;
-                };
-                out.clear(isovalues.len());
-                let id = base + slot;
-                let t0 = Instant::now();
-                match source.build(id, ws, isovalues) {
-                    Ok(None) => {
-                        out.report.stencils = 1;
-                        out.report.stencils_skipped = 1;
-                        out.report.build_seconds = t0.elapsed().as_secs_f64();
+    let seeded = (|| -> Result<(), ContourError> {
+        let pool: Mutex<Vec<(S::Workspace, SeedScratch)>> = Mutex::new(Vec::new());
+        let mut seed_out: Vec<SeedOutput> = (0..batch.min(stencils.len().max(1)))
+            .map(|_| SeedOutput::default())
+            .collect();
+        let mut at = stencils.start;
+        while at < stencils.end {
+            let n = batch.min(stencils.end - at);
+            let base = at;
+            seed_out[..n].par_iter_mut().enumerate().for_each_init(
+                || Pooled::take(&pool, || (source.workspace(), SeedScratch::default())),
+                |pooled, (slot, out)| {
+                    let Some((ws, scratch)) = pooled.item.as_mut() else {
+                        return;
+                    };
+                    out.clear(isovalues.len());
+                    let id = base + slot;
+                    let t0 = Instant::now();
+                    match source.build(id, ws, isovalues) {
+                        Ok(None) => {
+                            out.report.stencils = 1;
+                            out.report.stencils_skipped = 1;
+                            out.report.build_seconds = t0.elapsed().as_secs_f64();
+                        }
+                        Ok(Some(view)) => {
+                            let t1 = Instant::now();
+                            seed_stencil(
+                                &view,
+                                field,
+                                isovalues,
+                                params,
+                                &covered,
+                                &lattice,
+                                scratch,
+                                &mut out.seeds,
+                                &mut out.report,
+                            );
+                            out.report.build_seconds = (t1 - t0).as_secs_f64();
+                            out.report.contour_seconds = t1.elapsed().as_secs_f64();
+                        }
+                        Err(e) => out.error = Some(e),
                     }
-                    Ok(Some(view)) => {
-                        let t1 = Instant::now();
-                        seed_stencil(
-                            &view,
-                            field,
-                            isovalues,
-                            params,
-                            &covered,
-                            &lattice,
-                            scratch,
-                            &mut out.seeds,
-                            &mut out.report,
-                        );
-                        out.report.build_seconds = (t1 - t0).as_secs_f64();
-                        out.report.contour_seconds = t1.elapsed().as_secs_f64();
-                    }
-                    Err(e) => out.error = Some(e),
+                },
+            );
+            for (slot, out) in seed_out[..n].iter_mut().enumerate() {
+                if let Some(e) = out.error.take() {
+                    return Err(e.into());
                 }
-            },
-        );
-        for (slot, out) in seed_out[..n].iter_mut().enumerate() {
-            if let Some(e) = out.error.take() {
-                return Err(e.into());
+                let id = base + slot;
+                // Only the range's own stencils count (a neighbour's are another part's).
+                if blocks.contains(&id) {
+                    report.merge_stencil(&out.report);
+                }
+                seeds.extend_from_slice(&out.seeds);
             }
-            let id = base + slot;
-            // Only the range's own stencils count (a neighbour's are another part's).
-            if blocks.contains(&id) {
-                report.merge_stencil(&out.report);
-            }
-            seeds.extend_from_slice(&out.seeds);
+            at += n;
+            let done = (at - stencils.start) * blocks.len() / stencils.len().max(1);
+            tick(&mut progress, done, n_done, 0)?;
         }
-        at += n;
-        done = (at - stencils.start) * blocks.len() / stencils.len().max(1);
-        tick(&mut progress, done, n_done, 0)?;
+        Ok(())
+    })();
+
+    // The refinement, from the whole run's thin samples.
+    let mut counts = report.thin_samples.clone();
+    counts.push(report.projected_samples);
+    if let Some(agree) = agree {
+        let other_failed = agree(&mut counts, seeded.is_err());
+        seeded?;
+        if other_failed {
+            return Err(ContourError::OtherPart);
+        }
+    } else {
+        seeded?;
     }
-    drop(seed_out);
+    let projected = counts.pop().unwrap_or(0);
+    let r = (0..counts.len())
+        .find(|&r| counts[r] as f64 <= THIN_SHARE * projected as f64)
+        .unwrap_or(counts.len().saturating_sub(1)) as u32;
+    let lattice = if r > 0 {
+        lattice
+            .refined(r)
+            .map_err(|_| ContourError::InvalidParameter {
+                name: "max_refinement",
+                value: r as f64,
+                reason: "a refined lattice of at most 1,048,574 cells along each axis",
+            })?
+    } else {
+        lattice
+    };
+    report.refinement = r;
+    report.lattice_cells = lattice.cells;
+    report.lattice_step = lattice.max_step();
     let mut per_iso: Vec<Vec<u64>> = vec![Vec::new(); isovalues.len()];
+    let k = 1u32 << r;
     for (ii, c) in seeds.drain(..) {
-        per_iso[ii as usize].push(c);
+        let s = &mut per_iso[ii as usize];
+        if r == 0 {
+            s.push(c);
+            continue;
+        }
+        // The refined cells of a seed cell: one of them holds its point.
+        let c = lattice::unkey(c);
+        for dz in 0..k {
+            for dy in 0..k {
+                for dx in 0..k {
+                    s.push(lattice::key([c[0] * k + dx, c[1] * k + dy, c[2] * k + dz]));
+                }
+            }
+        }
     }
     drop(seeds);
     for s in &mut per_iso {
@@ -446,7 +502,7 @@ where
     // Pass 2: blocks.
     let t_mesh = Instant::now();
     let trust = params.trust.map(|k| move |p: &Point3| source.trusted(p, k));
-    done = n_done / 2;
+    let mut done = n_done / 2;
     let job = TrackJob {
         field,
         lattice: &lattice,

@@ -39,6 +39,10 @@ pub enum ContourError {
         /// What is expected.
         reason: &'static str,
     },
+    /// Another part of a distributed run failed before the meshing pass (this part stopped
+    /// there; the other part's error says why).
+    #[error("another part of the run failed")]
+    OtherPart,
     /// An isovalue is NaN or infinite.
     #[error("isovalue {index} is not finite ({value})")]
     NonFiniteIsovalue {

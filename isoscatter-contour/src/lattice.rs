@@ -126,6 +126,44 @@ impl Lattice {
         })
     }
 
+    /// The lattice `r` times refined: `2^r` cells for each of this one's along every axis,
+    /// over the same domain. Its node `2^r i` is this one's node `i`, bit for bit (the step
+    /// is halved exactly), so every cell of this lattice is a union of refined cells.
+    ///
+    /// # Errors
+    /// [`LatticeError::TooFine`] when an axis would get more than [`MAX_CELLS_PER_AXIS`].
+    ///
+    /// # Examples
+    /// ```
+    /// use isoscatter_contour::lattice::Lattice;
+    /// use isoscatter_core::{Aabb, Point3};
+    /// let l = Lattice::new(Aabb::new(Point3::origin(), Point3::new(1.0, 0.5, 0.3)), 0.1).unwrap();
+    /// let f = l.refined(2).unwrap();
+    /// assert_eq!(f.cells, [40, 20, 12]);
+    /// assert_eq!(f.node([4, 8, 12]), l.node([1, 2, 3]));
+    /// ```
+    pub fn refined(&self, r: u32) -> Result<Self, LatticeError> {
+        let k = 1usize << r.min(20);
+        let mut cells = self.cells;
+        let mut step = self.step;
+        for a in 0..3 {
+            let n = self.cells[a] * k;
+            if n > MAX_CELLS_PER_AXIS {
+                return Err(LatticeError::TooFine {
+                    axis: a,
+                    cells: n as f64,
+                });
+            }
+            cells[a] = n;
+            step[a] = self.step[a] / k as f64;
+        }
+        Ok(Self {
+            domain: self.domain,
+            cells,
+            step,
+        })
+    }
+
     /// The position of node `i` (the last node of an axis is `D`'s face exactly).
     #[inline]
     pub fn node(&self, i: [u32; 3]) -> Point3 {

@@ -10,6 +10,16 @@ use crate::error::ContourError;
 /// quadruples the points (and the field evaluations).
 pub const DEFAULT_SPACING_PER_CELL: f64 = 2.0 / 3.0;
 
+/// The default of [`ContourParams::max_refinement`]: the lattice step may be halved twice.
+pub const DEFAULT_MAX_REFINEMENT: u32 = 2;
+
+/// The largest [`ContourParams::max_refinement`] accepted (each level quadruples the mesh).
+pub const MAX_REFINEMENT: u32 = 4;
+
+/// The share of the projected seed samples that may be thin at the lattice step before the
+/// step is refined ([`ContourParams::max_refinement`]).
+pub const THIN_SHARE: f64 = 0.01;
+
 /// The default reach of a block's tracking beyond its owned box, as a fraction of the box's
 /// side (about half a binning cell at the paper's stride).
 pub const DEFAULT_REACH: f64 = 0.25;
@@ -71,6 +81,14 @@ pub struct ContourParams {
     ///
     /// [`StencilSource::trusted`]: crate::StencilSource::trusted
     pub trust: Option<f64>,
+    /// How many times the lattice step may be halved where the surface is thinner than it.
+    /// Every projected seed sample checks, for each step `h / 2^r` (`r` up to this), whether
+    /// `F` one step along the normal on both sides lies on the same side of the isovalue (a
+    /// shell, a gap or a fold thinner than the step, which the lattice's sign changes miss
+    /// in part). The run meshes at the coarsest step where at most [`THIN_SHARE`] of the
+    /// samples are thin, or at the finest allowed (and the report counts, and the facade
+    /// warns). Each level quadruples the mesh; 0 keeps `spacing`. Default 2.
+    pub max_refinement: u32,
     /// How far beyond its owned box a block's surface tracking may go, as a fraction of the
     /// box's side (at least one lattice cell): a piece of surface that enters the box from a
     /// neighbour's side is found from the seeds on that side.
@@ -100,6 +118,7 @@ impl ContourParams {
             mesh: false,
             domain: None,
             trust: None,
+            max_refinement: DEFAULT_MAX_REFINEMENT,
             reach: DEFAULT_REACH,
             nonlinear_seeds: false,
             batch_size: 256,
@@ -147,6 +166,9 @@ impl ContourParams {
             if !(k.is_finite() && k > 0.0 && k <= isoscatter_core::trust::MAX_TRUST_FACTOR) {
                 return bad("trust", k, "a factor in (0, 4] (local data spacings)");
             }
+        }
+        if self.max_refinement > MAX_REFINEMENT {
+            return bad("max_refinement", self.max_refinement as f64, "at most 4");
         }
         if self.batch_size == 0 {
             return bad("batch_size", 0.0, "at least 1");

@@ -65,12 +65,18 @@ pub struct ContourReport {
     pub dropped: DropCounts,
     /// Newton steps of the seed projections.
     pub newton_iterations: u64,
-    /// Projected seed samples where the surface is thinner than the lattice step: `F` at one
-    /// step along the normal on both sides lies on the same side of the isovalue (a shell
-    /// or a gap thinner than `h`, or a fold of radius below `h`). The lattice's sign changes
-    /// miss such features in part, so the mesh has holes there; a smaller `spacing`
-    /// resolves them. Two field values per projected sample.
-    pub thin_samples: u64,
+    /// Per refinement level `r` (`0..=max_refinement`), the projected seed samples where the
+    /// surface is thinner than the step `h / 2^r`: `F` one such step along the normal on
+    /// both sides lies on the same side of the isovalue (a shell or a gap thinner than the
+    /// step, or a fold of radius below it). The lattice's sign changes miss such features
+    /// in part. Two field values per sample and level.
+    pub thin_samples: Vec<u64>,
+    /// Projected seed samples (the samples whose projection converged).
+    pub projected_samples: u64,
+    /// How many times the lattice step was halved (see
+    /// [`ContourParams::max_refinement`](crate::ContourParams::max_refinement)); the
+    /// lattice's cells and step below are the refined ones.
+    pub refinement: u32,
     /// Field values checked against the linear interpolation (edge midpoints and centroids
     /// of tetrahedra near the isovalue).
     pub nonlinear_checks: u64,
@@ -124,7 +130,27 @@ pub struct ContourReport {
     pub wall_seconds: f64,
 }
 
+/// `a += b` elementwise, `a` grown to `b`'s length.
+fn add_counts(a: &mut Vec<u64>, b: &[u64]) {
+    if a.len() < b.len() {
+        a.resize(b.len(), 0);
+    }
+    for (x, y) in a.iter_mut().zip(b) {
+        *x += y;
+    }
+}
+
 impl ContourReport {
+    /// The share of projected seed samples thin at the lattice step the run meshed at.
+    pub fn thin_share(&self) -> f64 {
+        let thin = self
+            .thin_samples
+            .get(self.refinement as usize)
+            .copied()
+            .unwrap_or(0);
+        thin as f64 / self.projected_samples.max(1) as f64
+    }
+
     /// The mean number of points per tetrahedrized stencil.
     pub fn mean_stencil_points(&self) -> f64 {
         let built = self.stencils - self.stencils_skipped;
@@ -146,7 +172,8 @@ impl ContourReport {
         self.samples += o.samples;
         self.dropped.merge(&o.dropped);
         self.newton_iterations += o.newton_iterations;
-        self.thin_samples += o.thin_samples;
+        add_counts(&mut self.thin_samples, &o.thin_samples);
+        self.projected_samples += o.projected_samples;
         self.nonlinear_checks += o.nonlinear_checks;
         self.nonlinear_seeds += o.nonlinear_seeds;
         self.build_seconds += o.build_seconds;
@@ -181,23 +208,14 @@ impl ContourReport {
         self.points_per_isovalue = weld.0;
         self.projected = weld.1;
         self.seeds += o.seeds;
+        self.refinement = self.refinement.max(o.refinement);
         self.cells_visited += o.cells_visited;
         self.cells_meshed += o.cells_meshed;
         self.cells_cut += o.cells_cut;
         self.node_evaluations += o.node_evaluations;
         self.vertex_evaluations += o.vertex_evaluations;
         self.faces += o.faces;
-        if self.faces_per_isovalue.len() < o.faces_per_isovalue.len() {
-            self.faces_per_isovalue
-                .resize(o.faces_per_isovalue.len(), 0);
-        }
-        for (a, b) in self
-            .faces_per_isovalue
-            .iter_mut()
-            .zip(&o.faces_per_isovalue)
-        {
-            *a += b;
-        }
+        add_counts(&mut self.faces_per_isovalue, &o.faces_per_isovalue);
         self.track_seconds += o.track_seconds;
     }
 }

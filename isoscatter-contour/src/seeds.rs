@@ -10,9 +10,10 @@
 //! piece of the surface.
 //!
 //! Each projected sample also checks the surface's thickness at the lattice's resolution
-//! (two field values, one step along the normal on each side): where both lie on the same
-//! side of the isovalue the surface is thinner than the step, and the report counts it
-//! ([`ContourReport::thin_samples`]).
+//! and at each refinement of it (two field values per step `h / 2^r`, one step along the
+//! normal on each side): where both lie on the same side of the isovalue the surface is
+//! thinner than the step ([`ContourReport::thin_samples`]); the driver refines the lattice
+//! from these counts ([`ContourParams::max_refinement`]).
 //!
 //! The linear sheet can miss a piece of `F`'s surface near a tetrahedron it does not cross:
 //! where `F` at an edge midpoint or at the centroid lies on the other side of the isovalue
@@ -60,6 +61,8 @@ pub fn seed_stencil<F: ScalarField + ?Sized>(
     rep.tets += view.tets.len() as u64;
     let ob = &owned.aabb;
     let dom = &lattice.domain;
+    rep.thin_samples
+        .resize(params.max_refinement as usize + 1, 0);
     scratch.near.clear();
     for (t, tet) in view.tets.iter().enumerate() {
         let touches = (0..3).all(|a| {
@@ -103,7 +106,12 @@ pub fn seed_stencil<F: ScalarField + ?Sized>(
                 match project(field, iso, &s.position, dom, params) {
                     Ok(p) => {
                         rep.newton_iterations += p.iterations as u64;
-                        rep.thin_samples += thin(field, iso, &p.position, &(p.normal * h)) as u64;
+                        rep.projected_samples += 1;
+                        let mut step = h;
+                        for t in rep.thin_samples.iter_mut() {
+                            *t += thin(field, iso, &p.position, &(p.normal * step)) as u64;
+                            step *= 0.5;
+                        }
                         push(ii, &p.position, seeds);
                     }
                     Err(r) => rep.dropped.add(r),

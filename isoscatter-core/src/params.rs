@@ -97,6 +97,10 @@ pub struct Params {
     /// ([`crate::trust`]); elsewhere (holes in the data, beyond a non-convex boundary) the
     /// interpolant is extrapolation. `k` in `(0, 4]`.
     pub trust: Option<f64>,
+    /// How many times the surface lattice's step may be halved where the surface is thinner
+    /// than it (a shell, a gap or a fold the lattice would miss in part): 0 to 4, default 2.
+    /// See the contouring crate's `ContourParams::max_refinement`.
+    pub max_refinement: u32,
 }
 
 /// Where the surface is emitted.
@@ -148,6 +152,7 @@ impl Params {
             spacing: None,
             domain: Domain::DataBox,
             trust: None,
+            max_refinement: 2,
         }
     }
 
@@ -202,6 +207,9 @@ impl Params {
         }
         if self.stencil_width < 2 {
             return bad("stencil_width", self.stencil_width as f64, "at least 2");
+        }
+        if self.max_refinement > 4 {
+            return bad("max_refinement", self.max_refinement as f64, "at most 4");
         }
         if let Some(k) = self.trust {
             if !(k.is_finite() && k > 0.0 && k <= crate::trust::MAX_TRUST_FACTOR) {

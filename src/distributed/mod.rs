@@ -227,6 +227,20 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     let t = Instant::now();
     let mut root = RootWeld::new(isovalues.len(), cp.mesh, layered_by_id(&stencils));
     let mut encoded = wire::BlockEncoder::new(cp.mesh);
+    // Between the two passes: the whole run's thin-sample counts (the lattice's refinement)
+    // and whether any rank's seeding failed.
+    let mut agree_counts = |counts: &mut [u64], failed: bool| -> bool {
+        let mut mine = counts.to_vec();
+        mine.push(failed as u64);
+        let mut sum = vec![0u64; mine.len()];
+        comm.all_reduce_into(
+            &mine[..],
+            &mut sum[..],
+            mpi::collective::SystemOperation::sum(),
+        );
+        counts.copy_from_slice(&sum[..counts.len()]);
+        sum[counts.len()] > failed as u64
+    };
     let contour = if rank == 0 {
         begin(sink, isovalues, total, &cp).and_then(|()| {
             mesh_range(
@@ -238,6 +252,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
                 &norm,
                 &mut |out: &BlockOutput, forget: Option<u32>| root.push(out, forget, sink),
                 options.progress,
+                Some(&mut agree_counts),
             )
         })
     } else {
@@ -253,6 +268,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
                 Ok(())
             },
             options.progress,
+            Some(&mut agree_counts),
         )
     };
     let contour = contour.map(|mut c| {
@@ -262,7 +278,17 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     if rank == 0 && contour.is_ok() {
         root.end_rank();
     }
-    stats.contour = agree(&comm, "contouring", contour.map_err(|e| pipeline(e.into())))?;
+    stats.contour = match contour {
+        // Stopped because another rank's seeding failed: that rank reports why.
+        Err(ContourError::OtherPart) => {
+            let rank = comm::first_failure(&comm, false).unwrap_or(0);
+            return Err(DistributedError::OtherRank {
+                rank,
+                phase: "contouring",
+            });
+        }
+        c => agree(&comm, "contouring", c.map_err(|e| pipeline(e.into())))?,
+    };
 
     // 5. the gather to rank 0, in rank order
     let cpu2 = cpu::process_cpu_seconds();
@@ -633,6 +659,7 @@ mod tests {
                         &norm,
                         &mut |o: &BlockOutput, f: Option<u32>| root.push(o, f, &mut joined),
                         None,
+                        None,
                     )
                 } else {
                     mesh_range(
@@ -646,6 +673,7 @@ mod tests {
                             enc.block(o, f);
                             Ok(())
                         },
+                        None,
                         None,
                     )
                 }

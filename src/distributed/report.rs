@@ -278,7 +278,9 @@ pub fn encode(s: &RankStats, status: WriteStatus, weld: Option<&WeldCounts>) -> 
         .u(c.cells_visited)
         .u(c.cells_meshed)
         .u(c.cells_cut)
-        .u(c.thin_samples)
+        .list(&c.thin_samples)
+        .u(c.projected_samples)
+        .u(c.refinement as u64)
         .u(c.node_evaluations)
         .u(c.vertex_evaluations)
         .u(c.projected)
@@ -362,7 +364,9 @@ pub fn decode(v: &[u64]) -> Option<(RankStats, WriteStatus, Option<WeldCounts>)>
         cells_visited: r.u()?,
         cells_meshed: r.u()?,
         cells_cut: r.u()?,
-        thin_samples: r.u()?,
+        thin_samples: r.list()?,
+        projected_samples: r.u()?,
+        refinement: u32::try_from(r.u()?).ok()?,
         node_evaluations: r.u()?,
         vertex_evaluations: r.u()?,
         projected: r.u()?,
@@ -446,7 +450,9 @@ mod tests {
                 cells_visited: 17,
                 cells_meshed: 18,
                 cells_cut: 25,
-                thin_samples: 26,
+                thin_samples: vec![26, 3, 0],
+                projected_samples: 27,
+                refinement: 1,
                 node_evaluations: 19,
                 vertex_evaluations: 20,
                 projected: 690,
