@@ -242,8 +242,8 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         sum[counts.len()] > failed as u64
     };
     let contour = if rank == 0 {
-        begin(sink, isovalues, total, &cp).and_then(|()| {
-            mesh_range(
+        match begin(sink, isovalues, total, &cp) {
+            Ok(()) => mesh_range(
                 &stencils,
                 stats.stencils.clone(),
                 &field,
@@ -253,8 +253,22 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
                 &mut |out: &BlockOutput, forget: Option<u32>| root.push(out, forget, sink),
                 options.progress,
                 Some(&mut agree_counts),
-            )
-        })
+            ),
+            Err(e) => {
+                // A parameter or isovalue the other ranks refuse too (before their
+                // agreement); else the sink failed, and the other ranks wait in mesh_range's
+                // agreement: take part, as failed.
+                let refused_everywhere = matches!(
+                    e,
+                    ContourError::InvalidParameter { .. } | ContourError::NonFiniteIsovalue { .. }
+                );
+                if !refused_everywhere {
+                    let mut counts = vec![0; cp.max_refinement as usize + 2];
+                    agree_counts(&mut counts, true);
+                }
+                Err(e)
+            }
+        }
     } else {
         mesh_range(
             &stencils,
