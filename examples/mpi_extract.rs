@@ -18,10 +18,10 @@ use clap::{Parser, Subcommand};
 use isoscatter::core::{datasets, Normalization, Params};
 use isoscatter::distributed::{self, DistributedError, DistributedReport};
 use isoscatter::interp::Kernel;
+use isoscatter::io::read_points;
+use isoscatter::io::Precision;
 use isoscatter::{Options, ScatteredData};
 use isoscatter_cli::cli::{self, DemoArgs, ExtractArgs, InputArgs, ParamArgs};
-use isoscatter_cli::input::read_points;
-use isoscatter_cli::output::Precision;
 use isoscatter_cli::CliError;
 use mpi::traits::*;
 

@@ -51,6 +51,8 @@
 #[cfg(feature = "mpi")]
 pub mod distributed;
 mod error;
+#[cfg(feature = "io")]
+pub mod io;
 mod pipeline;
 pub mod plane;
 mod report;

@@ -12,13 +12,13 @@ use isoscatter::core::{
 
 use crate::error::CliError;
 use crate::info::DataInfo;
-use crate::input::{read_points_from, Format, ReadOptions, Source};
-use crate::output::Precision;
 use crate::paths::{check_outputs, is_special, Output};
 use crate::render::{parse_size, parse_view, render, ColorMode, RenderOptions};
-use crate::surface::SurfaceCloud;
 use crate::{pipeline, progress};
 use isoscatter::interp::Kernel;
+use isoscatter::io::Precision;
+use isoscatter::io::SurfaceCloud;
+use isoscatter::io::{read_points_from, Format, ReadOptions, Source};
 
 /// Isosurfaces from large 3D scattered data (Co, Hamann, Joy et al. 2005): local
 /// tetrahedrizations that cover the domain, point-based contouring of MPU-blended Hardy RBFs.
@@ -596,7 +596,7 @@ fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     let faces = if a.surface.as_os_str() == "-" {
         None
     } else {
-        crate::input::read_ply_faces(&a.surface)?
+        isoscatter::io::read_ply_faces(&a.surface)?
     };
     if cloud.normals.is_none() && faces.is_none() {
         o.warn(&format!("{name}: no nx ny nz: drawn without shading"));
@@ -1091,7 +1091,7 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
 /// # Errors
 /// [`CliError`] naming the path when it cannot be written.
 pub fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), CliError> {
-    let mut f = crate::output::AtomicFile::create(path).map_err(|e| CliError::write(path, e))?;
+    let mut f = isoscatter::io::AtomicFile::create(path).map_err(|e| CliError::write(path, e))?;
     let s = serde_json::to_string_pretty(v).expect("JSON values serialize");
     f.file()
         .write_all(s.as_bytes())
@@ -1155,7 +1155,7 @@ fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     let report = a.output.join("report.json");
     write_json(&report, &outcome.json)?;
     let cloud = SurfaceCloud::read_ply(&mesh, "value")?;
-    let faces = crate::input::read_ply_faces(&mesh)?.unwrap_or_default();
+    let faces = isoscatter::io::read_ply_faces(&mesh)?.unwrap_or_default();
     let png = a.output.join(format!("{stem}.png"));
     crate::render::render_mesh(
         &cloud,

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use isoscatter::core::DataError;
 
-use crate::input::InputError;
+use isoscatter::io::InputError;
 
 /// A failure of a command. [`exit_code`](Self::exit_code) is 2 for usage errors, 1 otherwise.
 #[derive(Debug, thiserror::Error)]

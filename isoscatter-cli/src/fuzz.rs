@@ -1,12 +1,14 @@
 //! The checks the fuzz targets (`isoscatter-cli/fuzz/`) and their regression tests
 //! (`tests/fuzz_regressions.rs`) run on arbitrary bytes: every reader of a format must return
-//! points or an [`InputError`](crate::input::InputError), never panic, and what it returns must
+//! points or an [`InputError`](isoscatter::io::InputError), never panic, and what it returns must
 //! hold together.
 
 use std::path::Path;
 
-use crate::input::{read_bytes, read_ply_columns_from, Format, ReadOptions, Source};
-use crate::plane::input::{is_2d, read_delimited, read_xyz};
+use isoscatter::io::{
+    is_2d, read_bytes, read_delimited_2d, read_ply_columns_from, read_xyz_2d, Format, ReadOptions,
+    Source,
+};
 
 /// Runs every reader of `format` on `data` (3D with the default and with given columns, 2D,
 /// the 2D/3D sniffing, and for PLY the surface reader of `render`), and checks the results.
@@ -39,7 +41,7 @@ pub fn check(format: Format, data: &[u8]) {
         let _ = is_2d(&mut s, format, None);
         // the sniffed prefix is replayed: reading on must be the same as reading afresh
         let again = read_bytes(data, name, format, &ReadOptions::default()).map(|t| t.positions);
-        let after = crate::input::read_points_from(
+        let after = isoscatter::io::read_points_from(
             &mut s,
             &ReadOptions {
                 format: Some(format),
@@ -56,7 +58,7 @@ pub fn check(format: Format, data: &[u8]) {
         Format::Csv | Format::Tsv => {
             let d = if format == Format::Csv { b',' } else { b'\t' };
             if let Ok(mut s) = src() {
-                if let Ok(t) = read_delimited(&mut s, d, None) {
+                if let Ok(t) = read_delimited_2d(&mut s, d, None) {
                     assert_eq!(t.positions.len(), t.values.len());
                     assert!(t.values.iter().all(|v| v.is_finite()));
                 }
@@ -64,7 +66,7 @@ pub fn check(format: Format, data: &[u8]) {
         }
         Format::Xyz => {
             if let Ok(mut s) = src() {
-                if let Ok(t) = read_xyz(&mut s) {
+                if let Ok(t) = read_xyz_2d(&mut s) {
                     assert_eq!(t.positions.len(), t.values.len());
                 }
             }
@@ -78,13 +80,25 @@ pub fn check(format: Format, data: &[u8]) {
                 }
             }
             if let Ok(mut s) = src() {
-                if let Ok(c) = crate::surface::SurfaceCloud::read_ply_from(&mut s, "value") {
+                if let Ok(c) = isoscatter::io::SurfaceCloud::read_ply_from(&mut s, "value") {
                     if let Some(n) = &c.normals {
                         assert_eq!(n.len(), c.len());
                     }
                 }
             }
         }
-        Format::Vtk => {}
+        Format::Vtp => {
+            if let Ok(mut s) = src() {
+                if let Ok(c) = isoscatter::io::SurfaceCloud::read_vtp_from(&mut s, "value") {
+                    if let Some(n) = &c.normals {
+                        assert_eq!(n.len(), c.len());
+                    }
+                    if let Some(r) = &c.radii {
+                        assert_eq!(r.len(), c.len());
+                    }
+                }
+            }
+        }
+        _ => {}
     }
 }

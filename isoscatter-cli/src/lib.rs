@@ -11,12 +11,15 @@
 //! ```
 //!
 //! ## Files
-//! - Input ([`input`]), by extension or `--format`: CSV/TSV with a header (`--columns`),
-//!   whitespace `.xyz`, PLY ascii and binary (`--value NAME`, read with `ply-rs-bw`), legacy
-//!   VTK point data (read by hand: see [`input`]).
-//! - Output ([`output`]): binary little-endian PLY with `x y z nx ny nz radius value`
-//!   (`float`), streamed to a temporary file and renamed when complete; PNG pictures
-//!   ([`render`]).
+//! The readers and writers are the library's ([`isoscatter::io`], feature `io`); this crate
+//! keeps no I/O of its own.
+//! - Input, by extension or `--format`: CSV/TSV with a header (`--columns`, `--value`),
+//!   whitespace `.xyz`, PLY ascii and binary, legacy VTK, VTK XML `.vtp`/`.vtu`, NumPy `.npy`
+//!   (`--value NAME` picks the property, array or field).
+//! - Output, by extension: binary little-endian PLY (`x y z nx ny nz radius value`) or VTK
+//!   XML PolyData `.vtp` (`Normals`, `radius`, `value`, vertex cells or polygons), streamed
+//!   to a temporary file and renamed when complete; other extensions are refused. PNG
+//!   pictures ([`render`]).
 //!
 //! 2D input (`x,y,value` columns in CSV/TSV, three numbers a line in `.xyz`) gives isolines
 //! instead ([`plane`]): `extract IN.csv --iso V -o OUT.csv [--plot MAP.svg] [--plot MAP.png]`.
@@ -48,14 +51,11 @@ pub mod cli;
 pub mod error;
 pub mod fuzz;
 pub mod info;
-pub mod input;
-pub mod output;
 pub mod paths;
 pub mod pipeline;
 pub mod plane;
 pub mod progress;
 pub mod render;
-pub mod surface;
 
 pub use cli::{run, run_with};
 pub use error::CliError;

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::CliError;
-use crate::output::Destination;
+use isoscatter::io::Destination;
 
 /// One output of a command: the option that named it (`-o`, `--mesh`, …) and its path.
 #[derive(Clone, Debug)]
@@ -67,7 +67,7 @@ fn folder_of(p: &Path) -> PathBuf {
 /// Whether a file can be created in `dir`: by creating (and removing) a temporary file there,
 /// as the outputs will (registered, so that a signal does not leave it behind).
 fn probe_writable(dir: &Path) -> std::io::Result<()> {
-    crate::output::AtomicFile::create(&dir.join("isoscatter-probe")).map(drop)
+    isoscatter::io::AtomicFile::create(&dir.join("isoscatter-probe")).map(drop)
 }
 
 fn display(p: &Path) -> String {

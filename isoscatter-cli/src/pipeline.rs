@@ -8,8 +8,8 @@ use isoscatter::core::{Params, ScatteredData};
 use isoscatter::{Options, Progress, Report};
 
 use crate::error::CliError;
-use crate::output::{PlySink, Precision};
 use crate::progress;
+use isoscatter::io::{FileSink, Precision};
 
 /// One extraction: the data, the isovalues and where each surface goes.
 #[derive(Debug)]
@@ -65,14 +65,14 @@ pub struct Outcome {
 
 /// The PLY sink of `job`: its output paths, the header comments (data name, point count,
 /// precision) and the property type ([`Job::precision`]).
-pub fn sink(job: &Job<'_>) -> PlySink {
+pub fn sink(job: &Job<'_>) -> FileSink {
     let precision = job.precision();
     let comments = vec![
         format!("data {}", job.name),
         format!("points {}", job.data.len()),
         format!("precision {}", precision.name()),
     ];
-    PlySink::new(job.outputs.clone(), job.meshes.clone(), comments).with_precision(precision)
+    FileSink::new(job.outputs.clone(), job.meshes.clone(), comments).with_precision(precision)
 }
 
 /// Runs the pipeline, streaming each isovalue's points into its PLY file.

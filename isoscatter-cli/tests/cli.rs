@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use isoscatter::core::datasets;
-use isoscatter_cli::output::{PlyPointWriter, SurfacePoint};
+use isoscatter::io::{PlyPointWriter, Vertex};
 use isoscatter_cli::run_with;
 
 fn dir(name: &str) -> PathBuf {
@@ -122,7 +122,7 @@ fn render_command_writes_a_png() {
         let s = (1.0 - z * z).sqrt();
         let t = 2.39996 * i as f64;
         let n = [s * t.cos(), s * t.sin(), z];
-        w.push(&SurfacePoint {
+        w.push(&Vertex {
             position: n,
             normal: n,
             radius: 0.04,
@@ -233,7 +233,7 @@ fn extract_several_isovalues_with_mesh_and_report() {
     for (k, iso) in ["0.4", "0.6"].iter().enumerate() {
         let p = d.join(format!("surf-iso{iso}.ply"));
         let m = d.join(format!("mesh-iso{iso}.ply"));
-        let s = isoscatter_cli::surface::SurfaceCloud::read_ply(&p, "value").unwrap();
+        let s = isoscatter::io::SurfaceCloud::read_ply(&p, "value").unwrap();
         assert!(s.len() > 100, "{iso}: {} points", s.len());
         let npts = s.len();
         assert_eq!(r["outputs"][k]["points"], s.len() as u64);
@@ -253,7 +253,7 @@ fn extract_several_isovalues_with_mesh_and_report() {
             .collect();
         let mean = vals.iter().sum::<f64>() / vals.len() as f64;
         assert!((mean - want).abs() < 0.1, "{iso}: mean true value {mean}");
-        let c = isoscatter_cli::input::read_ply_columns(&m, &["x"]).unwrap();
+        let c = isoscatter::io::read_ply_columns(&m, &["x"]).unwrap();
         let tris = r["outputs"][k]["triangles"].as_u64().unwrap();
         assert!(tris > 0);
         // An indexed mesh: its vertices are the points, each once (a closed surface has
@@ -282,7 +282,7 @@ fn kernel_flag_reaches_the_interpolant_and_the_report() {
         assert_eq!(code, 0, "{err}");
         let r: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
-        let s = isoscatter_cli::surface::SurfaceCloud::read_ply(&out, "value").unwrap();
+        let s = isoscatter::io::SurfaceCloud::read_ply(&out, "value").unwrap();
         (r["kernel"].as_str().unwrap().to_string(), s.len())
     };
     let (portable, n_portable) = run("portable");
@@ -322,7 +322,7 @@ fn outputs_far_from_the_origin_are_written_in_double() {
         assert_eq!(code, 0, "{err}");
         let bytes = std::fs::read(&out).unwrap();
         let header = String::from_utf8_lossy(&bytes[..400]).into_owned();
-        let cloud = isoscatter_cli::surface::SurfaceCloud::read_ply(&out, "value").unwrap();
+        let cloud = isoscatter::io::SurfaceCloud::read_ply(&out, "value").unwrap();
         (header, cloud)
     };
     let (header, auto) = run("auto");
@@ -390,7 +390,7 @@ fn isovalue_outside_the_range_warns_and_writes_an_empty_surface() {
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("warning") && err.contains("outside"), "{err}");
     assert!(stdout.contains("0 points"), "{stdout}");
-    let c = isoscatter_cli::input::read_ply_columns(&out, &["x"]).unwrap();
+    let c = isoscatter::io::read_ply_columns(&out, &["x"]).unwrap();
     assert_eq!(c.count, 0);
 }
 
@@ -420,6 +420,6 @@ fn demo_through_the_binary() {
     assert_eq!(r["data_points"], 20_000);
     let pts = r["outputs"][0]["points"].as_u64().unwrap();
     assert!(pts > 1000, "{pts}");
-    let s = isoscatter_cli::surface::SurfaceCloud::read_ply(&d.join("bucky.ply"), "value").unwrap();
+    let s = isoscatter::io::SurfaceCloud::read_ply(&d.join("bucky.ply"), "value").unwrap();
     assert_eq!(s.len() as u64, pts);
 }

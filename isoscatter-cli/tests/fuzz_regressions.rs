@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use isoscatter_cli::input::Format;
+use isoscatter::io::Format;
 
 fn format_of(target: &str) -> Format {
     match target {
@@ -59,7 +59,7 @@ fn fuzz_regressions_read_without_panic() {
 /// from inputs that reach the readers' depths).
 #[test]
 fn fuzz_seeds_are_valid_files() {
-    use isoscatter_cli::input::{read_bytes, ReadOptions};
+    use isoscatter::io::{read_bytes, ReadOptions};
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds");
     for (target, files) in [
         ("read_csv", &["3d.csv", "bom.csv"][..]),
@@ -89,7 +89,7 @@ fn fuzz_seeds_are_valid_files() {
 /// Now the chosen array's own length is.
 #[test]
 fn crash_dcd2013b_vtk_point_data_sections_disagree() {
-    use isoscatter_cli::input::{read_bytes, ReadOptions};
+    use isoscatter::io::{read_bytes, ReadOptions};
     let text = "# vtk DataFile Version 2.1\nt\nASCII\nDATASET POLYDATA\nPOINTS 6 float\n\
                 0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 1 1\n0 0.2 0.7\n\
                 POINT_DATA 5\nSCALARS a double\nLOOKUP_TABLE default\n0 1 2 3 4\n\

@@ -442,7 +442,7 @@ fn huge_render_size_is_a_usage_error() {
 fn unbounded_lines_are_an_error() {
     let d = dir("lines");
     // a file without line breaks, longer than the limit
-    let long = vec![b'7'; isoscatter_cli::input::MAX_LINE + 100];
+    let long = vec![b'7'; isoscatter::io::MAX_LINE + 100];
     for ext in ["csv", "xyz", "ply", "vtk"] {
         let name = format!("long.{ext}");
         std::fs::write(d.join(&name), &long).unwrap();

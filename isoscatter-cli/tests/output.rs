@@ -3,10 +3,10 @@
 
 use std::path::PathBuf;
 
-use isoscatter_cli::input::read_ply_columns;
-use isoscatter_cli::output::{PlyPointWriter, Precision, SurfacePoint, PLY_PROPERTIES};
+use isoscatter::io::read_ply_columns;
+use isoscatter::io::SurfaceCloud;
+use isoscatter::io::{PlyPointWriter, Precision, Vertex, PLY_PROPERTIES};
 use isoscatter_cli::render::{render, ColorMode, RenderOptions};
-use isoscatter_cli::surface::SurfaceCloud;
 
 fn dir() -> PathBuf {
     let d = std::env::temp_dir().join(format!("isoscatter-output-{}", std::process::id()));
@@ -15,7 +15,7 @@ fn dir() -> PathBuf {
 }
 
 /// `n` points on the sphere of radius `r` (Fibonacci lattice), outward normals.
-fn sphere(n: usize, r: f64) -> Vec<SurfacePoint> {
+fn sphere(n: usize, r: f64) -> Vec<Vertex> {
     let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
     let spacing = r * (4.0 * std::f64::consts::PI / n as f64).sqrt();
     (0..n)
@@ -24,7 +24,7 @@ fn sphere(n: usize, r: f64) -> Vec<SurfacePoint> {
             let s = (1.0 - z * z).sqrt();
             let t = golden * i as f64;
             let nrm = [s * t.cos(), s * t.sin(), z];
-            SurfacePoint {
+            Vertex {
                 position: nrm.map(|c| r * c),
                 normal: nrm,
                 radius: 0.75 * spacing,
@@ -36,7 +36,7 @@ fn sphere(n: usize, r: f64) -> Vec<SurfacePoint> {
 
 #[test]
 fn double_precision_round_trips_exactly_and_float_does_not_far_from_the_origin() {
-    let pts: Vec<SurfacePoint> = sphere(500, 2.0)
+    let pts: Vec<Vertex> = sphere(500, 2.0)
         .into_iter()
         .map(|mut p| {
             p.position = p.position.map(|c| c + 6.4e6); // a UTM-like offset
@@ -138,7 +138,7 @@ fn empty_and_abandoned_writers() {
     assert_eq!(c.count, 0);
     let half = dir().join("half.ply");
     let mut w = PlyPointWriter::create(&half, &[]).unwrap();
-    w.push(&SurfacePoint::default()).unwrap();
+    w.push(&Vertex::default()).unwrap();
     drop(w);
     assert!(!half.exists());
     let leftovers = std::fs::read_dir(dir())

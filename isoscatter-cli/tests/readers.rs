@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use isoscatter_cli::input::{read_points, Format, InputError, Location, ReadOptions};
+use isoscatter::io::{read_points, Format, InputError, Location, ReadOptions};
 
 fn dir() -> PathBuf {
     let d = std::env::temp_dir().join(format!("isoscatter-readers-{}", std::process::id()));
@@ -17,7 +17,7 @@ fn write(name: &str, bytes: &[u8]) -> PathBuf {
     p
 }
 
-fn read(p: &Path) -> Result<isoscatter_cli::input::PointTable, InputError> {
+fn read(p: &Path) -> Result<isoscatter::io::PointTable, InputError> {
     read_points(p, &ReadOptions::default())
 }
 

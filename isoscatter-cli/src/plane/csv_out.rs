@@ -14,7 +14,7 @@ use std::path::Path;
 
 use isoscatter::plane::Isolines;
 
-use crate::output::AtomicFile;
+use isoscatter::io::AtomicFile;
 
 /// Writes `lines` to `path` as CSV (to a temporary name, renamed when complete); returns the
 /// number of rows.

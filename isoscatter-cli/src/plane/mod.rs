@@ -1,6 +1,6 @@
 //! 2D data: `x,y,value` files to isolines (CSV) and contour maps (SVG, PNG).
 //!
-//! `extract` routes here when the input is 2D ([`input::is_2d`]: a CSV/TSV header with `x`
+//! `extract` routes here when the input is 2D ([`isoscatter::io::is_2d`]: a CSV/TSV header with `x`
 //! and `y` and no `z`, an `.xyz` file of three numbers a line, or `--columns X,Y,VALUE`).
 //! The output `-o OUT.csv` holds the isolines ([`csv_out`]); `-o OUT.svg` or `-o OUT.png`
 //! writes that picture and the CSV beside it (`OUT.csv`); `--plot FILE` (repeatable) adds
@@ -8,7 +8,6 @@
 //! writes the data, the isolines, both pictures and the report.
 
 pub mod csv_out;
-pub mod input;
 pub mod plot;
 
 use std::path::{Path, PathBuf};
@@ -20,8 +19,8 @@ use isoscatter::plane::{
 
 use crate::cli::{DemoArgs, ExtractArgs, InputArgs, Out};
 use crate::error::CliError;
-use crate::input::{Format, Source};
 use crate::paths::{check_outputs, Output};
+use isoscatter::io::{Format, Source};
 
 /// Whether the input of `a`, opened as `src`, is 2D (see the module docs).
 ///
@@ -33,7 +32,7 @@ pub fn wants_2d(a: &InputArgs, src: &mut Source<'_>) -> Result<bool, CliError> {
     let Ok(format) = Format::of(src, explicit) else {
         return Ok(false); // the 3D reader reports the unknown format
     };
-    Ok(input::is_2d(src, format, columns)?)
+    Ok(isoscatter::io::is_2d(src, format, columns)?)
 }
 
 /// Reads and validates 2D data.
@@ -50,9 +49,9 @@ fn load2(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<Scatter
         None => None,
     };
     let table = match format {
-        Some(Format::Csv) => input::read_delimited(src, b',', columns.as_ref())?,
-        Some(Format::Tsv) => input::read_delimited(src, b'\t', columns.as_ref())?,
-        Some(Format::Xyz) => input::read_xyz(src)?,
+        Some(Format::Csv) => isoscatter::io::read_delimited_2d(src, b',', columns.as_ref())?,
+        Some(Format::Tsv) => isoscatter::io::read_delimited_2d(src, b'\t', columns.as_ref())?,
+        Some(Format::Xyz) => isoscatter::io::read_xyz_2d(src)?,
         _ => {
             return Err(CliError::Usage(format!(
                 "{}: 2D data is read from CSV, TSV or XYZ files",

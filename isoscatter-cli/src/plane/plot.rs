@@ -6,9 +6,9 @@ use std::path::Path;
 
 use isoscatter::plane::{Aabb2, Isolines, Point2};
 
-use crate::output::AtomicFile;
 use crate::render::viridis;
 use crate::render::Image;
+use isoscatter::io::AtomicFile;
 
 /// What to draw.
 #[derive(Clone, Copy, Debug)]

@@ -3,7 +3,7 @@
 //! shading), lit and outlined as the splats are.
 
 use super::{add, cross, dot, normalize, viridis, Camera, ColorMode, Image, RenderOptions, V3};
-use crate::surface::SurfaceCloud;
+use isoscatter::io::SurfaceCloud;
 
 /// Renders `cloud` (its positions, normals and values) as the mesh `faces`.
 pub fn render_mesh(cloud: &SurfaceCloud, faces: &[[u32; 3]], opts: &RenderOptions) -> Image {

@@ -14,7 +14,7 @@ mod mesh;
 pub use image::Image;
 pub use mesh::render_mesh;
 
-use crate::surface::SurfaceCloud;
+use isoscatter::io::SurfaceCloud;
 
 /// How points are coloured.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

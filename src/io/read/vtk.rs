@@ -11,7 +11,7 @@
 
 use std::path::Path;
 
-use isoscatter::core::Point3;
+use isoscatter_core::Point3;
 
 use std::io::BufRead;
 

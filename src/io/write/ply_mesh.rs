@@ -8,8 +8,9 @@
 use std::io::{self, Seek, SeekFrom, Write};
 use std::path::Path;
 
-use super::ply::PLY_PROPERTIES;
-use super::{AtomicFile, Precision, SurfacePoint};
+use super::ply_points::{header_start, PLY_PROPERTIES};
+use super::spool::Spool;
+use super::{AtomicFile, Precision, Vertex};
 
 const COUNT_WIDTH: usize = 12;
 const BUFFER: usize = 1 << 20;
@@ -18,11 +19,11 @@ const BUFFER: usize = 1 << 20;
 ///
 /// # Examples
 /// ```
-/// use isoscatter_cli::output::{PlyMeshWriter, SurfacePoint};
+/// use isoscatter::io::{PlyMeshWriter, Vertex};
 /// let path = std::env::temp_dir().join("isoscatter-doc-mesh.ply");
 /// let mut w = PlyMeshWriter::create(&path, &[])?;
 /// for x in [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
-///     w.push_vertex(&SurfacePoint { position: x, normal: [0.0, 0.0, 1.0], radius: 0.1, value: 0.5 })?;
+///     w.push_vertex(&Vertex { position: x, normal: [0.0, 0.0, 1.0], radius: 0.1, value: 0.5 })?;
 /// }
 /// w.push_face([0, 1, 2])?;
 /// assert_eq!(w.finish()?, (3, 1));
@@ -32,7 +33,7 @@ const BUFFER: usize = 1 << 20;
 #[derive(Debug)]
 pub struct PlyMeshWriter {
     file: AtomicFile,
-    faces: SideFile,
+    faces: Spool,
     buf: Vec<u8>,
     face_buf: Vec<u8>,
     vertices: u64,
@@ -57,8 +58,8 @@ impl PlyMeshWriter {
     /// When the files cannot be created or written.
     pub fn create_with(path: &Path, comments: &[String], precision: Precision) -> io::Result<Self> {
         let mut file = AtomicFile::create(path)?;
-        let faces = SideFile::create(file.tmp_path())?;
-        let mut h = super::ply::header_start(comments);
+        let faces = Spool::beside(file.tmp_path(), "faces")?;
+        let mut h = header_start(comments);
         h.push_str("element vertex ");
         let vertex_count_at = h.len() as u64;
         h.push_str(&"0".repeat(COUNT_WIDTH));
@@ -88,7 +89,7 @@ impl PlyMeshWriter {
     ///
     /// # Errors
     /// When writing fails.
-    pub fn push_vertex(&mut self, p: &SurfacePoint) -> io::Result<()> {
+    pub fn push_vertex(&mut self, p: &Vertex) -> io::Result<()> {
         for v in p
             .position
             .iter()
@@ -118,7 +119,7 @@ impl PlyMeshWriter {
         }
         self.triangles += 1;
         if self.face_buf.len() >= BUFFER {
-            self.faces.file.write_all(&self.face_buf)?;
+            self.faces.write_all(&self.face_buf)?;
             self.face_buf.clear();
         }
         Ok(())
@@ -137,12 +138,9 @@ impl PlyMeshWriter {
     pub fn finish(mut self) -> io::Result<(u64, u64)> {
         let f = self.file.file();
         f.write_all(&self.buf)?;
-        let side = &mut self.faces.file;
-        side.write_all(&self.face_buf)?;
-        side.flush()?;
-        side.seek(SeekFrom::Start(0))?;
+        self.faces.write_all(&self.face_buf)?;
         let f = self.file.file();
-        io::copy(&mut self.faces.file, f)?;
+        self.faces.copy_into(f)?;
         f.seek(SeekFrom::Start(self.vertex_count_at))?;
         f.write_all(format!("{:0w$}", self.vertices, w = COUNT_WIDTH).as_bytes())?;
         f.seek(SeekFrom::Start(self.face_count_at))?;
@@ -150,36 +148,5 @@ impl PlyMeshWriter {
         f.seek(SeekFrom::End(0))?;
         self.file.commit()?;
         Ok((self.vertices, self.triangles))
-    }
-}
-
-/// The faces' temporary file (`<temporary name>.faces`), read back at the end and removed
-/// whatever happens.
-#[derive(Debug)]
-struct SideFile {
-    file: std::fs::File,
-    path: std::path::PathBuf,
-}
-
-impl SideFile {
-    fn create(beside: &Path) -> io::Result<Self> {
-        let mut p = beside.as_os_str().to_owned();
-        p.push(".faces");
-        let path = std::path::PathBuf::from(p);
-        let file = std::fs::OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(true)
-            .open(&path)?;
-        super::atomic::register_temporary(&path);
-        Ok(Self { file, path })
-    }
-}
-
-impl Drop for SideFile {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.path);
-        super::atomic::unregister_temporary(&self.path);
     }
 }

@@ -6,7 +6,7 @@ use std::path::Path;
 use ply_rs_bw::parser::{Parser, Reader};
 use ply_rs_bw::ply::{Encoding, Property, PropertyAccess, PropertyAccessResult, PropertyType};
 
-use isoscatter::core::Point3;
+use isoscatter_core::Point3;
 
 use super::{check_finite, fix_line_error, InputError, Location, PointTable, Source};
 

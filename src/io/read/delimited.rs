@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use isoscatter::core::Point3;
+use isoscatter_core::Point3;
 
 use super::{fix_line_error, parse_finite, InputError, Location, PointTable, Source};
 
@@ -81,6 +81,30 @@ pub(super) fn read(
         table.values.push(v[3]);
     }
     Ok(table)
+}
+
+/// The columns a 3D delimited file is read by: `columns` if given, else `x,y,z` and `value`
+/// (or the column named by `--value`).
+///
+/// # Errors
+/// [`InputError::Unsupported`] when both are given and `value` is not `columns`' fourth.
+pub(super) fn columns_3d(
+    path: &Path,
+    columns: Option<&[String; 4]>,
+    value: Option<&str>,
+) -> Result<Option<[String; 4]>, InputError> {
+    match (columns, value) {
+        (Some(c), Some(v)) if !c[3].eq_ignore_ascii_case(v) => Err(InputError::unsupported(
+            path,
+            format!(
+                "--value {v} and --columns {} name different value columns: give one",
+                c.join(",")
+            ),
+        )),
+        (Some(c), _) => Ok(Some(c.clone())),
+        (None, Some(v)) => Ok(Some(["x", "y", "z", v].map(String::from))),
+        (None, None) => Ok(None),
+    }
 }
 
 /// A hint when a header of one field holds another separator (`;`, a tab, a comma).

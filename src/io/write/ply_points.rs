@@ -8,52 +8,7 @@
 use std::io::{self, Seek, SeekFrom, Write};
 use std::path::Path;
 
-use super::AtomicFile;
-
-/// The scalar type of the properties written: `float` (4 bytes, the default, what most
-/// viewers expect) or `double` (8 bytes: for coordinates far from the origin relative to the
-/// data's extent, where `float` would move the points by more than the projection tolerance).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Precision {
-    /// `float`: 24-bit significand.
-    #[default]
-    Float,
-    /// `double`: 53-bit significand.
-    Double,
-}
-
-impl Precision {
-    /// The PLY type name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Precision::Float => "float",
-            Precision::Double => "double",
-        }
-    }
-
-    /// Appends `v` in this precision, little-endian.
-    #[inline]
-    pub(crate) fn put(self, buf: &mut Vec<u8>, v: f64) {
-        match self {
-            Precision::Float => buf.extend_from_slice(&(v as f32).to_le_bytes()),
-            Precision::Double => buf.extend_from_slice(&v.to_le_bytes()),
-        }
-    }
-
-    /// The precision a surface of data inside `[min, max]` needs: `Double` when rounding its
-    /// coordinates to `float` (relative error 2⁻²⁴ of the largest coordinate magnitude) could
-    /// exceed a tenth of `tolerance`, the projection tolerance in the data's units; `Float`
-    /// otherwise (and for non-finite input).
-    pub fn for_bounds(min: [f64; 3], max: [f64; 3], tolerance: f64) -> Precision {
-        let magnitude = min.iter().chain(&max).fold(0.0f64, |m, v| m.max(v.abs()));
-        if magnitude.is_finite() && tolerance > 0.0 && magnitude * 2f64.powi(-24) > 0.1 * tolerance
-        {
-            Precision::Double
-        } else {
-            Precision::Float
-        }
-    }
-}
+use super::{AtomicFile, Precision, Vertex};
 
 /// The vertex properties written, in order, each a little-endian `float` (or `double`,
 /// [`Precision`]).
@@ -64,27 +19,14 @@ const COUNT_WIDTH: usize = 12;
 /// Bytes buffered before a write to the file.
 const BUFFER: usize = 1 << 20;
 
-/// One point of a point-based surface, in the caller's coordinates.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct SurfacePoint {
-    /// Position.
-    pub position: [f64; 3],
-    /// Unit normal (toward increasing value).
-    pub normal: [f64; 3],
-    /// Splat radius (same units as the position).
-    pub radius: f64,
-    /// The isovalue the point lies on.
-    pub value: f64,
-}
-
-/// Writes [`SurfacePoint`]s to a binary little-endian PLY file as they come.
+/// Writes [`Vertex`]s to a binary little-endian PLY file as they come.
 ///
 /// # Examples
 /// ```
-/// use isoscatter_cli::output::{PlyPointWriter, SurfacePoint};
+/// use isoscatter::io::{PlyPointWriter, Vertex};
 /// let path = std::env::temp_dir().join("isoscatter-doc-writer.ply");
 /// let mut w = PlyPointWriter::create(&path, &["isovalue 0.5".to_string()])?;
-/// w.push(&SurfacePoint { position: [1.0, 2.0, 3.0], normal: [0.0, 0.0, 1.0], radius: 0.1, value: 0.5 })?;
+/// w.push(&Vertex { position: [1.0, 2.0, 3.0], normal: [0.0, 0.0, 1.0], radius: 0.1, value: 0.5 })?;
 /// assert_eq!(w.finish()?, 1);
 /// # std::fs::remove_file(&path)?;
 /// # Ok::<(), std::io::Error>(())
@@ -141,7 +83,7 @@ impl PlyPointWriter {
     ///
     /// # Errors
     /// When writing fails.
-    pub fn push(&mut self, p: &SurfacePoint) -> io::Result<()> {
+    pub fn push(&mut self, p: &Vertex) -> io::Result<()> {
         let vals = [
             p.position[0],
             p.position[1],

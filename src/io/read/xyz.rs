@@ -2,7 +2,7 @@
 
 use std::io::BufRead;
 
-use isoscatter::core::Point3;
+use isoscatter_core::Point3;
 
 use super::{fix_line_error, parse_finite, InputError, Location, PointTable, Source};
 

@@ -3,9 +3,11 @@
 
 use std::io::BufRead;
 
-use isoscatter::plane::Point2;
+use isoscatter_core::plane::Point2;
 
-use crate::input::{fix_line_error, parse_finite, Format, InputError, Location, Source};
+use super::{
+    field_hint, fix_line_error, parse_finite, separator_hint, Format, InputError, Location, Source,
+};
 
 /// Points and values of a 2D file, before validation.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -41,7 +43,7 @@ pub fn is_2d(
                 .first_data_line()?
                 .is_some_and(|l| l.split_whitespace().count() == 3));
         }
-        Format::Ply | Format::Vtk => return Ok(false),
+        _ => return Ok(false),
     };
     let Some(header) = src.first_data_line()? else {
         return Ok(false);
@@ -59,7 +61,7 @@ pub fn is_2d(
 ///
 /// # Errors
 /// [`InputError`] naming the line and field where the file broke.
-pub fn read_delimited(
+pub fn read_delimited_2d(
     src: &mut Source<'_>,
     delimiter: u8,
     columns: Option<&[String; 3]>,
@@ -116,7 +118,7 @@ pub fn read_delimited(
                     "no column `{name}` in the header (columns: {}); choose them with \
                      --columns X,Y,VALUE{}",
                     have.join(", "),
-                    crate::input::separator_hint(&have, delimiter)
+                    separator_hint(&have, delimiter)
                 ),
             )
         })?;
@@ -154,7 +156,7 @@ pub fn read_delimited(
 ///
 /// # Errors
 /// [`InputError`] naming the line and field where the file broke.
-pub fn read_xyz(src: &mut Source<'_>) -> Result<PointTable2, InputError> {
+pub fn read_xyz_2d(src: &mut Source<'_>) -> Result<PointTable2, InputError> {
     let path = &src.name().to_path_buf();
     if src.is_empty()? {
         return Err(InputError::unsupported(path, "the file is empty"));
@@ -195,7 +197,7 @@ pub fn read_xyz(src: &mut Source<'_>) -> Result<PointTable2, InputError> {
                 format!(
                     "{} fields where 3 (x y value) are expected{}",
                     f.len(),
-                    crate::input::field_hint(s)
+                    field_hint(s)
                 ),
             ));
         }
