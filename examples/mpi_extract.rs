@@ -21,6 +21,7 @@ use isoscatter::interp::Kernel;
 use isoscatter::io::read_points;
 use isoscatter::io::Precision;
 use isoscatter::{Options, ScatteredData};
+use isoscatter_cli::choices::DataSet;
 use isoscatter_cli::cli::{self, DemoArgs, ExtractArgs, InputArgs, ParamArgs};
 use isoscatter_cli::CliError;
 use mpi::traits::*;
@@ -151,19 +152,21 @@ fn job(cmd: Command) -> Result<Job, Failure> {
                 params,
                 report: a.report,
                 threads: a.threads,
-                kernel: a.kernel,
+                kernel: a.kernel.into(),
                 precision: a.precision.fixed(),
             })
         }
         Command::Demo(a) => {
-            let (name, stem, iso) = match a.data.to_ascii_lowercase().as_str() {
-                "buckyball" | "bucky" => ("buckyball", "bucky", datasets::buckyball::ISOVALUE),
-                "silicium" | "silicon" => ("silicium", "silicium", datasets::silicium::ISOVALUE),
-                "head" => ("head", "head", datasets::head::ISOVALUE),
-                other => {
-                    return Err(Failure::Usage(format!(
-                        "--data {other}: expected buckyball, silicium or head"
-                    )))
+            let (name, stem, iso) = match a.data {
+                DataSet::Buckyball => ("buckyball", "bucky", datasets::buckyball::ISOVALUE),
+                DataSet::Silicium => ("silicium", "silicium", datasets::silicium::ISOVALUE),
+                DataSet::Head => ("head", "head", datasets::head::ISOVALUE),
+                DataSet::Franke => {
+                    return Err(Failure::Usage(
+                        "--data franke: 2D data are not distributed; expected buckyball, \
+                         silicium or head"
+                            .into(),
+                    ))
                 }
             };
             std::fs::create_dir_all(&a.output)
@@ -340,7 +343,7 @@ fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), Failure> {
 /// Reads the input as `isoscatter extract` does (same options, same readers).
 fn load(a: &InputArgs) -> Result<ScatteredData, Failure> {
     let opts = cli::read_options(a)?;
-    let policy = cli::duplicate_policy(&a.duplicates)?;
+    let policy = isoscatter::DuplicatePolicy::from(a.duplicates);
     let table = read_points(&a.input, &opts).map_err(|e| Failure::Other(e.to_string()))?;
     ScatteredData::with_policy(table.positions, table.values, policy)
         .map_err(|e| Failure::Other(format!("{}: {e}", a.input.display())))

@@ -3,6 +3,7 @@
 
 use crate::error::Error;
 use crate::report::{Report, Timings};
+use crate::stage::Stage;
 use isoscatter_contour::{run, ContourParams, ProgressFn, Sink, Surface};
 use isoscatter_core::{
     Aabb, BinningGrid, Domain, InUnitCube, Normalization, Octree, Params, Point3, ScalarField,
@@ -13,6 +14,33 @@ use isoscatter_mesh::stencil::Stencils;
 use std::time::Instant;
 
 /// Options of a run beyond the method's [`Params`].
+///
+/// # Examples
+/// Progress with cancellation, the stage in progress, the mesh, and the portable kernel.
+/// ```
+/// use std::ops::ControlFlow;
+/// use isoscatter::{core::datasets, interp::Kernel, Error, Options, Params, Point3, Progress,
+///                  ScatteredData, Stage, Surface};
+/// let pts = datasets::uniform_cube(3000, 8);
+/// let vals = pts.iter().map(|p| (p - Point3::new(0.5, 0.5, 0.5)).norm()).collect();
+/// let data = ScatteredData::new(pts, vals)?;
+///
+/// let mut stages = Vec::new();
+/// let mut on_stage = |s: Stage| stages.push(s);
+/// // give up once half of the stencils are done
+/// let mut on_progress = |p: &Progress| {
+///     if 2 * p.stencils_done >= p.stencils_total { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+/// };
+/// let mut opts = Options::default();
+/// opts.mesh = true;
+/// opts.stage = Some(&mut on_stage);
+/// opts.progress = Some(&mut on_progress);
+/// opts.interpolant.kernel = Kernel::Portable;
+/// let r = isoscatter::extract_into(&data, &[0.3], &Params::default(), &mut Surface::new(), opts);
+/// assert!(matches!(r, Err(Error::Contour(_))), "cancelled");
+/// assert_eq!(stages.last(), Some(&Stage::Contouring));
+/// # Ok::<(), isoscatter::Error>(())
+/// ```
 #[derive(Default)]
 #[non_exhaustive]
 pub struct Options<'a> {
@@ -21,6 +49,9 @@ pub struct Options<'a> {
     pub mesh: bool,
     /// Called after each batch of stencils; return `ControlFlow::Break(())` to cancel.
     pub progress: Option<&'a mut ProgressFn<'a>>,
+    /// Called when each [`Stage`] starts (the preprocessing has no finer progress: a caller
+    /// shows the stage and its elapsed time, then the stencils' bar from `progress`).
+    pub stage: Option<&'a mut dyn FnMut(Stage)>,
     /// Contour parameters replacing the ones derived from [`Params`] (spacing, tolerance,
     /// limits); lengths in unit-cube units.
     pub contour: Option<ContourParams>,
@@ -30,11 +61,21 @@ pub struct Options<'a> {
     pub interpolant: MpuOptions,
 }
 
+impl Options<'_> {
+    /// Tells the stage callback, if any, that `s` starts.
+    fn announce(&mut self, s: Stage) {
+        if let Some(f) = self.stage.as_deref_mut() {
+            f(s);
+        }
+    }
+}
+
 impl std::fmt::Debug for Options<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Options")
             .field("mesh", &self.mesh)
             .field("progress", &self.progress.is_some())
+            .field("stage", &self.stage.is_some())
             .field("contour", &self.contour)
             .field("interpolant", &self.interpolant)
             .finish()
@@ -75,16 +116,37 @@ pub fn extract(
 ///
 /// # Errors
 /// As [`extract`]; the sink's own errors and cancellation come as [`Error::Contour`].
+///
+/// # Examples
+/// The welded mesh of two isovalues into memory ([`Surface`]); a file sink (feature `io`:
+/// `isoscatter::io::FileSink`) streams the same into `.ply` or `.vtp` files.
+/// ```
+/// use isoscatter::{core::datasets, Options, Params, Point3, ScatteredData, Surface};
+/// let pts = datasets::uniform_cube(3000, 2);
+/// let vals = pts.iter().map(|p| (p - Point3::new(0.5, 0.5, 0.5)).norm()).collect();
+/// let data = ScatteredData::new(pts, vals)?;
+/// let mut surface = Surface::new();
+/// let mut opts = Options::default();
+/// opts.mesh = true;
+/// let report = isoscatter::extract_into(&data, &[0.2, 0.3], &Params::default(), &mut surface, opts)?;
+/// assert_eq!(surface.isovalues, [0.2, 0.3]);
+/// assert_eq!(report.contour.projected as usize, surface.len());
+/// let (small, large) = (surface.mesh(0), surface.mesh(1));
+/// assert!(large.vertices.len() > small.vertices.len(), "area grows with the radius");
+/// # Ok::<(), isoscatter::Error>(())
+/// ```
 pub fn extract_into<S: Sink + ?Sized>(
     data: &ScatteredData,
     isovalues: &[f64],
     params: &Params,
     sink: &mut S,
-    options: Options<'_>,
+    mut options: Options<'_>,
 ) -> Result<Report, Error> {
     params.validate()?;
     let t0 = Instant::now();
+    options.announce(Stage::Octree);
     let pre = Prepared::new(data, params)?;
+    options.announce(Stage::LocalFits);
     let t1 = Instant::now();
     let field = MpuField::from_octree(&pre.tree, data.values(), params, &options.interpolant)?;
     let rbf = t1.elapsed().as_secs_f64();
@@ -132,10 +194,11 @@ pub fn extract_with_field<F: ScalarField, S: Sink + ?Sized>(
     isovalues: &[f64],
     params: &Params,
     sink: &mut S,
-    options: Options<'_>,
+    mut options: Options<'_>,
 ) -> Result<Report, Error> {
     params.validate()?;
     let t0 = Instant::now();
+    options.announce(Stage::Octree);
     let pre = Prepared::new(data, params)?;
     let unit_field = InUnitCube {
         field,
@@ -234,12 +297,14 @@ impl Prepared {
         isovalues: &[f64],
         params: &Params,
         sink: &mut S,
-        options: Options<'_>,
+        mut options: Options<'_>,
     ) -> Result<Report, Error> {
         let grid = &self.grid;
+        options.announce(Stage::Regularization);
         let t = Instant::now();
         let stencils = Stencils::new(grid, &self.unit, data.values(), field, params.stencil_width)?;
         let regularization = t.elapsed().as_secs_f64();
+        options.announce(Stage::Contouring);
         let cp = contour_params(
             grid,
             data,

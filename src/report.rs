@@ -25,6 +25,22 @@ pub struct Timings {
 /// What a run did: the paper's Table 1 (timings and counts), the binning grid and stencil
 /// sizes, and every count of the contouring (samples, projected points, drops by reason).
 /// Plain public fields, serializable (serde) so that a tool can write it as JSON.
+///
+/// # Examples
+/// ```
+/// use isoscatter::{core::datasets, Params, Point3, ScatteredData};
+/// let pts = datasets::uniform_cube(3000, 3);
+/// let vals = pts.iter().map(|p| (p - Point3::new(0.5, 0.5, 0.5)).norm()).collect();
+/// let data = ScatteredData::new(pts, vals)?;
+/// let (surface, report) = isoscatter::extract(&data, &[0.3, 5.0], &Params::default())?;
+/// let t = &report.timings;
+/// assert!(t.preprocess <= t.total && t.isosurface <= t.total);
+/// assert_eq!(report.data_points, 3000);
+/// assert_eq!(report.contour.projected as usize, surface.len());
+/// // 5.0 lies outside the values' range: an empty surface, and a message saying why
+/// assert!(report.messages.iter().any(|m| m.contains("outside the data's range")));
+/// # Ok::<(), isoscatter::Error>(())
+/// ```
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 #[non_exhaustive]
 pub struct Report {

@@ -10,13 +10,14 @@ use isoscatter::core::{
     datasets, DuplicatePolicy, HardyConstant, Normalization, Params, ScatteredData,
 };
 
+use crate::choices::{DataSet, DomainArg, DuplicatesArg, FormatArg, KernelArg, PrecisionArg};
 use crate::error::CliError;
 use crate::info::DataInfo;
 use crate::paths::{check_outputs, is_special, Output};
 use crate::render::{parse_size, parse_view, render, ColorMode, RenderOptions};
 use crate::{pipeline, progress};
 use isoscatter::interp::Kernel;
-use isoscatter::io::Precision;
+use isoscatter::io::OutputFormat;
 use isoscatter::io::SurfaceCloud;
 use isoscatter::io::{read_points_from, Format, ReadOptions, Source};
 
@@ -28,7 +29,9 @@ pub struct Cli {
     /// Print nothing but errors.
     #[arg(short, long, global = true)]
     pub quiet: bool,
-    /// Print more (repeat for more).
+    /// Print more: -v the timings (the paper's Table 1 row) and the counts of each stage;
+    /// -vv also the parameters, the local fits, the contouring's drops by reason and the
+    /// lattice.
     #[arg(short, long, global = true, action = clap::ArgAction::Count)]
     pub verbose: u8,
     /// The command.
@@ -40,8 +43,8 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 #[allow(clippy::large_enum_variant)] // parsed once per process
 pub enum Command {
-    /// Extract the isosurface of each isovalue into a PLY file of points with normals (for
-    /// 2D `x,y,value` data: the isolines into CSV, and contour maps).
+    /// Extract the isosurface of each isovalue into a PLY or VTP file of points with normals,
+    /// and the welded mesh (for 2D `x,y,value` data: the isolines into CSV, and contour maps).
     Extract(ExtractArgs),
     /// Generate the buckyball data set, extract its surface, render it, print the Table 1 row.
     Demo(DemoArgs),
@@ -53,27 +56,30 @@ pub enum Command {
 
 /// How to read an input file.
 #[derive(Debug, Args)]
+#[command(next_help_heading = "Input")]
 pub struct InputArgs {
-    /// The data file (.csv, .tsv, .xyz, .ply, .vtk), or `-` for standard input (with
-    /// --format for CSV, TSV and XYZ).
+    /// The data file (.csv, .tsv, .xyz, .ply, .vtk, .vtp, .vtu, .npy), or `-` for standard
+    /// input (with --format for CSV, TSV and XYZ).
     pub input: PathBuf,
-    /// The format, overriding the extension: csv, tsv, xyz, ply, vtk.
+    /// The format, overriding the extension.
     #[arg(long, value_name = "FORMAT")]
-    pub format: Option<String>,
+    pub format: Option<FormatArg>,
     /// CSV/TSV: the x, y, z and value columns by header name [default: x,y,z,value].
     #[arg(long, value_name = "X,Y,Z,VALUE")]
     pub columns: Option<String>,
-    /// PLY/VTK: the vertex property or point-data array holding the values.
+    /// The value's column (CSV/TSV), vertex property (PLY), point-data array (VTK, VTP,
+    /// VTU) or field (NPY) [default: `value`, or the only candidate].
     #[arg(long, value_name = "NAME")]
     pub value: Option<String>,
-    /// Points with equal coordinates and different values: average, first, or error.
+    /// Points with equal coordinates and different values.
     #[arg(long, value_name = "POLICY", default_value = "average")]
-    pub duplicates: String,
+    pub duplicates: DuplicatesArg,
 }
 
 /// The method's parameters. Every option left out keeps the value of `Params::default()`
 /// (the paper's, except a Newton tolerance of 1e-5), or of `Params::paper()` with `--paper`.
 #[derive(Debug, Args, Clone)]
+#[command(next_help_heading = "Method")]
 pub struct ParamArgs {
     /// Start from the paper's parameters exactly (Newton tolerance 0.01, the median rule
     /// without floor or guard).
@@ -131,11 +137,11 @@ pub struct ParamArgs {
     /// vertices are about half a step apart) [default: 2/3 of the binning cell].
     #[arg(long, value_name = "H", allow_hyphen_values = true)]
     pub spacing: Option<f64>,
-    /// Where the surface is emitted: `data` (the data's bounding box) or `covered` (the
-    /// paper's covered box, half a cell to a cell beyond the data, where the interpolant is
-    /// extrapolated) [default: data].
+    /// Where the surface is emitted: the data's bounding box, or the paper's covered box
+    /// (half a cell to a cell beyond the data, where the interpolant is extrapolated)
+    /// [default: data].
     #[arg(long, value_name = "DOMAIN")]
-    pub domain: Option<String>,
+    pub domain: Option<DomainArg>,
 }
 
 /// `extract`.
@@ -149,40 +155,56 @@ pub struct ExtractArgs {
         long = "iso",
         required = true,
         value_name = "V",
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        help_heading = "Output"
     )]
     pub iso: Vec<f64>,
-    /// The output PLY file (2D data: the isolines' CSV, or an .svg/.png contour map with
-    /// the CSV beside it).
-    #[arg(short, long, value_name = "OUT.ply")]
+    /// The surface points: .ply (binary PLY) or .vtp (VTK XML PolyData, for ParaView); 2D
+    /// data: the isolines' CSV, or an .svg/.png contour map with the CSV beside it.
+    #[arg(short, long, value_name = "OUT.ply|OUT.vtp", help_heading = "Output")]
     pub output: PathBuf,
     /// 2D data: also draw the contour map here (.svg or .png; repeat for several).
-    #[arg(long, value_name = "MAP.svg")]
+    #[arg(long, value_name = "MAP.svg", help_heading = "Output")]
     pub plot: Vec<PathBuf>,
-    /// Also write the projected triangle soup here.
-    #[arg(long, value_name = "MESH.ply")]
+    /// Also write the welded triangle mesh here (.ply or .vtp).
+    #[arg(long, value_name = "MESH.ply|MESH.vtp", help_heading = "Output")]
     pub mesh: Option<PathBuf>,
     /// Write the report (Table 1 timings, all counts) as JSON here.
-    #[arg(long, value_name = "REPORT.json")]
+    #[arg(long, value_name = "REPORT.json", help_heading = "Output")]
     pub report: Option<PathBuf>,
+    /// Number type of the outputs: `double` (VTP: Float64) only when `float` would move the
+    /// points by more than a tenth of the projection tolerance (data far from the origin
+    /// relative to their extent), or always `float`, or always `double`.
+    #[arg(
+        long,
+        value_name = "TYPE",
+        default_value = "auto",
+        help_heading = "Output"
+    )]
+    pub precision: PrecisionArg,
     /// Worker threads [default: all cores; at most 4 per core without --allow-large].
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "N",
+        allow_hyphen_values = true,
+        help_heading = "Performance"
+    )]
     pub threads: Option<usize>,
     /// Lift the limits that keep a run from exhausting the machine: threads (4 per core),
     /// estimated surface samples (10^8 per isovalue), alpha (4), points per local RBF (2000),
     /// stencil width (8).
-    #[arg(long)]
+    #[arg(long, help_heading = "Performance")]
     pub allow_large: bool,
-    /// The instructions that evaluate the interpolant: auto (the fastest this CPU runs),
-    /// portable (the same results on every machine), avx2, avx512 (each falls back to the
-    /// best one below it the CPU runs). The report says which one ran.
-    #[arg(long, value_name = "KERNEL", default_value = "auto", value_parser = parse_kernel)]
-    pub kernel: Kernel,
-    /// PLY property type of the outputs: auto (double only when float would move the points
-    /// by more than a tenth of the projection tolerance: data far from the origin relative to
-    /// their extent), float, or double.
-    #[arg(long, value_name = "TYPE", default_value = "auto")]
-    pub precision: PrecisionArg,
+    /// The instructions that evaluate the interpolant (auto: the fastest this CPU runs;
+    /// portable: the same results on every machine; avx2, avx512: each falls back to the best
+    /// one below it the CPU runs). The report says which one ran.
+    #[arg(
+        long,
+        value_name = "KERNEL",
+        default_value = "auto",
+        help_heading = "Performance"
+    )]
+    pub kernel: KernelArg,
     /// Parameters.
     #[command(flatten)]
     pub params: ParamArgs,
@@ -203,18 +225,16 @@ pub struct DemoArgs {
     /// Seed of the data set.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// The built-in data set: buckyball (20,000 points, files bucky.*), silicium (17,532
-    /// points, silicium.*), head (345,452 points, head.*) or franke (2D: Franke's function
-    /// on 20,000 points, isolines and contour maps, franke*.*).
+    /// The built-in data set.
     #[arg(long, default_value = "buckyball", value_name = "NAME")]
-    pub data: String,
+    pub data: DataSet,
 }
 
 /// `render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// The surface (PLY with x y z and, for shading, nx ny nz; radius if present), or `-` for
-    /// standard input.
+    /// The surface (PLY with x y z and, for shading, nx ny nz; radius if present; or a VTP
+    /// file written by `extract`), or `-` for standard input (PLY).
     pub surface: PathBuf,
     /// The PNG file to write (`-`: standard output).
     #[arg(short, long, value_name = "OUT.png")]
@@ -233,9 +253,9 @@ pub struct RenderArgs {
         allow_hyphen_values = true
     )]
     pub view: String,
-    /// Colouring: normal, value or uniform.
+    /// Colouring.
     #[arg(long, default_value = "normal")]
-    pub color: String,
+    pub color: ColorMode,
     /// Multiply the splat radii by this (larger closes gaps between splats).
     #[arg(
         long,
@@ -283,6 +303,12 @@ impl Out<'_> {
     }
     pub(crate) fn note(&mut self, s: &str) {
         if !self.quiet && self.verbose > 0 {
+            let _ = writeln!(self.err, "{s}");
+        }
+    }
+    /// A message for `-vv`.
+    pub(crate) fn detail(&mut self, s: &str) {
+        if !self.quiet && self.verbose > 1 {
             let _ = writeln!(self.err, "{s}");
         }
     }
@@ -380,54 +406,12 @@ fn dispatch(cmd: Command, o: &mut Out<'_>) -> Result<(), CliError> {
     }
 }
 
-/// Parses `--kernel`: `auto`, `portable`, `avx2` or `avx512`.
-///
-/// # Errors
-/// A message naming the accepted values.
-pub fn parse_kernel(s: &str) -> Result<Kernel, String> {
-    match s.to_ascii_lowercase().as_str() {
-        "auto" => Ok(Kernel::Auto),
-        "portable" => Ok(Kernel::Portable),
-        "avx2" => Ok(Kernel::Avx2),
-        "avx512" => Ok(Kernel::Avx512),
-        _ => Err(format!("`{s}`: expected auto, portable, avx2 or avx512")),
-    }
-}
-
-/// `--precision`: the PLY property type, or `auto`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum PrecisionArg {
-    /// `double` only where `float` would move the points by a tenth of the tolerance.
-    #[default]
-    Auto,
-    /// Always `float`.
-    Float,
-    /// Always `double`.
-    Double,
-}
-
-impl PrecisionArg {
-    /// The fixed precision asked for, or `None` for `auto`.
-    pub fn fixed(self) -> Option<Precision> {
-        match self {
-            PrecisionArg::Auto => None,
-            PrecisionArg::Float => Some(Precision::Float),
-            PrecisionArg::Double => Some(Precision::Double),
-        }
-    }
-}
-
 /// The reader's options from the input arguments (`--format`, `--columns`, `--value`).
 ///
 /// # Errors
 /// [`CliError::Usage`] for an unknown format or a malformed `--columns`.
 pub fn read_options(a: &InputArgs) -> Result<ReadOptions, CliError> {
-    let format = match &a.format {
-        Some(f) => Some(Format::from_name(f).ok_or_else(|| {
-            CliError::Usage(format!("--format {f}: expected csv, tsv, xyz, ply or vtk"))
-        })?),
-        None => None,
-    };
+    let format = a.format.map(Format::from);
     let columns = match &a.columns {
         Some(c) => {
             let v: Vec<String> = c.split(',').map(|s| s.trim().to_string()).collect();
@@ -445,25 +429,10 @@ pub fn read_options(a: &InputArgs) -> Result<ReadOptions, CliError> {
     })
 }
 
-/// The duplicate policy named by `--duplicates`.
-///
-/// # Errors
-/// [`CliError::Usage`] for an unknown name.
-pub fn duplicate_policy(s: &str) -> Result<DuplicatePolicy, CliError> {
-    match s.to_ascii_lowercase().as_str() {
-        "average" | "mean" => Ok(DuplicatePolicy::Average),
-        "first" | "keep-first" => Ok(DuplicatePolicy::KeepFirst),
-        "error" => Ok(DuplicatePolicy::Error),
-        _ => Err(CliError::Usage(format!(
-            "--duplicates {s}: expected average, first or error"
-        ))),
-    }
-}
-
 /// Reads and validates the data of an opened input.
 fn load(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<ScatteredData, CliError> {
     let opts = read_options(a)?;
-    let policy = duplicate_policy(&a.duplicates)?;
+    let policy = DuplicatePolicy::from(a.duplicates);
     let sp = progress::spinner(progress::enabled(o.quiet), "reading");
     let t = std::time::Instant::now();
     let table = read_points_from(src, &opts);
@@ -575,10 +544,7 @@ fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         )));
     }
     let view = parse_view(&a.view).map_err(|e| CliError::Usage(format!("--view {e}")))?;
-    let color: ColorMode = a
-        .color
-        .parse()
-        .map_err(|e| CliError::Usage(format!("--color {e}")))?;
+    let color = a.color;
     if !(a.splat_scale.is_finite() && a.splat_scale > 0.0 && a.splat_scale <= 1000.0) {
         return Err(CliError::Usage(format!(
             "--splat-scale {}: a positive number up to 1000",
@@ -586,15 +552,19 @@ fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         )));
     }
     check_outputs(&[&a.surface], &[Output::new("-o", &a.output)])?;
+    check_png(&a.output)?;
     if a.output.as_os_str() == "-" {
         o.stdout_taken = true;
     }
     let mut src = Source::open(&a.surface)?;
-    let cloud = SurfaceCloud::read_ply_from(&mut src, &a.value)?;
+    let vtp = Format::of(&mut src, None).ok() == Some(Format::Vtp);
+    let cloud = SurfaceCloud::read_from(&mut src, &a.value)?;
     let name = src.name().display().to_string();
     // A mesh's faces (read again from the file; from standard input, points only).
     let faces = if a.surface.as_os_str() == "-" {
         None
+    } else if vtp {
+        isoscatter::io::read_vtp_faces(&a.surface)?
     } else {
         isoscatter::io::read_ply_faces(&a.surface)?
     };
@@ -630,6 +600,23 @@ fn render_cmd(a: RenderArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         a.output.display()
     ));
     Ok(())
+}
+
+/// Refuses a picture path whose extension is not `.png` (the only format `render` writes);
+/// `-`, special files and paths without extension are written as PNG.
+///
+/// # Errors
+/// [`CliError::Usage`] naming the extension.
+pub fn check_png(path: &Path) -> Result<(), CliError> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if !e.eq_ignore_ascii_case("png") && !is_special(path) => {
+            Err(CliError::Usage(format!(
+                "-o {}: render writes PNG pictures, not .{e}: name the file .png",
+                path.display()
+            )))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// The method's parameters from the command line; `spacing` converted from the input's
@@ -684,16 +671,8 @@ pub fn params(a: &ParamArgs, norm: &Normalization) -> Result<Params, CliError> {
         }
         p.spacing = Some(norm.length_to_unit(h));
     }
-    if let Some(d) = &a.domain {
-        p.domain = match d.to_ascii_lowercase().as_str() {
-            "data" => isoscatter::Domain::DataBox,
-            "covered" => isoscatter::Domain::CoveredBox,
-            other => {
-                return Err(CliError::Usage(format!(
-                    "--domain {other}: expected data or covered"
-                )))
-            }
-        };
+    if let Some(d) = a.domain {
+        p.domain = d.into();
     }
     p.validate().map_err(|e| CliError::Usage(format!("{e}")))?;
     Ok(p)
@@ -1009,6 +988,14 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         planned.push(Output::new("--report", r));
     }
     check_outputs(&[&a.input.input], &planned)?;
+    for (flag, p) in outputs
+        .iter()
+        .map(|p| ("-o", p))
+        .chain(meshes.iter().flatten().map(|p| ("--mesh", p)))
+    {
+        OutputFormat::for_path(p).map_err(|e| CliError::Usage(format!("{flag} {e}")))?;
+    }
+
     if planned.iter().any(|p| p.path.as_os_str() == "-") {
         o.stdout_taken = true;
     }
@@ -1035,7 +1022,7 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         meshes,
         params,
         progress: progress::enabled(o.quiet),
-        kernel: a.kernel,
+        kernel: a.kernel.into(),
         precision: a.precision.fixed(),
     };
     let outcome = with_threads(a.threads, || pipeline::run(&job))??;
@@ -1061,6 +1048,7 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
         c.samples,
         c.dropped.total()
     ));
+    detail_report(&outcome.report, &job.params, o);
     for (i, path) in job.outputs.iter().enumerate() {
         let mut line = format!(
             "{}: {} points on the isosurface {}",
@@ -1086,6 +1074,29 @@ fn extract(a: ExtractArgs, o: &mut Out<'_>) -> Result<(), CliError> {
     Ok(())
 }
 
+/// The `-vv` lines of a run: the parameters, the local fits, the drops and the lattice.
+fn detail_report(r: &isoscatter::Report, p: &Params, o: &mut Out<'_>) {
+    o.detail(&format!("parameters: {p:?}"));
+    o.detail(&format!(
+        "interpolant: {} local fits ({} rescued, {} retried with Hardy's rule, {} Shepard          fallbacks), kernel {}",
+        r.local_rbfs, r.local_rescued, r.local_retried, r.local_fallbacks, r.kernel
+    ));
+    let c = &r.contour;
+    o.detail(&format!(
+        "contouring: {} seeds ({} from nonlinear checks), lattice {} × {} × {} cells of step {:.3e},          {} visited, {} meshed, {} Newton iterations",
+        c.seeds,
+        c.nonlinear_seeds,
+        c.lattice_cells[0],
+        c.lattice_cells[1],
+        c.lattice_cells[2],
+        c.lattice_step,
+        c.cells_visited,
+        c.cells_meshed,
+        c.newton_iterations
+    ));
+    o.detail(&format!("dropped samples by reason: {:?}", c.dropped));
+}
+
 /// Writes `v` as pretty JSON to `path` through a temporary name.
 ///
 /// # Errors
@@ -1101,28 +1112,23 @@ pub fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), CliError> {
 }
 
 fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
-    let (name, stem, iso, view) = match a.data.to_ascii_lowercase().as_str() {
-        "buckyball" | "bucky" => (
+    let (name, stem, iso, view) = match a.data {
+        DataSet::Buckyball => (
             "buckyball",
             "bucky",
             datasets::buckyball::ISOVALUE,
             [1.0, -1.6, 0.9],
         ),
-        "silicium" | "silicon" => (
+        DataSet::Silicium => (
             "silicium",
             "silicium",
             datasets::silicium::ISOVALUE,
             [0.35, -1.0, 0.6],
         ),
-        "head" => ("head", "head", datasets::head::ISOVALUE, [0.8, -1.0, 0.35]),
-        "franke" => {
+        DataSet::Head => ("head", "head", datasets::head::ISOVALUE, [0.8, -1.0, 0.35]),
+        DataSet::Franke => {
             check_threads(a.threads, a.allow_large)?;
             return crate::plane::demo(a, o);
-        }
-        other => {
-            return Err(CliError::Usage(format!(
-                "--data {other}: expected buckyball, silicium, head or franke"
-            )))
         }
     };
     check_threads(a.threads, a.allow_large)?;

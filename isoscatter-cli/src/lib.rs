@@ -47,6 +47,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod choices;
 pub mod cli;
 pub mod error;
 pub mod fuzz;

@@ -5,7 +5,7 @@ use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use isoscatter::core::{Params, ScatteredData};
-use isoscatter::{Options, Progress, Report};
+use isoscatter::{Options, Progress, Report, Stage};
 
 use crate::error::CliError;
 use crate::progress;
@@ -81,33 +81,37 @@ pub fn sink(job: &Job<'_>) -> FileSink {
 /// [`CliError::Pipeline`] with the failing stage's error (a sink's write error names the file).
 pub fn run(job: &Job<'_>) -> Result<Outcome, CliError> {
     let mut sink = sink(job);
-    // the interpolant is built before the first stencil: a spinner until then
-    let spin = progress::spinner(job.progress, "octree, local RBFs, regularization");
-    let bar = progress::bar(false, 1, "stencils");
-    let mut started = false;
-    let mut on_progress = |p: &Progress| {
-        if !started {
-            started = true;
+    // the preprocessing reports its stages (a spinner names each, with its own elapsed
+    // time); the stencils' bar is made when the contouring reports first, so that its rate
+    // and ETA count from the start of that stage
+    let spin = progress::spinner(job.progress, "preprocessing: octree");
+    let mut on_stage = |s: Stage| {
+        if s == Stage::Contouring {
             spin.finish_and_clear();
-            if job.progress {
-                bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
-                bar.set_message("stencils");
-                if let Ok(st) = indicatif::ProgressStyle::with_template(progress::BAR_TEMPLATE) {
-                    bar.set_style(st.progress_chars("=> "));
-                }
-            }
+        } else {
+            spin.set_message(format!("preprocessing: {}", s.name()));
+            spin.reset_elapsed();
         }
-        bar.set_length(p.stencils_total as u64);
-        bar.set_position(p.stencils_done as u64);
+    };
+    let mut bar: Option<indicatif::ProgressBar> = None;
+    let mut on_progress = |p: &Progress| {
+        let b = bar.get_or_insert_with(|| {
+            progress::bar(job.progress, p.stencils_total as u64, "stencils")
+        });
+        b.set_length(p.stencils_total as u64);
+        b.set_position(p.stencils_done as u64);
         ControlFlow::Continue(())
     };
     let mut opts = Options::default();
     opts.mesh = job.meshes.is_some();
     opts.progress = Some(&mut on_progress);
+    opts.stage = Some(&mut on_stage);
     opts.interpolant.kernel = job.kernel;
     let result = isoscatter::extract_into(job.data, &job.isovalues, &job.params, &mut sink, opts);
     spin.finish_and_clear();
-    bar.finish_and_clear();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
     let report = result.map_err(CliError::Pipeline)?;
     let points = sink.counts().to_vec();
     let triangles = if job.meshes.is_some() {

@@ -298,7 +298,7 @@ fn kernel_flag_reaches_the_interpolant_and_the_report() {
     let (code, _, err) = cli(&["extract", csv.to_str().unwrap(), "--kernel", "sse9"]);
     assert_eq!(code, 2);
     assert!(
-        err.contains("expected auto, portable, avx2 or avx512"),
+        err.contains("[possible values: auto, portable, avx2, avx512]"),
         "{err}"
     );
 }

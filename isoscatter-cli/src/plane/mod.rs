@@ -28,7 +28,7 @@ use isoscatter::io::{Format, Source};
 /// An input error when the source cannot be read.
 pub fn wants_2d(a: &InputArgs, src: &mut Source<'_>) -> Result<bool, CliError> {
     let columns = a.columns.as_ref().map(|c| c.split(',').count());
-    let explicit = a.format.as_deref().and_then(Format::from_name);
+    let explicit = a.format.map(Format::from);
     let Ok(format) = Format::of(src, explicit) else {
         return Ok(false); // the 3D reader reports the unknown format
     };
@@ -37,16 +37,23 @@ pub fn wants_2d(a: &InputArgs, src: &mut Source<'_>) -> Result<bool, CliError> {
 
 /// Reads and validates 2D data.
 fn load2(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<ScatteredData2, CliError> {
-    let explicit = a.format.as_deref().and_then(Format::from_name);
+    let explicit = a.format.map(Format::from);
     let format = Format::of(src, explicit).ok();
-    let columns = match &a.columns {
-        Some(c) => {
-            let v: Vec<String> = c.split(',').map(|s| s.trim().to_string()).collect();
-            Some(<[String; 3]>::try_from(v).map_err(|_| {
+    let columns = match (&a.columns, &a.value) {
+        (Some(c), v) => {
+            let list: Vec<String> = c.split(',').map(|s| s.trim().to_string()).collect();
+            let cols = <[String; 3]>::try_from(list).map_err(|_| {
                 CliError::Usage(format!("--columns {c}: expected X,Y,VALUE for 2D data"))
-            })?)
+            })?;
+            if let Some(v) = v.as_ref().filter(|v| !cols[2].eq_ignore_ascii_case(v)) {
+                return Err(CliError::Usage(format!(
+                    "--value {v} and --columns {c} name different value columns: give one"
+                )));
+            }
+            Some(cols)
         }
-        None => None,
+        (None, Some(v)) => Some(["x".to_string(), "y".to_string(), v.clone()]),
+        (None, None) => None,
     };
     let table = match format {
         Some(Format::Csv) => isoscatter::io::read_delimited_2d(src, b',', columns.as_ref())?,
@@ -65,7 +72,7 @@ fn load2(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<Scatter
         table.value_name,
         a.input.display()
     ));
-    let policy = crate::cli::duplicate_policy(&a.duplicates)?;
+    let policy = isoscatter::core::DuplicatePolicy::from(a.duplicates);
     let data = ScatteredData2::with_policy(table.positions, table.values, policy).map_err(|e| {
         CliError::Data {
             path: src.name().to_path_buf(),
@@ -99,7 +106,13 @@ fn outputs(out: &Path, plots: &[PathBuf]) -> Result<(PathBuf, Vec<PathBuf>), Cli
             pics.push(out.to_path_buf());
             out.with_extension("csv")
         }
-        _ => out.with_extension("csv"),
+        "" => out.with_extension("csv"),
+        e => {
+            return Err(CliError::Usage(format!(
+                "-o {}: `.{e}`: 2D data give isolines as .csv, or a contour map as .svg or .png",
+                out.display()
+            )))
+        }
     };
     for p in plots {
         match ext(p).as_str() {

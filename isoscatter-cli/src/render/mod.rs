@@ -17,7 +17,7 @@ pub use mesh::render_mesh;
 use isoscatter::io::SurfaceCloud;
 
 /// How points are coloured.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum ColorMode {
     /// The normal direction mapped to RGB (`(n + 1) / 2`), shaded.
     #[default]
@@ -26,18 +26,6 @@ pub enum ColorMode {
     Value,
     /// One colour, shaded.
     Uniform,
-}
-
-impl std::str::FromStr for ColorMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.to_ascii_lowercase().as_str() {
-            "normal" => Ok(ColorMode::Normal),
-            "value" => Ok(ColorMode::Value),
-            "uniform" => Ok(ColorMode::Uniform),
-            _ => Err(format!("`{s}`: expected normal, value or uniform")),
-        }
-    }
 }
 
 /// What to render and how.

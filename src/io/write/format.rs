@@ -35,7 +35,8 @@ pub struct UnknownExtension {
 
 impl OutputFormat {
     /// The format of an output path: `.ply` or `.vtp` (case-insensitive); PLY for `-`
-    /// (standard output), for a path without extension and for special files (`/dev/null`).
+    /// (standard output), for a path without extension and for special files (`/dev/null`,
+    /// a FIFO).
     ///
     /// # Errors
     /// [`UnknownExtension`] for any other extension.
@@ -49,6 +50,10 @@ impl OutputFormat {
     /// ```
     pub fn for_path(path: &Path) -> Result<Self, UnknownExtension> {
         if path.as_os_str() == "-" || path.starts_with("/dev") {
+            return Ok(OutputFormat::Ply);
+        }
+        // a FIFO, a device: never replaced, written as PLY whatever its name
+        if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
             return Ok(OutputFormat::Ply);
         }
         let Some(ext) = path.extension().and_then(|e| e.to_str()) else {

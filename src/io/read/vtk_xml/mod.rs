@@ -160,6 +160,8 @@ fn parse(buf: &[u8], path: &Path, format: Format) -> Result<VtkXml, InputError> 
     let mut pieces: Vec<Piece> = Vec::new();
     let mut section = Section::Other;
     let mut open: Option<Spec> = None;
+    // elements inside the open DataArray (VTK's `InformationKey`): their text is not data
+    let mut nested = 0usize;
     let mut appended: Option<(usize, bool)> = None; // start of the data, base64
     loop {
         let pos = reader.buffer_position() as usize;
@@ -171,6 +173,10 @@ fn parse(buf: &[u8], path: &Path, format: Format) -> Result<VtkXml, InputError> 
         })?;
         let empty = matches!(ev, Event::Empty(_));
         match ev {
+            Event::Start(_) | Event::Empty(_) if open.is_some() => {
+                nested += usize::from(!empty);
+            }
+            Event::End(_) if open.is_some() && nested > 0 => nested -= 1,
             Event::Start(e) | Event::Empty(e) => {
                 let name = e.name().as_ref().to_string();
                 match name.as_str() {
@@ -240,14 +246,14 @@ fn parse(buf: &[u8], path: &Path, format: Format) -> Result<VtkXml, InputError> 
                     _ => {}
                 }
             }
-            Event::Text(t) => {
+            Event::Text(t) if nested == 0 => {
                 if let Some(s) = open.as_mut() {
                     if let Data::Inline { text, .. } = &mut s.data {
                         text.extend_from_slice(t.as_bytes());
                     }
                 }
             }
-            Event::CData(t) => {
+            Event::CData(t) if nested == 0 => {
                 if let Some(s) = open.as_mut() {
                     if let Data::Inline { text, .. } = &mut s.data {
                         text.extend_from_slice(t.as_bytes());
@@ -442,9 +448,12 @@ fn push(
     p: &Parser<'_>,
     pieces: &mut [Piece],
     section: Section,
-    spec: Spec,
+    mut spec: Spec,
     pos: usize,
 ) -> Result<(), InputError> {
+    if spec.name.is_empty() && section == Section::Points {
+        spec.name = "Points".into();
+    }
     match pieces.last_mut() {
         Some(piece) => {
             if section != Section::Other {
