@@ -14,6 +14,9 @@ fn format_of(target: &str) -> Format {
         "read_xyz" => Format::Xyz,
         "read_ply" => Format::Ply,
         "read_vtk" => Format::Vtk,
+        "read_vtp" => Format::Vtp,
+        "read_vtu" => Format::Vtu,
+        "read_npy" => Format::Npy,
         other => panic!("unknown fuzz target {other}"),
     }
 }
@@ -69,6 +72,9 @@ fn fuzz_seeds_are_valid_files() {
             &["ascii.ply", "faces.ply", "le.ply", "be.ply", "normals.ply"][..],
         ),
         ("read_vtk", &["poly.vtk", "bin.vtk", "v5.vtk"][..]),
+        ("read_vtp", &["ascii.vtp", "zlib.vtp", "raw.vtp"][..]),
+        ("read_vtu", &["ascii.vtu", "zlib.vtu"][..]),
+        ("read_npy", &["plain.npy", "fortran.npy", "fields.npy"][..]),
     ] {
         for f in files {
             let bytes = std::fs::read(root.join(target).join(f)).unwrap();

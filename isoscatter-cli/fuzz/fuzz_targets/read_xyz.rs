@@ -6,5 +6,5 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    isoscatter_cli::fuzz::check(isoscatter_cli::input::Format::Xyz, data);
+    isoscatter_cli::fuzz::check(isoscatter::io::Format::Xyz, data);
 });

@@ -13,7 +13,7 @@ use super::{OutputFormat, PlyMeshWriter, PlyPointWriter, Precision, Vertex, VtpC
 enum Writer {
     PlyPoints(PlyPointWriter),
     PlyMesh(PlyMeshWriter),
-    Vtp(VtpWriter),
+    Vtp(Box<VtpWriter>),
 }
 
 impl Writer {
@@ -31,7 +31,8 @@ impl Writer {
                 } else {
                     VtpCells::Vertices
                 };
-                VtpWriter::create(path, comments, precision, cells).map(Writer::Vtp)
+                VtpWriter::create(path, comments, precision, cells)
+                    .map(|w| Writer::Vtp(Box::new(w)))
             }
             (_, false) => {
                 PlyPointWriter::create_with(path, comments, precision).map(Writer::PlyPoints)
