@@ -481,3 +481,25 @@ fn csv_value_picks_the_value_column() {
     assert!(e.contains("different value columns"), "{e}");
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn an_unfinished_vtp_leaves_no_file_and_its_spools_are_registered_for_signals() {
+    let d = dir("vtp-drop");
+    let path = d.join("s.vtp");
+    let mut w = VtpWriter::create(&path, &[], Precision::Float, VtpCells::Triangles).unwrap();
+    for p in vertices(10) {
+        w.push_vertex(&p).unwrap();
+    }
+    w.push_face([0, 1, 2]).unwrap();
+    let names: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    // the output's temporary file and one spool per array, all hidden beside it
+    assert_eq!(names.len(), 6, "{names:?}");
+    assert!(names.iter().all(|n| n.starts_with(".s.vtp.tmp-")), "{names:?}");
+    drop(w);
+    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0, "nothing left");
+    assert!(!path.exists());
+    std::fs::remove_dir_all(&d).unwrap();
+}
