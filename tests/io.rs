@@ -497,7 +497,10 @@ fn an_unfinished_vtp_leaves_no_file_and_its_spools_are_registered_for_signals() 
         .collect();
     // the output's temporary file and one spool per array, all hidden beside it
     assert_eq!(names.len(), 6, "{names:?}");
-    assert!(names.iter().all(|n| n.starts_with(".s.vtp.tmp-")), "{names:?}");
+    assert!(
+        names.iter().all(|n| n.starts_with(".s.vtp.tmp-")),
+        "{names:?}"
+    );
     drop(w);
     assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0, "nothing left");
     assert!(!path.exists());
