@@ -1,6 +1,6 @@
 //! 2D data: `x,y,value` files to isolines (CSV) and contour maps (SVG, PNG).
 //!
-//! `extract` routes here when the input is 2D ([`input::is_2d`]: a CSV/TSV header with `x`
+//! `extract` routes here when the input is 2D ([`isoscatter::io::is_2d`]: a CSV/TSV header with `x`
 //! and `y` and no `z`, an `.xyz` file of three numbers a line, or `--columns X,Y,VALUE`).
 //! The output `-o OUT.csv` holds the isolines ([`csv_out`]); `-o OUT.svg` or `-o OUT.png`
 //! writes that picture and the CSV beside it (`OUT.csv`); `--plot FILE` (repeatable) adds
@@ -8,7 +8,6 @@
 //! writes the data, the isolines, both pictures and the report.
 
 pub mod csv_out;
-pub mod input;
 pub mod plot;
 
 use std::path::{Path, PathBuf};
@@ -20,8 +19,8 @@ use isoscatter::plane::{
 
 use crate::cli::{DemoArgs, ExtractArgs, InputArgs, Out};
 use crate::error::CliError;
-use crate::input::{Format, Source};
 use crate::paths::{check_outputs, Output};
+use isoscatter::io::{Format, Source};
 
 /// Whether the input of `a`, opened as `src`, is 2D (see the module docs).
 ///
@@ -29,30 +28,37 @@ use crate::paths::{check_outputs, Output};
 /// An input error when the source cannot be read.
 pub fn wants_2d(a: &InputArgs, src: &mut Source<'_>) -> Result<bool, CliError> {
     let columns = a.columns.as_ref().map(|c| c.split(',').count());
-    let explicit = a.format.as_deref().and_then(Format::from_name);
+    let explicit = a.format.map(Format::from);
     let Ok(format) = Format::of(src, explicit) else {
         return Ok(false); // the 3D reader reports the unknown format
     };
-    Ok(input::is_2d(src, format, columns)?)
+    Ok(isoscatter::io::is_2d(src, format, columns)?)
 }
 
 /// Reads and validates 2D data.
 fn load2(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<ScatteredData2, CliError> {
-    let explicit = a.format.as_deref().and_then(Format::from_name);
+    let explicit = a.format.map(Format::from);
     let format = Format::of(src, explicit).ok();
-    let columns = match &a.columns {
-        Some(c) => {
-            let v: Vec<String> = c.split(',').map(|s| s.trim().to_string()).collect();
-            Some(<[String; 3]>::try_from(v).map_err(|_| {
+    let columns = match (&a.columns, &a.value) {
+        (Some(c), v) => {
+            let list: Vec<String> = c.split(',').map(|s| s.trim().to_string()).collect();
+            let cols = <[String; 3]>::try_from(list).map_err(|_| {
                 CliError::Usage(format!("--columns {c}: expected X,Y,VALUE for 2D data"))
-            })?)
+            })?;
+            if let Some(v) = v.as_ref().filter(|v| !cols[2].eq_ignore_ascii_case(v)) {
+                return Err(CliError::Usage(format!(
+                    "--value {v} and --columns {c} name different value columns: give one"
+                )));
+            }
+            Some(cols)
         }
-        None => None,
+        (None, Some(v)) => Some(["x".to_string(), "y".to_string(), v.clone()]),
+        (None, None) => None,
     };
     let table = match format {
-        Some(Format::Csv) => input::read_delimited(src, b',', columns.as_ref())?,
-        Some(Format::Tsv) => input::read_delimited(src, b'\t', columns.as_ref())?,
-        Some(Format::Xyz) => input::read_xyz(src)?,
+        Some(Format::Csv) => isoscatter::io::read_delimited_2d(src, b',', columns.as_ref())?,
+        Some(Format::Tsv) => isoscatter::io::read_delimited_2d(src, b'\t', columns.as_ref())?,
+        Some(Format::Xyz) => isoscatter::io::read_xyz_2d(src)?,
         _ => {
             return Err(CliError::Usage(format!(
                 "{}: 2D data is read from CSV, TSV or XYZ files",
@@ -66,7 +72,7 @@ fn load2(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<Scatter
         table.value_name,
         a.input.display()
     ));
-    let policy = crate::cli::duplicate_policy(&a.duplicates)?;
+    let policy = isoscatter::core::DuplicatePolicy::from(a.duplicates);
     let data = ScatteredData2::with_policy(table.positions, table.values, policy).map_err(|e| {
         CliError::Data {
             path: src.name().to_path_buf(),
@@ -100,7 +106,13 @@ fn outputs(out: &Path, plots: &[PathBuf]) -> Result<(PathBuf, Vec<PathBuf>), Cli
             pics.push(out.to_path_buf());
             out.with_extension("csv")
         }
-        _ => out.with_extension("csv"),
+        "" => out.with_extension("csv"),
+        e => {
+            return Err(CliError::Usage(format!(
+                "-o {}: `.{e}`: 2D data give isolines as .csv, or a contour map as .svg or .png",
+                out.display()
+            )))
+        }
     };
     for p in plots {
         match ext(p).as_str() {
