@@ -1,58 +1,107 @@
-//! The points of the local interpolants as a structure of arrays (`x`, `y`, `z`, coefficient),
-//! and the multiquadric sums over them, over fixed blocks of four points: the generic code
-//! of the portable kernel ([`Kernel::Portable`](crate::Kernel::Portable) off x86-64) and the
-//! reference the x86-64 kernels (`kernel/`) are tested against.
+//! The terms of the local interpolants: one shared table of points (`[x, y, z]`, each data
+//! point once) and, per term, the index of its point and its coefficient; and the multiquadric
+//! sums over them, over fixed blocks of four terms: the generic code of the portable kernel
+//! ([`Kernel::Portable`](crate::Kernel::Portable) off x86-64) and the reference the x86-64
+//! kernels (`kernel/`) are tested against.
+//!
+//! A data point lies in about nine spheres of influence (the sphere's volume over the cell's at
+//! `alpha = 0.75`), so storing its coordinates once and an index per term costs
+//! 24 + 12 × 9 bytes a point instead of 32 × 9 (issue 16). The sums read the same coordinates
+//! in the same order as from a copy: the results are bitwise those of the copied layout.
 
 use std::ops::Range;
 
-/// Points and coefficients (multiquadric `λ`, or the values of a Shepard node).
+/// The point table and the terms (point index, coefficient: multiquadric `λ`, or the values
+/// of a Shepard node).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub(crate) struct Soa {
-    pub x: Vec<f64>,
-    pub y: Vec<f64>,
-    pub z: Vec<f64>,
+    /// The points, each once.
+    pub pts: Vec<[f64; 3]>,
+    /// Per term: the index of its point in `pts`.
+    pub idx: Vec<u32>,
+    /// Per term: its coefficient.
     pub l: Vec<f64>,
 }
 
-/// A borrowed range of a [`Soa`].
+/// A borrowed range of the terms of a [`Soa`], with the whole point table.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SoaRef<'a> {
-    pub x: &'a [f64],
-    pub y: &'a [f64],
-    pub z: &'a [f64],
+    /// The whole point table.
+    pub pts: &'a [[f64; 3]],
+    /// The terms' point indices.
+    pub idx: &'a [u32],
+    /// The terms' coefficients.
     pub l: &'a [f64],
 }
 
 impl Soa {
-    /// Reserves room for `n` more points.
-    pub fn reserve_exact(&mut self, n: usize) {
-        self.x.reserve_exact(n);
-        self.y.reserve_exact(n);
-        self.z.reserve_exact(n);
-        self.l.reserve_exact(n);
-    }
-    /// Number of points.
+    /// Number of terms.
     pub fn len(&self) -> usize {
-        self.x.len()
+        self.idx.len()
     }
-    /// Appends the points `pts` with coefficients `coef`.
+    /// Appends the points `pts` to the table and one term per point, with coefficients
+    /// `coef` (tests and stand-alone interpolants: no point is shared).
+    #[cfg_attr(not(test), allow(dead_code))]
     pub fn push(&mut self, pts: &[[f64; 3]], coef: &[f64]) {
         for (p, c) in pts.iter().zip(coef) {
-            self.x.push(p[0]);
-            self.y.push(p[1]);
-            self.z.push(p[2]);
+            self.idx.push(self.pts.len() as u32);
+            self.pts.push(*p);
             self.l.push(*c);
         }
     }
-    /// The points of `r`.
+    /// The terms of `r`.
     #[inline]
     pub fn get(&self, r: Range<usize>) -> SoaRef<'_> {
         SoaRef {
-            x: &self.x[r.clone()],
-            y: &self.y[r.clone()],
-            z: &self.z[r.clone()],
+            pts: &self.pts,
+            idx: &self.idx[r.clone()],
             l: &self.l[r],
         }
+    }
+}
+
+impl<'a> SoaRef<'a> {
+    /// Number of terms.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.idx.len().min(self.l.len())
+    }
+    /// The point of term `k`.
+    #[inline]
+    pub fn point(&self, k: usize) -> &'a [f64; 3] {
+        &self.pts[self.idx[k] as usize]
+    }
+    /// The coordinates of the terms `ks` (axis by axis) and their coefficients; past the end,
+    /// coordinates 0 and coefficient 0 (which adds nothing).
+    #[inline]
+    pub fn gather<const N: usize>(&self, first: usize) -> ([[f64; N]; 3], [f64; N]) {
+        let n = self.len();
+        let mut p = [[0.0; N]; 3];
+        let mut l = [0.0; N];
+        for k in 0..N {
+            if first + k < n {
+                let q = self.point(first + k);
+                p[0][k] = q[0];
+                p[1][k] = q[1];
+                p[2][k] = q[2];
+                l[k] = self.l[first + k];
+            }
+        }
+        (p, l)
+    }
+    /// The coordinates of the `N` terms from `first` (all in range) and their coefficients.
+    #[inline]
+    pub fn gather_full<const N: usize>(&self, first: usize) -> ([[f64; N]; 3], [f64; N]) {
+        let idx: &[u32; N] = self.idx[first..first + N].try_into().expect("N terms");
+        let l: [f64; N] = self.l[first..first + N].try_into().expect("N terms");
+        let mut p = [[0.0; N]; 3];
+        for k in 0..N {
+            let q = &self.pts[idx[k] as usize];
+            p[0][k] = q[0];
+            p[1][k] = q[1];
+            p[2][k] = q[2];
+        }
+        (p, l)
     }
 }
 
@@ -67,17 +116,14 @@ const LANES: usize = 4;
 #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 #[inline]
 pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3]) {
-    let n = s.x.len();
-    let (xs, ys, zs, ls) = (&s.x[..n], &s.y[..n], &s.z[..n], &s.l[..n]);
-    let (xb, xt) = xs.as_chunks::<LANES>();
-    let (yb, yt) = ys.as_chunks::<LANES>();
-    let (zb, zt) = zs.as_chunks::<LANES>();
-    let (lb, lt) = ls.as_chunks::<LANES>();
+    let n = s.len();
+    let full = n / LANES * LANES;
     let mut v = [0.0f64; LANES];
     let mut gx = [0.0f64; LANES];
     let mut gy = [0.0f64; LANES];
     let mut gz = [0.0f64; LANES];
-    for (((xb, yb), zb), lb) in xb.iter().zip(yb).zip(zb).zip(lb) {
+    for first in (0..full).step_by(LANES) {
+        let ([xb, yb, zb], lb) = s.gather_full::<LANES>(first);
         let dx: [f64; LANES] = std::array::from_fn(|k| x[0] - xb[k]);
         let dy: [f64; LANES] = std::array::from_fn(|k| x[1] - yb[k]);
         let dz: [f64; LANES] = std::array::from_fn(|k| x[2] - zb[k]);
@@ -91,11 +137,12 @@ pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 
             gz[k] += q[k] * dz[k];
         }
     }
-    for k in 0..xt.len().min(yt.len()).min(zt.len()).min(lt.len()) {
-        let (dx, dy, dz) = (x[0] - xt[k], x[1] - yt[k], x[2] - zt[k]);
+    for k in 0..n - full {
+        let (p, lt) = (s.point(full + k), s.l[full + k]);
+        let (dx, dy, dz) = (x[0] - p[0], x[1] - p[1], x[2] - p[2]);
         let phi = (dx * dx + dy * dy + dz * dz + c2).sqrt();
-        let q = lt[k] / phi;
-        v[k] += lt[k] * phi;
+        let q = lt / phi;
+        v[k] += lt * phi;
         gx[k] += q * dx;
         gy[k] += q * dy;
         gz[k] += q * dz;
@@ -109,14 +156,11 @@ pub(crate) fn multiquadric(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 
 /// [`multiquadric`], so the value is bitwise the same.
 #[inline]
 pub(crate) fn multiquadric_value(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> f64 {
-    let n = s.x.len();
-    let (xs, ys, zs, ls) = (&s.x[..n], &s.y[..n], &s.z[..n], &s.l[..n]);
-    let (xb, xt) = xs.as_chunks::<LANES>();
-    let (yb, yt) = ys.as_chunks::<LANES>();
-    let (zb, zt) = zs.as_chunks::<LANES>();
-    let (lb, lt) = ls.as_chunks::<LANES>();
+    let n = s.len();
+    let full = n / LANES * LANES;
     let mut v = [0.0f64; LANES];
-    for (((xb, yb), zb), lb) in xb.iter().zip(yb).zip(zb).zip(lb) {
+    for first in (0..full).step_by(LANES) {
+        let ([xb, yb, zb], lb) = s.gather_full::<LANES>(first);
         let dx: [f64; LANES] = std::array::from_fn(|k| x[0] - xb[k]);
         let dy: [f64; LANES] = std::array::from_fn(|k| x[1] - yb[k]);
         let dz: [f64; LANES] = std::array::from_fn(|k| x[2] - zb[k]);
@@ -126,9 +170,10 @@ pub(crate) fn multiquadric_value(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> f64 {
             v[k] += lb[k] * phi[k];
         }
     }
-    for k in 0..xt.len().min(yt.len()).min(zt.len()).min(lt.len()) {
-        let (dx, dy, dz) = (x[0] - xt[k], x[1] - yt[k], x[2] - zt[k]);
-        v[k] += lt[k] * (dx * dx + dy * dy + dz * dz + c2).sqrt();
+    for k in 0..n - full {
+        let (p, lt) = (s.point(full + k), s.l[full + k]);
+        let (dx, dy, dz) = (x[0] - p[0], x[1] - p[1], x[2] - p[2]);
+        v[k] += lt * (dx * dx + dy * dy + dz * dz + c2).sqrt();
     }
     (v[0] + v[1]) + (v[2] + v[3])
 }

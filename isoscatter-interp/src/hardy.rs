@@ -86,16 +86,26 @@ pub(crate) fn mean_nearest_neighbour<const D: usize>(pts: &[[f64; D]]) -> f64 {
     if n < 2 {
         return 0.0;
     }
-    let mut sum = 0.0;
+    // Each pair once (|a - b|² is |b - a|², bitwise): half the distances of the plain loop,
+    // the same minima, summed in the same order.
+    let mut stack = [f64::INFINITY; 128];
+    let mut heap = Vec::new();
+    let best: &mut [f64] = if n <= stack.len() {
+        &mut stack[..n]
+    } else {
+        heap.resize(n, f64::INFINITY);
+        &mut heap
+    };
     for i in 0..n {
-        let mut best = f64::INFINITY;
-        for j in 0..n {
-            if i != j {
-                let d2 = dist2(&pts[i], &pts[j]);
-                best = best.min(d2);
-            }
+        for j in i + 1..n {
+            let d2 = dist2(&pts[i], &pts[j]);
+            best[i] = best[i].min(d2);
+            best[j] = best[j].min(d2);
         }
-        sum += best.sqrt();
+    }
+    let mut sum = 0.0;
+    for b in best.iter() {
+        sum += b.sqrt();
     }
     sum / n as f64
 }

@@ -15,7 +15,7 @@
 //!
 //! This module is the crate's only `unsafe` code: the calls into `#[target_feature]`
 //! functions (SSE2, always there on x86-64; AVX2/FMA and AVX-512F after the CPU was checked
-//! for them), and (in `avx512.rs`) masked loads.
+//! for them).
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;

@@ -39,10 +39,16 @@ pub(crate) struct Locator {
 impl Locator {
     /// Builds the index over the cells of `pl`; `meets(lo, hi, out)` appends to `out`, in
     /// increasing order, the evaluation indices of the nodes whose sphere meets the closed box
-    /// `[lo, hi]` (a superset is fine: the evaluation tests each candidate).
+    /// `[lo, hi]` (a superset is fine: the evaluation tests each candidate), and
+    /// `keep(node, lo, hi)` says whether `meets` would list `node` for that box.
+    ///
+    /// The leaf children of one internal cell share one query over the parent's box (which
+    /// holds theirs, so its list holds each child's), filtered by `keep` per child: the same
+    /// lists as one query per leaf cell, for about an eighth of the hierarchy walks.
     pub fn build(
         pl: &Placement,
         meets: impl Fn(&[f64; 3], &[f64; 3], &mut Vec<u32>) + Sync,
+        keep: impl Fn(u32, &[f64; 3], &[f64; 3]) -> bool + Sync,
     ) -> Self {
         // Sides of the cells (roots have side 1; children half their parent's).
         let mut side = vec![0.0f64; pl.cells.len()];
@@ -57,25 +63,55 @@ impl Locator {
                 }
             }
         }
-        let leaf_cells: Vec<usize> = (0..pl.cells.len())
-            .filter(|&id| matches!(pl.cells[id].kind, CellKind::Leaf(_)))
+        let is_leaf = |id: usize| matches!(pl.cells[id].kind, CellKind::Leaf(_));
+        let cell_box = |id: usize| {
+            let c = pl.cells[id].center;
+            let h = side[id] * 0.5;
+            (c.map(|v| v - h), c.map(|v| v + h))
+        };
+        // Groups: (the cell whose box is queried, its leaf cells), in increasing id order of
+        // the leaves within each group.
+        let mut groups: Vec<(usize, Vec<usize>)> = (0..pl.root_count)
+            .filter(|&id| is_leaf(id))
+            .map(|id| (id, vec![id]))
             .collect();
-        let per_leaf: Vec<Vec<u32>> = leaf_cells
+        for (id, cell) in pl.cells.iter().enumerate() {
+            if let CellKind::Internal { first, count } = cell.kind {
+                let leaves: Vec<usize> = (first as usize..(first + count) as usize)
+                    .filter(|&ch| is_leaf(ch))
+                    .collect();
+                if !leaves.is_empty() {
+                    groups.push((id, leaves));
+                }
+            }
+        }
+        let per_group: Vec<Vec<(usize, Vec<u32>)>> = groups
             .par_iter()
-            .map(|&id| {
-                let c = pl.cells[id].center;
-                let h = side[id] * 0.5;
-                let mut out = Vec::new();
-                meets(&c.map(|v| v - h), &c.map(|v| v + h), &mut out);
-                out
+            .map(|(query, leaves)| {
+                let (lo, hi) = cell_box(*query);
+                let mut all = Vec::new();
+                meets(&lo, &hi, &mut all);
+                leaves
+                    .iter()
+                    .map(|&id| {
+                        if id == *query {
+                            return (id, std::mem::take(&mut all));
+                        }
+                        let (lo, hi) = cell_box(id);
+                        let list = all.iter().copied().filter(|&n| keep(n, &lo, &hi)).collect();
+                        (id, list)
+                    })
+                    .collect()
             })
             .collect();
+        let mut per_leaf: Vec<(usize, Vec<u32>)> = per_group.into_iter().flatten().collect();
+        per_leaf.sort_unstable_by_key(|(id, _)| *id);
 
         let mut cells = vec![LCell::Leaf { start: 0, end: 0 }; pl.cells.len()];
-        let mut lists = Vec::with_capacity(per_leaf.iter().map(Vec::len).sum());
-        for (&id, list) in leaf_cells.iter().zip(&per_leaf) {
+        let mut lists = Vec::with_capacity(per_leaf.iter().map(|(_, l)| l.len()).sum());
+        for (id, list) in per_leaf {
             let start = lists.len() as u32;
-            lists.extend_from_slice(list);
+            lists.extend_from_slice(&list);
             cells[id] = LCell::Leaf {
                 start,
                 end: lists.len() as u32,

@@ -8,7 +8,7 @@ use crate::hardy::{fit_local_with_retry, HardyOptions};
 use crate::kernel::Kernel;
 use crate::locator::Locator;
 use crate::options::{LocalMethod, MpuOptions};
-use crate::placement::{dist2, place, CellKind, PlaceParams, Placement};
+use crate::placement::{dist2, place, CellKind, LeafSpec, PlaceParams, Placement};
 use crate::shepard::shepard;
 use crate::solve::SolveStatus;
 use crate::stats::{MpuStats, Summary};
@@ -252,79 +252,12 @@ impl MpuField {
             min_points: params.min_rbf_points,
             max_level: options.max_level,
         };
-        let placement = place(tree, &domain, &pp);
+        let mut placement = place(tree, &domain, &pp);
         let placement_time = t1.elapsed();
 
-        let t2 = Instant::now();
-        let pts = tree.points();
-        let order = tree.order();
-        let fits: Vec<NodeFit> = placement
-            .leaves
-            .par_iter()
-            .map_init(Vec::new, |buf: &mut Vec<[f64; 3]>, spec| {
-                buf.clear();
-                buf.extend(spec.positions.iter().map(|&i| {
-                    let p = &pts[i as usize];
-                    [p.x, p.y, p.z]
-                }));
-                let vals: Vec<f64> = spec
-                    .positions
-                    .iter()
-                    .map(|&i| values[order[i as usize] as usize])
-                    .collect();
-                match options.local {
-                    LocalMethod::ModifiedShepard => NodeFit {
-                        coef: vals,
-                        offset: 0.0,
-                        slope: [0.0; 3],
-                        c: 0.0,
-                        status: None,
-                        residual: 0.0,
-                        retried: false,
-                    },
-                    _ => {
-                        // The rule was validated above: fitting cannot fail.
-                        match fit_local_with_retry(buf, &vals, &hardy) {
-                            Ok(f) if f.status != SolveStatus::Fallback => {
-                                // Move the linear term's anchor to the node's centre.
-                                let d: f64 = (0..3)
-                                    .map(|a| f.slope[a] * (spec.center[a] - f.anchor[a]))
-                                    .sum();
-                                NodeFit {
-                                    coef: f.lambdas,
-                                    offset: f.offset + d,
-                                    slope: f.slope,
-                                    c: f.c,
-                                    status: Some(f.status),
-                                    residual: f.residual,
-                                    retried: f.retried,
-                                }
-                            }
-                            Ok(f) => NodeFit {
-                                coef: vals,
-                                offset: 0.0,
-                                slope: [0.0; 3],
-                                c: f.c,
-                                status: Some(SolveStatus::Fallback),
-                                residual: f.residual,
-                                retried: true,
-                            },
-                            Err(_) => NodeFit {
-                                coef: vals,
-                                offset: 0.0,
-                                slope: [0.0; 3],
-                                c: 0.0,
-                                status: Some(SolveStatus::Fallback),
-                                residual: f64::INFINITY,
-                                retried: false,
-                            },
-                        }
-                    }
-                }
-            })
-            .collect();
-        let fit_time = t2.elapsed();
-
+        // Lay out the hierarchy (depth-first) and every node's range of terms first, so that
+        // each fit writes its terms straight into the field's arrays: no per-node copy of the
+        // coefficients outlives its fit.
         let t3 = Instant::now();
         let mut field = Self {
             hier: Vec::with_capacity(placement.cells.len()),
@@ -336,16 +269,84 @@ impl MpuField {
             normalization: Normalization::identity(),
             stats: MpuStats::default(),
         };
-        let terms: usize = placement.leaves.iter().map(|l| l.positions.len()).sum();
-        field.points.reserve_exact(terms);
-        let mut scratch = Vec::new();
+        // spec_of[k]: the placement leaf (BFS order) of the field's leaf k (DFS order).
+        let mut spec_of: Vec<u32> = Vec::with_capacity(placement.leaves.len());
+        let mut terms = 0usize;
         for root in 0..placement.root_count {
-            field.lay_out(&placement, &fits, pts, root as u32, &mut scratch);
+            field.lay_out(&placement, root as u32, &mut terms, &mut spec_of);
         }
-        let locator = Locator::build(&placement, |lo, hi, out| field.nodes_meeting(lo, hi, out));
+        let pts = tree.points();
+        let order = tree.order();
+        field.points.pts = pts.iter().map(|p| [p.x, p.y, p.z]).collect();
+        field.points.idx = vec![0u32; terms];
+        field.points.l = vec![0.0f64; terms];
+        let mut layout_time = t3.elapsed();
+
+        let t2 = Instant::now();
+        let mut positions: Vec<Vec<u32>> = placement
+            .leaves
+            .iter_mut()
+            .map(|s| std::mem::take(&mut s.positions))
+            .collect();
+        let work: Vec<(Vec<u32>, u32)> = spec_of
+            .iter()
+            .map(|&s| (std::mem::take(&mut positions[s as usize]), s))
+            .collect();
+        drop(positions);
+        let mut slots: Vec<(&mut [u32], &mut [f64])> = Vec::with_capacity(work.len());
+        {
+            let (mut ri, mut rl) = (&mut field.points.idx[..], &mut field.points.l[..]);
+            for (pos, _) in &work {
+                let (a, b) = std::mem::take(&mut ri).split_at_mut(pos.len());
+                let (c, d) = std::mem::take(&mut rl).split_at_mut(pos.len());
+                slots.push((a, c));
+                ri = b;
+                rl = d;
+            }
+        }
+        let specs = &placement.leaves;
+        let fits: Vec<NodeFit> = slots
+            .into_par_iter()
+            .zip(work.into_par_iter())
+            .map_init(
+                || (Vec::new(), Vec::new()),
+                |(buf, vals): &mut (Vec<[f64; 3]>, Vec<f64>), ((ix, lx), (pos, s))| {
+                    let spec = &specs[s as usize];
+                    buf.clear();
+                    buf.extend(pos.iter().map(|&i| {
+                        let p = &pts[i as usize];
+                        [p.x, p.y, p.z]
+                    }));
+                    vals.clear();
+                    vals.extend(pos.iter().map(|&i| values[order[i as usize] as usize]));
+                    ix.copy_from_slice(&pos);
+                    drop(pos);
+                    let (fit, lambdas) = fit_node(spec, buf, vals, options.local, &hardy);
+                    lx.copy_from_slice(lambdas.as_deref().unwrap_or(vals));
+                    fit
+                },
+            )
+            .collect();
+        let fit_time = t2.elapsed();
+
+        let t4 = Instant::now();
+        for (leaf, fit) in field.leaves.iter_mut().zip(&fits) {
+            leaf.c2 = fit.c * fit.c;
+            leaf.offset = fit.offset;
+            leaf.slope = fit.slope;
+            leaf.shepard = fit.status.is_none_or(|s| s == SolveStatus::Fallback);
+        }
+        let locator = Locator::build(
+            &placement,
+            |lo, hi, out| field.nodes_meeting(lo, hi, out),
+            |l, lo, hi| {
+                let leaf = &field.leaves[l as usize];
+                box_d2(lo, hi, &leaf.center) <= leaf.r2 * (1.0 + 1e-9)
+            },
+        );
         field.locator = locator;
-        let layout_time = t3.elapsed();
-        field.stats = stats(&placement, &fits, tree.len(), terms);
+        layout_time += t4.elapsed();
+        field.stats = stats(&placement, &field.leaves, &fits, tree.len(), terms);
         field.stats.placement_time = placement_time;
         field.stats.fit_time = fit_time;
         field.stats.layout_time = layout_time;
@@ -360,14 +361,15 @@ impl MpuField {
         Ok(field)
     }
 
-    /// Appends cell `id`'s subtree in depth-first order; returns its reach.
+    /// Appends cell `id`'s subtree in depth-first order, each leaf with its range of terms
+    /// from `*terms` on (the fit fills in the rest) and its placement leaf in `spec_of`;
+    /// returns its reach.
     fn lay_out(
         &mut self,
         pl: &Placement,
-        fits: &[NodeFit],
-        pts: &[Point3],
         id: u32,
-        scratch: &mut Vec<[f64; 3]>,
+        terms: &mut usize,
+        spec_of: &mut Vec<u32>,
     ) -> f64 {
         let cell = &pl.cells[id as usize];
         let at = self.hier.len();
@@ -380,26 +382,21 @@ impl MpuField {
         let reach = match cell.kind {
             CellKind::Leaf(l) => {
                 let spec = &pl.leaves[l as usize];
-                let fit = &fits[l as usize];
-                let start = self.points.len() as u32;
-                scratch.clear();
-                scratch.extend(spec.positions.iter().map(|&i| {
-                    let p = &pts[i as usize];
-                    [p.x, p.y, p.z]
-                }));
-                self.points.push(scratch, &fit.coef);
+                let start = *terms as u32;
+                *terms += spec.positions.len();
                 self.hier[at].leaf = self.leaves.len() as u32;
                 self.hier[at].center = spec.center;
+                spec_of.push(l);
                 self.leaves.push(Leaf {
                     center: spec.center,
                     r2: spec.radius * spec.radius,
                     radius: spec.radius,
-                    c2: fit.c * fit.c,
-                    offset: fit.offset,
-                    slope: fit.slope,
+                    c2: 0.0,
+                    offset: 0.0,
+                    slope: [0.0; 3],
                     start,
-                    end: self.points.len() as u32,
-                    shepard: fit.status.is_none_or(|s| s == SolveStatus::Fallback),
+                    end: *terms as u32,
+                    shepard: false,
                 });
                 self.hier[at].r2 = spec.radius * spec.radius;
                 spec.radius
@@ -407,7 +404,7 @@ impl MpuField {
             CellKind::Internal { first, count } => {
                 let mut reach = 0.0f64;
                 for child in first..first + count {
-                    let r = self.lay_out(pl, fits, pts, child, scratch);
+                    let r = self.lay_out(pl, child, terms, spec_of);
                     let cc = pl.cells[child as usize].center;
                     reach = reach.max(dist2(&cc, &cell.center).sqrt() + r);
                 }
@@ -515,19 +512,11 @@ impl MpuField {
     /// Appends, in increasing order, the nodes whose sphere meets the closed box `[lo, hi]`
     /// (with a relative slack of 1e-9 on the squared radius: a superset).
     fn nodes_meeting(&self, lo: &[f64; 3], hi: &[f64; 3], out: &mut Vec<u32>) {
-        let box_d2 = |c: &[f64; 3]| {
-            (0..3)
-                .map(|a| {
-                    let d = (lo[a] - c[a]).max(0.0).max(c[a] - hi[a]);
-                    d * d
-                })
-                .sum::<f64>()
-        };
         let n = self.hier.len();
         let mut i = 0usize;
         while i < n {
             let node = &self.hier[i];
-            if box_d2(&node.center) <= node.r2 * (1.0 + 1e-9) {
+            if box_d2(lo, hi, &node.center) <= node.r2 * (1.0 + 1e-9) {
                 if node.leaf != NO_LEAF {
                     out.push(node.leaf);
                 }
@@ -632,6 +621,17 @@ fn default_domain(tree: &Octree, params: &Params) -> Aabb {
 }
 
 /// The linear term of a node's interpolant at `x`, `slope·(x - center)`.
+/// The squared distance from `c` to the closed box `[lo, hi]`.
+#[inline]
+fn box_d2(lo: &[f64; 3], hi: &[f64; 3], c: &[f64; 3]) -> f64 {
+    (0..3)
+        .map(|a| {
+            let d = (lo[a] - c[a]).max(0.0).max(c[a] - hi[a]);
+            d * d
+        })
+        .sum::<f64>()
+}
+
 #[inline]
 fn linear(leaf: &Leaf, x: &[f64; 3]) -> f64 {
     leaf.slope[0] * (x[0] - leaf.center[0])
@@ -642,8 +642,8 @@ fn linear(leaf: &Leaf, x: &[f64; 3]) -> f64 {
 /// One node's fit: coefficients (`λ`, or the values for Shepard nodes), offset and slope at
 /// the node's centre, `c`, status (`None` for the Shepard method), and whether it needed the
 /// Hardy retry (passed: rescued; failed: a fallback).
+/// One node's fit, beyond its coefficients (written into the field's terms).
 struct NodeFit {
-    coef: Vec<f64>,
     offset: f64,
     slope: [f64; 3],
     c: f64,
@@ -652,11 +652,63 @@ struct NodeFit {
     retried: bool,
 }
 
-fn stats(pl: &Placement, fits: &[NodeFit], points: usize, terms: usize) -> MpuStats {
-    let sizes: Vec<f64> = pl.leaves.iter().map(|l| l.positions.len() as f64).collect();
+/// Fits the local interpolant of the node `spec` at the points `buf` with values `vals`: the
+/// fit and its coefficients, or `None` for a Shepard node, whose coefficients are `vals`.
+fn fit_node(
+    spec: &LeafSpec,
+    buf: &[[f64; 3]],
+    vals: &[f64],
+    local: LocalMethod,
+    hardy: &HardyOptions,
+) -> (NodeFit, Option<Vec<f64>>) {
+    let shepard = |c: f64, residual: f64, retried: bool| NodeFit {
+        offset: 0.0,
+        slope: [0.0; 3],
+        c,
+        status: Some(SolveStatus::Fallback),
+        residual,
+        retried,
+    };
+    if let LocalMethod::ModifiedShepard = local {
+        let fit = NodeFit {
+            status: None,
+            ..shepard(0.0, 0.0, false)
+        };
+        return (fit, None);
+    }
+    // The rule was validated before: fitting cannot fail.
+    match fit_local_with_retry(buf, vals, hardy) {
+        Ok(f) if f.status != SolveStatus::Fallback => {
+            // Move the linear term's anchor to the node's centre.
+            let d: f64 = (0..3)
+                .map(|a| f.slope[a] * (spec.center[a] - f.anchor[a]))
+                .sum();
+            let fit = NodeFit {
+                offset: f.offset + d,
+                slope: f.slope,
+                c: f.c,
+                status: Some(f.status),
+                residual: f.residual,
+                retried: f.retried,
+            };
+            (fit, Some(f.lambdas))
+        }
+        Ok(f) => (shepard(f.c, f.residual, true), None),
+        Err(_) => (shepard(0.0, f64::INFINITY, false), None),
+    }
+}
+
+fn stats(
+    pl: &Placement,
+    leaves: &[Leaf],
+    fits: &[NodeFit],
+    points: usize,
+    terms: usize,
+) -> MpuStats {
+    let sizes: Vec<f64> = leaves.iter().map(|l| (l.end - l.start) as f64).collect();
     let mut hist = vec![0usize; 12];
-    for l in &pl.leaves {
-        hist[(l.positions.len() / 10).min(11)] += 1;
+    for l in leaves {
+        hist[((l.end - l.start) as usize / 10).min(11)] += 1;
     }
     let count = |s: SolveStatus| fits.iter().filter(|f| f.status == Some(s)).count();
     let cs: Vec<f64> = fits

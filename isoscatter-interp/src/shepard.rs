@@ -17,9 +17,9 @@ pub(crate) fn shepard(x: &[f64; 3], s: SoaRef<'_>, rho: f64) -> Option<(f64, Vec
     let inv_rho = 1.0 / rho;
     let (mut sw, mut swf) = (0.0, 0.0);
     let (mut gw, mut gwf) = (Vector3::zeros(), Vector3::zeros());
-    for k in 0..s.x.len() {
-        let fk = s.l[k];
-        let d = Vector3::new(x[0] - s.x[k], x[1] - s.y[k], x[2] - s.z[k]);
+    for k in 0..s.len() {
+        let (p, fk) = (s.point(k), s.l[k]);
+        let d = Vector3::new(x[0] - p[0], x[1] - p[1], x[2] - p[2]);
         let d2 = d.norm_squared();
         if d2 == 0.0 {
             return Some((fk, Vector3::zeros()));

@@ -8,8 +8,8 @@
 //! [`MIN_C2`]; the field falls back to the portable kernel otherwise
 //! ([`Kernel::resolve_for`](super::Kernel::resolve_for)). Deterministic: fixed lanes
 //! `k mod 4`, reduced in a fixed order; the value alone is bitwise the value of the sums with
-//! gradient. No `unsafe` inside: the loads are `_mm256_set_pd` of blocks of four (the last
-//! block padded with `λ = 0`, which adds nothing).
+//! gradient. No `unsafe` inside: the loads are `_mm256_set_pd` of blocks of four gathered through the
+//! terms' point indices (the last block padded with `λ = 0`, which adds nothing).
 
 use crate::block::SoaRef;
 use std::arch::x86_64::{
@@ -55,22 +55,18 @@ fn load(
     (d, reg(l), d2)
 }
 
-/// The points of `s` as blocks of four (x, y, z, λ), the last one padded with `λ = 0` (which
-/// adds nothing) and coordinates 0.
+/// The terms of `s` as blocks of four (x, y, z, λ), gathered through their point indices,
+/// the last one padded with `λ = 0` (which adds nothing) and coordinates 0.
+#[inline]
 fn for_each_block(s: &SoaRef<'_>, mut f: impl FnMut([&[f64; LANES]; 3], &[f64; LANES])) {
-    let n = s.x.len().min(s.y.len()).min(s.z.len()).min(s.l.len());
-    let (xb, xt) = s.x[..n].as_chunks::<LANES>();
-    let (yb, yt) = s.y[..n].as_chunks::<LANES>();
-    let (zb, zt) = s.z[..n].as_chunks::<LANES>();
-    let (lb, lt) = s.l[..n].as_chunks::<LANES>();
-    for (((x, y), z), l) in xb.iter().zip(yb).zip(zb).zip(lb) {
-        f([x, y, z], l);
+    let n = s.len();
+    let full = n / LANES * LANES;
+    for first in (0..full).step_by(LANES) {
+        let ([x, y, z], l) = s.gather_full::<LANES>(first);
+        f([&x, &y, &z], &l);
     }
-    if !lt.is_empty() {
-        let pad = |t: &[f64]| -> [f64; LANES] {
-            std::array::from_fn(|k| t.get(k).copied().unwrap_or(0.0))
-        };
-        let (x, y, z, l) = (pad(xt), pad(yt), pad(zt), pad(lt));
+    if full < n {
+        let ([x, y, z], l) = s.gather::<LANES>(full);
         f([&x, &y, &z], &l);
     }
 }

@@ -1,5 +1,5 @@
-//! The multiquadric sums with AVX-512 (x86-64): eight points per step, masked loads for the
-//! last step, and the reciprocal square root `r = 1/sqrt(d²)` from `vrsqrt14pd` (relative
+//! The multiquadric sums with AVX-512 (x86-64): eight points per step (gathered through the
+//! terms' point indices, the last step padded with `λ = 0`), and the reciprocal square root `r = 1/sqrt(d²)` from `vrsqrt14pd` (relative
 //! error below 2⁻¹⁴) refined by two Newton steps `r ← r (3/2 - d²/2 r²)` (error about
 //! 2⁻⁵², a few ulp with rounding): `φ = d² r` and `∇φ = r (x - p)`. No square root and no
 //! division, which the baseline kernel spends two divider operations per point on.
@@ -8,14 +8,13 @@
 //! multiply-adds, the refined reciprocal), but they are deterministic: fixed lanes `k mod 8`,
 //! reduced in a fixed order; the value alone is bitwise the value of the sums with gradient.
 //!
-//! `unsafe` here is the masked loads (raw pointers) only; the crate documents the one call
-//! site that enters these functions after the CPU was checked for the feature.
-#![allow(unsafe_code)]
+//! No `unsafe` inside; the crate documents the one call site that enters these functions
+//! after the CPU was checked for the feature.
 
 use crate::block::SoaRef;
 use std::arch::x86_64::{
-    __m512d, __mmask8, _mm512_fmadd_pd, _mm512_fnmadd_pd, _mm512_maskz_loadu_pd, _mm512_mul_pd,
-    _mm512_reduce_add_pd, _mm512_rsqrt14_pd, _mm512_set1_pd, _mm512_setzero_pd, _mm512_sub_pd,
+    __m512d, _mm512_fmadd_pd, _mm512_fnmadd_pd, _mm512_mul_pd, _mm512_reduce_add_pd,
+    _mm512_rsqrt14_pd, _mm512_set1_pd, _mm512_set_pd, _mm512_setzero_pd, _mm512_sub_pd,
 };
 
 /// The smallest `c²` this kernel takes: `vrsqrt14pd` treats subnormal inputs as zero (its
@@ -27,37 +26,31 @@ pub(crate) const MIN_C2: f64 = 1e-300;
 /// The lanes of one step.
 const LANES: usize = 8;
 
-/// One step's inputs: `x - p` per axis and `λ`, for the points `i..i + 8` (masked past `n`).
+/// Eight values as one register (lane `k` holds `a[k]`).
+#[inline]
+#[target_feature(enable = "avx512f")]
+fn reg(a: &[f64; LANES]) -> __m512d {
+    _mm512_set_pd(a[7], a[6], a[5], a[4], a[3], a[2], a[1], a[0])
+}
+
+/// One step's inputs: `x - p` per axis and `λ`, for the terms `i..i + 8` gathered through
+/// their point indices (past the end: coordinates 0 and `λ = 0`, which adds nothing, as the
+/// masked loads of the copied layout gave).
 #[inline]
 #[target_feature(enable = "avx512f")]
 fn load(x: &[__m512d; 3], s: &SoaRef<'_>, i: usize) -> ([__m512d; 3], __m512d) {
-    let n = s.x.len();
-    debug_assert!(i < n);
-    let rem = n - i;
-    let m: __mmask8 = if rem >= LANES {
-        0xff
+    let ([px, py, pz], l) = if i + LANES <= s.len() {
+        s.gather_full::<LANES>(i)
     } else {
-        ((1u16 << rem) - 1) as u8
-    };
-    assert!(s.y.len() == n && s.z.len() == n && s.l.len() == n && i < n);
-    // SAFETY: `i < n` and the four slices hold `n` values, so `ptr.add(i)` is in bounds;
-    // the mask selects exactly the lanes `i..min(i + 8, n)`, and masked-off lanes are not
-    // read (AVX-512 masked loads suppress their accesses).
-    let (px, py, pz, l) = unsafe {
-        (
-            _mm512_maskz_loadu_pd(m, s.x.as_ptr().add(i)),
-            _mm512_maskz_loadu_pd(m, s.y.as_ptr().add(i)),
-            _mm512_maskz_loadu_pd(m, s.z.as_ptr().add(i)),
-            _mm512_maskz_loadu_pd(m, s.l.as_ptr().add(i)),
-        )
+        s.gather::<LANES>(i)
     };
     (
         [
-            _mm512_sub_pd(x[0], px),
-            _mm512_sub_pd(x[1], py),
-            _mm512_sub_pd(x[2], pz),
+            _mm512_sub_pd(x[0], reg(&px)),
+            _mm512_sub_pd(x[1], reg(&py)),
+            _mm512_sub_pd(x[2], reg(&pz)),
         ],
-        l,
+        reg(&l),
     )
 }
 
@@ -96,7 +89,7 @@ fn sums<const GRAD: bool>(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3
     let mut v = _mm512_setzero_pd();
     let mut g = [_mm512_setzero_pd(); 3];
     let mut i = 0;
-    while i < s.x.len() {
+    while i < s.len() {
         let (d, l) = load(&xv, &s, i);
         let d2 = norm2(&d, c2v);
         let r = rsqrt(d2);

@@ -4,7 +4,7 @@
 //! but packed whatever the optimizer decides (the generic code's packing came and went with
 //! inlining; measured: 1.5× slower when it went). The functions are `#[target_feature]`
 //! (SSE2) so that the intrinsics are safe to call; SSE2 is always there on x86-64; the loads
-//! are bounds-checked `_mm_set_pd`.
+//! are bounds-checked `_mm_set_pd` of points gathered through the terms' indices.
 
 use crate::block::SoaRef;
 use std::arch::x86_64::{
@@ -45,29 +45,6 @@ fn terms(x: &[__m128d; 3], c2: __m128d, p: [__m128d; 3]) -> ([__m128d; 3], __m12
     (d, phi)
 }
 
-/// The points of `s` as blocks of four (x, y, z, λ) and the tail's length.
-type Blocks<'a> = (
-    &'a [[f64; 4]],
-    &'a [[f64; 4]],
-    &'a [[f64; 4]],
-    &'a [[f64; 4]],
-    usize,
-);
-
-/// `s` split into [`Blocks`].
-#[inline]
-fn blocks<'a>(s: &SoaRef<'a>) -> Blocks<'a> {
-    let n = s.x.len().min(s.y.len()).min(s.z.len()).min(s.l.len());
-    let (xb, xt) = s.x[..n].as_chunks::<4>();
-    (
-        xb,
-        s.y[..n].as_chunks::<4>().0,
-        s.z[..n].as_chunks::<4>().0,
-        s.l[..n].as_chunks::<4>().0,
-        xt.len(),
-    )
-}
-
 /// `(Σ λ_k φ_k(x), Σ λ_k ∇φ_k(x))`; with `GRAD = false` the value alone (the gradient is
 /// zero), from the same operations, so bitwise the same value.
 #[inline]
@@ -77,12 +54,14 @@ fn sums<const GRAD: bool>(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3
     let c2v = _mm_set1_pd(c2);
     let mut v = [_mm_setzero_pd(); 2];
     let mut g = [[_mm_setzero_pd(); 2]; 3];
-    let (xb, yb, zb, lb, tail) = blocks(&s);
-    for (((xb, yb), zb), lb) in xb.iter().zip(yb).zip(zb).zip(lb) {
+    let n = s.len();
+    let full = n / 4 * 4;
+    for first in (0..full).step_by(4) {
+        let ([xb, yb, zb], lb) = s.gather_full::<4>(first);
         for h in 0..2 {
             let o = 2 * h;
-            let (d, phi) = terms(&xv, c2v, [pair(xb, o), pair(yb, o), pair(zb, o)]);
-            let l = pair(lb, o);
+            let (d, phi) = terms(&xv, c2v, [pair(&xb, o), pair(&yb, o), pair(&zb, o)]);
+            let l = pair(&lb, o);
             v[h] = _mm_add_pd(v[h], _mm_mul_pd(l, phi));
             if GRAD {
                 let q = _mm_div_pd(l, phi);
@@ -94,14 +73,14 @@ fn sums<const GRAD: bool>(x: &[f64; 3], s: SoaRef<'_>, c2: f64) -> (f64, [f64; 3
     }
     let mut v = lanes(v[0], v[1]);
     let mut g = g.map(|ga| lanes(ga[0], ga[1]));
-    let full = 4 * xb.len();
-    for k in 0..tail {
+    for k in 0..n - full {
         let j = full + k;
-        let (dx, dy, dz) = (x[0] - s.x[j], x[1] - s.y[j], x[2] - s.z[j]);
+        let (p, lj) = (s.point(j), s.l[j]);
+        let (dx, dy, dz) = (x[0] - p[0], x[1] - p[1], x[2] - p[2]);
         let phi = (dx * dx + dy * dy + dz * dz + c2).sqrt();
-        v[k] += s.l[j] * phi;
+        v[k] += lj * phi;
         if GRAD {
-            let q = s.l[j] / phi;
+            let q = lj / phi;
             g[0][k] += q * dx;
             g[1][k] += q * dy;
             g[2][k] += q * dz;
