@@ -57,7 +57,7 @@ mod report;
 
 pub use error::Error;
 pub use pipeline::{extract, extract_into, extract_with_field, Options};
-pub use report::{Report, Timings};
+pub use report::{BuildReport, Report, Timings};
 
 pub use isoscatter_contour as contour;
 pub use isoscatter_core as core;

@@ -2,11 +2,11 @@
 //! → `BinningGrid` → `MpuField` → `Stencils` → contour → the caller's coordinates.
 
 use crate::error::Error;
-use crate::report::{Report, Timings};
+use crate::report::{BuildReport, Report, Timings};
 use isoscatter_contour::{run, ContourParams, ProgressFn, Sink, Surface};
 use isoscatter_core::{
     Aabb, BinningGrid, Domain, InUnitCube, Normalization, Octree, Params, Point3, ScalarField,
-    ScatteredData,
+    ScatteredData, QUERY_LEAF_SIZE,
 };
 use isoscatter_interp::{MpuField, MpuOptions};
 use isoscatter_mesh::stencil::Stencils;
@@ -97,6 +97,16 @@ pub fn extract_into<S: Sink + ?Sized>(
     report.local_retried = stats.retried;
     report.kernel = kernel;
     report.timings.local_rbf = rbf;
+    let mem = field.memory();
+    report.build.interpolant_point_bytes = mem.points;
+    report.build.interpolant_term_bytes = mem.terms;
+    report.build.interpolant_node_bytes = mem.nodes;
+    report.build.interpolant_hierarchy_bytes = mem.hierarchy;
+    report.build.interpolant_locator_bytes = mem.locator;
+    report.build.stored_terms = stats.stored_terms;
+    report.build.placement_seconds = stats.placement_time.as_secs_f64();
+    report.build.fit_seconds = stats.fit_time.as_secs_f64();
+    report.build.layout_seconds = stats.layout_time.as_secs_f64();
     report.timings.preprocess += rbf;
     report.timings.total = t0.elapsed().as_secs_f64();
     Ok(report)
@@ -215,7 +225,7 @@ impl Prepared {
         let t = Instant::now();
         let norm = Normalization::fit(&data.bounds());
         let unit: Vec<Point3> = data.positions().iter().map(|p| norm.to_unit(p)).collect();
-        let tree = Octree::new(&unit);
+        let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
         let grid = BinningGrid::new(&tree, &params.binning)?;
         Ok(Self {
             norm,
@@ -285,6 +295,13 @@ impl Prepared {
             isovalues: isovalues.to_vec(),
             contour,
             messages,
+            build: BuildReport {
+                data_bytes: data.heap_bytes(),
+                unit_bytes: self.unit.capacity() * std::mem::size_of::<Point3>(),
+                octree_bytes: self.tree.heap_bytes(),
+                binning_bytes: grid.heap_bytes(),
+                ..BuildReport::default()
+            },
             ..Report::default()
         })
     }

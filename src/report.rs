@@ -22,6 +22,56 @@ pub struct Timings {
     pub total: f64,
 }
 
+/// What the preprocessing built: the heap bytes of each structure (by capacity, when built;
+/// the whole process holds more: allocator slack, the contouring's window, the sink) and the
+/// interpolant's build split. Zero for a field given by the caller (its parts).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[non_exhaustive]
+pub struct BuildReport {
+    /// The caller's data (positions and values).
+    pub data_bytes: usize,
+    /// The data's unit-cube positions (the stencils' points).
+    pub unit_bytes: usize,
+    /// The octree (nodes, order, points, Morton codes).
+    pub octree_bytes: usize,
+    /// The binning grid (cell starts, cell points, empty cells).
+    pub binning_bytes: usize,
+    /// The interpolant's point table (each data point once).
+    pub interpolant_point_bytes: usize,
+    /// The interpolant's terms (a point index and a coefficient each).
+    pub interpolant_term_bytes: usize,
+    /// The interpolant's nodes (local interpolants).
+    pub interpolant_node_bytes: usize,
+    /// The interpolant's evaluation hierarchy.
+    pub interpolant_hierarchy_bytes: usize,
+    /// The interpolant's locator (cells and their node lists).
+    pub interpolant_locator_bytes: usize,
+    /// The terms stored over all local interpolants (a data point counts once per sphere
+    /// that holds it).
+    pub stored_terms: usize,
+    /// Placement of the interpolation nodes, seconds.
+    pub placement_seconds: f64,
+    /// The local fits, seconds.
+    pub fit_seconds: f64,
+    /// The evaluation layout (hierarchy, term ranges, locator), seconds.
+    pub layout_seconds: f64,
+}
+
+impl BuildReport {
+    /// The sum of the structures' bytes.
+    pub fn total_bytes(&self) -> usize {
+        self.data_bytes
+            + self.unit_bytes
+            + self.octree_bytes
+            + self.binning_bytes
+            + self.interpolant_point_bytes
+            + self.interpolant_term_bytes
+            + self.interpolant_node_bytes
+            + self.interpolant_hierarchy_bytes
+            + self.interpolant_locator_bytes
+    }
+}
+
 /// What a run did: the paper's Table 1 (timings and counts), the binning grid and stencil
 /// sizes, and every count of the contouring (samples, projected points, drops by reason).
 /// Plain public fields, serializable (serde) so that a tool can write it as JSON.
@@ -74,4 +124,6 @@ pub struct Report {
     pub contour: ContourReport,
     /// Notes for the user (an isovalue outside the data's range, for instance).
     pub messages: Vec<String>,
+    /// The structures' bytes and the interpolant's build split.
+    pub build: BuildReport,
 }

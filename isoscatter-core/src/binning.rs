@@ -80,12 +80,40 @@ impl BinningRule {
 /// `l_b` is the median of the list (the lower median for an even count, the coarser choice,
 /// since the paper found finer grids too fine). Returns `(l_b, the listed levels sorted)`.
 pub fn median_level(tree: &Octree) -> (u8, Vec<u8>) {
-    median_rule(
-        tree.root(),
-        |id| tree.node(id).level(),
-        |id| tree.node(id).children(),
-        |id| tree.node(id).count(),
-    )
+    // Over the paper's octree (at most one point per leaf), from the sorted Morton codes, so
+    // that an octree with larger leaves ([`Octree::with_leaf_size`]) gives the same rule: a
+    // node holds the codes of one prefix; it has children when it holds more than one point
+    // below the depth cap, and a child is empty when no code has its digit.
+    let codes = tree.codes();
+    let max_depth = tree.max_depth();
+    let mut levels = Vec::new();
+    let mut stack = vec![(0u8, 0usize, codes.len())];
+    while let Some((level, start, end)) = stack.pop() {
+        if end - start <= 1 || level >= max_depth {
+            levels.push(level);
+            continue;
+        }
+        let range = &codes[start..end];
+        let mut bounds = [0usize; 9];
+        for slot in 0..8 {
+            let lo = bounds[slot];
+            bounds[slot + 1] = if slot == 7 {
+                range.len()
+            } else {
+                lo + range[lo..].partition_point(|&c| morton::child_slot(c, level as u32) <= slot)
+            };
+        }
+        if (0..8).all(|s| bounds[s + 1] > bounds[s]) {
+            for s in 0..8 {
+                stack.push((level + 1, start + bounds[s], start + bounds[s + 1]));
+            }
+        } else {
+            levels.push(level);
+        }
+    }
+    levels.sort_unstable();
+    let lb = levels[(levels.len() - 1) / 2];
+    (lb, levels)
 }
 
 /// The median rule over any tree with 2^d children per inner node (shared by the octree and
@@ -417,6 +445,14 @@ impl BinningGrid {
     pub fn max_cell_count(&self) -> usize {
         self.max_cell_count
     }
+
+    /// The bytes this grid holds on the heap (cell starts, cell points, empty cells), by
+    /// capacity.
+    pub fn heap_bytes(&self) -> usize {
+        self.listed_levels.capacity()
+            + (self.cell_start.capacity() + self.cell_points.capacity() + self.empty.capacity()) * 4
+    }
+
     /// Linear indices of every empty cell, the layer included, ascending.
     pub fn empty_cells(&self) -> &[u32] {
         &self.empty
@@ -461,6 +497,39 @@ mod tests {
 
     fn p(x: f64, y: f64, z: f64) -> Point3 {
         Point3::new(x, y, z)
+    }
+
+    /// The median rule from the codes is the rule over the paper's octree's nodes, and it does
+    /// not change with the leaf size; nor does the grid.
+    #[test]
+    fn median_rule_from_codes_is_the_nodes_rule_at_every_leaf_size() {
+        use crate::datasets;
+        let sets = [
+            datasets::uniform_cube(20_000, 1),
+            datasets::clustered_cube(20_000, 2),
+            datasets::shell(5_000, 3),
+            datasets::slab(5_000, 0.01, 4),
+            vec![p(0.5, 0.5, 0.5), p(0.5, 0.5, 0.5), p(0.1, 0.2, 0.3)],
+        ];
+        for pts in &sets {
+            let paper = Octree::new(pts);
+            let nodes = median_rule(
+                paper.root(),
+                |id| paper.node(id).level(),
+                |id| paper.node(id).children(),
+                |id| paper.node(id).count(),
+            );
+            assert_eq!(median_level(&paper), nodes);
+            let g = BinningGrid::new(&paper, &BinningRule::default()).unwrap();
+            for leaf in [2, 8, 64] {
+                let t = Octree::with_leaf_size(pts, leaf);
+                assert!(t.nodes().len() < paper.nodes().len() || pts.len() < 4);
+                assert_eq!(median_level(&t), nodes, "leaf size {leaf}");
+                let h = BinningGrid::new(&t, &BinningRule::default()).unwrap();
+                assert_eq!((h.level(), h.dims()), (g.level(), g.dims()));
+                assert_eq!(h.cell_points, g.cell_points);
+            }
+        }
     }
 
     #[test]

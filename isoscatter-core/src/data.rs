@@ -166,6 +166,11 @@ impl ScatteredData {
         self.duplicates
     }
 
+    /// The bytes these data hold on the heap (positions and values), by capacity.
+    pub fn heap_bytes(&self) -> usize {
+        self.positions.capacity() * std::mem::size_of::<Point3>() + self.values.capacity() * 8
+    }
+
     /// How thin the data are across their best-fitting plane, relative to their extent: the
     /// square root of the ratio of the smallest to the largest eigenvalue of the covariance of
     /// the positions (a uniform slab of thickness `t` and side 1 gives about `t`; data filling

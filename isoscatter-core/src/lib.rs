@@ -60,5 +60,5 @@ pub use field::{FnField, InUnitCube, InWorld, ScalarField};
 pub use geometry::{Aabb, Point3, Vector3};
 pub use nalgebra;
 pub use normalize::Normalization;
-pub use octree::{Node, NodeId, Octree, MAX_DEPTH};
+pub use octree::{Node, NodeId, Octree, MAX_DEPTH, QUERY_LEAF_SIZE};
 pub use params::{Domain, HardyConstant, Params};

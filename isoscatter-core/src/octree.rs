@@ -14,6 +14,11 @@ pub const MAX_DEPTH: u8 = MORTON_BITS as u8;
 
 const NO_CHILD: u32 = u32::MAX;
 
+/// The leaf size of the octrees the pipeline and the interpolant build for their sphere
+/// queries ([`Octree::with_leaf_size`]): the same answers as the paper's octree of one point
+/// per leaf, with about a twelfth of its nodes on uniform data.
+pub const QUERY_LEAF_SIZE: usize = 8;
+
 /// One octree node: a cube of the level's lattice and the contiguous range of points it owns.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Node {
@@ -41,7 +46,8 @@ impl Node {
     pub fn count(&self) -> usize {
         (self.end - self.start) as usize
     }
-    /// Whether the node has no children (it holds at most one point, or sits at the depth cap).
+    /// Whether the node has no children (it holds at most [`Octree::leaf_size`] points, or
+    /// sits at the depth cap).
     pub fn is_leaf(&self) -> bool {
         self.first_child == NO_CHILD
     }
@@ -99,6 +105,7 @@ pub struct Octree {
     points: Vec<Point3>,
     codes: Vec<u64>,
     max_depth: u8,
+    leaf_size: usize,
 }
 
 impl Octree {
@@ -109,6 +116,20 @@ impl Octree {
 
     /// Builds the octree, refining no deeper than `max_depth` (clamped to 1..=[`MAX_DEPTH`]).
     pub fn with_max_depth(points: &[Point3], max_depth: u8) -> Self {
+        Self::build(points, max_depth, 1)
+    }
+
+    /// Builds the octree with leaves of up to `leaf_size` points (at least 1; the paper's
+    /// octree is `1`) and the depth cap [`MAX_DEPTH`]. The sphere queries, the binning grid's
+    /// median rule ([`median_level`](crate::binning::median_level), computed from the Morton
+    /// codes) and everything built on them answer the same as over the paper's octree; only
+    /// the nodes are fewer: on uniform points, leaves of 8 points store about 0.3 nodes a
+    /// point instead of 4 (28 bytes each).
+    pub fn with_leaf_size(points: &[Point3], leaf_size: usize) -> Self {
+        Self::build(points, MAX_DEPTH, leaf_size.max(1))
+    }
+
+    fn build(points: &[Point3], max_depth: u8, leaf_size: usize) -> Self {
         let max_depth = max_depth.clamp(1, MAX_DEPTH);
         let mut keyed: Vec<(u64, u32)> = points
             .par_iter()
@@ -123,7 +144,7 @@ impl Octree {
         let order: Vec<u32> = keyed.iter().map(|k| k.1).collect();
         let sorted: Vec<Point3> = order.iter().map(|&i| points[i as usize]).collect();
         let n = points.len() as u32;
-        let mut nodes = Vec::with_capacity(points.len() * 2 + 1);
+        let mut nodes = Vec::with_capacity(points.len() * 2 / leaf_size + 1);
         nodes.push(Node {
             level: 0,
             cell: [0; 3],
@@ -134,7 +155,7 @@ impl Octree {
         let mut stack = vec![0u32];
         while let Some(id) = stack.pop() {
             let node = nodes[id as usize];
-            if node.count() <= 1 || node.level >= max_depth {
+            if node.count() <= leaf_size || node.level >= max_depth {
                 continue;
             }
             let first = nodes.len() as u32;
@@ -160,7 +181,7 @@ impl Octree {
             }
             // Push in reverse so that slot 0 is refined first: ids follow a depth-first order.
             for c in (first..first + 8).rev() {
-                if nodes[c as usize].count() > 1 {
+                if nodes[c as usize].count() > leaf_size {
                     stack.push(c);
                 }
             }
@@ -171,7 +192,13 @@ impl Octree {
             points: sorted,
             codes,
             max_depth,
+            leaf_size,
         }
+    }
+
+    /// The most points a leaf holds below the depth cap (1 for the paper's octree).
+    pub fn leaf_size(&self) -> usize {
+        self.leaf_size
     }
 
     /// All nodes; the root is node 0.
@@ -222,6 +249,14 @@ impl Octree {
     /// The Morton codes of the points, in octree order (sorted).
     pub fn codes(&self) -> &[u64] {
         &self.codes
+    }
+
+    /// The bytes this octree holds on the heap (nodes, order, points, codes), by capacity.
+    pub fn heap_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<Node>()
+            + self.order.capacity() * 4
+            + self.points.capacity() * std::mem::size_of::<Point3>()
+            + self.codes.capacity() * 8
     }
 
     /// The caller's indices of the points in node `id`.

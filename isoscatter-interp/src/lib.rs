@@ -225,4 +225,4 @@ pub use kernel::Kernel;
 pub use mpu::MpuField;
 pub use options::{LocalMethod, MpuOptions, MAX_LEVEL};
 pub use solve::{Factorization, SolveStatus};
-pub use stats::{MpuStats, Summary};
+pub use stats::{MpuMemory, MpuStats, Summary};

@@ -155,6 +155,13 @@ impl Locator {
         }
     }
 
+    /// The bytes this index holds on the heap, by capacity.
+    pub fn heap_bytes(&self) -> usize {
+        self.roots.capacity() * 4
+            + self.cells.capacity() * std::mem::size_of::<LCell>()
+            + self.lists.capacity() * 4
+    }
+
     /// The nodes whose sphere may hold `x` (a superset, in increasing order), or `None` when
     /// `x` lies in no leaf cell (outside the cells that meet the domain box).
     #[inline]

@@ -11,9 +11,10 @@ use crate::options::{LocalMethod, MpuOptions};
 use crate::placement::{dist2, place, CellKind, LeafSpec, PlaceParams, Placement};
 use crate::shepard::shepard;
 use crate::solve::SolveStatus;
-use crate::stats::{MpuStats, Summary};
+use crate::stats::{MpuMemory, MpuStats, Summary};
 use isoscatter_core::{
     Aabb, BinningGrid, Normalization, Octree, Params, Point3, ScalarField, ScatteredData, Vector3,
+    QUERY_LEAF_SIZE,
 };
 use rayon::prelude::*;
 use std::time::Instant;
@@ -156,7 +157,7 @@ impl MpuField {
         let t0 = Instant::now();
         let norm = Normalization::fit(&data.bounds());
         let unit: Vec<Point3> = data.positions().iter().map(|p| norm.to_unit(p)).collect();
-        let tree = Octree::new(&unit);
+        let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
         let octree_time = t0.elapsed();
         let mut field = Self::from_octree(&tree, data.values(), params, options)?;
         field.normalization = norm;
@@ -190,7 +191,7 @@ impl MpuField {
                 }
             }
         }
-        let tree = Octree::new(points);
+        let tree = Octree::with_leaf_size(points, isoscatter_core::QUERY_LEAF_SIZE);
         Self::from_octree(&tree, values, params, options)
     }
 
@@ -426,6 +427,17 @@ impl MpuField {
     /// What the build did: node counts, sizes, growths, solves, fallbacks, times.
     pub fn stats(&self) -> &MpuStats {
         &self.stats
+    }
+
+    /// The bytes the field holds on the heap, by structure.
+    pub fn memory(&self) -> MpuMemory {
+        MpuMemory {
+            points: self.points.pts.capacity() * 24,
+            terms: self.points.idx.capacity() * 4 + self.points.l.capacity() * 8,
+            nodes: self.leaves.capacity() * std::mem::size_of::<Leaf>(),
+            hierarchy: self.hier.capacity() * std::mem::size_of::<HNode>(),
+            locator: self.locator.heap_bytes(),
+        }
     }
 
     /// The box (unit-cube coordinates) the nodes cover; outside it `F` is extended linearly.

@@ -102,3 +102,27 @@ impl MpuStats {
         self.placement_time + self.fit_time + self.layout_time
     }
 }
+
+/// The heap bytes of a built [`MpuField`](crate::MpuField), by structure (capacities), from
+/// [`MpuField::memory`](crate::MpuField::memory).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct MpuMemory {
+    /// The point table: every data point once, `[x, y, z]` (24 bytes a point).
+    pub points: usize,
+    /// The terms: a point index and a coefficient each (12 bytes a term).
+    pub terms: usize,
+    /// The local interpolants (centre, radius, Hardy constant, polynomial, range of terms).
+    pub nodes: usize,
+    /// The flat evaluation hierarchy (one entry per placement cell).
+    pub hierarchy: usize,
+    /// The locator: the placement cells and, per leaf cell, the nodes whose sphere meets it.
+    pub locator: usize,
+}
+
+impl MpuMemory {
+    /// The sum of the parts.
+    pub fn total(&self) -> usize {
+        self.points + self.terms + self.nodes + self.hierarchy + self.locator
+    }
+}
