@@ -61,8 +61,11 @@
 //! - **Blend**: `w_i = b(3 r / (2 R_i))` with the quadratic B-spline; `F = Σ w_i H_i / Σ w_i`,
 //!   exact gradient by the quotient rule; C¹ (tested across sphere boundaries).
 //! - **Evaluation** walks a flat depth-first array with skip links, pruning every subtree whose
-//!   reach misses `x`: no stack, no allocation, `Sync`. The points of each node are stored as a
-//!   structure of arrays; square roots and divisions vectorize.
+//!   reach misses `x`: no stack, no allocation, `Sync`. Every data point is stored once (a
+//!   table in octree order) and each node's terms as a point index and a coefficient (12 bytes
+//!   a term instead of 32 for a copy of the coordinates: a point lies in about nine spheres);
+//!   the kernels gather each block's coordinates through the indices, the same values in the
+//!   same order as from a copy, so the same bits; square roots and divisions vectorize.
 //! - **Local fits**: `H(x) = Σ λ_i sqrt(|x - p_i|² + c²) + a + b·(x - x̄)` by default (the
 //!   linear term, [`Polynomial::Linear`], with the side conditions `Σ λ_i = 0`,
 //!   `Σ λ_i (p_i - x̄) = 0`: the standard saddle-point system), `c = 4 ×` the node's mean
@@ -195,8 +198,9 @@
 //!   0.78 / 0.70, AVX-512 1.07 / 1.12 / 0.95. One full run met a neighbour loading memory and
 //!   gave 0.56 M/s for it, confidence interval 0.53–0.88: not in the table.) The Morton order
 //!   is the contouring's (stencil by stencil). The clustered set in random order is bound by
-//!   memory (3.5 M stored terms, 112 MB, 18.7 kB per evaluation): the kernel matters less
-//!   there than anywhere else. The development machine is an AMD EPYC (Zen 4), where `Auto`
+//!   memory (3.5 M stored terms, 112 MB, 18.7 kB per evaluation, in the copied layout these
+//!   numbers were measured with; now 12 bytes a term and the point table): the kernel matters
+//!   less there than anywhere else. The development machine is an AMD EPYC (Zen 4), where `Auto`
 //!   picks AVX-512. Tried and dropped: prefetching the nodes' points before summing them (no
 //!   gain measurable through the noise), f32 point offsets (20 instead of 32 bytes per term, but
 //!   the interpolation error at the data points rose from 1e-13 to about 1e-7 with the fits
