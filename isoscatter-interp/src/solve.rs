@@ -47,69 +47,7 @@ pub(crate) struct Solved {
     pub residual: f64,
 }
 
-/// The largest system solved by [`small_lu_solve`] instead of faer's partial-pivoting LU:
-/// the local systems (at most `max_rbf_points + 4` rows by default), where faer's blocked
-/// factorization spends more on its machinery than on the arithmetic (issue 16's profile of
-/// the 10 M point build: 18 % of the CPU in faer for systems of about 48 rows).
-const SMALL_LU: usize = 256;
-
-/// `A⁻¹ b` by LU with partial (row) pivoting, unblocked, row-major, for a system of at most
-/// [`SMALL_LU`] rows; NaN where a pivot vanishes (the residual check then rejects it).
-fn small_lu_solve(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
-    let n = a.nrows();
-    let mut m: Vec<f64> = Vec::with_capacity(n * n);
-    for i in 0..n {
-        m.extend((0..n).map(|j| a[(i, j)]));
-    }
-    let mut x: Vec<f64> = (0..n).map(|i| b[(i, 0)]).collect();
-    for k in 0..n {
-        let mut p = k;
-        let mut best = m[k * n + k].abs();
-        for i in k + 1..n {
-            let v = m[i * n + k].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if !(best > 0.0 && best.is_finite()) {
-            return Mat::from_fn(n, 1, |_, _| f64::NAN);
-        }
-        if p != k {
-            for j in 0..n {
-                m.swap(k * n + j, p * n + j);
-            }
-            x.swap(k, p);
-        }
-        let (top, rest) = m.split_at_mut((k + 1) * n);
-        let pivot_row = &top[k * n..];
-        let pivot = pivot_row[k];
-        for (r, row) in rest.chunks_exact_mut(n).enumerate() {
-            let f = row[k] / pivot;
-            row[k] = f;
-            if f != 0.0 {
-                for (y, &u) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
-                    *y -= f * u;
-                }
-                x[k + 1 + r] -= f * x[k];
-            }
-        }
-    }
-    for k in (0..n).rev() {
-        let row = &m[k * n..(k + 1) * n];
-        let mut s = x[k];
-        for j in k + 1..n {
-            s -= row[j] * x[j];
-        }
-        x[k] = s / row[k];
-    }
-    Mat::from_fn(n, 1, |i, _| x[i])
-}
-
 fn factor_and_solve(a: &Mat<f64>, b: &Mat<f64>, f: Factorization) -> Mat<f64> {
-    if f == Factorization::PartialPivLu && a.nrows() <= SMALL_LU && b.ncols() == 1 {
-        return small_lu_solve(a, b);
-    }
     let mut x = b.clone();
     match f {
         Factorization::Lblt => Lblt::new(a.as_ref(), Side::Lower).solve_in_place(&mut x),
@@ -238,31 +176,6 @@ mod tests {
             assert_eq!(s.status, SolveStatus::Direct);
             assert_eq!(s.x, vec![2.0, 1.0]);
         }
-    }
-
-    /// The unblocked LU against faer's on random indefinite multiquadric systems, and the
-    /// residual of both.
-    #[test]
-    fn the_small_lu_matches_faer() {
-        let mut r = isoscatter_core::datasets::Rng::new(5);
-        for n in [1, 2, 5, 17, 48, 104] {
-            let pts: Vec<[f64; 3]> = (0..n).map(|_| [0; 3].map(|_| r.uniform())).collect();
-            let a = Mat::from_fn(n, n, |i, j| {
-                let d: f64 = (0..3).map(|k| (pts[i][k] - pts[j][k]).powi(2)).sum();
-                (d + 0.01).sqrt()
-            });
-            let b = Mat::from_fn(n, 1, |i, _| (i as f64 * 0.7).sin());
-            let x = small_lu_solve(&a, &b);
-            let mut y = b.clone();
-            PartialPivLu::new(a.as_ref()).solve_in_place(&mut y);
-            assert!(residual(&a, &x, &b, 1.0) < 1e-10, "n = {n}");
-            for i in 0..n {
-                assert!((x[(i, 0)] - y[(i, 0)]).abs() <= 1e-8 * (1.0 + y[(i, 0)].abs()));
-            }
-        }
-        let zero = Mat::from_fn(3, 3, |_, _| 0.0);
-        let b = Mat::from_fn(3, 1, |_, _| 1.0);
-        assert!(residual(&zero, &small_lu_solve(&zero, &b), &b, 1.0).is_infinite());
     }
 
     #[test]
