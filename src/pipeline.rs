@@ -84,9 +84,11 @@ pub fn extract_into<S: Sink + ?Sized>(
 ) -> Result<Report, Error> {
     params.validate()?;
     let t0 = Instant::now();
-    let pre = Prepared::new(data, params)?;
+    let mut pre = Prepared::new(data, params)?;
     let t1 = Instant::now();
     let field = MpuField::from_octree(&pre.tree, data.values(), params, &options.interpolant)?;
+    // The octree has served the binning grid and the interpolant: free it before contouring.
+    pre.release_tree();
     let rbf = t1.elapsed().as_secs_f64();
     let stats = field.stats().clone();
     let kernel = format!("{:?}", stats.kernel);
@@ -163,6 +165,8 @@ pub(crate) struct Prepared {
     pub(crate) tree: Octree,
     pub(crate) grid: BinningGrid,
     pub(crate) octree_seconds: f64,
+    /// The octree's heap bytes when built (for the report, after [`Prepared::release_tree`]).
+    pub(crate) octree_bytes: usize,
 }
 
 /// The contour parameters of a run: `options` if given, else derived from the binning cell and
@@ -230,10 +234,16 @@ impl Prepared {
         Ok(Self {
             norm,
             unit,
+            octree_bytes: tree.heap_bytes(),
             tree,
             grid,
             octree_seconds: t.elapsed().as_secs_f64(),
         })
+    }
+
+    /// Replaces the octree by an empty one (its memory freed) once nothing needs it.
+    pub(crate) fn release_tree(&mut self) {
+        self.tree = Octree::new(&[]);
     }
 
     /// Regularization and the marching stencil with `field` (unit-cube coordinates).
@@ -298,7 +308,7 @@ impl Prepared {
             build: BuildReport {
                 data_bytes: data.heap_bytes(),
                 unit_bytes: self.unit.capacity() * std::mem::size_of::<Point3>(),
-                octree_bytes: self.tree.heap_bytes(),
+                octree_bytes: self.octree_bytes,
                 binning_bytes: grid.heap_bytes(),
                 ..BuildReport::default()
             },

@@ -189,6 +189,8 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         .map_err(Error::from);
     let field = agree(&comm, "preprocessing", field.map_err(pipeline))?;
     stats.timings.local_rbf = t.elapsed().as_secs_f64();
+    // The octree has served the binning grid and the interpolant: free it before contouring.
+    drop(tree);
     let local_rbfs = field.stats().local_count;
     let (local_fallbacks, local_rescued, local_retried) = (
         field.stats().fallbacks,
