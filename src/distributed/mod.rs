@@ -394,6 +394,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         isovalues: isovalues.to_vec(),
         contour,
         messages,
+        build: Default::default(),
     };
     Ok(DistributedReport { report, ranks })
 }
