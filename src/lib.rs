@@ -73,7 +73,7 @@ mod stage;
 
 pub use error::Error;
 pub use pipeline::{extract, extract_into, extract_with_field, Options};
-pub use report::{Report, Timings};
+pub use report::{BuildReport, Report, Timings};
 pub use stage::Stage;
 
 pub use isoscatter_contour as contour;

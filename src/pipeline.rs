@@ -2,13 +2,13 @@
 //! → `BinningGrid` → `MpuField` → `Stencils` → contour → the caller's coordinates.
 
 use crate::error::Error;
-use crate::report::{Report, Timings};
+use crate::report::{BuildReport, Report, Timings};
 use crate::stage::Stage;
 use isoscatter_contour::params::THIN_SHARE;
 use isoscatter_contour::{run, ContourParams, ContourReport, ProgressFn, Sink, Surface};
 use isoscatter_core::{
     Aabb, BinningGrid, Domain, InUnitCube, Normalization, Octree, Params, Point3, ScalarField,
-    ScatteredData,
+    ScatteredData, QUERY_LEAF_SIZE,
 };
 use isoscatter_interp::{MpuField, MpuOptions};
 use isoscatter_mesh::stencil::Stencils;
@@ -146,10 +146,12 @@ pub fn extract_into<S: Sink + ?Sized>(
     params.validate()?;
     let t0 = Instant::now();
     options.announce(Stage::Octree);
-    let pre = Prepared::new(data, params)?;
+    let mut pre = Prepared::new(data, params)?;
     options.announce(Stage::LocalFits);
     let t1 = Instant::now();
     let field = MpuField::from_octree(&pre.tree, data.values(), params, &options.interpolant)?;
+    // The octree has served the binning grid and the interpolant: free it before contouring.
+    pre.release_tree();
     let rbf = t1.elapsed().as_secs_f64();
     let stats = field.stats().clone();
     let kernel = format!("{:?}", stats.kernel);
@@ -160,6 +162,16 @@ pub fn extract_into<S: Sink + ?Sized>(
     report.local_retried = stats.retried;
     report.kernel = kernel;
     report.timings.local_rbf = rbf;
+    let mem = field.memory();
+    report.build.interpolant_point_bytes = mem.points;
+    report.build.interpolant_term_bytes = mem.terms;
+    report.build.interpolant_node_bytes = mem.nodes;
+    report.build.interpolant_hierarchy_bytes = mem.hierarchy;
+    report.build.interpolant_locator_bytes = mem.locator;
+    report.build.stored_terms = stats.stored_terms;
+    report.build.placement_seconds = stats.placement_time.as_secs_f64();
+    report.build.fit_seconds = stats.fit_time.as_secs_f64();
+    report.build.layout_seconds = stats.layout_time.as_secs_f64();
     report.timings.preprocess += rbf;
     report.timings.total = t0.elapsed().as_secs_f64();
     Ok(report)
@@ -217,6 +229,8 @@ pub(crate) struct Prepared {
     pub(crate) tree: Octree,
     pub(crate) grid: BinningGrid,
     pub(crate) octree_seconds: f64,
+    /// The octree's heap bytes when built (for the report, after [`Prepared::release_tree`]).
+    pub(crate) octree_bytes: usize,
 }
 
 /// The contour parameters of a run: `options` if given, else derived from the binning cell and
@@ -305,15 +319,21 @@ impl Prepared {
         let t = Instant::now();
         let norm = Normalization::fit(&data.bounds());
         let unit: Vec<Point3> = data.positions().iter().map(|p| norm.to_unit(p)).collect();
-        let tree = Octree::new(&unit);
+        let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
         let grid = BinningGrid::new(&tree, &params.binning)?;
         Ok(Self {
             norm,
             unit,
+            octree_bytes: tree.heap_bytes(),
             tree,
             grid,
             octree_seconds: t.elapsed().as_secs_f64(),
         })
+    }
+
+    /// Replaces the octree by an empty one (its memory freed) once nothing needs it.
+    pub(crate) fn release_tree(&mut self) {
+        self.tree = Octree::new(&[]);
     }
 
     /// Regularization and the marching stencil with `field` (unit-cube coordinates).
@@ -378,6 +398,13 @@ impl Prepared {
             isovalues: isovalues.to_vec(),
             contour,
             messages,
+            build: BuildReport {
+                data_bytes: data.heap_bytes(),
+                unit_bytes: self.unit.capacity() * std::mem::size_of::<Point3>(),
+                octree_bytes: self.octree_bytes,
+                binning_bytes: grid.heap_bytes(),
+                ..BuildReport::default()
+            },
             ..Report::default()
         })
     }
