@@ -440,6 +440,8 @@ fn run_detached<R: Send>(
                         r.is_truthy().map_err(Stop::Python)
                     });
                     match verdict {
+                        // Ctrl-C may have come while the callback ran.
+                        Ok(true) if cancel.load(Ordering::SeqCst) => ControlFlow::Break(()),
                         Ok(true) => ControlFlow::Continue(()),
                         Ok(false) => {
                             set_stop(Stop::Cancelled);
@@ -479,7 +481,8 @@ fn run_detached<R: Send>(
 }
 
 /// The Python exception of a stopped run: the callback's or Ctrl-C's, or `Cancelled` with
-/// the facade's message.
+/// the facade's message. A run that was asked to stop raises even if it got to its end first
+/// (a Ctrl-C is never swallowed).
 fn stop_error(stop: Stop, message: String) -> PyErr {
     match stop {
         Stop::Python(e) => e,
@@ -674,7 +677,8 @@ fn _extract<'py>(
             .map(|report| (surface, report))
     })?;
     let (surface, report) = match (result, stop) {
-        (Ok(r), _) => r,
+        (Ok(_), Some(stop)) => return Err(stop_error(stop, "cancelled at the end".into())),
+        (Ok(r), None) => r,
         (Err(e), Some(stop)) => return Err(stop_error(stop, message(&e))),
         (Err(e), None) => return Err(error_3d(&e)),
     };
@@ -731,7 +735,8 @@ fn _extract_isolines<'py>(
         isoscatter::plane::extract_isolines_with(&data, &isovalues, &p, options)
     })?;
     let (lines, report) = match (result, stop) {
-        (Ok(r), _) => r,
+        (Ok(_), Some(stop)) => return Err(stop_error(stop, "cancelled at the end".into())),
+        (Ok(r), None) => r,
         (Err(e), Some(stop)) => return Err(stop_error(stop, message(&e))),
         (Err(e), None) => return Err(error_2d(&e)),
     };
