@@ -75,6 +75,9 @@ const PARAM_NAMES: &[&str] = &[
 /// The most threads per core without `allow_large` (as the CLI's `--threads`).
 const THREADS_PER_CORE: usize = 4;
 
+/// The most threads even with `allow_large` (as the CLI).
+const MAX_THREADS: usize = 1 << 16;
+
 /// The most surface samples per isovalue that `spacing` may ask for without `allow_large`
 /// (as the CLI).
 const MAX_SAMPLES: f64 = 1e8;
@@ -360,7 +363,12 @@ fn check_threads(threads: Option<usize>, allow_large: bool) -> PyResult<()> {
     }
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     let soft = THREADS_PER_CORE * cores;
-    if n > (1 << 16) || (n > soft && !allow_large) {
+    if n > MAX_THREADS {
+        return Err(PyValueError::new_err(format!(
+            "threads = {n}: at most {MAX_THREADS}"
+        )));
+    }
+    if n > soft && !allow_large {
         return Err(PyValueError::new_err(format!(
             "threads = {n}: more than {THREADS_PER_CORE} per core ({cores} cores: at most \
              {soft}); allow_large=True to go on"

@@ -183,6 +183,8 @@ def test_bad_input():
         isoscatter.extract(pts, vals, np.nan)
     with pytest.raises(ValueError, match="iso"):
         isoscatter.extract(pts, vals, [])
+    with pytest.raises(TypeError, match="iso"):
+        isoscatter.extract(pts, vals, "0.3")
     flat = pts.copy()
     flat[:, 2] = 0.0
     with pytest.raises(ValueError, match="3D extent"):

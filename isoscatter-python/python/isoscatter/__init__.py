@@ -169,6 +169,8 @@ def _isovalues(iso: Any):
         return [float(iso)], True
     if isinstance(iso, np.ndarray) and iso.ndim == 0:
         return [float(iso)], True
+    if isinstance(iso, (str, bytes)):
+        raise TypeError(f"iso: expected a number or a list of numbers, got {type(iso).__name__}")
     try:
         values = [float(v) for v in iso]
     except TypeError as e:
