@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV=target/vtk-venv
-if [ ! -x "$VENV/bin/python" ] || ! "$VENV/bin/python" -c "import vtk" 2>/dev/null; then
+if [ ! -x "$VENV/bin/python" ] || ! "$VENV/bin/python" -c "import vtkmodules.vtkIOXML" 2>/dev/null; then
     python3 -m venv "$VENV"
     "$VENV/bin/pip" install -q vtk
 fi

@@ -10,7 +10,21 @@ usage: vtk_check.py REPORT.json   (the report of `isoscatter extract ... --repor
 import json
 import sys
 
-import vtk
+import types
+
+# Only the modules needed (no rendering: `import vtk` would need libGL on a headless machine).
+from vtkmodules import vtkCommonCore, vtkCommonDataModel, vtkIOXML
+
+vtk = types.SimpleNamespace(
+    vtkVersion=vtkCommonCore.vtkVersion,
+    vtkPoints=vtkCommonCore.vtkPoints,
+    vtkFloatArray=vtkCommonCore.vtkFloatArray,
+    vtkPolyData=vtkCommonDataModel.vtkPolyData,
+    vtkUnstructuredGrid=vtkCommonDataModel.vtkUnstructuredGrid,
+    vtkXMLPolyDataReader=vtkIOXML.vtkXMLPolyDataReader,
+    vtkXMLPolyDataWriter=vtkIOXML.vtkXMLPolyDataWriter,
+    vtkXMLUnstructuredGridWriter=vtkIOXML.vtkXMLUnstructuredGridWriter,
+)
 
 
 def check(path, points, cells, kind):
