@@ -148,7 +148,7 @@ pub use isoscatter_core::{
     Aabb, BinningGrid, BinningRule, DataError, Domain, DuplicatePolicy, HardyConstant, InUnitCube,
     InWorld, Normalization, Octree, Params, Point3, ScalarField, ScatteredData, Vector3,
 };
-pub use isoscatter_interp::{InterpError, MpuField};
+pub use isoscatter_interp::{FitProgress, FitProgressFn, InterpError, MpuField};
 pub use isoscatter_mesh::MeshError;
 
 /// The README's Rust examples, compiled as doc tests (with the `io` feature they use).

@@ -10,7 +10,7 @@ use isoscatter_core::{
     Aabb, BinningGrid, Domain, InUnitCube, Normalization, Octree, Params, Point3, ScalarField,
     ScatteredData, QUERY_LEAF_SIZE,
 };
-use isoscatter_interp::{MpuField, MpuOptions};
+use isoscatter_interp::{FitProgressFn, MpuField, MpuOptions};
 use isoscatter_mesh::stencil::Stencils;
 use std::time::Instant;
 
@@ -20,8 +20,8 @@ use std::time::Instant;
 /// Progress with cancellation, the stage in progress, the mesh, and the portable kernel.
 /// ```
 /// use std::ops::ControlFlow;
-/// use isoscatter::{core::datasets, interp::Kernel, Error, Options, Params, Point3, Progress,
-///                  ScatteredData, Stage, Surface};
+/// use isoscatter::{core::datasets, interp::Kernel, Error, FitProgress, Options, Params, Point3,
+///                  Progress, ScatteredData, Stage, Surface};
 /// let pts = datasets::uniform_cube(3000, 8);
 /// let vals = pts.iter().map(|p| (p - Point3::new(0.5, 0.5, 0.5)).norm()).collect();
 /// let data = ScatteredData::new(pts, vals)?;
@@ -32,14 +32,18 @@ use std::time::Instant;
 /// let mut on_progress = |p: &Progress| {
 ///     if 2 * p.stencils_done >= p.stencils_total { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
 /// };
+/// let mut fits = (0, 0);
+/// let mut on_fits = |p: &FitProgress| { fits = (p.done, p.total); ControlFlow::Continue(()) };
 /// let mut opts = Options::default();
 /// opts.mesh = true;
 /// opts.stage = Some(&mut on_stage);
+/// opts.fit_progress = Some(&mut on_fits);
 /// opts.progress = Some(&mut on_progress);
 /// opts.interpolant.kernel = Kernel::Portable;
 /// let r = isoscatter::extract_into(&data, &[0.3], &Params::default(), &mut Surface::new(), opts);
 /// assert!(matches!(r, Err(Error::Contour(_))), "cancelled");
 /// assert_eq!(stages.last(), Some(&Stage::Contouring));
+/// assert!(fits.0 == fits.1 && fits.1 > 0, "every local fit reported");
 /// # Ok::<(), isoscatter::Error>(())
 /// ```
 #[derive(Default)]
@@ -50,8 +54,14 @@ pub struct Options<'a> {
     pub mesh: bool,
     /// Called after each batch of stencils; return `ControlFlow::Break(())` to cancel.
     pub progress: Option<&'a mut ProgressFn<'a>>,
-    /// Called when each [`Stage`] starts (the preprocessing has no finer progress: a caller
-    /// shows the stage and its elapsed time, then the stencils' bar from `progress`).
+    /// Called when the local fits start (after the node placement, with `done == 0`) and
+    /// after each batch of about a hundredth of them; return `ControlFlow::Break(())` to
+    /// cancel ([`InterpError::Cancelled`](isoscatter_interp::InterpError::Cancelled)).
+    /// With [`progress`](Self::progress) it covers most of a run's time: the octree, the
+    /// placement and the regularization are reported only by [`stage`](Self::stage).
+    pub fit_progress: Option<&'a mut FitProgressFn<'a>>,
+    /// Called when each [`Stage`] starts: a caller shows the stage and its elapsed time, then
+    /// the fits' bar from `fit_progress` and the stencils' bar from `progress`.
     pub stage: Option<&'a mut dyn FnMut(Stage)>,
     /// Contour parameters replacing the ones derived from [`Params`] (spacing, tolerance,
     /// limits); lengths in unit-cube units.
@@ -76,6 +86,7 @@ impl std::fmt::Debug for Options<'_> {
         f.debug_struct("Options")
             .field("mesh", &self.mesh)
             .field("progress", &self.progress.is_some())
+            .field("fit_progress", &self.fit_progress.is_some())
             .field("stage", &self.stage.is_some())
             .field("contour", &self.contour)
             .field("interpolant", &self.interpolant)
@@ -149,7 +160,13 @@ pub fn extract_into<S: Sink + ?Sized>(
     let mut pre = Prepared::new(data, params)?;
     options.announce(Stage::LocalFits);
     let t1 = Instant::now();
-    let field = MpuField::from_octree(&pre.tree, data.values(), params, &options.interpolant)?;
+    let field = MpuField::from_octree_with_progress(
+        &pre.tree,
+        data.values(),
+        params,
+        &options.interpolant,
+        options.fit_progress.take(),
+    )?;
     // The octree has served the binning grid and the interpolant: free it before contouring.
     pre.release_tree();
     let rbf = t1.elapsed().as_secs_f64();

@@ -311,3 +311,44 @@ fn the_report_has_table_1_and_serializes() {
     let v = w.value(&data.positions()[0]);
     assert!((v - data.values()[0]).abs() < 1e-6);
 }
+
+#[test]
+fn the_local_fits_report_progress_and_cancel() {
+    let data = sphere_data(20_000, 21);
+    let (plain, _) = extract(&data, &[0.3], &Params::default()).unwrap();
+    // Reports: 0 first, then increasing to the total; the surface does not depend on them.
+    let mut seen = Vec::new();
+    let mut cb = |p: &isoscatter::FitProgress| {
+        seen.push((p.done, p.total));
+        ControlFlow::Continue(())
+    };
+    let mut o = Options::default();
+    o.fit_progress = Some(&mut cb);
+    let mut watched = Surface::new();
+    let rep = extract_into(&data, &[0.3], &Params::default(), &mut watched, o).unwrap();
+    assert!(seen.len() >= 3, "several batches: {seen:?}");
+    assert_eq!(seen[0].0, 0);
+    assert!(seen.windows(2).all(|w| w[0].0 < w[1].0 && w[0].1 == w[1].1));
+    assert_eq!(*seen.last().unwrap(), (rep.local_rbfs, rep.local_rbfs));
+    assert_eq!(watched.points, plain.points);
+    // Cancelled after the first batch: an error naming the fits done, nothing emitted.
+    let mut stop = |p: &isoscatter::FitProgress| {
+        if p.done > 0 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    };
+    let mut o = Options::default();
+    o.fit_progress = Some(&mut stop);
+    let mut cut = Surface::new();
+    let r = extract_into(&data, &[0.3], &Params::default(), &mut cut, o);
+    match r {
+        Err(Error::Interp(isoscatter::InterpError::Cancelled { done, total })) => {
+            assert_eq!((done, total), (seen[1].0, rep.local_rbfs));
+            assert!(done < total);
+        }
+        other => panic!("expected a cancellation, got {other:?}"),
+    }
+    assert!(cut.is_empty());
+}

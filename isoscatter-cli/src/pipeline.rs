@@ -1,11 +1,12 @@
 //! The bridge to the isosurface pipeline ([`isoscatter::extract_into`]): data and parameters
 //! in; streamed PLY files, a machine-readable report and the paper's Table 1 row out.
 
+use std::cell::RefCell;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use isoscatter::core::{Params, ScatteredData};
-use isoscatter::{Options, Progress, Report, Stage};
+use isoscatter::{FitProgress, Options, Progress, Report, Stage};
 
 use crate::error::CliError;
 use crate::progress;
@@ -82,16 +83,30 @@ pub fn sink(job: &Job<'_>) -> FileSink {
 pub fn run(job: &Job<'_>) -> Result<Outcome, CliError> {
     let mut sink = sink(job);
     // the preprocessing reports its stages (a spinner names each, with its own elapsed
-    // time); the stencils' bar is made when the contouring reports first, so that its rate
-    // and ETA count from the start of that stage
-    let spin = progress::spinner(job.progress, "preprocessing: octree");
+    // time); the fits' bar is made when the fits report first (after the node placement)
+    // and the stencils' bar when the contouring does, so that each one's rate and ETA count
+    // from the start of its own stage
+    let spin = RefCell::new(progress::spinner(job.progress, "preprocessing: octree"));
+    let fits_bar: RefCell<Option<indicatif::ProgressBar>> = RefCell::new(None);
     let mut on_stage = |s: Stage| {
-        if s == Stage::Contouring {
-            spin.finish_and_clear();
-        } else {
-            spin.set_message(format!("preprocessing: {}", s.name()));
-            spin.reset_elapsed();
+        if let Some(b) = fits_bar.borrow_mut().take() {
+            b.finish_and_clear();
         }
+        spin.borrow().finish_and_clear();
+        if s != Stage::Contouring {
+            let msg = format!("preprocessing: {}", s.name());
+            *spin.borrow_mut() = progress::spinner(job.progress, &msg);
+        }
+    };
+    let mut on_fits = |p: &FitProgress| {
+        let mut slot = fits_bar.borrow_mut();
+        let b = slot.get_or_insert_with(|| {
+            // the placement's spinner gives way to the fits' bar
+            spin.borrow().finish_and_clear();
+            progress::bar(job.progress, p.total as u64, "local fits")
+        });
+        b.set_position(p.done as u64);
+        ControlFlow::Continue(())
     };
     let mut bar: Option<indicatif::ProgressBar> = None;
     let mut on_progress = |p: &Progress| {
@@ -105,10 +120,14 @@ pub fn run(job: &Job<'_>) -> Result<Outcome, CliError> {
     let mut opts = Options::default();
     opts.mesh = job.meshes.is_some();
     opts.progress = Some(&mut on_progress);
+    opts.fit_progress = Some(&mut on_fits);
     opts.stage = Some(&mut on_stage);
     opts.interpolant.kernel = job.kernel;
     let result = isoscatter::extract_into(job.data, &job.isovalues, &job.params, &mut sink, opts);
-    spin.finish_and_clear();
+    spin.borrow().finish_and_clear();
+    if let Some(b) = fits_bar.borrow_mut().take() {
+        b.finish_and_clear();
+    }
     if let Some(b) = bar {
         b.finish_and_clear();
     }

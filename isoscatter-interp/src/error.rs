@@ -35,4 +35,13 @@ pub enum InterpError {
     /// The evaluation domain box has no volume or is not finite.
     #[error("the evaluation domain box is empty or not finite")]
     BadDomain,
+    /// The fit progress callback returned `ControlFlow::Break` (see
+    /// [`MpuField::from_octree_with_progress`](crate::MpuField::from_octree_with_progress)).
+    #[error("cancelled after {done} of {total} local fits")]
+    Cancelled {
+        /// Local fits done when the run stopped.
+        done: usize,
+        /// Local fits in all.
+        total: usize,
+    },
 }

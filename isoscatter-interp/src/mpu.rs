@@ -9,6 +9,7 @@ use crate::kernel::Kernel;
 use crate::locator::Locator;
 use crate::options::{LocalMethod, MpuOptions};
 use crate::placement::{dist2, place, CellKind, LeafSpec, PlaceParams, Placement};
+use crate::progress::{self, fit_batch, FitProgressFn};
 use crate::shepard::shepard;
 use crate::solve::SolveStatus;
 use crate::stats::{MpuMemory, MpuStats, Summary};
@@ -207,6 +208,46 @@ impl MpuField {
         params: &Params,
         options: &MpuOptions,
     ) -> Result<Self, InterpError> {
+        Self::from_octree_with_progress(tree, values, params, options, None)
+    }
+
+    /// As [`from_octree`](Self::from_octree), reporting the local fits to `progress`: once
+    /// when they start (`done == 0`, after the node placement), then after each batch of
+    /// about a hundredth of them. The callback runs on the calling thread; the field does not
+    /// depend on it.
+    ///
+    /// # Errors
+    /// As [`from_octree`](Self::from_octree), and [`InterpError::Cancelled`] when `progress`
+    /// returns `ControlFlow::Break`.
+    ///
+    /// # Examples
+    /// ```
+    /// use std::ops::ControlFlow;
+    /// use isoscatter_core::{datasets, Octree, Params};
+    /// use isoscatter_interp::{FitProgress, InterpError, MpuField, MpuOptions};
+    /// let pts = datasets::uniform_cube(5000, 1);
+    /// let vals: Vec<f64> = pts.iter().map(|p| p.x).collect();
+    /// let tree = Octree::new(&pts);
+    /// let mut seen = Vec::new();
+    /// let mut on_fits = |p: &FitProgress| { seen.push(p.done); ControlFlow::Continue(()) };
+    /// let field = MpuField::from_octree_with_progress(&tree, &vals, &Params::default(),
+    ///     &MpuOptions::default(), Some(&mut on_fits))?;
+    /// assert_eq!(seen.first(), Some(&0));
+    /// assert_eq!(seen.last(), Some(&field.stats().local_count));
+    /// // cancel at the start
+    /// let mut stop = |_: &FitProgress| ControlFlow::Break(());
+    /// let r = MpuField::from_octree_with_progress(&tree, &vals, &Params::default(),
+    ///     &MpuOptions::default(), Some(&mut stop));
+    /// assert!(matches!(r, Err(InterpError::Cancelled { done: 0, .. })));
+    /// # Ok::<(), InterpError>(())
+    /// ```
+    pub fn from_octree_with_progress(
+        tree: &Octree,
+        values: &[f64],
+        params: &Params,
+        options: &MpuOptions,
+        mut progress: Option<&mut FitProgressFn<'_>>,
+    ) -> Result<Self, InterpError> {
         params.validate()?;
         options.validate()?;
         if tree.len() != values.len() {
@@ -306,13 +347,17 @@ impl MpuField {
             }
         }
         let specs = &placement.leaves;
-        let fits: Vec<NodeFit> = slots
-            .into_par_iter()
-            .zip(work.into_par_iter())
-            .map_init(
+        let mut jobs: Vec<_> = slots.into_iter().zip(work).collect();
+        let total = jobs.len();
+        let mut fits: Vec<NodeFit> = Vec::with_capacity(total);
+        progress::report(&mut progress, 0, total)?;
+        // In batches, each in parallel, so that the progress comes from the calling thread;
+        // the fits are independent, so the batches do not change them.
+        for batch in jobs.chunks_mut(fit_batch(total)) {
+            fits.par_extend(batch.par_iter_mut().map_init(
                 || (Vec::new(), Vec::new()),
                 |(buf, vals): &mut (Vec<[f64; 3]>, Vec<f64>), ((ix, lx), (pos, s))| {
-                    let spec = &specs[s as usize];
+                    let spec = &specs[*s as usize];
                     buf.clear();
                     buf.extend(pos.iter().map(|&i| {
                         let p = &pts[i as usize];
@@ -320,14 +365,17 @@ impl MpuField {
                     }));
                     vals.clear();
                     vals.extend(pos.iter().map(|&i| values[order[i as usize] as usize]));
-                    ix.copy_from_slice(&pos);
-                    drop(pos);
+                    ix.copy_from_slice(pos);
+                    // the positions are in the field's terms now: free them
+                    drop(std::mem::take(pos));
                     let (fit, lambdas) = fit_node(spec, buf, vals, options.local, &hardy);
                     lx.copy_from_slice(lambdas.as_deref().unwrap_or(vals));
                     fit
                 },
-            )
-            .collect();
+            ));
+            progress::report(&mut progress, fits.len(), total)?;
+        }
+        drop(jobs);
         let fit_time = t2.elapsed();
 
         let t4 = Instant::now();

@@ -30,10 +30,11 @@ use std::time::Duration;
 
 use isoscatter::contour::plane::IsolineError;
 use isoscatter::contour::ContourError;
+use isoscatter::contour::ProgressFn;
 use isoscatter::plane::{Options2, PlaneError, Point2, ScatteredData2};
 use isoscatter::{
-    Domain, DuplicatePolicy, Error, HardyConstant, Normalization, Options, Params, Point3,
-    Progress, ScatteredData, Surface,
+    Domain, DuplicatePolicy, Error, FitProgress, FitProgressFn, HardyConstant, Normalization,
+    Options, Params, Point3, Progress, ScatteredData, Surface,
 };
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
@@ -402,14 +403,15 @@ enum Stop {
     Cancelled,
 }
 
-/// Runs `job` with the GIL released, in a worker thread, handing it a progress function
-/// that calls `callback` (with the GIL) and cancels on Ctrl-C, which the calling thread
-/// checks every 50 ms. Returns the job's result and how it was stopped, if it was.
+/// Runs `job` with the GIL released, in a worker thread, handing it progress functions for
+/// the contouring and the local fits that call `callback` (with the GIL) and cancel on
+/// Ctrl-C, which the calling thread checks every 50 ms. Returns the job's result and how it
+/// was stopped, if it was.
 fn run_detached<R: Send>(
     py: Python<'_>,
     threads: Option<usize>,
     callback: Option<Py<PyAny>>,
-    job: impl FnOnce(&mut isoscatter::contour::ProgressFn<'_>) -> R + Send,
+    job: impl FnOnce(&mut ProgressFn<'_>, &mut FitProgressFn<'_>) -> R + Send,
 ) -> PyResult<(R, Option<Stop>)> {
     let cancel = AtomicBool::new(false);
     let stop: Mutex<Option<Stop>> = Mutex::new(None);
@@ -424,7 +426,8 @@ fn run_detached<R: Send>(
             let (tx, rx) = mpsc::channel::<()>();
             let (cancel, set_stop, callback) = (&cancel, &set_stop, &callback);
             let worker = scope.spawn(move || {
-                let mut progress = |p: &Progress| -> ControlFlow<()> {
+                // One report to the callback: `fill` writes its dict.
+                let tick = |fill: &dyn Fn(&Bound<'_, PyDict>) -> PyResult<()>| {
                     if cancel.load(Ordering::SeqCst) {
                         return ControlFlow::Break(());
                     }
@@ -433,13 +436,7 @@ fn run_detached<R: Send>(
                     };
                     let verdict = Python::attach(|py| -> Result<bool, Stop> {
                         let info = PyDict::new(py);
-                        let fill = || -> PyResult<()> {
-                            info.set_item("stencils_done", p.stencils_done)?;
-                            info.set_item("stencils_total", p.stencils_total)?;
-                            info.set_item("points", p.points)?;
-                            Ok(())
-                        };
-                        fill().map_err(Stop::Python)?;
+                        fill(&info).map_err(Stop::Python)?;
                         let r = cb.call1(py, (info,)).map_err(Stop::Python)?;
                         let r = r.bind(py);
                         if r.is_none() {
@@ -461,7 +458,24 @@ fn run_detached<R: Send>(
                         }
                     }
                 };
-                let r = with_threads(threads, || job(&mut progress));
+                let mut progress = |p: &Progress| {
+                    tick(&|info| {
+                        info.set_item("stage", "contouring")?;
+                        info.set_item("done", p.stencils_done)?;
+                        info.set_item("total", p.stencils_total)?;
+                        info.set_item("stencils_done", p.stencils_done)?;
+                        info.set_item("stencils_total", p.stencils_total)?;
+                        info.set_item("points", p.points)
+                    })
+                };
+                let mut fits = |p: &FitProgress| {
+                    tick(&|info| {
+                        info.set_item("stage", "local fits")?;
+                        info.set_item("done", p.done)?;
+                        info.set_item("total", p.total)
+                    })
+                };
+                let r = with_threads(threads, || job(&mut progress, &mut fits));
                 let _ = tx.send(());
                 r
             });
@@ -676,11 +690,12 @@ fn _extract<'py>(
             )));
         }
     }
-    let (result, stop) = run_detached(py, threads, progress, |progress| {
+    let (result, stop) = run_detached(py, threads, progress, |progress, fits| {
         let mut surface = Surface::new();
         let mut options = Options::default();
         options.mesh = mesh;
         options.progress = Some(progress);
+        options.fit_progress = Some(fits);
         isoscatter::extract_into(&data, &isovalues, &p, &mut surface, options)
             .map(|report| (surface, report))
     })?;
@@ -737,7 +752,7 @@ fn _extract_isolines<'py>(
             )));
         }
     }
-    let (result, stop) = run_detached(py, threads, progress, |progress| {
+    let (result, stop) = run_detached(py, threads, progress, |progress, _fits| {
         let mut options = Options2::default();
         options.progress = Some(progress);
         isoscatter::plane::extract_isolines_with(&data, &isovalues, &p, options)

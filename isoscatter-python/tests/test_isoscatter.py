@@ -199,9 +199,11 @@ def test_cancel_by_returning_false(data):
         seen.append(p)
         return False
 
-    with pytest.raises(isoscatter.Cancelled, match="cancelled after"):
+    with pytest.raises(isoscatter.Cancelled, match="cancelled after 0 of [0-9]+ local fits"):
         isoscatter.extract(pts, vals, 0.3, progress=progress)
-    assert len(seen) == 1 and set(seen[0]) == {"stencils_done", "stencils_total", "points"}
+    # the first report is the local fits' start: the run stops before any fit
+    assert len(seen) == 1 and seen[0]["stage"] == "local fits" and seen[0]["done"] == 0
+    assert set(seen[0]) == {"stage", "done", "total"}
     with pytest.raises(isoscatter.Cancelled):
         isoscatter.extract_isolines(pts[:, :2], vals, 0.3, progress=progress)
 
@@ -224,7 +226,24 @@ def test_progress_that_continues(data):
     seen = []
     s = isoscatter.extract(pts, vals, 0.3, progress=lambda p: seen.append(p) or True)
     assert len(s) > 0 and seen
+    stages = [p["stage"] for p in seen]
+    # the fits first, then the contouring, each to its end
+    k = stages.index("contouring")
+    assert k > 0 and set(stages[:k]) == {"local fits"} and set(stages[k:]) == {"contouring"}
+    fits = seen[k - 1]
+    assert fits["done"] == fits["total"] == s.report["local_rbfs"]
     assert seen[-1]["stencils_done"] == seen[-1]["stencils_total"]
+    assert seen[-1]["done"] == seen[-1]["total"]
+
+
+def test_cancel_during_the_contouring(data):
+    pts, vals = data
+
+    def progress(p):
+        return p["stage"] != "contouring"
+
+    with pytest.raises(isoscatter.Cancelled, match="stencils"):
+        isoscatter.extract(pts, vals, 0.3, progress=progress)
 
 
 @pytest.mark.skipif(threading.current_thread() is not threading.main_thread(), reason="signals")

@@ -134,7 +134,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     isovalues: &[f64],
     params: &Params,
     sink: &mut S,
-    options: Options<'_>,
+    mut options: Options<'_>,
 ) -> Result<DistributedReport, DistributedError> {
     let t_start = Instant::now();
     let _abort = launcher::AbortOnPanic::install();
@@ -185,8 +185,14 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     } = agree(&comm, "preprocessing", pre.map_err(pipeline))?;
     stats.timings.octree = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let field = MpuField::from_octree(&tree, data.values(), params, &options.interpolant)
-        .map_err(Error::from);
+    let field = MpuField::from_octree_with_progress(
+        &tree,
+        data.values(),
+        params,
+        &options.interpolant,
+        options.fit_progress.take(),
+    )
+    .map_err(Error::from);
     let field = agree(&comm, "preprocessing", field.map_err(pipeline))?;
     stats.timings.local_rbf = t.elapsed().as_secs_f64();
     // The octree has served the binning grid and the interpolant: free it before contouring.

@@ -227,9 +227,14 @@ def extract(
         mesh: also return the welded triangle mesh (``Surface.vertices``, ``Surface.faces``).
         threads: worker threads (default: all cores; at most 4 per core unless
             ``allow_large=True``).
-        progress: called now and then during the contouring with a dict
-            ``{"stencils_done", "stencils_total", "points"}``; return ``False`` to cancel
-            (raises :class:`Cancelled`); an exception it raises cancels the run and is re-raised.
+        progress: called now and then with a dict whose ``"stage"`` is ``"local fits"``
+            (the interpolant's fits, about every percent of them) or ``"contouring"``, with
+            ``"done"`` and ``"total"`` steps of that stage (the contouring's also
+            ``"stencils_done"``, ``"stencils_total"`` and ``"points"`` emitted so far);
+            return ``False`` to cancel (raises :class:`Cancelled`); an exception it raises
+            cancels the run and is re-raised. Ctrl-C is noticed at these reports, so the
+            octree, the node placement and the regularization (a small part of a run)
+            finish before it takes effect.
         **params: the method's parameters, with the names and defaults of the Rust
             ``isoscatter::Params`` (see ``PARAM_NAMES`` and docs/PYTHON.md): ``alpha``,
             ``hardy_c`` (a fixed c) or ``hardy_nn`` (a factor of the local point spacing),
