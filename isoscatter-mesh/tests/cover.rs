@@ -415,7 +415,24 @@ fn negative_control_is_detected_as_uncovered() {
             f.uncovered,
             qs.len()
         );
-        assert_eq!(f.uncovered, uncovered.len());
+        // A brute force over every tetrahedron of every stencil (no candidate search, no
+        // buckets) agrees with `check_cover` on a sample of each side.
+        let all = build_all(&st);
+        let covered_by_brute_force = |q: &Point3| {
+            all.iter()
+                .any(|s| s.tets.iter().any(|t| in_tet(&s.points, t, q)))
+        };
+        let step = |n: usize| (n / 200).max(1);
+        for &i in uncovered.iter().step_by(step(uncovered.len())) {
+            assert!(!covered_by_brute_force(&qs[i]), "query {i} is covered");
+        }
+        let covered: Vec<usize> = (0..qs.len())
+            .filter(|i| uncovered.binary_search(i).is_err())
+            .collect();
+        assert!(!covered.is_empty());
+        for &i in covered.iter().step_by(step(covered.len())) {
+            assert!(covered_by_brute_force(&qs[i]), "query {i} is uncovered");
+        }
         // Every query in the slabs is reported uncovered; and far more than those.
         assert!(qs
             .iter()

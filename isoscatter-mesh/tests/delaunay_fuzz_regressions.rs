@@ -4,11 +4,17 @@
 use isoscatter_core::Point3;
 use isoscatter_mesh::Delaunay3;
 
+mod support {
+    pub mod dimension;
+}
+
+/// What the fuzz target asserts: a tetrahedrization that passes `sanity_check` exactly when
+/// the set spans 3D, else the refusal naming its degeneracy.
 fn check(pts: &[Point3]) {
     let mut dt = Delaunay3::new();
-    if dt.triangulate(pts).is_ok() {
-        dt.sanity_check(pts)
-            .unwrap_or_else(|e| panic!("{e}: {pts:?}"));
+    let outcome = dt.triangulate(pts);
+    if let Err(e) = support::dimension::check_outcome(pts, outcome, || dt.sanity_check(pts)) {
+        panic!("{e}: {pts:?}");
     }
 }
 

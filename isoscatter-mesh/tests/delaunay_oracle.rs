@@ -9,6 +9,11 @@ use isoscatter_mesh::Delaunay3;
 use proptest::prelude::*;
 use std::collections::BTreeSet;
 
+mod support {
+    pub mod dimension;
+}
+use support::dimension::check_outcome;
+
 fn arr(p: &Point3) -> [f64; 3] {
     [p.x, p.y, p.z]
 }
@@ -146,14 +151,11 @@ proptest! {
     ) {
         let pts = perturbed_lattice(n, keep, jitter, dups, seed);
         let mut dt = Delaunay3::new();
-        match dt.triangulate(&pts) {
-            Ok(()) => prop_assert!(dt.sanity_check(&pts).is_ok(), "{:?}", dt.sanity_check(&pts)),
-            // Only lower-dimensional subsets may fail (few points kept, no jitter).
-            Err(e) => prop_assert!(
-                matches!(e, isoscatter_mesh::DelaunayError::NotThreeDimensional(_)),
-                "{e}"
-            ),
-        }
+        // A tetrahedrization exactly when the set spans 3D (an exact oracle), else the
+        // refusal naming its degeneracy (few points kept, no jitter).
+        let outcome = dt.triangulate(&pts);
+        let verdict = check_outcome(&pts, outcome, || dt.sanity_check(&pts));
+        prop_assert!(verdict.is_ok(), "{:?}", verdict);
     }
 
     #[test]
@@ -184,8 +186,38 @@ proptest! {
 #[test]
 fn regression_sliver_volume_tolerance() {
     let pts = perturbed_lattice(2, 0.46934850918146437, 1e-15, 0, 107862);
+    assert_eq!(pts.len(), 4, "the case is one tetrahedron");
+    assert_eq!(
+        support::dimension::degeneracy(&pts),
+        None,
+        "it spans 3D (barely)"
+    );
     let mut dt = Delaunay3::new();
-    if dt.triangulate(&pts).is_ok() {
-        dt.sanity_check(&pts).unwrap();
-    }
+    dt.triangulate(&pts).unwrap();
+    dt.sanity_check(&pts).unwrap();
+    assert_eq!(dt.tets().len(), 1);
+}
+
+#[test]
+fn the_oracle_names_each_degeneracy() {
+    use isoscatter_core::Degeneracy as D;
+    use support::dimension::degeneracy;
+    let p = |x: f64, y: f64, z: f64| Point3::new(x, y, z);
+    assert_eq!(degeneracy(&[]), Some(D::Coincident));
+    assert_eq!(degeneracy(&[p(1.0, 2.0, 3.0); 3]), Some(D::Coincident));
+    assert_eq!(
+        degeneracy(&[p(0.0, 0.0, 0.0), p(1.0, 1.0, 1.0), p(3.0, 3.0, 3.0)]),
+        Some(D::Collinear)
+    );
+    let flat = [
+        p(0.0, 0.0, 1.0),
+        p(1.0, 0.0, 1.0),
+        p(0.0, 1.0, 1.0),
+        p(5.0, 7.0, 1.0),
+    ];
+    assert_eq!(degeneracy(&flat), Some(D::Coplanar));
+    // one ulp off the plane is 3D
+    let mut off = flat;
+    off[3].z = f64::from_bits(1.0f64.to_bits() + 1);
+    assert_eq!(degeneracy(&off), None);
 }

@@ -1,12 +1,16 @@
 //! Fuzz target: small point sets with coordinates on a small lattice (to hit coplanar,
 //! cospherical and duplicate configurations), optionally nudged by one ulp or scaled to voxel
-//! centres; every successful tetrahedrization must pass `sanity_check`, and every failure must
-//! be a lower-dimensional input.
+//! centres; a set that spans 3D (decided by an exact oracle, `tests/support/dimension.rs`)
+//! must be tetrahedrized and pass `sanity_check`, and any other set must be refused with the
+//! degeneracy it has.
 #![no_main]
 
 use isoscatter_core::Point3;
-use isoscatter_mesh::{Delaunay3, DelaunayError};
+use isoscatter_mesh::Delaunay3;
 use libfuzzer_sys::fuzz_target;
+
+#[path = "../../tests/support/dimension.rs"]
+mod dimension;
 
 fuzz_target!(|data: &[u8]| {
     if data.len() < 2 {
@@ -37,13 +41,8 @@ fuzz_target!(|data: &[u8]| {
         .map(|c| Point3::new(coord(c[0]), coord(c[1]), coord(c[2])))
         .collect();
     let mut dt = Delaunay3::new();
-    match dt.triangulate(&pts) {
-        Ok(()) => {
-            if let Err(e) = dt.sanity_check(&pts) {
-                panic!("sanity check failed: {e}\npoints: {pts:?}");
-            }
-        }
-        Err(DelaunayError::NotThreeDimensional(_)) => {}
-        Err(e) => panic!("unexpected error {e}"),
+    let outcome = dt.triangulate(&pts);
+    if let Err(e) = dimension::check_outcome(&pts, outcome, || dt.sanity_check(&pts)) {
+        panic!("{e}\npoints: {pts:?}");
     }
 });

@@ -1,6 +1,6 @@
 //! The invariant checker behind [`Delaunay3::sanity_check`].
 
-use super::predicates::{insphere, orient};
+use super::predicates::{coordinate_in_range, insphere, orient};
 use super::{Delaunay3, DEAD, INF};
 use isoscatter_core::Point3;
 
@@ -56,6 +56,18 @@ fn volume6(w: &[[f64; 3]; 4]) -> (f64, f64) {
     // The differences carry a relative error of eps each, the products and sums a few more.
     let bound = 16.0 * f64::EPSILON * n1(u) * n1(v) * n1(x);
     (det, bound)
+}
+
+/// Whether the finite tets' volumes (`vol`, the sum of their absolute values `vol_abs`)
+/// fill the hull (`hull_vol`, both with the rounding bound `err`), for coordinates where
+/// floating-point volumes mean something ([`coordinate_in_range`]): everything finite, the
+/// total positive within the rounding (each tet is positively oriented, exactly), and the
+/// two volumes equal within it. NaN never passes, nor a total of zero with no rounding to
+/// explain it.
+fn volumes_agree(vol: f64, hull_vol: f64, vol_abs: f64, err: f64) -> bool {
+    let tol = 1e-9 * vol_abs + 4.0 * err;
+    let finite = vol.is_finite() && hull_vol.is_finite() && tol.is_finite();
+    finite && tol > 0.0 && vol > -tol && (vol - hull_vol).abs() <= tol
 }
 
 pub(super) fn check(dt: &Delaunay3, points: &[Point3]) -> Result<(), String> {
@@ -209,8 +221,10 @@ pub(super) fn check(dt: &Delaunay3, points: &[Point3]) -> Result<(), String> {
     if let Some(v) = used.iter().position(|&u| !u) {
         return Err(format!("vertex {v} is in no finite tet"));
     }
-    let tol = 1e-9 * vol_abs + 4.0 * err;
-    if (vol - hull_vol).abs() > tol {
+    // Outside the filters' range the volumes' products underflow or overflow (a subnormal
+    // height, 1e200 sides): the exact checks above and below still hold there.
+    let in_range = dt.verts.iter().flatten().all(|&x| coordinate_in_range(x));
+    if in_range && !volumes_agree(vol, hull_vol, vol_abs, err) {
         return Err(format!(
             "tet volumes sum to {vol}, the hull's is {hull_vol}"
         ));
@@ -255,4 +269,29 @@ pub(super) fn check(dt: &Delaunay3, points: &[Point3]) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::volumes_agree;
+
+    #[test]
+    fn the_volume_test_refuses_nan_zero_and_mismatch() {
+        assert!(volumes_agree(1.0, 1.0, 1.0, 1e-15));
+        assert!(volumes_agree(1.0, 1.0 + 1e-12, 1.0, 1e-15));
+        assert!(
+            volumes_agree(0.0, 0.0, 0.0, 1e-15),
+            "a sliver: all rounding"
+        );
+        assert!(!volumes_agree(1.0, 1.1, 1.0, 1e-15), "a gap in the cover");
+        assert!(!volumes_agree(f64::NAN, 1.0, 1.0, 1e-15));
+        assert!(!volumes_agree(1.0, f64::NAN, 1.0, 1e-15));
+        assert!(!volumes_agree(f64::NAN, f64::NAN, f64::NAN, f64::NAN));
+        assert!(!volumes_agree(1.0, 1.0, 1.0, f64::INFINITY));
+        assert!(
+            !volumes_agree(0.0, 0.0, 0.0, 0.0),
+            "no volume and no rounding"
+        );
+        assert!(!volumes_agree(-1.0, -1.0, 1.0, 1e-15), "negative volume");
+    }
 }
