@@ -26,17 +26,16 @@ pub enum CliError {
         source: DataError,
     },
     /// The values are at a scale the projection cannot work at (it squares gradients, which
-    /// overflow above about 1e150 and underflow below 1e-150): values beyond
-    /// [`VALUE_SCALE`](crate::cli::VALUE_SCALE) in magnitude, or spanning less than its
-    /// smallest.
+    /// overflow above about 1e150 and underflow below 1e-150): values beyond 1e100 in
+    /// magnitude, or spanning less than 1e-100.
     #[error(
         "{}: the values lie in [{lo:e}, {hi:e}]: the surface projection needs values of \
          magnitude at most {max:e} spanning at least {min:e} (it squares gradients); scale the \
          values and the isovalues alike (e.g. by {hint})",
         path.display(),
-        min = crate::cli::VALUE_SCALE.0,
-        max = crate::cli::VALUE_SCALE.1,
-        hint = crate::cli::value_scale_hint(*lo, *hi)
+        min = VALUE_SCALE.0,
+        max = VALUE_SCALE.1,
+        hint = value_scale_hint(*lo, *hi)
     )]
     ValueScale {
         /// The file.
@@ -87,4 +86,19 @@ impl CliError {
             source,
         }
     }
+}
+
+/// The values' scale the surface projection works at: the span of the values (when not
+/// constant) must be at least the first, their magnitude at most the second.
+pub const VALUE_SCALE: (f64, f64) = (1e-100, 1e100);
+
+/// A power of ten that brings values in `[lo, hi]` to about unit scale, as text (`1e-200`).
+pub fn value_scale_hint(lo: f64, hi: f64) -> String {
+    let m = lo.abs().max(hi.abs()).max(hi - lo);
+    let k = if m > 0.0 && m.is_finite() {
+        -(m.log10().round() as i32)
+    } else {
+        0
+    };
+    format!("1e{k}")
 }

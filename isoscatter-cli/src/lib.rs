@@ -22,7 +22,7 @@
 //!   pictures ([`render`]).
 //!
 //! 2D input (`x,y,value` columns in CSV/TSV, three numbers a line in `.xyz`) gives isolines
-//! instead ([`plane`]): `extract IN.csv --iso V -o OUT.csv [--plot MAP.svg] [--plot MAP.png]`.
+//! instead: `extract IN.csv --iso V -o OUT.csv [--plot MAP.svg] [--plot MAP.png]`.
 //!
 //! ## Exit codes
 //! 0 done, 1 failure (unreadable or invalid input, failed write, failed extraction), 2 usage.
@@ -47,16 +47,22 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod choices;
-pub mod cli;
-pub mod error;
+mod args;
+mod choices;
+mod cli;
+mod commands;
+mod data_info;
+mod error;
+#[doc(hidden)]
 pub mod fuzz;
-pub mod info;
-pub mod paths;
-pub mod pipeline;
-pub mod plane;
-pub mod progress;
-pub mod render;
+mod limits;
+mod out;
+mod paths;
+mod pipeline;
+mod plane;
+mod progress;
+mod render;
 
 pub use cli::{run, run_with};
 pub use error::CliError;
+pub use render::{render, ColorMode, Image, RenderOptions};

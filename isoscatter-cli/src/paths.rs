@@ -2,6 +2,7 @@
 //! is writable, no output is a folder, and no output is the input or another output (compared
 //! by canonical path and by device and inode, so that links and `./` spellings are caught).
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::error::CliError;
@@ -192,6 +193,20 @@ pub fn is_special(p: &Path) -> bool {
         Destination::of(p),
         Ok(Destination::Stdout | Destination::Special(_))
     )
+}
+
+/// Writes `v` as pretty JSON to `path` through a temporary name.
+///
+/// # Errors
+/// [`CliError`] naming the path when it cannot be written.
+pub fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), CliError> {
+    let mut f = isoscatter::io::AtomicFile::create(path).map_err(|e| CliError::write(path, e))?;
+    let s = serde_json::to_string_pretty(v).expect("JSON values serialize");
+    f.file()
+        .write_all(s.as_bytes())
+        .and_then(|_| f.file().write_all(b"\n"))
+        .map_err(|e| CliError::write(path, e))?;
+    f.commit().map_err(|e| CliError::write(path, e))
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use isoscatter::io::read_ply_columns;
 use isoscatter::io::SurfaceCloud;
 use isoscatter::io::{PlyPointWriter, Precision, Vertex, PLY_PROPERTIES};
-use isoscatter_cli::render::{render, ColorMode, RenderOptions};
+use isoscatter_cli::{render, ColorMode, RenderOptions};
 
 fn dir() -> PathBuf {
     let d = std::env::temp_dir().join(format!("isoscatter-output-{}", std::process::id()));

@@ -211,9 +211,14 @@ fn demo_franke_writes_the_data_isolines_and_pictures() {
         "extract".into(),
         d.join("franke-data.csv").to_str().unwrap().into(),
     ];
-    for v in isoscatter_cli::plane::FRANKE_ISOVALUES {
+    // the demo's isovalues, from its report
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
+    let isovalues = report["isovalues"].as_array().unwrap();
+    assert_eq!(isovalues.len(), 6);
+    for v in isovalues {
         args.push("--iso".into());
-        args.push(v.to_string());
+        args.push(v.as_f64().unwrap().to_string());
     }
     args.push("-o".into());
     args.push(again.to_str().unwrap().into());

@@ -395,7 +395,7 @@ impl HardyRbf {
         values: &[f64],
         opts: &HardyOptions,
     ) -> Result<Self, InterpError> {
-        crate::mpu::validate(points, values)?;
+        crate::input::validate(points, values)?;
         let pts: Vec<[f64; 3]> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
         let fit = fit_local_with_retry(&pts, values, opts)?;
         let mut soa = Soa::default();

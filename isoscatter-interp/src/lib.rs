@@ -212,6 +212,7 @@ mod block;
 mod bspline;
 pub mod error;
 pub mod hardy;
+mod input;
 mod kernel;
 mod locator;
 pub mod mpu;

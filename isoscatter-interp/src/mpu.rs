@@ -5,6 +5,7 @@ use crate::block::Soa;
 use crate::bspline::weight;
 use crate::error::InterpError;
 use crate::hardy::{fit_local_with_retry, HardyOptions};
+use crate::input::validate;
 use crate::kernel::Kernel;
 use crate::locator::Locator;
 use crate::options::{LocalMethod, MpuOptions};
@@ -49,34 +50,6 @@ struct Leaf {
     start: u32,
     end: u32,
     shepard: bool,
-}
-
-/// Checks points and values at the boundary: same length, non-empty, finite.
-pub(crate) fn validate(points: &[Point3], values: &[f64]) -> Result<(), InterpError> {
-    if points.len() != values.len() {
-        return Err(InterpError::LengthMismatch {
-            points: points.len(),
-            values: values.len(),
-        });
-    }
-    if points.is_empty() {
-        return Err(InterpError::Empty);
-    }
-    for (index, (p, v)) in points.iter().zip(values).enumerate() {
-        if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
-            return Err(InterpError::NonFinite {
-                index,
-                what: "coordinate",
-            });
-        }
-        if !v.is_finite() {
-            return Err(InterpError::NonFinite {
-                index,
-                what: "value",
-            });
-        }
-    }
-    Ok(())
 }
 
 /// The blended interpolant of the paper: Hardy multiquadrics fitted at interpolation nodes

@@ -12,14 +12,13 @@ pub mod plot;
 
 use std::path::{Path, PathBuf};
 
-use isoscatter::core::{Normalization, Point3};
 use isoscatter::plane::{
     extract_isolines_with, Isolines, Normalization2, Options2, Params, Report2, ScatteredData2,
 };
 
-use crate::cli::{DemoArgs, ExtractArgs, InputArgs, Out};
+use crate::args::InputArgs;
 use crate::error::CliError;
-use crate::paths::{check_outputs, Output};
+use crate::out::Out;
 use isoscatter::io::{Format, Source};
 
 /// Whether the input of `a`, opened as `src`, is 2D (see the module docs).
@@ -36,7 +35,11 @@ pub fn wants_2d(a: &InputArgs, src: &mut Source<'_>) -> Result<bool, CliError> {
 }
 
 /// Reads and validates 2D data.
-fn load2(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<ScatteredData2, CliError> {
+pub(crate) fn load2(
+    a: &InputArgs,
+    src: &mut Source<'_>,
+    o: &mut Out<'_>,
+) -> Result<ScatteredData2, CliError> {
     let explicit = a.format.map(Format::from);
     let format = Format::of(src, explicit).ok();
     let columns = match (&a.columns, &a.value) {
@@ -92,7 +95,7 @@ fn load2(a: &InputArgs, src: &mut Source<'_>, o: &mut Out<'_>) -> Result<Scatter
 }
 
 /// The CSV and picture paths of `-o OUT` and `--plot`.
-fn outputs(out: &Path, plots: &[PathBuf]) -> Result<(PathBuf, Vec<PathBuf>), CliError> {
+pub(crate) fn outputs(out: &Path, plots: &[PathBuf]) -> Result<(PathBuf, Vec<PathBuf>), CliError> {
     let ext = |p: &Path| {
         p.extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase())
@@ -128,7 +131,7 @@ fn outputs(out: &Path, plots: &[PathBuf]) -> Result<(PathBuf, Vec<PathBuf>), Cli
     Ok((csv, pics))
 }
 
-fn write_plots(
+pub(crate) fn write_plots(
     pics: &[PathBuf],
     data: &ScatteredData2,
     lines: &Isolines,
@@ -151,7 +154,12 @@ fn write_plots(
     Ok(())
 }
 
-fn report_json(rep: &Report2, csv: &Path, pics: &[PathBuf], name: &str) -> serde_json::Value {
+pub(crate) fn report_json(
+    rep: &Report2,
+    csv: &Path,
+    pics: &[PathBuf],
+    name: &str,
+) -> serde_json::Value {
     let mut json = serde_json::to_value(rep).expect("the report serializes");
     json["data_set"] = name.into();
     json["isolines_csv"] = csv.display().to_string().into();
@@ -164,7 +172,7 @@ fn report_json(rep: &Report2, csv: &Path, pics: &[PathBuf], name: &str) -> serde
     json
 }
 
-fn run_2d(
+pub(crate) fn run_2d(
     data: &ScatteredData2,
     isovalues: &[f64],
     params: &Params,
@@ -176,7 +184,7 @@ fn run_2d(
     r.map_err(CliError::Plane)
 }
 
-fn summary(o: &mut Out<'_>, lines: &Isolines, rep: &Report2) {
+pub(crate) fn summary(o: &mut Out<'_>, lines: &Isolines, rep: &Report2) {
     let c = &rep.contour;
     o.note(&format!(
         "binning level {} ({} × {} cells), {} stencils ({} skipped, at most {} points), \
@@ -210,112 +218,8 @@ fn summary(o: &mut Out<'_>, lines: &Isolines, rep: &Report2) {
     }
 }
 
-/// `extract` on 2D data.
-///
-/// # Errors
-/// Reading, the pipeline, or writing.
-pub(crate) fn extract(
-    a: ExtractArgs,
-    src: &mut Source<'_>,
-    o: &mut Out<'_>,
-) -> Result<(), CliError> {
-    let (csv, pics) = outputs(&a.output, &a.plot)?;
-    let mut planned = vec![Output::new("-o", &csv)];
-    planned.extend(pics.iter().map(|p| Output::new("--plot", p)));
-    if let Some(r) = &a.report {
-        planned.push(Output::new("--report", r));
-    }
-    check_outputs(&[&a.input.input], &planned)?;
-    if planned.iter().any(|p| p.path.as_os_str() == "-") {
-        o.stdout_taken = true;
-    }
-    let data = load2(&a.input, src, o)?;
-    let (lo, hi) = data.value_range();
-    crate::cli::check_value_scale(src.name(), lo, hi)?;
-    let norm = Normalization2::fit(&data.bounds());
-    let n3 = Normalization {
-        origin: Point3::origin(),
-        scale: norm.scale,
-    };
-    let params = crate::cli::params(&a.params, &n3)?;
-    crate::cli::check_spacing_2d(&a.params, &params, a.allow_large)?;
-    if a.mesh.is_some() {
-        o.warn("--mesh has no meaning for 2D data: ignored");
-    }
-    let (lines, rep) = crate::cli::with_threads(a.threads, || {
-        run_2d(&data, &a.iso, &params, crate::progress::enabled(o.quiet))
-    })??;
-    for m in &rep.messages {
-        o.warn(m);
-    }
-    let rows = csv_out::write_isolines_csv(&csv, &lines).map_err(|e| CliError::write(&csv, e))?;
-    write_plots(&pics, &data, &lines, 800)?;
-    if let Some(r) = &a.report {
-        let name = a
-            .input
-            .input
-            .file_stem()
-            .map_or_else(|| "data".into(), |s| s.to_string_lossy().into_owned());
-        crate::cli::write_json(r, &report_json(&rep, &csv, &pics, &name))?;
-    }
-    summary(o, &lines, &rep);
-    let mut wrote = vec![format!("{} ({rows} points)", csv.display())];
-    wrote.extend(pics.iter().map(|p| p.display().to_string()));
-    o.say(&format!(
-        "wrote {} in {:.2} s ({} data points)",
-        wrote.join(", "),
-        rep.timings.total,
-        rep.data_points
-    ));
-    Ok(())
-}
-
 /// The isovalues of the Franke demo.
 pub const FRANKE_ISOVALUES: [f64; 6] = [0.1, 0.3, 0.5, 0.7, 0.9, 1.1];
-
-/// `demo --data franke`: Franke's function on 20,000 uniform scattered points in the unit
-/// square; writes `franke-data.csv`, `franke.csv`, `franke.svg`, `franke.png` and
-/// `report.json` into the output folder.
-///
-/// # Errors
-/// The pipeline, or writing.
-pub(crate) fn demo(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
-    use isoscatter::core::plane::{analytic::Franke, datasets, ScalarField2};
-    std::fs::create_dir_all(&a.output).map_err(|e| CliError::write(&a.output, e))?;
-    let pts = datasets::uniform_square(20_000, a.seed);
-    let vals: Vec<f64> = pts.iter().map(|p| Franke.value(p)).collect();
-    let data_csv = a.output.join("franke-data.csv");
-    csv_out::write_data_csv(&data_csv, &pts, &vals).map_err(|e| CliError::write(&data_csv, e))?;
-    let data = ScatteredData2::new(pts, vals).map_err(|e| CliError::Data {
-        path: data_csv.clone(),
-        source: e,
-    })?;
-    let (lines, rep) = crate::cli::with_threads(a.threads, || {
-        run_2d(
-            &data,
-            &FRANKE_ISOVALUES,
-            &Params::default(),
-            crate::progress::enabled(o.quiet),
-        )
-    })??;
-    let csv = a.output.join("franke.csv");
-    csv_out::write_isolines_csv(&csv, &lines).map_err(|e| CliError::write(&csv, e))?;
-    let pics = vec![a.output.join("franke.svg"), a.output.join("franke.png")];
-    write_plots(&pics, &data, &lines, 800)?;
-    let report = a.output.join("report.json");
-    crate::cli::write_json(&report, &report_json(&rep, &csv, &pics, "franke"))?;
-    summary(o, &lines, &rep);
-    o.say(&format!(
-        "wrote {}, {}, {}, {} and {} ({:.2} s)",
-        data_csv.display(),
-        csv.display(),
-        pics[0].display(),
-        pics[1].display(),
-        report.display(),
-        rep.timings.total
-    ));
-    Ok(())
-}
 
 /// `info` on 2D data: points, extent, values, binning grid.
 ///

@@ -38,7 +38,7 @@ pub fn axis_windows(cells: usize, width: usize) -> Vec<Range<usize>> {
 
 /// The windows of cells (stencils) over a binning grid: width `w` at stride `w - 1`, the last
 /// window along an axis truncated so that every 2×2×2 block of cells lies inside at least one
-/// window (the cover condition, DESIGN.md; see [`axis_windows`]).
+/// window (the cover condition, docs/METHOD.md §3; see [`axis_windows`]).
 ///
 /// Stencils are the products of one window per axis, numbered with x fastest: stencil
 /// `ix + nx (iy + ny iz)` for window indices `(ix, iy, iz)` and counts `(nx, ny, nz)`
