@@ -358,6 +358,72 @@ impl BinningGrid {
         })
     }
 
+    /// Checks the grid's invariants against the unit-cube points it was built from (the
+    /// octree's input order), for tests and fuzzing: at least 3 cells per axis; the cells'
+    /// lists partition the points, each point in the cell [`cell_of`](Self::cell_of) gives
+    /// it; the layer holds no point; the empty cells are exactly the cells without points,
+    /// ascending; [`max_cell_count`](Self::max_cell_count) is the largest count.
+    ///
+    /// # Errors
+    /// The first broken invariant, in words.
+    ///
+    /// # Runtime
+    /// O(n + cells).
+    pub fn sanity_check(&self, unit_points: &[Point3]) -> Result<(), String> {
+        let cells = self.cell_count();
+        if self.dims.iter().any(|&d| d < 3) {
+            return Err(format!(
+                "dims {:?}: fewer than 3 cells on an axis",
+                self.dims
+            ));
+        }
+        if self.cell_start.len() != cells + 1
+            || self.cell_start.first() != Some(&0)
+            || self.cell_start.last().map(|&e| e as usize) != Some(self.cell_points.len())
+            || self.cell_start.windows(2).any(|w| w[0] > w[1])
+        {
+            return Err("cell starts are not a partition of the cell points".into());
+        }
+        if self.cell_points.len() != unit_points.len() {
+            return Err(format!(
+                "{} points listed, {} given",
+                self.cell_points.len(),
+                unit_points.len()
+            ));
+        }
+        let mut seen = vec![false; unit_points.len()];
+        let (mut empty, mut max) = (Vec::new(), 0usize);
+        for i in 0..cells {
+            let c = self.coords(i);
+            let pts = self.cell_points(c);
+            if pts.is_empty() {
+                empty.push(i as u32);
+            } else if self.is_layer(c) {
+                return Err(format!("layer cell {c:?} holds points"));
+            }
+            max = max.max(pts.len());
+            for &p in pts {
+                match seen.get_mut(p as usize) {
+                    Some(s) if !*s => *s = true,
+                    _ => return Err(format!("point {p} is listed twice or does not exist")),
+                }
+                if self.cell_of(&unit_points[p as usize]) != Some(c) {
+                    return Err(format!("point {p} is listed in cell {c:?}, not its own"));
+                }
+            }
+        }
+        if empty != self.empty {
+            return Err("the empty cells are not the cells without points".into());
+        }
+        if max != self.max_cell_count {
+            return Err(format!(
+                "max cell count {} but {max} found",
+                self.max_cell_count
+            ));
+        }
+        Ok(())
+    }
+
     /// The binning level `l_b` in use.
     pub fn level(&self) -> u8 {
         self.level
@@ -494,6 +560,24 @@ impl BinningGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sanity_check_passes_and_sees_broken_grids() {
+        let pts = crate::datasets::clustered_cube(500, 5);
+        let tree = Octree::new(&pts);
+        let grid = BinningGrid::new(&tree, &BinningRule::default()).unwrap();
+        assert_eq!(grid.sanity_check(&pts), Ok(()));
+        assert!(grid.sanity_check(&pts[1..]).is_err(), "other points");
+        let mut g = grid.clone();
+        g.cell_points.swap(0, 499);
+        assert!(g.sanity_check(&pts).is_err(), "points in other cells");
+        let mut g = grid.clone();
+        g.empty.pop();
+        assert!(g.sanity_check(&pts).is_err(), "an empty cell not listed");
+        let mut g = grid;
+        g.max_cell_count += 1;
+        assert!(g.sanity_check(&pts).is_err());
+    }
 
     fn p(x: f64, y: f64, z: f64) -> Point3 {
         Point3::new(x, y, z)

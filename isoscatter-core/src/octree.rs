@@ -196,6 +196,94 @@ impl Octree {
         }
     }
 
+    /// Checks the octree's invariants, for tests and fuzzing: the order is a permutation;
+    /// the codes are sorted and each is its point's Morton code; the root holds every point;
+    /// the 8 children of a node are consecutive ids one level down, in the octants of their
+    /// parent's cell, and tile its range in order; every node's points lie in its cell (by
+    /// their codes); a node is a leaf exactly when it holds at most
+    /// [`leaf_size`](Self::leaf_size) points or sits at the depth cap; every node but the
+    /// root has one parent.
+    ///
+    /// # Errors
+    /// The first broken invariant, in words.
+    ///
+    /// # Runtime
+    /// O(n + nodes).
+    pub fn sanity_check(&self) -> Result<(), String> {
+        let n = self.points.len();
+        if self.order.len() != n || self.codes.len() != n {
+            return Err(format!(
+                "{n} points, {} order entries, {} codes",
+                self.order.len(),
+                self.codes.len()
+            ));
+        }
+        let mut seen = vec![false; n];
+        for &i in &self.order {
+            match seen.get_mut(i as usize) {
+                Some(s) if !*s => *s = true,
+                _ => return Err(format!("order is not a permutation (index {i})")),
+            }
+        }
+        for (i, p) in self.points.iter().enumerate() {
+            let c = [0, 1, 2].map(|a| morton::lattice(p[a], MORTON_BITS));
+            if morton::encode(c) != self.codes[i] {
+                return Err(format!("point {i}: its code is not its Morton code"));
+            }
+            if i > 0 && self.codes[i - 1] > self.codes[i] {
+                return Err(format!("codes {} and {i} are out of order", i - 1));
+            }
+        }
+        let root = self.nodes.first().ok_or("no root")?;
+        if root.level != 0 || root.cell != [0; 3] || root.range() != (0..n) {
+            return Err(format!("bad root {root:?}"));
+        }
+        let mut parents = vec![0u8; self.nodes.len()];
+        for (id, node) in self.nodes.iter().enumerate() {
+            if node.start > node.end || node.end as usize > n {
+                return Err(format!("node {id}: bad range {:?}", node.range()));
+            }
+            let shift = 3 * (MORTON_BITS - node.level as u32);
+            let prefix = morton::encode(node.cell.map(|c| c << (MORTON_BITS - node.level as u32)));
+            if let Some(i) = node
+                .range()
+                .find(|&i| self.codes[i] >> shift << shift != prefix)
+            {
+                return Err(format!("node {id}: point {i} lies outside its cell"));
+            }
+            let should_split = node.count() > self.leaf_size && node.level < self.max_depth;
+            let Some(children) = node.children() else {
+                if should_split {
+                    return Err(format!("leaf {id} holds {} points", node.count()));
+                }
+                continue;
+            };
+            if !should_split {
+                return Err(format!("node {id} of {} points is split", node.count()));
+            }
+            if children.end as usize > self.nodes.len() {
+                return Err(format!("node {id}: children beyond the nodes"));
+            }
+            let mut next = node.start;
+            for (slot, c) in children.enumerate() {
+                let child = &self.nodes[c as usize];
+                parents[c as usize] += 1;
+                let cell = [0, 1, 2].map(|a| node.cell[a] * 2 + ((slot >> a) & 1) as u32);
+                if child.level != node.level + 1 || child.cell != cell || child.start != next {
+                    return Err(format!("node {id}: child {c} (slot {slot}) is misplaced"));
+                }
+                next = child.end;
+            }
+            if next != node.end {
+                return Err(format!("node {id}: the children do not tile its range"));
+            }
+        }
+        if let Some(id) = (1..self.nodes.len()).find(|&i| parents[i] != 1) {
+            return Err(format!("node {id} has {} parents", parents[id]));
+        }
+        Ok(())
+    }
+
     /// The most points a leaf holds below the depth cap (1 for the paper's octree).
     pub fn leaf_size(&self) -> usize {
         self.leaf_size
@@ -371,6 +459,33 @@ impl Iterator for DepthFirst<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sanity_check_passes_and_sees_broken_trees() {
+        let pts = crate::datasets::clustered_cube(500, 4);
+        for leaf in [1, 8] {
+            let tree = Octree::with_leaf_size(&pts, leaf);
+            assert_eq!(tree.sanity_check(), Ok(()));
+            let mut t = tree.clone();
+            t.codes.swap(0, 499);
+            assert!(t.sanity_check().is_err(), "codes out of order");
+            let mut t = tree.clone();
+            t.leaf_size += 1000;
+            assert!(
+                t.sanity_check().is_err(),
+                "split nodes that should be leaves"
+            );
+            let mut t = tree.clone();
+            t.order[3] = t.order[4];
+            assert!(t.sanity_check().is_err(), "order not a permutation");
+            let mut t = tree.clone();
+            let inner = t.nodes.iter().position(|n| !n.is_leaf()).unwrap();
+            let c = t.nodes[inner].first_child as usize;
+            t.nodes.swap(c, c + 1);
+            assert!(t.sanity_check().is_err(), "children out of slot order");
+        }
+        assert_eq!(Octree::new(&[]).sanity_check(), Ok(()));
+    }
 
     fn lcg(seed: &mut u64) -> f64 {
         *seed = seed

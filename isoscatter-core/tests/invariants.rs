@@ -44,6 +44,8 @@ proptest! {
     fn every_point_in_exactly_one_leaf(points in point_set()) {
         let Some((_, _, unit)) = unit_data(points) else { return Ok(()) };
         let tree = Octree::new(&unit);
+        prop_assert_eq!(tree.sanity_check(), Ok(()));
+        prop_assert_eq!(Octree::with_leaf_size(&unit, 8).sanity_check(), Ok(()));
         let mut owner = vec![0usize; unit.len()];
         for n in tree.nodes().iter().filter(|n| n.is_leaf()) {
             for i in n.range() {
@@ -90,6 +92,7 @@ proptest! {
         let tree = Octree::new(&unit);
         let rule = fixed.map(BinningRule::fixed).unwrap_or_default();
         let grid = BinningGrid::new(&tree, &rule).unwrap();
+        prop_assert_eq!(grid.sanity_check(&unit), Ok(()));
         let dims = grid.dims();
         let mut seen = 0;
         for k in 0..dims[2] {

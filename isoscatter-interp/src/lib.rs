@@ -210,6 +210,7 @@
 
 mod block;
 mod bspline;
+mod check;
 pub mod error;
 pub mod hardy;
 mod input;
@@ -225,6 +226,7 @@ pub mod solve;
 pub mod stats;
 
 pub use bspline::bspline;
+pub use check::SANITY_LATTICE;
 pub use error::InterpError;
 pub use hardy::{HardyOptions, HardyRbf, Polynomial};
 pub use kernel::Kernel;

@@ -30,6 +30,7 @@ fn lattice(k: usize) -> Vec<Point3> {
 /// Max |F(p) - f| / (value range) over the data points.
 fn interpolation_error(pts: &[Point3], vals: &[f64], options: &MpuOptions, params: &Params) -> f64 {
     let m = MpuField::from_unit_points(pts, vals, params, options).unwrap();
+    assert_eq!(m.sanity_check(), Ok(()));
     let (lo, hi) = vals
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {

@@ -81,6 +81,7 @@ fn cover_condition_on_every_grid_from_3_to_12_per_side() {
                     let ws = windows_of(&plan);
                     assert_eq!(brute_uncovered(dims, &ws), None, "dims {dims:?} w {w}");
                     assert_eq!(plan.uncovered_block(), None, "dims {dims:?} w {w}");
+                    assert_eq!(plan.sanity_check(), Ok(()), "dims {dims:?} w {w}");
                     // No stencil is wasted: every window holds a block no earlier one holds.
                     assert_eq!(
                         plan.counts(),
@@ -114,6 +115,9 @@ fn negative_control_non_overlapping_windows_are_detected() {
                 plan.uncovered_block().is_some(),
                 "n {n} w {w}"
             );
+            // windows that share no cell leave the pairs between them uncovered, and their
+            // owned intervals do not meet
+            assert_eq!(brute.is_some(), plan.sanity_check().is_err(), "n {n} w {w}");
             if n > w {
                 // The pair (w − 1, w) straddles two windows.
                 assert!(brute.is_some(), "n {n} w {w}");
@@ -135,6 +139,7 @@ fn negative_control_dropping_the_last_window_fails_on_even_sides() {
         let plan = StencilPlan::from_windows(&g, [axis, full.clone(), full]).unwrap();
         let brute = brute_uncovered([n, 5, 5], &windows_of(&plan));
         assert_eq!(brute, plan.uncovered_block());
+        assert_eq!(brute.is_some(), plan.sanity_check().is_err(), "n {n}");
         if n % 2 == 0 {
             assert_eq!(brute, Some([n - 2, 0, 0]), "n {n}");
         } else {

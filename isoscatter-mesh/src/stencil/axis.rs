@@ -52,6 +52,31 @@ impl AxisPlan {
         Ok(())
     }
 
+    /// Why this axis is broken, if it is: the windows malformed ([`check`](Self::check)),
+    /// a pair of neighbouring cells inside no window, or owned intervals that do not tile
+    /// `[lo of the first, t_max]` (each starting where the one before ends, the last closed
+    /// at `t_max` and no other).
+    pub(crate) fn sanity_check(&self, cells: usize) -> Result<(), String> {
+        Self::check(&self.windows, cells).map_err(str::to_string)?;
+        if let Some(k) = self.uncovered_pair(cells) {
+            return Err(format!("cells {k} and {} lie in no window together", k + 1));
+        }
+        let n = self.len();
+        for j in 0..n {
+            let (lo, hi) = self.owned(j);
+            if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) {
+                return Err(format!("window {j} owns the empty interval [{lo}, {hi})"));
+            }
+            if j + 1 < n && self.lo[j + 1] != hi {
+                return Err(format!("windows {j} and {} leave a gap or overlap", j + 1));
+            }
+            if self.closed_max(j) != (j + 1 == n) {
+                return Err(format!("window {j}: closed at the top iff it is the last"));
+            }
+        }
+        Ok(())
+    }
+
     /// Number of windows.
     pub(crate) fn len(&self) -> usize {
         self.windows.len()

@@ -212,6 +212,26 @@ impl StencilPlan {
             }
         }
     }
+    /// Checks the plan's invariants, for tests and fuzzing: per axis, windows of at least 2
+    /// cells inside the grid with increasing starts, every pair of neighbouring cells inside
+    /// one of them (so every 2×2×2 block lies in a stencil: the cover condition,
+    /// [`uncovered_block`](Self::uncovered_block)), and owned intervals that tile the axis of
+    /// `T` with the half-open rule (so the owned boxes tile `T`: every point of `T` has exactly
+    /// one owner).
+    ///
+    /// # Errors
+    /// The axis and the first broken invariant, in words.
+    ///
+    /// # Runtime
+    /// O(windows × cells) per axis.
+    pub fn sanity_check(&self) -> Result<(), String> {
+        for a in 0..3 {
+            self.axes[a]
+                .sanity_check(self.dims[a])
+                .map_err(|e| format!("axis {a}: {e}"))?;
+        }
+        Ok(())
+    }
     /// The cover condition: `None` when every 2×2×2 block of cells lies inside at least one
     /// window, otherwise the lowest cell of a block that lies in none. Since stencils are
     /// products of per-axis windows, a block is inside a stencil iff each of its three pairs
