@@ -239,6 +239,18 @@ pub fn check_resources(
                  larger spacing, or --allow-large to go on"
             )));
         }
+        // Where the surface is thinner than the step, the run halves the whole lattice up to
+        // max_refinement times: four times the samples each time.
+        let r = p.max_refinement;
+        let finest = estimated_samples(unit_extent, hu / f64::from(1u32 << r.min(30)));
+        if finest > MAX_SAMPLES && !allow_large {
+            return Err(CliError::Usage(format!(
+                "--spacing {h}: about {finest:.1e} surface samples per isovalue if the lattice \
+                 is refined {r} times (where the surface is thinner than the step; \
+                 --max-refinement {r}), more than {MAX_SAMPLES:.0e}; choose a larger spacing, a \
+                 smaller --max-refinement, or --allow-large to go on"
+            )));
+        }
     }
     Ok(())
 }

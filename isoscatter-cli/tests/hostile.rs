@@ -378,6 +378,40 @@ fn threads_beyond_the_limit_are_a_usage_error() {
     assert_no_temp(&d);
 }
 
+/// A spacing whose samples are within the limit at its own step, but not at the finest step
+/// the lattice may refine to (four times the samples per halving): refused, naming
+/// --max-refinement.
+#[test]
+fn spacing_too_fine_once_refined_is_a_usage_error() {
+    let (d, p, bytes) = with_input("spacing-refined");
+    let o = run_in(
+        &d,
+        &[
+            "extract",
+            "in.csv",
+            "--iso",
+            "0.5",
+            "-o",
+            "s.ply",
+            "--spacing",
+            "1e-3",
+        ],
+    );
+    expect(
+        &o,
+        2,
+        &[
+            "--spacing 0.001",
+            "refined 2 times",
+            "--max-refinement",
+            "--allow-large",
+        ],
+    );
+    assert!(!d.join("s.ply").exists());
+    intact(&p, &bytes);
+    assert_no_temp(&d);
+}
+
 #[test]
 fn tiny_spacing_is_a_usage_error() {
     let (d, p, bytes) = with_input("spacing");

@@ -689,6 +689,19 @@ fn _extract<'py>(
                 spacing.unwrap_or(h)
             )));
         }
+        // Where the surface is thinner than the step the whole lattice is halved, up to
+        // max_refinement times: four times the samples each time.
+        let r = p.max_refinement.min(30);
+        let finest = n * 4f64.powi(r as i32);
+        if finest > MAX_SAMPLES {
+            return Err(PyValueError::new_err(format!(
+                "spacing = {}: about {finest:.1e} surface samples per isovalue if the lattice \
+                 is refined {r} times (where the surface is thinner than the step; \
+                 max_refinement={r}), more than {MAX_SAMPLES:.0e}; choose a larger spacing, a \
+                 smaller max_refinement, or allow_large=True to go on",
+                spacing.unwrap_or(h)
+            )));
+        }
     }
     let (result, stop) = run_detached(py, threads, progress, |progress, fits| {
         let mut surface = Surface::new();

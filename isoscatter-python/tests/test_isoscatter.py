@@ -134,6 +134,9 @@ def test_spacing_in_input_units():
         isoscatter.extract(pts, vals, 3.0, spacing=-1.0)
     with pytest.raises(ValueError, match="spacing"):
         isoscatter.extract(pts, vals, 3.0, spacing=1e-6)
+    # within the limit at its own step, not once the lattice is refined twice (16x samples)
+    with pytest.raises(ValueError, match="refined 2 times"):
+        isoscatter.extract(pts, vals, 3.0, spacing=5e-3)
 
 
 def test_isolines_2d():
