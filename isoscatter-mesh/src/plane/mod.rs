@@ -32,23 +32,10 @@
 //! centres and takes the precomputed [`lattice_triangles`]. Crowded cells are thinned as in 3D
 //! ([`Stencils2::with_max_points_per_cell`]).
 //!
-//! # Performance
-//! Measured with `benches/plane.rs` (criterion medians, 2 cores shared with other jobs, load
-//! average 7 to 10: compare ratios within one run). On 1,000,000 uniform points: quadtree +
-//! binning grid 375 ms (l_b 9: 514 × 514 cells, 7,842 fillers); the stencils (fillers + all
-//! 66,049 local triangulations of 38 points on average, 4.29 M triangles) 1.43 s; all of it
-//! 1.69 s, against 1.43 s for one global spade `bulk_load` of the million points on one thread
-//! (2.0 M triangles: the stencils overlap, each area is triangulated about 2.1 times at width
-//! 3). Width 4 (stride 3) takes 0.79× the stencil time of width 3 (1.12 s; 3.4 M triangles);
-//! in single runs 0.80× on a 1 M-point ring and 0.89× on 1 M clustered points. The default
-//! stays the paper's 3, as in 3D (the contouring's cost per triangle decides it). Incremental
-//! insertion into the reused triangulation of [`Triangulator2`] beats a fresh spade
-//! `bulk_load` per stencil: 229 ms against 278 ms for the stencils of 200,000 points, one
-//! thread.
-//!
-//! Strongly clustered data pulls the median rule deep in 2D too: 100,000 clustered points give
-//! l_b 10 (1026² cells, 1.0 M fillers: 10 per data point, each one field evaluation); on
-//! 1,000,000 the explosion guard lowers the median 12 to 10 (0.87 M fillers).
+//! # Runtime
+//! [`Stencils2::new`]: O(cells); a stencil's triangulation: expected O(m log m) for its m
+//! points (spade). On a million uniform points all stencils take about as long as one
+//! global triangulation (the dated measurements: docs/MEASUREMENTS.md in the repository).
 //!
 //! # Example
 //! ```

@@ -49,14 +49,15 @@
 //! [`Stencils::stats`] reports the sizes and the points left out.
 //!
 //! # Choosing the width
-//! Measured with `benches/stencils.rs` (fillers + every tetrahedrization, criterion medians on
-//! 2 cores shared with other jobs, so compare ratios): on 20,000 uniform points width 4 takes
-//! 0.79× the time of width 3 (382 ms against 484 ms; 216 stencils of 228 points and 280 k
-//! tetrahedra against 729 stencils of 103 points and 387 k); on 345,452 clustered points it
-//! takes 1.44× (24.4 s against 16.9 s; 79,507 stencils of 69 points, 36 % of them lattice
-//! stencils, 16.8 M tetrahedra, against 274,625 of 29 points, 65 % lattice, 17.8 M). Large
-//! clustered data is what the method is for, so the default stays the paper's
-//! [`DEFAULT_WIDTH`] = 3.
+//! Width 4 is faster on uniform data and slower on large clustered data than the paper's 3,
+//! so the default stays [`DEFAULT_WIDTH`] = 3 (the dated measurements: docs/MEASUREMENTS.md
+//! in the repository).
+//!
+//! # Runtime
+//! [`Stencils::new`]: O(cells) (the plan and the filler values, one field evaluation per
+//! empty or corner cell). [`Stencils::build`]: the points of the stencil's cells, then an
+//! expected O(m log m) Delaunay tetrahedrization of its m points (none for a lattice
+//! stencil).
 //!
 //! # Memory and parallelism
 //! The synthetic values are evaluated once each, in parallel and deterministically, when
