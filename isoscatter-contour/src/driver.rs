@@ -27,8 +27,10 @@ use crate::params::{ContourParams, THIN_SHARE};
 use crate::report::ContourReport;
 use crate::sampling::OwnedBox;
 use crate::seeds::{seed_stencil, SeedScratch};
+use crate::shared::OnceMap;
 use crate::sink::{Sink, SurfaceInfo};
 use crate::track::{track_block, BlockOutput, CellRange, TrackJob, TrackScratch};
+use crate::vertex::EdgeVertex;
 use crate::weld::Welder;
 use isoscatter_core::{Aabb, Normalization, Point3, ScalarField, TrustRegion};
 use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
@@ -503,17 +505,6 @@ where
     let t_mesh = Instant::now();
     let trust = params.trust.map(|k| move |p: &Point3| source.trusted(p, k));
     let mut done = n_done / 2;
-    let job = TrackJob {
-        field,
-        lattice: &lattice,
-        isovalues,
-        seeds: &per_iso,
-        tolerance: params.tolerance,
-        to_world,
-        trusted: trust
-            .as_ref()
-            .map(|t| t as &(dyn Fn(&Point3) -> bool + Sync)),
-    };
     let layout: Vec<(CellRange, CellRange)> = blocks
         .clone()
         .map(|id| {
@@ -527,6 +518,20 @@ where
     let layered = layout
         .windows(2)
         .all(|w| w[0].0[2].start <= w[1].0[2].start);
+    // The node values and vertices shared between the blocks, and, from each block on, the
+    // lowest cell layer any block from there on reaches (nodes) or owns (vertices): below
+    // them, nothing can be needed again.
+    let mut shared_nodes = OnceMap::<f64>::nodes();
+    let mut shared_vertices: Vec<OnceMap<EdgeVertex>> =
+        isovalues.iter().map(|_| OnceMap::edges()).collect();
+    let mut lowest: Vec<(u32, u32)> = vec![(u32::MAX, u32::MAX); layout.len() + 1];
+    for i in (0..layout.len()).rev() {
+        let (o, r) = &layout[i];
+        lowest[i] = (
+            lowest[i + 1].0.min(r[2].start),
+            lowest[i + 1].1.min(o[2].start),
+        );
+    }
     let tpool: Mutex<Vec<TrackScratch>> = Mutex::new(Vec::new());
     let mut outs: Vec<BlockOutput> = (0..batch.min(blocks.len().max(1)))
         .map(|_| BlockOutput::default())
@@ -536,6 +541,26 @@ where
     while at < blocks.end {
         let n = batch.min(blocks.end - at);
         let base = at;
+        if layered {
+            let (nodes_z, edges_z) = lowest[at - blocks.start];
+            shared_nodes.forget_below(nodes_z);
+            for m in &mut shared_vertices {
+                m.forget_below(edges_z);
+            }
+        }
+        let job = TrackJob {
+            field,
+            lattice: &lattice,
+            isovalues,
+            seeds: &per_iso,
+            tolerance: params.tolerance,
+            to_world,
+            trusted: trust
+                .as_ref()
+                .map(|t| t as &(dyn Fn(&Point3) -> bool + Sync)),
+            nodes: Some(&shared_nodes),
+            vertices: &shared_vertices,
+        };
         outs[..n].par_iter_mut().enumerate().for_each_init(
             || Pooled::take(&tpool, TrackScratch::default),
             |pooled, (slot, out)| {

@@ -75,6 +75,7 @@ pub mod projection;
 pub mod report;
 pub mod sampling;
 pub mod seeds;
+pub mod shared;
 pub mod sink;
 pub mod track;
 pub mod vertex;

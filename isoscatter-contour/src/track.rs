@@ -20,8 +20,9 @@
 //! ([`crate::weld`]) joins them by key. A block emits only its owned cells: no cell twice.
 
 use crate::lattice::{self, Lattice, CUBE_FACES, KUHN_TETS};
+use crate::shared::OnceMap;
 use crate::sink::SurfacePoint;
-use crate::vertex::edge_vertex;
+use crate::vertex::{edge_vertex, EdgeVertex};
 use isoscatter_core::{Normalization, Point3, ScalarField};
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::ops::Range;
@@ -212,6 +213,12 @@ pub struct TrackJob<'a, F: ?Sized> {
     /// The trust region (unit-cube coordinates), or `None` for all of the lattice: a cell is
     /// meshed only when its centre is trusted.
     pub trusted: Option<&'a (dyn Fn(&Point3) -> bool + Sync)>,
+    /// Node values shared with the other blocks of the run, or `None` for none (each block
+    /// then computes every node of its reach). No output bit depends on it.
+    pub nodes: Option<&'a OnceMap<f64>>,
+    /// Per isovalue, the edge vertices shared with the other blocks of the run (empty for
+    /// none). No output bit depends on it.
+    pub vertices: &'a [OnceMap<EdgeVertex>],
 }
 
 impl<F: ?Sized> TrackJob<'_, F> {
@@ -352,15 +359,21 @@ fn vertex<F: ScalarField + ?Sized>(
         job.lattice.node(lattice::corner(cell, lo)),
         job.lattice.node(lattice::corner(cell, hi)),
     );
-    let v = edge_vertex(
-        job.field,
-        iso,
-        &pa,
-        values[lo as usize],
-        &pb,
-        values[hi as usize],
-        job.tolerance,
-    );
+    let compute = || {
+        edge_vertex(
+            job.field,
+            iso,
+            &pa,
+            values[lo as usize],
+            &pb,
+            values[hi as usize],
+            job.tolerance,
+        )
+    };
+    let (v, computed) = match job.vertices.get(ii) {
+        Some(shared) => shared.get_or_compute(edge, compute),
+        None => (compute(), true),
+    };
     let bv = BlockVertex {
         edge,
         point: SurfacePoint {
@@ -371,7 +384,7 @@ fn vertex<F: ScalarField + ?Sized>(
         },
         converged: v.converged,
     };
-    (bv, v.evaluations)
+    (bv, if computed { v.evaluations } else { 0 })
 }
 
 fn corner_values<F: ScalarField + ?Sized>(
@@ -382,9 +395,15 @@ fn corner_values<F: ScalarField + ?Sized>(
 ) -> [f64; 8] {
     std::array::from_fn(|q| {
         let n = lattice::corner(c, q as u8);
-        *nodes.entry(lattice::key(n)).or_insert_with(|| {
-            *evaluations += 1;
-            job.field.value(&job.lattice.node(n))
+        let k = lattice::key(n);
+        *nodes.entry(k).or_insert_with(|| {
+            let compute = || job.field.value(&job.lattice.node(n));
+            let (v, computed) = match job.nodes {
+                Some(shared) => shared.get_or_compute(k, compute),
+                None => (compute(), true),
+            };
+            *evaluations += computed as u64;
+            v
         })
     })
 }
