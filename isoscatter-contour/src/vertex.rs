@@ -3,9 +3,11 @@
 //!
 //! The edge's ends straddle the isovalue (one `>= iso`, one `< iso`), so `g(t) = F(a + t (b −
 //! a)) − iso` changes sign on `[0, 1]`: a bracket. Each step takes the Newton step
-//! `t − g / g'` (`g' = ∇F · (b − a)`) when it stays inside the bracket and the bracket has at
-//! least halved in the last step, and bisects otherwise, so the iteration always converges
-//! and the vertex always lies on its edge. It stops at the first iterate with
+//! `t − g / g'` (`g' = ∇F · (b − a)`) when it stays inside the bracket and is at most half
+//! the step before the last one (the safeguard of Numerical Recipes' `rtsafe`: the steps
+//! shrink geometrically), and bisects otherwise, so the iteration always converges and the
+//! vertex always lies on its edge. From the linear interpolation of the edge's values, one
+//! Newton step usually meets the tolerance: two evaluations per vertex. It stops at the first iterate with
 //! `|F(x) − iso| <= tol · |∇F(x)|`, the same guarantee as the sample projection
 //! ([`crate::projection`]), with `F` and `∇F` evaluated at the emitted point.
 //!
@@ -64,7 +66,8 @@ pub fn edge_vertex<F: ScalarField + ?Sized>(
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     let lin = (iso - fa) / (fb - fa);
     let mut t = if lin.is_finite() { lin } else { 0.5 }.clamp(T_MIN, 1.0 - T_MIN);
-    let mut width = 1.0f64;
+    // The last step and the one before it (the bracket's width to begin with).
+    let (mut step, mut step_before) = (1.0f64, 1.0f64);
     let mut best: Option<(f64, Point3, Vector3)> = None;
     for it in 1..=MAX_EDGE_STEPS {
         let x = a + d * t;
@@ -98,14 +101,21 @@ pub fn edge_vertex<F: ScalarField + ?Sized>(
         }
         let slope = s * g.dot(&d);
         let newton = t - gt / slope;
-        let halved = hi - lo <= 0.5 * width;
-        width = hi - lo;
-        t = if halved && newton.is_finite() && newton > lo && newton < hi {
+        // Newton's step when it stays inside the bracket and is at most half the step
+        // before the last one (so the steps shrink geometrically), else bisection.
+        let next = if newton.is_finite()
+            && newton > lo
+            && newton < hi
+            && (newton - t).abs() <= 0.5 * step_before
+        {
             newton
         } else {
             0.5 * (lo + hi)
         }
         .clamp(T_MIN, 1.0 - T_MIN);
+        step_before = step;
+        step = (next - t).abs();
+        t = next;
     }
     let (position, normal) = match best {
         Some((_, x, n)) => (x, n),
