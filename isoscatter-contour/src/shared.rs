@@ -27,12 +27,15 @@ use std::sync::Mutex;
 /// Number of independently locked parts (a power of two).
 const SHARDS: usize = 64;
 
+/// One locked part of a [`OnceMap`]: `None` while a worker computes the value.
+type Shard<V> = Mutex<FxHashMap<u64, Option<V>>>;
+
 /// A map from key to value where each value is computed once (see the module docs). Keys are
 /// node keys ([`lattice::key`]) or edge keys ([`lattice::edge_key`]), told apart by `shift`:
 /// the key shifted right by it is the node key whose `z` decides [`OnceMap::forget_below`].
 #[derive(Debug)]
 pub struct OnceMap<V> {
-    shards: Box<[Mutex<FxHashMap<u64, Option<V>>>]>,
+    shards: Box<[Shard<V>]>,
     shift: u32,
 }
 
@@ -57,7 +60,7 @@ impl<V: Copy> OnceMap<V> {
     }
 
     #[inline]
-    fn shard(&self, key: u64) -> &Mutex<FxHashMap<u64, Option<V>>> {
+    fn shard(&self, key: u64) -> &Shard<V> {
         // Fibonacci hashing: the top bits of the product mix all of the key's bits.
         let h = key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - SHARDS.trailing_zeros());
         &self.shards[h as usize]
