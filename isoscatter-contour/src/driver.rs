@@ -18,7 +18,9 @@
 //! # Memory
 //! A worker holds one stencil's tetrahedrization or one block's node values (in reused
 //! workspaces); the driver holds one batch's output, the seed cells (8 bytes each, about
-//! two per lattice cell the surface crosses) and the weld's index of one layer of blocks.
+//! two per lattice cell the surface crosses), the node values and vertices the blocks share
+//! ([`crate::shared`], about one layer of blocks' reaches) and the weld's index of one layer
+//! of blocks.
 //! The surface itself is not held unless the sink keeps it.
 
 use crate::error::{ContourError, SinkError};

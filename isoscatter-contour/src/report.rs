@@ -96,9 +96,10 @@ pub struct ContourReport {
     /// Surface cells not meshed because they lie outside the trust region
     /// ([`ContourParams::trust`](crate::ContourParams::trust)).
     pub cells_cut: u64,
-    /// Field values computed at lattice nodes.
+    /// Field values computed at lattice nodes (each node once while the blocks share it:
+    /// independent of the thread count).
     pub node_evaluations: u64,
-    /// Field evaluations of the vertices' edge iterations.
+    /// Field evaluations of the vertices' edge iterations (each vertex once while shared).
     pub vertex_evaluations: u64,
     /// Points emitted: the mesh's vertices, each once.
     pub projected: u64,

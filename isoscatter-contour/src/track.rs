@@ -160,9 +160,11 @@ pub struct BlockOutput {
     pub cells_meshed: u64,
     /// Surface cells owned but not meshed: outside the trust region.
     pub cells_cut: u64,
-    /// Field values computed at lattice nodes.
+    /// Field values computed at lattice nodes by this block. With values shared between the
+    /// blocks ([`TrackJob::nodes`]) the block that computes a node depends on timing; the
+    /// sum over the blocks does not.
     pub node_evaluations: u64,
-    /// Field evaluations of the edge iterations.
+    /// Field evaluations of the edge iterations (shared as the node values are).
     pub vertex_evaluations: u64,
     /// Time spent on the block (one worker).
     pub seconds: f64,
