@@ -4,6 +4,21 @@
 
 use super::{add, cross, dot, normalize, viridis, Camera, ColorMode, Image, RenderOptions, V3};
 use isoscatter::io::SurfaceCloud;
+use rayon::prelude::*;
+
+/// Rows of the supersampled picture rasterized together (one parallel job).
+const BAND_ROWS: u32 = 32;
+
+/// One face, ready to rasterize: its screen corners, twice its signed screen area, its
+/// vertices' normals and colours, and its pixel bounds (inclusive).
+struct Raster {
+    p: [(f64, f64, f64); 3],
+    area: f64,
+    n: [V3; 3],
+    c: [V3; 3],
+    x: (u32, u32),
+    y: (u32, u32),
+}
 
 /// Renders `cloud` (its positions, normals and values) as the mesh `faces`.
 pub fn render_mesh(cloud: &SurfaceCloud, faces: &[[u32; 3]], opts: &RenderOptions) -> Image {
@@ -45,55 +60,98 @@ pub fn render_mesh(cloud: &SurfaceCloud, faces: &[[u32; 3]], opts: &RenderOption
             ColorMode::Uniform => [0.80, 0.82, 0.88],
         }
     };
-    let mut depth = vec![f64::NEG_INFINITY; (w * h) as usize];
-    // Per pixel: the interpolated world normal and colour of the nearest face.
-    let mut shade = vec![[0.0f64; 6]; (w * h) as usize];
-    for f in &faces {
-        let [a, b, c] = *f;
-        let (pa, pb, pc) = (screen[a], screen[b], screen[c]);
-        let area = (pb.0 - pa.0) * (pc.1 - pa.1) - (pb.1 - pa.1) * (pc.0 - pa.0);
-        if area == 0.0 || !area.is_finite() {
-            continue;
-        }
-        let flat = normalize(cross(
-            add(cloud.positions[b], cloud.positions[a], -1.0),
-            add(cloud.positions[c], cloud.positions[a], -1.0),
-        ));
-        let nv = |i: usize| cloud.normals.as_ref().map_or(flat, |ns| ns[i]);
-        let (na, nb, nc) = (nv(a), nv(b), nv(c));
-        let (ca, cb, cc) = (color_of(a, na), color_of(b, nb), color_of(c, nc));
-        let x0 = pa.0.min(pb.0).min(pc.0).floor().max(0.0) as u32;
-        let x1 = pa.0.max(pb.0).max(pc.0).ceil().min(w as f64 - 1.0);
-        let y0 = pa.1.min(pb.1).min(pc.1).floor().max(0.0) as u32;
-        let y1 = pa.1.max(pb.1).max(pc.1).ceil().min(h as f64 - 1.0);
-        if x1 < 0.0 || y1 < 0.0 {
-            continue;
-        }
-        for py in y0..=y1 as u32 {
-            let y = py as f64 + 0.5;
-            for px in x0..=x1 as u32 {
-                let x = px as f64 + 0.5;
-                // Barycentric coordinates (either orientation).
-                let l1 = ((pc.0 - pb.0) * (y - pb.1) - (pc.1 - pb.1) * (x - pb.0)) / area;
-                let l2 = ((pa.0 - pc.0) * (y - pc.1) - (pa.1 - pc.1) * (x - pc.0)) / area;
-                let l3 = 1.0 - l1 - l2;
-                if l1 < 0.0 || l2 < 0.0 || l3 < 0.0 {
-                    continue;
-                }
-                let z = l1 * pa.2 + l2 * pb.2 + l3 * pc.2;
-                let k = (py * w + px) as usize;
-                if z <= depth[k] {
-                    continue;
-                }
-                depth[k] = z;
-                let s = &mut shade[k];
-                for q in 0..3 {
-                    s[q] = l1 * na[q] + l2 * nb[q] + l3 * nc[q];
-                    s[3 + q] = l1 * ca[q] + l2 * cb[q] + l3 * cc[q];
-                }
+    // What the raster needs of each face, in face order (faces that draw nothing: `None`).
+    let prep: Vec<Option<Raster>> = faces
+        .par_iter()
+        .map(|f| {
+            let [a, b, c] = *f;
+            let (pa, pb, pc) = (screen[a], screen[b], screen[c]);
+            let area = (pb.0 - pa.0) * (pc.1 - pa.1) - (pb.1 - pa.1) * (pc.0 - pa.0);
+            if area == 0.0 || !area.is_finite() {
+                return None;
+            }
+            let flat = normalize(cross(
+                add(cloud.positions[b], cloud.positions[a], -1.0),
+                add(cloud.positions[c], cloud.positions[a], -1.0),
+            ));
+            let nv = |i: usize| cloud.normals.as_ref().map_or(flat, |ns| ns[i]);
+            let (na, nb, nc) = (nv(a), nv(b), nv(c));
+            let (ca, cb, cc) = (color_of(a, na), color_of(b, nb), color_of(c, nc));
+            let x0 = pa.0.min(pb.0).min(pc.0).floor().max(0.0) as u32;
+            let x1 = pa.0.max(pb.0).max(pc.0).ceil().min(w as f64 - 1.0);
+            let y0 = pa.1.min(pb.1).min(pc.1).floor().max(0.0) as u32;
+            let y1 = pa.1.max(pb.1).max(pc.1).ceil().min(h as f64 - 1.0);
+            if x1 < 0.0 || y1 < 0.0 || y0 > y1 as u32 {
+                return None;
+            }
+            Some(Raster {
+                p: [pa, pb, pc],
+                area,
+                n: [na, nb, nc],
+                c: [ca, cb, cc],
+                x: (x0, x1 as u32),
+                y: (y0, y1 as u32),
+            })
+        })
+        .collect();
+    // Bands of rows, each rasterizing its faces in face order: every pixel sees the faces in
+    // the same order as one pass over all of them would, so the picture is the same.
+    let band_rows = BAND_ROWS.min(h);
+    let bands = h.div_ceil(band_rows) as usize;
+    let mut in_band: Vec<Vec<u32>> = vec![Vec::new(); bands];
+    for (i, r) in prep.iter().enumerate() {
+        if let Some(r) = r {
+            for band in &mut in_band[(r.y.0 / band_rows) as usize..=(r.y.1 / band_rows) as usize] {
+                band.push(i as u32);
             }
         }
     }
+    let mut depth = vec![f64::NEG_INFINITY; (w * h) as usize];
+    // Per pixel: the interpolated world normal and colour of the nearest face.
+    let mut shade = vec![[0.0f64; 6]; (w * h) as usize];
+    let band_len = (band_rows * w) as usize;
+    depth
+        .par_chunks_mut(band_len)
+        .zip(shade.par_chunks_mut(band_len))
+        .zip(in_band.par_iter())
+        .enumerate()
+        .for_each(|(b, ((depth, shade), list))| {
+            let r0 = b as u32 * band_rows;
+            let r1 = (r0 + band_rows).min(h) - 1;
+            for &i in list {
+                let Some(r) = &prep[i as usize] else {
+                    continue;
+                };
+                let [pa, pb, pc] = r.p;
+                let [na, nb, nc] = r.n;
+                let [ca, cb, cc] = r.c;
+                let area = r.area;
+                for py in r.y.0.max(r0)..=r.y.1.min(r1) {
+                    let y = py as f64 + 0.5;
+                    for px in r.x.0..=r.x.1 {
+                        let x = px as f64 + 0.5;
+                        // Barycentric coordinates (either orientation).
+                        let l1 = ((pc.0 - pb.0) * (y - pb.1) - (pc.1 - pb.1) * (x - pb.0)) / area;
+                        let l2 = ((pa.0 - pc.0) * (y - pc.1) - (pa.1 - pc.1) * (x - pc.0)) / area;
+                        let l3 = 1.0 - l1 - l2;
+                        if l1 < 0.0 || l2 < 0.0 || l3 < 0.0 {
+                            continue;
+                        }
+                        let z = l1 * pa.2 + l2 * pb.2 + l3 * pc.2;
+                        let k = ((py - r0) * w + px) as usize;
+                        if z <= depth[k] {
+                            continue;
+                        }
+                        depth[k] = z;
+                        let s = &mut shade[k];
+                        for q in 0..3 {
+                            s[q] = l1 * na[q] + l2 * nb[q] + l3 * nc[q];
+                            s[3 + q] = l1 * ca[q] + l2 * cb[q] + l3 * cc[q];
+                        }
+                    }
+                }
+            }
+        });
     let light = normalize([-0.4, 0.6, 1.0]);
     let half = normalize(add(light, [0.0, 0.0, 1.0], 1.0));
     for py in 0..h {
