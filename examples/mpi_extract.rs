@@ -21,8 +21,9 @@ use isoscatter::interp::Kernel;
 use isoscatter::io::read_points;
 use isoscatter::io::Precision;
 use isoscatter::{Options, ScatteredData};
-use isoscatter_cli::choices::DataSet;
-use isoscatter_cli::cli::{self, DemoArgs, ExtractArgs, InputArgs, ParamArgs};
+use isoscatter_cli::internals::{
+    self as cli, DataSet, DemoArgs, ExtractArgs, InputArgs, ParamArgs,
+};
 use isoscatter_cli::CliError;
 use mpi::traits::*;
 
@@ -140,14 +141,12 @@ fn job(cmd: Command) -> Result<Job, Failure> {
                 outputs: a
                     .iso
                     .iter()
-                    .map(|&v| isoscatter_cli::cli::output_path(&a.output, v, n))
+                    .map(|&v| cli::output_path(&a.output, v, n))
                     .collect(),
-                meshes: a.mesh.as_ref().map(|m| {
-                    a.iso
-                        .iter()
-                        .map(|&v| isoscatter_cli::cli::output_path(m, v, n))
-                        .collect()
-                }),
+                meshes: a
+                    .mesh
+                    .as_ref()
+                    .map(|m| a.iso.iter().map(|&v| cli::output_path(m, v, n)).collect()),
                 isovalues: a.iso,
                 params,
                 report: a.report,
@@ -204,7 +203,7 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
             .map_err(|e| Failure::Other(format!("{n} threads: {e}")))?;
     }
     // the CLI's own sink (same header, same precision rule): byte-identical files
-    let mut sink = isoscatter_cli::pipeline::sink(&isoscatter_cli::pipeline::Job {
+    let mut sink = cli::sink(&cli::Job {
         data: &job.data,
         name: job.name.clone(),
         isovalues: job.isovalues.clone(),
@@ -243,10 +242,7 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
         v["peak_rss_mib"] = rss.clone().into();
         write_json(r, &v)?;
     }
-    println!(
-        "{}",
-        isoscatter_cli::pipeline::table1(&job.name, &out.report)
-    );
+    println!("{}", cli::table1(&job.name, &out.report));
     if verbose {
         print_ranks(&out, &rss);
     }

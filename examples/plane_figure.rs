@@ -10,7 +10,7 @@ use isoscatter::mesh::plane::{StencilWorkspace2, Stencils2};
 use isoscatter::plane::{
     extract_isolines, BinningGrid2, Params, Point2, ScalarField2, ScatteredData2,
 };
-use isoscatter_cli::render::Image;
+use isoscatter_cli::Image;
 
 const SS: f64 = 3.0; // supersampling
 const SIZE: f64 = 900.0;

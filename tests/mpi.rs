@@ -300,7 +300,7 @@ fn driver() {
     let names = |base: &Path| -> Vec<PathBuf> {
         [0.3, 0.15]
             .iter()
-            .map(|&v| isoscatter_cli::cli::output_path(base, v, 2))
+            .map(|&v| isoscatter_cli::internals::output_path(base, v, 2))
             .collect()
     };
     let ref_files: Vec<PathBuf> = names(&reference)

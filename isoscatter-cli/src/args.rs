@@ -14,10 +14,10 @@ use crate::error::CliError;
 use crate::out::Out;
 use crate::progress;
 
-/// How to read an input file.
 /// Data thinner than this fraction of their extent (across their best plane) get a warning.
 pub const NEARLY_PLANAR: f64 = 1e-3;
 
+/// How to read an input file.
 #[derive(Debug, Args)]
 #[command(next_help_heading = "Input")]
 pub struct InputArgs {

@@ -66,3 +66,16 @@ mod render;
 pub use cli::{run, run_with};
 pub use error::CliError;
 pub use render::{render, ColorMode, Image, RenderOptions};
+
+/// Pieces of the command for programs that build a command of their own on the same
+/// arguments (the MPI example, `examples/mpi_extract.rs`): the subcommands' arguments, the
+/// readers' options, the method's parameters, the output naming and the pipeline's job and
+/// sink. Not a stable API: it follows the command's needs.
+pub mod internals {
+    pub use crate::args::{params, read_options, InputArgs, ParamArgs};
+    pub use crate::choices::DataSet;
+    pub use crate::commands::demo::DemoArgs;
+    pub use crate::commands::extract::{output_path, ExtractArgs};
+    pub use crate::paths::write_json;
+    pub use crate::pipeline::{sink, table1, Job, Outcome};
+}

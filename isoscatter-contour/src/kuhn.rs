@@ -6,7 +6,7 @@
 //! `block³` cubes (fewer at the far ends) and owns its block's box exactly. The Kuhn
 //! tetrahedra of neighbouring blocks conform, so the marching-tetrahedra surface is closed.
 
-use crate::driver::{LocalMesh, StencilSource};
+use crate::source::{LocalMesh, StencilSource};
 use isoscatter_core::{Aabb, Point3, ScalarField};
 use isoscatter_mesh::MeshError;
 

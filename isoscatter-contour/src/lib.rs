@@ -77,18 +77,17 @@ pub mod sampling;
 pub mod seeds;
 pub mod shared;
 pub mod sink;
+pub mod source;
 pub mod track;
 pub mod vertex;
 pub mod weld;
 
-pub use driver::{
-    covered_box, finish_report, mesh_range, run, run_lattice, EmitFn, LocalMesh, Progress,
-    ProgressFn, StencilSource,
-};
+pub use driver::{finish_report, mesh_range, run, run_lattice, EmitFn, Progress, ProgressFn};
 pub use error::{ContourError, SinkError};
 pub use kuhn::KuhnStencils;
 pub use params::ContourParams;
 pub use projection::DropReason;
 pub use report::{ContourReport, DropCounts};
 pub use sink::{Face, Mesh, Sink, Surface, SurfaceInfo, SurfacePoint};
+pub use source::{covered_box, LocalMesh, StencilSource};
 pub use weld::Welder;

@@ -22,13 +22,13 @@
 //! points, and where `F` disagrees the point's cell, and the cell of the root of `F` between
 //! it and the opposite-signed vertex, become seeds too.
 
-use crate::driver::LocalMesh;
 use crate::lattice::{self, Lattice};
 use crate::marching::{march_tet, McTriangle};
 use crate::params::ContourParams;
 use crate::projection::project;
 use crate::report::ContourReport;
 use crate::sampling::{sample_triangle, OwnedBox};
+use crate::source::LocalMesh;
 use crate::vertex::edge_vertex;
 use isoscatter_core::{Aabb, Point3, ScalarField, Vector3};
 
