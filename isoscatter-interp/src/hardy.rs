@@ -5,7 +5,9 @@ use crate::block::Soa;
 use crate::error::InterpError;
 use crate::kernel::Kernel;
 use crate::shepard::shepard;
+use crate::dense::{nullspace_solve, Workspace};
 use crate::solve::{solve_checked, Factorization, SolveStatus};
+use std::cell::RefCell;
 use faer::Mat;
 use isoscatter_core::{HardyConstant, Point3, ScalarField, Vector3};
 
@@ -141,7 +143,23 @@ pub(crate) fn hardy_candidates<const D: usize>(
         out[0] = check(c)?;
         return Ok((out, 1));
     }
-    let h = mean_nearest_neighbour(pts);
+    candidates_from(rule, mean_nearest_neighbour(pts))
+}
+
+/// [`hardy_candidates`] of a rule that is not [`HardyConstant::Fixed`], from the mean
+/// nearest-neighbour distance `h` of the points.
+fn candidates_from(
+    rule: HardyConstant,
+    h: f64,
+) -> Result<([f64; MAX_CANDIDATES], usize), InterpError> {
+    let mut out = [0.0; MAX_CANDIDATES];
+    let check = |c: f64| {
+        if c.is_finite() && c > 0.0 {
+            Ok(c)
+        } else {
+            Err(InterpError::BadHardyConstant(c))
+        }
+    };
     let mut n = 0;
     for f in rule.factors() {
         if n == MAX_CANDIDATES || !(f.is_finite() && f > 0.0) {
@@ -217,6 +235,112 @@ fn system<const D: usize>(
     }
 }
 
+thread_local! {
+    /// Each thread's buffers for [`fit_nullspace`].
+    static WORKSPACE: RefCell<Workspace> = RefCell::new(Workspace::default());
+}
+
+/// The fit by [`Factorization::NullSpace`]: the squared distances once (for the nearest
+/// neighbours and the matrix: the same values as [`mean_nearest_neighbour`] and
+/// [`system`]), then [`nullspace_solve`]. `None` when that declines or fails the residual
+/// check (the caller then solves as before). `q`: the polynomial's columns, `1` or `1 + D`.
+#[allow(clippy::too_many_arguments)]
+fn fit_nullspace<const D: usize>(
+    ws: &mut Workspace,
+    pts: &[[f64; D]],
+    values: &[f64],
+    mean: f64,
+    spread: f64,
+    anchor: &[f64; D],
+    q: usize,
+    opts: &HardyOptions,
+) -> Result<Option<LocalFit>, InterpError> {
+    let n = pts.len();
+    ws.coords.clear();
+    for k in 0..D {
+        ws.coords.extend(pts.iter().map(|p| p[k]));
+    }
+    ws.a.clear();
+    ws.a.resize(n * n, 0.0);
+    ws.best.clear();
+    let nn = !matches!(opts.c, HardyConstant::Fixed(_));
+    for (j, col) in ws.a.chunks_exact_mut(n).enumerate() {
+        for k in 0..D {
+            let pk = pts[j][k];
+            for (e, &x) in col.iter_mut().zip(&ws.coords[k * n..(k + 1) * n]) {
+                let d = x - pk;
+                *e += d * d;
+            }
+        }
+        if nn {
+            // The nearest other point's squared distance: a min over the column without its
+            // diagonal, in four lanes (min is exact, so any order gives the same value).
+            col[j] = f64::INFINITY;
+            let mut lanes = [f64::INFINITY; 4];
+            let mut chunks = col.chunks_exact(4);
+            for c in &mut chunks {
+                for (l, &e) in lanes.iter_mut().zip(c) {
+                    *l = l.min(e);
+                }
+            }
+            let mut best = lanes[0].min(lanes[1]).min(lanes[2].min(lanes[3]));
+            for &e in chunks.remainder() {
+                best = best.min(e);
+            }
+            col[j] = 0.0;
+            ws.best.push(best);
+        }
+    }
+    let c = match opts.c {
+        HardyConstant::Fixed(c) => hardy_candidates(HardyConstant::Fixed(c), pts)?.0[0],
+        rule => {
+            let mut sum = 0.0;
+            for b in &ws.best {
+                sum += b.sqrt();
+            }
+            candidates_from(rule, sum / n as f64)?.0[0]
+        }
+    };
+    let c2 = c * c;
+    for (j, col) in ws.a.chunks_exact_mut(n).enumerate() {
+        for e in col.iter_mut() {
+            *e = (*e + c2).sqrt();
+        }
+        col[j] = c;
+    }
+    ws.p.clear();
+    ws.p.resize(n, 1.0);
+    for k in 0..q - 1 {
+        ws.p.extend(pts.iter().map(|p| p[k] - anchor[k]));
+    }
+    ws.f.clear();
+    ws.f.extend(values.iter().map(|v| v - mean));
+    let mut poly = [0.0; 4];
+    let residual = match nullspace_solve(ws, n, q, spread, &mut poly) {
+        Some(r) if r <= opts.tolerance => r,
+        _ => return Ok(None),
+    };
+    let mut slope = [0.0; 3];
+    if q == 1 + D {
+        slope[..D].copy_from_slice(&poly[1..1 + D]);
+    }
+    if !slope.iter().all(|v| v.is_finite()) {
+        slope = [0.0; 3];
+    }
+    let mut anchor3 = [0.0; 3];
+    anchor3[..D].copy_from_slice(anchor);
+    Ok(Some(LocalFit {
+        lambdas: ws.x[..n].to_vec(),
+        offset: mean + poly[0],
+        slope,
+        anchor: anchor3,
+        c,
+        status: SolveStatus::Direct,
+        residual,
+        retried: false,
+    }))
+}
+
 /// Fits the multiquadric interpolant of `values` at `pts` (any dimension `D`).
 pub(crate) fn fit_local<const D: usize>(
     pts: &[[f64; D]],
@@ -224,6 +348,50 @@ pub(crate) fn fit_local<const D: usize>(
     opts: &HardyOptions,
 ) -> Result<LocalFit, InterpError> {
     let n = pts.len();
+    let q = match opts.polynomial {
+        Polynomial::None => 0,
+        Polynomial::Constant => 1,
+        Polynomial::Linear => 1 + D,
+    };
+    let nullspace = opts.factorization == Factorization::NullSpace
+        && q > 0
+        && n > q
+        && !matches!(opts.c, HardyConstant::CrossValidated { .. });
+    if nullspace {
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let (lo, hi) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+                (l.min(v), h.max(v))
+            });
+        let spread = hi - lo;
+        if spread > 0.0 && spread.is_finite() {
+            let mut anchor = [0.0; D];
+            for p in pts {
+                for k in 0..D {
+                    anchor[k] += p[k];
+                }
+            }
+            for a in &mut anchor {
+                *a /= n as f64;
+            }
+            let fit = WORKSPACE.with(|ws| {
+                fit_nullspace(
+                    &mut ws.borrow_mut(),
+                    pts,
+                    values,
+                    mean,
+                    spread,
+                    &anchor,
+                    q,
+                    opts,
+                )
+            })?;
+            if let Some(fit) = fit {
+                return Ok(fit);
+            }
+        }
+    }
     let (cands, ncand) = hardy_candidates(opts.c, pts)?;
     let mean = values.iter().sum::<f64>() / n.max(1) as f64;
     let (lo, hi) = values

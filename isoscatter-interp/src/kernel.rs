@@ -15,7 +15,7 @@
 //!
 //! This module is the crate's only `unsafe` code: the calls into `#[target_feature]`
 //! functions (SSE2, always there on x86-64; AVX2/FMA and AVX-512F after the CPU was checked
-//! for them).
+//! for them; also the local solves of `dense.rs` compiled with AVX2).
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
@@ -53,6 +53,45 @@ macro_rules! dispatch {
             crate::block::$f($($arg),*)
         }
     }};
+}
+
+/// Whether this CPU has AVX2 (for the local solves, [`nullspace_avx2`]).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn has_avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
+}
+
+/// [`crate::dense::nullspace_dispatch`] compiled with AVX2 (no FMA: the same roundings as
+/// the baseline build, so the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn nullspace_avx2_imp(
+    ws: &mut crate::dense::Workspace,
+    n: usize,
+    q: usize,
+    scale: f64,
+    poly: &mut [f64; 4],
+) -> Option<f64> {
+    crate::dense::nullspace_dispatch(ws, n, q, scale, poly)
+}
+
+/// [`crate::dense::nullspace_dispatch`] with AVX2; only after [`has_avx2`] said yes.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn nullspace_avx2(
+    ws: &mut crate::dense::Workspace,
+    n: usize,
+    q: usize,
+    scale: f64,
+    poly: &mut [f64; 4],
+) -> Option<f64> {
+    debug_assert!(has_avx2());
+    #[allow(unsafe_code)]
+    // SAFETY: called only when `has_avx2()` (the caller checks).
+    unsafe {
+        nullspace_avx2_imp(ws, n, q, scale, poly)
+    }
 }
 
 /// The instructions that evaluate the local multiquadrics ([`MpuOptions::kernel`]).

@@ -210,6 +210,7 @@
 
 mod block;
 mod bspline;
+mod dense;
 pub mod error;
 pub mod hardy;
 mod kernel;

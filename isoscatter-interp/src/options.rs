@@ -60,7 +60,7 @@ impl Default for MpuOptions {
         Self {
             local: LocalMethod::Hardy,
             polynomial: Polynomial::Linear,
-            factorization: Factorization::PartialPivLu,
+            factorization: Factorization::NullSpace,
             solve_tolerance: 1e-9,
             domain: None,
             max_level: MAX_LEVEL,

@@ -16,12 +16,20 @@ use faer::{Mat, Side};
 pub enum Factorization {
     /// Bunch–Kaufman `LBLᵀ` (faer's default pivoting), exploiting the symmetry.
     Lblt,
-    /// LU with partial (row) pivoting: the default (faster than faer's `LBLᵀ` at these sizes,
-    /// with smaller residuals; see the crate docs).
-    #[default]
+    /// LU with partial (row) pivoting (faster than faer's `LBLᵀ` at these sizes, with smaller
+    /// residuals; see the crate docs); the default before [`NullSpace`](Self::NullSpace).
     PartialPivLu,
     /// LU with full pivoting (slowest, most robust; also the rescue of the other two).
     FullPivLu,
+    /// The default: with a polynomial term, the null space of the side conditions
+    /// (Householder QR of the polynomial block) and a Cholesky factorization of the
+    /// projected multiquadric matrix, negative definite on it (Micchelli 1986): about a
+    /// third of the bordered LU's arithmetic, no allocation, no pivoting. A system it does
+    /// not apply to (no polynomial term, cross-validated `c`, coplanar points with a linear
+    /// term, a pivot that is not positive) or whose residual fails the check is solved as
+    /// with [`PartialPivLu`](Self::PartialPivLu) (refinement and rescue included).
+    #[default]
+    NullSpace,
 }
 
 /// How a local system was solved; counted in the field's statistics.
@@ -51,7 +59,9 @@ fn factor_and_solve(a: &Mat<f64>, b: &Mat<f64>, f: Factorization) -> Mat<f64> {
     let mut x = b.clone();
     match f {
         Factorization::Lblt => Lblt::new(a.as_ref(), Side::Lower).solve_in_place(&mut x),
-        Factorization::PartialPivLu => PartialPivLu::new(a.as_ref()).solve_in_place(&mut x),
+        Factorization::PartialPivLu | Factorization::NullSpace => {
+            PartialPivLu::new(a.as_ref()).solve_in_place(&mut x)
+        }
         Factorization::FullPivLu => FullPivLu::new(a.as_ref()).solve_in_place(&mut x),
     }
     x
@@ -97,7 +107,8 @@ pub(crate) fn loo_error(a: &Mat<f64>, b: &Mat<f64>, n: usize) -> f64 {
 
 /// Solves `A x = b` (A symmetric, both triangles stored) with `f`, checks the residual against
 /// `tol * scale`, refines once, rescues with full-pivoting LU, and reports
-/// [`SolveStatus::Fallback`] (with `x` zero) when all of that fails.
+/// [`SolveStatus::Fallback`] (with `x` zero) when all of that fails. `NullSpace` is
+/// partial-pivoting LU here (its own solve is `dense.rs`, tried before).
 pub(crate) fn solve_checked(
     a: &Mat<f64>,
     b: &Mat<f64>,
