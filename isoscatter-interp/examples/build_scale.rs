@@ -3,7 +3,9 @@
 //! per-phase wall times, the process's CPU time, node and solve counts.
 //!
 //! `cargo run --release -p isoscatter-interp --example build_scale -- N [nullspace|lu|lblt|full]...`
-//! (`RAYON_NUM_THREADS=1` makes wall time CPU time on a shared machine).
+//! (`RAYON_NUM_THREADS=1` makes wall time CPU time on a shared machine), or the local fits
+//! alone: `-- fit POINTS COUNT [nullspace|lu]...` fits `COUNT` balls of `POINTS` uniform
+//! points (the data's density at `POINTS` a node) and prints the CPU microseconds a fit.
 
 use isoscatter_core::analytic::MarschnerLobb;
 use isoscatter_core::datasets::uniform_cube;
@@ -20,8 +22,57 @@ fn cpu_seconds() -> f64 {
     (tick(11) + tick(12)) / 100.0
 }
 
+fn factorization(name: &str) -> Factorization {
+    match name {
+        "lu" => Factorization::PartialPivLu,
+        "lblt" => Factorization::Lblt,
+        "full" => Factorization::FullPivLu,
+        _ => Factorization::NullSpace,
+    }
+}
+
+fn fits(args: &[String]) {
+    use isoscatter_core::datasets::Rng;
+    use isoscatter_interp::{HardyOptions, HardyRbf};
+    let n: usize = args[0].parse().unwrap();
+    let count: usize = args[1].parse().unwrap();
+    let ml = MarschnerLobb::default();
+    let mut r = Rng::new(7);
+    let balls: Vec<(Vec<Point3>, Vec<f64>)> = (0..count)
+        .map(|_| {
+            let c = Point3::new(r.range(-0.9, 0.9), r.range(-0.9, 0.9), r.range(-0.9, 0.9));
+            let mut pts = Vec::with_capacity(n);
+            while pts.len() < n {
+                let d = isoscatter_core::Vector3::new(r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0));
+                if d.norm() <= 1.0 {
+                    pts.push(c + d * 0.05);
+                }
+            }
+            let vals = pts.iter().map(|p| ml.value(p)).collect();
+            (pts, vals)
+        })
+        .collect();
+    for name in &args[2..] {
+        let o = HardyOptions {
+            factorization: factorization(name),
+            ..HardyOptions::default()
+        };
+        let c0 = cpu_seconds();
+        let mut worst = 0.0f64;
+        for (pts, vals) in &balls {
+            let h = HardyRbf::fit(pts, vals, &o).unwrap();
+            worst = worst.max(h.residual());
+        }
+        let us = (cpu_seconds() - c0) / count as f64 * 1e6;
+        println!("{name:9} {n} points: {us:.1} µs CPU a fit, worst residual {worst:.2e}");
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(|a| a.as_str()) == Some("fit") {
+        return fits(&args[1..]);
+    }
     let n: usize = args.first().and_then(|a| a.parse().ok()).unwrap_or(200_000);
     let ml = MarschnerLobb::default();
     let unit = uniform_cube(n, 16);
@@ -35,14 +86,8 @@ fn main() {
         vec!["nullspace", "lu"]
     };
     for name in names {
-        let factorization = match name {
-            "lu" => Factorization::PartialPivLu,
-            "lblt" => Factorization::Lblt,
-            "full" => Factorization::FullPivLu,
-            _ => Factorization::NullSpace,
-        };
         let o = MpuOptions {
-            factorization,
+            factorization: factorization(name),
             ..MpuOptions::default()
         };
         let (c0, t0) = (cpu_seconds(), Instant::now());

@@ -93,13 +93,91 @@ pub(crate) fn nullspace_dispatch(
 /// to its own norm: below it `P` counts as rank-deficient (the LU path decides then).
 const RANK_RATIO: f64 = 1e-6;
 
+/// `Σ a_i b_i` in four interleaved partial sums (a fixed order: the same bits on every
+/// build; not latency-bound like one running sum).
 #[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut s = 0.0;
-    for (x, y) in a.iter().zip(b) {
+    let len = a.len().min(b.len());
+    let (a, b) = (&a[..len], &b[..len]);
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for l in 0..4 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (x, y) in ra.iter().zip(rb) {
         s += x * y;
     }
     s
+}
+
+/// The panel width of [`cholesky`].
+const PANEL: usize = 4;
+
+/// The lower Cholesky factor of the column-major `m × m` matrix `s` (lower triangle read
+/// and overwritten); `false` at a pivot that is not positive (or NaN).
+#[inline(always)]
+fn cholesky(s: &mut [f64], m: usize) -> bool {
+    let mut k0 = 0;
+    while k0 < m {
+        let k1 = (k0 + PANEL).min(m);
+        // The panel's columns, each from the ones before it within the panel.
+        for k in k0..k1 {
+            let (left, right) = s.split_at_mut((k + 1) * m);
+            let colk = &mut left[k * m..];
+            let d = colk[k];
+            if !(d > 0.0) {
+                return false;
+            }
+            let d = d.sqrt();
+            colk[k] = d;
+            let inv = 1.0 / d;
+            for e in &mut colk[k + 1..] {
+                *e *= inv;
+            }
+            let colk = &*colk;
+            for j in k + 1..k1 {
+                let l = colk[j];
+                let cj = &mut right[(j - k - 1) * m + j..(j - k) * m];
+                for (e, &lik) in cj.iter_mut().zip(&colk[j..]) {
+                    *e -= lik * l;
+                }
+            }
+        }
+        // The trailing columns, by the whole panel at once.
+        let (left, right) = s.split_at_mut(k1 * m);
+        let panel = &left[k0 * m..];
+        for j in k1..m {
+            let cj = &mut right[(j - k1) * m + j..(j - k1 + 1) * m];
+            if k1 - k0 == PANEL {
+                let c: [&[f64]; PANEL] = std::array::from_fn(|t| &panel[t * m + j..(t + 1) * m]);
+                let l: [f64; PANEL] = std::array::from_fn(|t| panel[t * m + j]);
+                let len = cj.len();
+                let (c0, c1, c2, c3) = (&c[0][..len], &c[1][..len], &c[2][..len], &c[3][..len]);
+                for i in 0..len {
+                    let mut e = cj[i];
+                    e -= c0[i] * l[0];
+                    e -= c1[i] * l[1];
+                    e -= c2[i] * l[2];
+                    e -= c3[i] * l[3];
+                    cj[i] = e;
+                }
+            } else {
+                for t in 0..k1 - k0 {
+                    let ct = &panel[t * m + j..(t + 1) * m];
+                    let l = ct[0];
+                    for (e, &lik) in cj.iter_mut().zip(ct) {
+                        *e -= lik * l;
+                    }
+                }
+            }
+        }
+        k0 = k1;
+    }
+    true
 }
 
 #[inline(always)]
@@ -186,15 +264,13 @@ fn solve_q<const Q: usize>(
         }
         t[k][k] = beta[k];
     }
-    // Y = A V.
-    for k in 0..Q {
-        let yk = &mut y[k * n..(k + 1) * n];
-        for j in k..n {
+    // Y = A V, one pass over A (column k of V is zero above row k).
+    for j in 0..n {
+        let aj = &a[j * n..(j + 1) * n];
+        for k in 0..Q.min(j + 1) {
             let vj = v[k * n + j];
-            if vj != 0.0 {
-                for (e, &aij) in yk.iter_mut().zip(&a[j * n..(j + 1) * n]) {
-                    *e += aij * vj;
-                }
+            for (e, &aij) in y[k * n..(k + 1) * n].iter_mut().zip(aj) {
+                *e += aij * vj;
             }
         }
     }
@@ -254,19 +330,17 @@ fn solve_q<const Q: usize>(
         } else {
             (&mut s[(j - Q) * m + (lo - Q)..(j - Q + 1) * m], -1.0)
         };
-        out.copy_from_slice(&a[j * n + lo..(j + 1) * n]);
-        for k in 0..Q {
-            let (vjk, wjk) = (vj[k], wj[k]);
-            let vk = &v[k * n + lo..(k + 1) * n];
-            let wk = &w[k * n + lo..(k + 1) * n];
-            for ((e, &vi), &wi) in out.iter_mut().zip(vk).zip(wk) {
-                *e -= vi * wjk + wi * vjk;
+        let len = n - lo;
+        let aj = &a[j * n + lo..(j + 1) * n];
+        let vk: [&[f64]; Q] = std::array::from_fn(|k| &v[k * n + lo..(k + 1) * n]);
+        let wk: [&[f64]; Q] = std::array::from_fn(|k| &w[k * n + lo..(k + 1) * n]);
+        let out = &mut out[..len];
+        for i in 0..len {
+            let mut b = aj[i];
+            for k in 0..Q {
+                b -= vk[k][i] * wj[k] + wk[k][i] * vj[k];
             }
-        }
-        if sign < 0.0 {
-            for e in out.iter_mut() {
-                *e = -*e;
-            }
+            out[i] = sign * b;
         }
     }
     // g = Hᵀ f = f - V Tᵀ Vᵀ f.
@@ -289,28 +363,10 @@ fn solve_q<const Q: usize>(
             *e -= vi * uk;
         }
     }
-    // Cholesky -B₂₂ = L Lᵀ (right-looking, by columns).
-    for k in 0..m {
-        let (left, right) = s.split_at_mut((k + 1) * m);
-        let colk = &mut left[k * m..];
-        let d = colk[k];
-        if !(d > 0.0) {
-            return None;
-        }
-        let d = d.sqrt();
-        colk[k] = d;
-        let inv = 1.0 / d;
-        for e in &mut colk[k + 1..] {
-            *e *= inv;
-        }
-        let colk = &*colk;
-        for j in k + 1..m {
-            let l = colk[j];
-            let cj = &mut right[(j - k - 1) * m + j..(j - k) * m];
-            for (e, &lik) in cj.iter_mut().zip(&colk[j..]) {
-                *e -= lik * l;
-            }
-        }
+    // Cholesky -B₂₂ = L Lᵀ: right-looking, panels of four columns, each element updated by
+    // the columns before it in increasing order (as the unblocked algorithm does).
+    if !cholesky(s, m) {
+        return None;
     }
     // L Lᵀ μ = -g₂: μ into x[Q..].
     let mu = &mut x[Q..];

@@ -301,12 +301,20 @@ fn fit_nullspace<const D: usize>(
             candidates_from(rule, sum / n as f64)?.0[0]
         }
     };
+    // The multiquadric below the diagonal, mirrored above it (the square roots are the
+    // costly part: once a pair).
     let c2 = c * c;
-    for (j, col) in ws.a.chunks_exact_mut(n).enumerate() {
-        for e in col.iter_mut() {
+    for j in 0..n {
+        let col = &mut ws.a[j * n..(j + 1) * n];
+        col[j] = c;
+        for e in &mut col[j + 1..] {
             *e = (*e + c2).sqrt();
         }
-        col[j] = c;
+    }
+    for j in 1..n {
+        for i in 0..j {
+            ws.a[j * n + i] = ws.a[i * n + j];
+        }
     }
     ws.p.clear();
     ws.p.resize(n, 1.0);

@@ -337,6 +337,11 @@ impl MpuField {
             leaf.slope = fit.slope;
             leaf.shepard = fit.status.is_none_or(|s| s == SolveStatus::Fallback);
         }
+        let build_stats = stats(&placement, &field.leaves, &fits, tree.len(), terms);
+        // Only the cells are needed from here on: free the node specs and the fits before the
+        // locator's lists are built (the build's peak).
+        drop(fits);
+        placement.leaves = Vec::new();
         let locator = Locator::build(
             &placement,
             |lo, hi, out| field.nodes_meeting(lo, hi, out),
@@ -347,7 +352,7 @@ impl MpuField {
         );
         field.locator = locator;
         layout_time += t4.elapsed();
-        field.stats = stats(&placement, &field.leaves, &fits, tree.len(), terms);
+        field.stats = build_stats;
         field.stats.placement_time = placement_time;
         field.stats.fit_time = fit_time;
         field.stats.layout_time = layout_time;

@@ -111,52 +111,6 @@ fn collect(tree: &Octree, c: &[f64; 3], r: f64, out: &mut Vec<u32>) {
     });
 }
 
-/// The number of points with `|p - c| <= r`, counting whole octree nodes whose cube lies in
-/// the ball and stopping as soon as the count exceeds `cap` (then some number `> cap`).
-fn count_capped(tree: &Octree, c: &[f64; 3], r: f64, cap: usize) -> usize {
-    let r2 = r * r;
-    let cp = Point3::from(*c);
-    let mut stack = [0u32; 8 * (MAX_DEPTH as usize + 2)];
-    let mut top = 1usize;
-    let mut count = 0usize;
-    while top > 0 {
-        top -= 1;
-        let id = stack[top];
-        let node = tree.node(id);
-        if node.count() == 0 {
-            continue;
-        }
-        let cube = node.cube();
-        if cube.distance_squared(&cp) > r2 {
-            continue;
-        }
-        let mut far = 0.0;
-        for a in 0..3 {
-            let d = (c[a] - cube.min[a]).abs().max((cube.max[a] - c[a]).abs());
-            far += d * d;
-        }
-        if far <= r2 {
-            count += node.count();
-        } else if let Some(children) = node.children() {
-            for ch in children {
-                stack[top] = ch;
-                top += 1;
-            }
-            continue;
-        } else {
-            for p in tree.node_points(id) {
-                if dist2(&[p.x, p.y, p.z], c) <= r2 {
-                    count += 1;
-                }
-            }
-        }
-        if count > cap {
-            return count;
-        }
-    }
-    count
-}
-
 /// The squared distance from `c` to its `k`-th nearest point (`k >= 1`, at most the number of
 /// points): best-first descent of the octree, nearest node first.
 fn kth_nearest_d2(tree: &Octree, c: &[f64; 3], k: usize) -> f64 {
@@ -217,10 +171,66 @@ enum Decision {
     Leaf(LeafSpec),
 }
 
-fn classify(tree: &Octree, cell: Cell, p: &PlaceParams) -> Decision {
+/// [`collect`] that stops as soon as more than `cap` positions are collected (then `out`
+/// holds `cap + 1` of them); `out` is cleared first. The same points in the same order as
+/// `collect` when it does not stop: the ball's octree nodes depth-first in octree order, each
+/// point tested with `dist2(p, c) <= r²`.
+fn collect_capped(tree: &Octree, c: &[f64; 3], r: f64, cap: usize, out: &mut Vec<u32>) {
+    out.clear();
+    let r2 = r * r;
+    let rs = r * (1.0 + 1e-9);
+    let rs2 = rs * rs;
+    let cp = Point3::from(*c);
+    let pts = tree.points();
+    let mut stack = [0u32; 8 * (MAX_DEPTH as usize + 2)];
+    stack[0] = tree.root();
+    let mut top = 1usize;
+    while top > 0 {
+        top -= 1;
+        let id = stack[top];
+        let node = tree.node(id);
+        if node.count() == 0 {
+            continue;
+        }
+        let cube = node.cube();
+        if cube.distance_squared(&cp) > rs2 {
+            continue;
+        }
+        let children = node.children();
+        let mut far = 0.0;
+        for a in 0..3 {
+            let d = (c[a] - cube.min[a]).abs().max((cube.max[a] - c[a]).abs());
+            far += d * d;
+        }
+        match children {
+            Some(ch) if far > rs2 => {
+                for k in ch.rev() {
+                    stack[top] = k;
+                    top += 1;
+                }
+            }
+            _ => {
+                for i in node.range() {
+                    let p = &pts[i];
+                    if dist2(&[p.x, p.y, p.z], c) <= r2 {
+                        out.push(i as u32);
+                    }
+                }
+                if out.len() > cap {
+                    return;
+                }
+            }
+        }
+    }
+}
+
+fn classify(tree: &Octree, cell: Cell, p: &PlaceParams, buf: &mut Vec<u32>) -> Decision {
     let c = cell.center();
     let r0 = p.alpha * cell.side() * 3f64.sqrt();
-    let count = count_capped(tree, &c, r0, p.max_points);
+    // The points of the ball, up to one more than a leaf may hold: the split decision, and
+    // a leaf's points without a second query.
+    collect_capped(tree, &c, r0, p.max_points, buf);
+    let count = buf.len();
     if count > p.max_points && cell.level < p.max_level {
         return Decision::Split;
     }
@@ -232,8 +242,13 @@ fn classify(tree: &Octree, cell: Cell, p: &PlaceParams) -> Decision {
         let kth = kth_nearest_d2(tree, &c, want);
         radius = (kth.sqrt() * (1.0 + 4.0 * f64::EPSILON)).max(r0);
     }
-    let mut positions = Vec::with_capacity(count.max(p.min_points));
-    collect(tree, &c, radius, &mut positions);
+    let positions = if grown || count > p.max_points {
+        let mut positions = Vec::with_capacity(count.max(p.min_points));
+        collect(tree, &c, radius, &mut positions);
+        positions
+    } else {
+        buf.clone()
+    };
     Decision::Leaf(LeafSpec {
         center: c,
         radius,
@@ -275,7 +290,10 @@ pub(crate) fn place(tree: &Octree, domain: &Aabb, p: &PlaceParams) -> Placement 
     let mut ids: Vec<u32> = (0..root_count as u32).collect();
     let mut leaves = Vec::new();
     while !frontier.is_empty() {
-        let decisions: Vec<Decision> = frontier.par_iter().map(|&c| classify(tree, c, p)).collect();
+        let decisions: Vec<Decision> = frontier
+            .par_iter()
+            .map_init(Vec::new, |buf, &c| classify(tree, c, p, buf))
+            .collect();
         let mut next = Vec::new();
         let mut next_ids = Vec::new();
         for ((cell, id), d) in frontier.iter().zip(&ids).zip(decisions) {
