@@ -43,7 +43,11 @@ fn fits(args: &[String]) {
             let c = Point3::new(r.range(-0.9, 0.9), r.range(-0.9, 0.9), r.range(-0.9, 0.9));
             let mut pts = Vec::with_capacity(n);
             while pts.len() < n {
-                let d = isoscatter_core::Vector3::new(r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0));
+                let d = isoscatter_core::Vector3::new(
+                    r.range(-1.0, 1.0),
+                    r.range(-1.0, 1.0),
+                    r.range(-1.0, 1.0),
+                );
                 if d.norm() <= 1.0 {
                     pts.push(c + d * 0.05);
                 }
@@ -78,7 +82,11 @@ fn main() {
     let unit = uniform_cube(n, 16);
     let vals: Vec<f64> = unit
         .iter()
-        .map(|u| ml.value(&Point3::from(u.coords * 2.0 - isoscatter_core::Vector3::repeat(1.0))))
+        .map(|u| {
+            ml.value(&Point3::from(
+                u.coords * 2.0 - isoscatter_core::Vector3::repeat(1.0),
+            ))
+        })
         .collect();
     let names: Vec<&str> = if args.len() > 1 {
         args[1..].iter().map(|s| s.as_str()).collect()

@@ -520,7 +520,10 @@ mod tests {
         let r2 = nullspace_solve(&mut ws, 61, 4, 1.0, &mut poly2);
         assert_eq!(r1.map(f64::to_bits), r2.map(f64::to_bits));
         assert_eq!(poly.map(f64::to_bits), poly2.map(f64::to_bits));
-        assert!(x1.iter().zip(&ws.x).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(x1
+            .iter()
+            .zip(&ws.x)
+            .all(|(a, b)| a.to_bits() == b.to_bits()));
     }
 
     #[test]

@@ -2,14 +2,14 @@
 //! `H(x) = Σ λ_i sqrt(|x - p_i|² + c²) (+ a)`.
 
 use crate::block::Soa;
+use crate::dense::{nullspace_solve, Workspace};
 use crate::error::InterpError;
 use crate::kernel::Kernel;
 use crate::shepard::shepard;
-use crate::dense::{nullspace_solve, Workspace};
 use crate::solve::{solve_checked, Factorization, SolveStatus};
-use std::cell::RefCell;
 use faer::Mat;
 use isoscatter_core::{HardyConstant, Point3, ScalarField, Vector3};
+use std::cell::RefCell;
 
 /// The polynomial term added to each local multiquadric, with the side conditions that make
 /// the bordered system square (`Pᵀλ = 0`, the standard saddle-point formulation).

@@ -180,10 +180,38 @@ fn collect_capped(tree: &Octree, c: &[f64; 3], r: f64, cap: usize, out: &mut Vec
     let r2 = r * r;
     let rs = r * (1.0 + 1e-9);
     let rs2 = rs * rs;
-    let cp = Point3::from(*c);
     let pts = tree.points();
+    // Start at the deepest node whose cube holds the whole ball (its points are the only
+    // candidates: a point's node is its lattice cell, `floor(u 2^l)`, and the ball lies in
+    // the cell); no test is needed above it.
+    let mut start = tree.root();
+    loop {
+        let node = tree.node(start);
+        let Some(children) = node.children() else {
+            break;
+        };
+        let (min, s) = node_cube(node);
+        let half = 0.5 * s;
+        let mut slot = 0u32;
+        let mut inside = true;
+        for a in 0..3 {
+            let mid = min[a] + half;
+            let upper = c[a] >= mid;
+            let (lo, hi) = if upper {
+                (mid, min[a] + s)
+            } else {
+                (min[a], mid)
+            };
+            inside &= c[a] - rs >= lo && c[a] + rs < hi;
+            slot |= u32::from(upper) << a;
+        }
+        if !inside {
+            break;
+        }
+        start = children.start + slot;
+    }
     let mut stack = [0u32; 8 * (MAX_DEPTH as usize + 2)];
-    stack[0] = tree.root();
+    stack[0] = start;
     let mut top = 1usize;
     while top > 0 {
         top -= 1;
@@ -192,17 +220,20 @@ fn collect_capped(tree: &Octree, c: &[f64; 3], r: f64, cap: usize, out: &mut Vec
         if node.count() == 0 {
             continue;
         }
-        let cube = node.cube();
-        if cube.distance_squared(&cp) > rs2 {
-            continue;
-        }
-        let children = node.children();
+        let (min, s) = node_cube(node);
+        let mut near = 0.0;
         let mut far = 0.0;
         for a in 0..3 {
-            let d = (c[a] - cube.min[a]).abs().max((cube.max[a] - c[a]).abs());
-            far += d * d;
+            let (lo, hi) = (min[a], min[a] + s);
+            let d = (lo - c[a]).max(0.0).max(c[a] - hi);
+            near += d * d;
+            let f = (c[a] - lo).abs().max((hi - c[a]).abs());
+            far += f * f;
         }
-        match children {
+        if near > rs2 {
+            continue;
+        }
+        match node.children() {
             Some(ch) if far > rs2 => {
                 for k in ch.rev() {
                     stack[top] = k;
@@ -224,7 +255,54 @@ fn collect_capped(tree: &Octree, c: &[f64; 3], r: f64, cap: usize, out: &mut Vec
     }
 }
 
-fn classify(tree: &Octree, cell: Cell, p: &PlaceParams, buf: &mut Vec<u32>) -> Decision {
+/// An octree node's cube: its lowest corner and side (`Node::cube`'s values without its
+/// division: `2^-level` from the exponent bits).
+#[inline]
+fn node_cube(node: &isoscatter_core::Node) -> ([f64; 3], f64) {
+    let s = f64::from_bits((1023 - u64::from(node.level())) << 52);
+    let cell = node.cell();
+    (cell.map(|k| f64::from(k) * s), s)
+}
+
+/// [`kth_nearest_d2`] from balls around `c`: the points within `1.3 r0`, then within twice
+/// that radius and so on until there are `k` (the `k`-th smallest `dist2` among them is the
+/// `k`-th nearest of all); `r0` is a radius known to hold fewer than `k` points. No
+/// allocation beyond the scratch buffers. Also returns the last ball's radius, whose points
+/// `buf` then holds (`collect`'s, in its order), or 0 when it fell back to
+/// [`kth_nearest_d2`].
+fn kth_nearest_d2_balls(
+    tree: &Octree,
+    c: &[f64; 3],
+    k: usize,
+    r0: f64,
+    buf: &mut Vec<u32>,
+    d2: &mut Vec<f64>,
+) -> (f64, f64) {
+    let pts = tree.points();
+    let mut r = r0 * 1.3;
+    for _ in 0..64 {
+        collect_capped(tree, c, r, usize::MAX, buf);
+        if buf.len() >= k {
+            d2.clear();
+            d2.extend(buf.iter().map(|&i| {
+                let p = &pts[i as usize];
+                dist2(&[p.x, p.y, p.z], c)
+            }));
+            let (_, kth, _) = d2.select_nth_unstable_by(k - 1, f64::total_cmp);
+            return (*kth, r);
+        }
+        r *= 2.0;
+    }
+    buf.clear();
+    (kth_nearest_d2(tree, c, k), 0.0)
+}
+
+fn classify(
+    tree: &Octree,
+    cell: Cell,
+    p: &PlaceParams,
+    (buf, d2): &mut (Vec<u32>, Vec<f64>),
+) -> Decision {
     let c = cell.center();
     let r0 = p.alpha * cell.side() * 3f64.sqrt();
     // The points of the ball, up to one more than a leaf may hold: the split decision, and
@@ -237,12 +315,24 @@ fn classify(tree: &Octree, cell: Cell, p: &PlaceParams, buf: &mut Vec<u32>) -> D
     let want = p.min_points.min(tree.len()).max(1);
     let mut radius = r0;
     let mut grown = false;
+    let mut ball = 0.0;
     if count < want {
         grown = true;
-        let kth = kth_nearest_d2(tree, &c, want);
+        let kth;
+        (kth, ball) = kth_nearest_d2_balls(tree, &c, want, r0, buf, d2);
         radius = (kth.sqrt() * (1.0 + 4.0 * f64::EPSILON)).max(r0);
     }
-    let positions = if grown || count > p.max_points {
+    let positions = if grown && radius <= ball {
+        // The points of the grown sphere are those of the larger ball within it.
+        let pts = tree.points();
+        let r2 = radius * radius;
+        let mut positions = Vec::with_capacity(want);
+        positions.extend(buf.iter().copied().filter(|&i| {
+            let q = &pts[i as usize];
+            dist2(&[q.x, q.y, q.z], &c) <= r2
+        }));
+        positions
+    } else if grown || count > p.max_points {
         let mut positions = Vec::with_capacity(count.max(p.min_points));
         collect(tree, &c, radius, &mut positions);
         positions
@@ -292,7 +382,10 @@ pub(crate) fn place(tree: &Octree, domain: &Aabb, p: &PlaceParams) -> Placement 
     while !frontier.is_empty() {
         let decisions: Vec<Decision> = frontier
             .par_iter()
-            .map_init(Vec::new, |buf, &c| classify(tree, c, p, buf))
+            .map_init(
+                || (Vec::new(), Vec::new()),
+                |buf, &c| classify(tree, c, p, buf),
+            )
             .collect();
         let mut next = Vec::new();
         let mut next_ids = Vec::new();
