@@ -30,6 +30,7 @@ fn factorization(c: &mut Criterion) {
             Factorization::Lblt,
             Factorization::PartialPivLu,
             Factorization::FullPivLu,
+            Factorization::NullSpace,
         ] {
             let o = HardyOptions {
                 factorization: f,

@@ -3,7 +3,7 @@
 //! statistics on the paper-sized data sets, and evaluation throughput.
 //!
 //! `cargo run --release -p isoscatter-interp --example measure -- [accuracy] [build] [eval] [crules] [between] [buildtime]`
-//! (environment: `FACT=lblt|lu|full` and `KERNEL=portable|avx2` for `build`/`eval`, `FACTORS=0.815,3.0` for `crules`;
+//! (environment: `FACT=lblt|lu|full|nullspace` and `KERNEL=portable|avx2` for `build`/`eval`, `FACTORS=0.815,3.0` for `crules`;
 //! for `between`: `DATA=bucky,si,head,sphere-u,sphere-c,torus-u,torus-c,ml60,ml200` and
 //! `RULES=nn3,nn3l,cv1-8-4l,...`, see [`rule`])
 //!
@@ -202,7 +202,8 @@ fn build_report(label: &str, pts: Vec<Point3>, params: &Params) -> MpuField {
     let factorization = match std::env::var("FACT").as_deref() {
         Ok("lblt") => Factorization::Lblt,
         Ok("full") => Factorization::FullPivLu,
-        _ => Factorization::PartialPivLu,
+        Ok("lu") => Factorization::PartialPivLu,
+        _ => Factorization::NullSpace,
     };
     let kernel = match std::env::var("KERNEL").as_deref() {
         Ok("portable") => Kernel::Portable,

@@ -129,7 +129,7 @@ fn cholesky(s: &mut [f64], m: usize) -> bool {
             let (left, right) = s.split_at_mut((k + 1) * m);
             let colk = &mut left[k * m..];
             let d = colk[k];
-            if !(d > 0.0) {
+            if d.is_nan() || d <= 0.0 {
                 return false;
             }
             let d = d.sqrt();
@@ -226,8 +226,7 @@ fn solve_q<const Q: usize>(
         let (left, right) = v.split_at_mut((k + 1) * n);
         let col = &mut left[k * n..];
         let norm = dot(&col[k..], &col[k..]).sqrt();
-        // Also false for NaN.
-        if !(norm > RANK_RATIO * norm0) {
+        if norm.is_nan() || norm0.is_nan() || norm <= RANK_RATIO * norm0 {
             return None;
         }
         let alpha = if col[k] >= 0.0 { -norm } else { norm };
@@ -460,15 +459,14 @@ mod tests {
         let pts: Vec<[f64; 3]> = (0..n)
             .map(|_| [r.uniform() * 0.1, r.uniform() * 0.1, r.uniform() * 0.1])
             .collect();
-        let mut ws = Workspace::default();
-        ws.a = (0..n * n)
+        let a = (0..n * n)
             .map(|k| {
                 let (i, j) = (k % n, k / n);
                 let d2: f64 = (0..3).map(|a| (pts[i][a] - pts[j][a]).powi(2)).sum();
                 (d2 + c * c).sqrt()
             })
             .collect();
-        ws.p = (0..n * q)
+        let p = (0..n * q)
             .map(|k| {
                 let (i, col) = (k % n, k / n);
                 if col == 0 {
@@ -478,11 +476,16 @@ mod tests {
                 }
             })
             .collect();
-        ws.f = pts
+        let f = pts
             .iter()
             .map(|p| (30.0 * p[0]).sin() + p[1] * p[2])
             .collect();
-        ws
+        Workspace {
+            a,
+            p,
+            f,
+            ..Workspace::default()
+        }
     }
 
     #[test]

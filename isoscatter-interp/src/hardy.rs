@@ -666,6 +666,7 @@ mod tests {
                 Factorization::Lblt,
                 Factorization::PartialPivLu,
                 Factorization::FullPivLu,
+                Factorization::NullSpace,
             ] {
                 for c in [
                     HardyConstant::Fixed(0.025),

@@ -158,9 +158,22 @@
 //! Bunch–Kaufman `LBLᵀ` 62.8 / 223 / 530 µs, partial-pivoting LU 50.7 / 186 / 424 µs,
 //! full-pivoting LU 85.2 / 251 / 737 µs. Over the 118,869 nodes of the clustered set
 //! (Hardy's c rule), the relative residuals are median 2.1e-14 / max 1.8e-12 with `LBLᵀ` and
-//! median 4.0e-16 / max 1.7e-13 with partial-pivoting LU. Hence the default
-//! [`Factorization::PartialPivLu`]: about 20 % faster and 10–50× smaller residuals;
-//! full-pivoting LU is the rescue of a failed check.
+//! median 4.0e-16 / max 1.7e-13 with partial-pivoting LU. Hence partial-pivoting LU over
+//! `LBLᵀ` (about 20 % faster, 10–50× smaller residuals); full-pivoting LU is the rescue of a
+//! failed check.
+//!
+//! The default is now [`Factorization::NullSpace`] (issue 16): with the polynomial term the
+//! system is solved on the null space of the side conditions (Householder QR of the
+//! polynomial block, then Cholesky of the projected multiquadric matrix, which is negative
+//! definite there), about a third of the bordered LU's arithmetic, without allocation, the
+//! squared distances computed once for both Hardy's `c` and the matrix. A system it does not
+//! apply to, or whose residual fails the check, goes to partial-pivoting LU as before.
+//! Example `build_scale fit` (CPU µs a fit of a ball of `n` uniform points, 2026-12-18, shared
+//! machine at load 5–7, two runs each): `n` = 15: 4.1 against 4.9–5.3; 44: 16.5–17.6 against
+//! 23.1; 56: 23.8 against 36.4–37.8; 100 (before the last tuning): 82.5–87.5 against 110. The
+//! residuals stay far inside the tolerance 1e-9 (1 M uniform points of Marschner–Lobb: median
+//! 5.1e-13 / max 4.4e-11, against 1.7e-13 / 1.4e-11 with partial-pivoting LU; every node
+//! solved directly).
 //!
 //! ## Node counts against the paper (Table 1)
 //! - 20,000 uniform points (the paper's buckyball: 4,096 local RBFs): **4,096** nodes inside
