@@ -2,9 +2,9 @@
 //! scaling benchmark's data, issue 16), for comparing the local solves and the placement:
 //! per-phase wall times, the process's CPU time, node and solve counts.
 //!
-//! `cargo run --release -p isoscatter-interp --example build_scale -- N [nullspace|lu|lblt|full]...`
+//! `cargo run --release -p isoscatter-interp --example build_scale -- N [default|lu|lblt|full]...`
 //! (`RAYON_NUM_THREADS=1` makes wall time CPU time on a shared machine), or the local fits
-//! alone: `-- fit POINTS COUNT [nullspace|lu]...` fits `COUNT` balls of `POINTS` uniform
+//! alone: `-- fit POINTS COUNT [default|lu]...` fits `COUNT` balls of `POINTS` uniform
 //! points (the data's density at `POINTS` a node) and prints the CPU microseconds a fit.
 
 use isoscatter_core::analytic::MarschnerLobb;
@@ -27,7 +27,7 @@ fn factorization(name: &str) -> Factorization {
         "lu" => Factorization::PartialPivLu,
         "lblt" => Factorization::Lblt,
         "full" => Factorization::FullPivLu,
-        _ => Factorization::NullSpace,
+        _ => MpuOptions::default().factorization,
     }
 }
 
@@ -91,7 +91,7 @@ fn main() {
     let names: Vec<&str> = if args.len() > 1 {
         args[1..].iter().map(|s| s.as_str()).collect()
     } else {
-        vec!["nullspace", "lu"]
+        vec!["default", "lu"]
     };
     for name in names {
         let o = MpuOptions {
