@@ -14,14 +14,22 @@ use rayon::prelude::*;
 
 const NONE: u32 = u32::MAX;
 
-/// One placement cell: an internal cell's children by octant, or a leaf cell's list.
+/// One placement cell: an internal cell's entry in `inner`, or a leaf cell's list (12 bytes:
+/// most cells are leaves).
 #[derive(Clone, Copy, Debug)]
 enum LCell {
-    /// Children by octant (bit `a` set: upper half on axis `a`); [`NONE`] where the child does
-    /// not meet the domain box.
-    Internal { center: [f64; 3], child: [u32; 8] },
+    /// `inner[i]`.
+    Internal(u32),
     /// `lists[start..end]`.
     Leaf { start: u32, end: u32 },
+}
+
+/// An internal cell: its centre and its children by octant (bit `a` set: upper half on axis
+/// `a`); [`NONE`] where the child does not meet the domain box.
+#[derive(Clone, Copy, Debug)]
+struct Inner {
+    center: [f64; 3],
+    child: [u32; 8],
 }
 
 /// The cell-to-nodes index of an [`MpuField`](crate::MpuField).
@@ -33,6 +41,7 @@ pub(crate) struct Locator {
     /// Dense array of root cells, [`NONE`] where no root cell exists.
     roots: Vec<u32>,
     cells: Vec<LCell>,
+    inner: Vec<Inner>,
     lists: Vec<u32>,
 }
 
@@ -85,38 +94,61 @@ impl Locator {
                 }
             }
         }
-        let per_group: Vec<Vec<(usize, Vec<u32>)>> = groups
-            .par_iter()
-            .map(|(query, leaves)| {
-                let (lo, hi) = cell_box(*query);
+        // The lists, flat per chunk of groups (no Vec per leaf: the build's peak memory is
+        // here). The groups' leaves come in increasing id order (roots first, then the
+        // children of each internal cell, allotted in the order of their parents), the order
+        // of the lists.
+        let per_chunk: Vec<(Vec<u32>, Vec<(u32, u32)>)> = groups
+            .par_chunks(256)
+            .map(|gs| {
+                let mut flat = Vec::new();
+                let mut spans = Vec::new();
                 let mut all = Vec::new();
-                meets(&lo, &hi, &mut all);
-                leaves
-                    .iter()
-                    .map(|&id| {
+                for (query, leaves) in gs {
+                    let (lo, hi) = cell_box(*query);
+                    all.clear();
+                    meets(&lo, &hi, &mut all);
+                    for &id in leaves {
+                        let start = flat.len();
                         if id == *query {
-                            return (id, std::mem::take(&mut all));
+                            flat.extend_from_slice(&all);
+                        } else {
+                            let (lo, hi) = cell_box(id);
+                            flat.extend(all.iter().copied().filter(|&n| keep(n, &lo, &hi)));
                         }
-                        let (lo, hi) = cell_box(id);
-                        let list = all.iter().copied().filter(|&n| keep(n, &lo, &hi)).collect();
-                        (id, list)
-                    })
-                    .collect()
+                        spans.push((id as u32, (flat.len() - start) as u32));
+                    }
+                }
+                flat.shrink_to_fit();
+                (flat, spans)
             })
             .collect();
-        let mut per_leaf: Vec<(usize, Vec<u32>)> = per_group.into_iter().flatten().collect();
-        per_leaf.sort_unstable_by_key(|(id, _)| *id);
+        drop(groups);
 
         let mut cells = vec![LCell::Leaf { start: 0, end: 0 }; pl.cells.len()];
-        let mut lists = Vec::with_capacity(per_leaf.iter().map(|(_, l)| l.len()).sum());
-        for (id, list) in per_leaf {
-            let start = lists.len() as u32;
-            lists.extend_from_slice(&list);
-            cells[id] = LCell::Leaf {
-                start,
-                end: lists.len() as u32,
-            };
+        let mut lists = Vec::with_capacity(per_chunk.iter().map(|(f, _)| f.len()).sum());
+        let mut last = None;
+        for (flat, spans) in per_chunk {
+            let mut at = lists.len() as u32;
+            lists.extend_from_slice(&flat);
+            drop(flat);
+            for (id, len) in spans {
+                debug_assert!(last < Some(id), "leaf lists out of order");
+                last = Some(id);
+                cells[id as usize] = LCell::Leaf {
+                    start: at,
+                    end: at + len,
+                };
+                at += len;
+            }
         }
+        let mut inner = Vec::with_capacity(
+            pl.cells.len()
+                - pl.cells
+                    .iter()
+                    .filter(|c| matches!(c.kind, CellKind::Leaf(_)))
+                    .count(),
+        );
         for (id, cell) in pl.cells.iter().enumerate() {
             if let CellKind::Internal { first, count } = cell.kind {
                 let mut child = [NONE; 8];
@@ -127,10 +159,11 @@ impl Locator {
                     });
                     child[oct] = ch;
                 }
-                cells[id] = LCell::Internal {
+                cells[id] = LCell::Internal(inner.len() as u32);
+                inner.push(Inner {
                     center: cell.center,
                     child,
-                };
+                });
             }
         }
 
@@ -151,6 +184,7 @@ impl Locator {
             dims,
             roots,
             cells,
+            inner,
             lists,
         }
     }
@@ -159,6 +193,7 @@ impl Locator {
     pub fn heap_bytes(&self) -> usize {
         self.roots.capacity() * 4
             + self.cells.capacity() * std::mem::size_of::<LCell>()
+            + self.inner.capacity() * std::mem::size_of::<Inner>()
             + self.lists.capacity() * 4
     }
 
@@ -185,15 +220,16 @@ impl Locator {
             if id == NONE {
                 return None;
             }
-            match &self.cells[id as usize] {
-                LCell::Internal { center, child } => {
+            match self.cells[id as usize] {
+                LCell::Internal(i) => {
+                    let Inner { center, child } = &self.inner[i as usize];
                     let oct = usize::from(x[0] >= center[0])
                         | usize::from(x[1] >= center[1]) << 1
                         | usize::from(x[2] >= center[2]) << 2;
                     id = child[oct];
                 }
                 LCell::Leaf { start, end } => {
-                    return Some(&self.lists[*start as usize..*end as usize]);
+                    return Some(&self.lists[start as usize..end as usize]);
                 }
             }
         }
