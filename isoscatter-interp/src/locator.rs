@@ -24,6 +24,9 @@ enum LCell {
     Leaf { start: u32, end: u32 },
 }
 
+/// The lists of a chunk of groups, flat, and per leaf cell (id, length), in id order.
+type ChunkLists = (Vec<u32>, Vec<(u32, u32)>);
+
 /// An internal cell: its centre and its children by octant (bit `a` set: upper half on axis
 /// `a`); [`NONE`] where the child does not meet the domain box.
 #[derive(Clone, Copy, Debug)]
@@ -98,7 +101,7 @@ impl Locator {
         // here). The groups' leaves come in increasing id order (roots first, then the
         // children of each internal cell, allotted in the order of their parents), the order
         // of the lists.
-        let per_chunk: Vec<(Vec<u32>, Vec<(u32, u32)>)> = groups
+        let per_chunk: Vec<ChunkLists> = groups
             .par_chunks(256)
             .map(|gs| {
                 let mut flat = Vec::new();
