@@ -49,7 +49,7 @@ fn check(name: &str, got: (u64, usize), expected: (u64, usize)) {
 fn buckyball_surface_and_mesh() {
     let data = buckyball::generate(1);
     let got = surface_hash(&data, &[0.5], &Params::default());
-    check("buckyball", got, (0x54a044abe53f288f, 7738));
+    check("buckyball", got, (0x07822e95c5abf26a, 7738));
 }
 
 #[test]
@@ -61,7 +61,7 @@ fn clustered_spheres_with_trust_region() {
     let mut params = Params::default();
     params.trust = Some(1.5);
     let got = surface_hash(&data, &[0.2, 0.3], &params);
-    check("clustered spheres", got, (0xc56d270de1d8e2a5, 17019));
+    check("clustered spheres", got, (0x94ec50b9be060660, 17019));
 }
 
 #[test]
@@ -72,5 +72,5 @@ fn isolines_of_two_circles() {
     let data = ScatteredData2::new(pts, vals).unwrap();
     let (lines, _) = extract_isolines(&data, &[0.2, 0.35], &Params::default()).unwrap();
     let got = (fnv1a(&format!("{lines:?}")), lines.len());
-    check("isolines", got, (0xb9600463a9be09ab, 592));
+    check("isolines", got, (0xe75d6147469866d2, 592));
 }

@@ -46,31 +46,7 @@ pub(crate) struct Workspace {
     g: Vec<f64>,
 }
 
-/// Solves the bordered system of `ws.a` (`n × n`), `ws.p` (`n × q`) and `ws.f` (`n`): `λ`
-/// into `ws.x[..n]`, the polynomial's coefficients into `poly[..q]`; returns
-/// `max |residual| / scale` over all `n + q` rows of the bordered system (infinity when
-/// anything is not finite), or `None` when the method does not apply (`q` not in `1..=4`,
-/// `n <= q`, `P` of lower rank, `-B₂₂` not numerically positive definite).
-pub(crate) fn nullspace_solve(
-    ws: &mut Workspace,
-    n: usize,
-    q: usize,
-    scale: f64,
-    poly: &mut [f64; 4],
-) -> Option<f64> {
-    if n <= q {
-        return None;
-    }
-    #[cfg(target_arch = "x86_64")]
-    {
-        if crate::kernel::has_avx2() {
-            return crate::kernel::nullspace_avx2(ws, n, q, scale, poly);
-        }
-    }
-    nullspace_dispatch(ws, n, q, scale, poly)
-}
-
-/// [`nullspace_solve`] by the number of polynomial columns, with the baseline's or the
+/// [`nullspace_solve`](crate::kernel::nullspace_solve) by the number of polynomial columns, with the baseline's or the
 /// caller's (`#[target_feature]`) instructions.
 #[inline(always)]
 pub(crate) fn nullspace_dispatch(
@@ -450,6 +426,7 @@ fn solve_q<const Q: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::nullspace_solve;
     use isoscatter_core::datasets::Rng;
 
     /// The bordered system of `n` random points of a ball with a linear (`q = 4`) or

@@ -2,8 +2,9 @@
 //! `H(x) = Σ λ_i sqrt(|x - p_i|² + c²) (+ a)`.
 
 use crate::block::Soa;
-use crate::dense::{nullspace_solve, Workspace};
+use crate::dense::Workspace;
 use crate::error::InterpError;
+use crate::kernel::nullspace_solve;
 use crate::kernel::Kernel;
 use crate::shepard::shepard;
 use crate::solve::{solve_checked, Factorization, SolveStatus};

@@ -55,6 +55,30 @@ macro_rules! dispatch {
     }};
 }
 
+/// Solves the bordered system of `ws.a` (`n × n`), `ws.p` (`n × q`) and `ws.f` (`n`): `λ`
+/// into `ws.x[..n]`, the polynomial's coefficients into `poly[..q]`; returns
+/// `max |residual| / scale` over all `n + q` rows of the bordered system (infinity when
+/// anything is not finite), or `None` when the method does not apply (`q` not in `1..=4`,
+/// `n <= q`, `P` of lower rank, `-B₂₂` not numerically positive definite).
+pub(crate) fn nullspace_solve(
+    ws: &mut crate::dense::Workspace,
+    n: usize,
+    q: usize,
+    scale: f64,
+    poly: &mut [f64; 4],
+) -> Option<f64> {
+    if n <= q {
+        return None;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        if has_avx2() {
+            return nullspace_avx2(ws, n, q, scale, poly);
+        }
+    }
+    crate::dense::nullspace_dispatch(ws, n, q, scale, poly)
+}
+
 /// Whether this CPU has AVX2 (for the local solves, [`nullspace_avx2`]).
 #[cfg(target_arch = "x86_64")]
 #[inline]
