@@ -51,7 +51,7 @@ pub trait StencilSource: Sync {
         self.len()
     }
     /// Whether `p` (unit-cube coordinates) lies within `k` local data spacings of the data
-    /// (the trust region of [`ContourParams::trust`]); by default, everywhere.
+    /// (the trust region of [`ContourParams::trust`](crate::ContourParams::trust)); by default, everywhere.
     fn trusted(&self, p: &Point3, k: f64) -> bool {
         let _ = (p, k);
         true
