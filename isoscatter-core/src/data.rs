@@ -267,15 +267,23 @@ type Merged<P> = (Vec<P>, Vec<f64>, DuplicateReport);
 
 /// Merges points of equal `key` by `policy` (shared by the 3D and the 2D data): groups of equal
 /// keys are found by a sort, each keeps its first occurrence, in the caller's order.
-pub(crate) fn merge_duplicates<P, K: Ord>(
+pub(crate) fn merge_duplicates<P: Sync, K: Ord + Copy + Send + Sync>(
     positions: Vec<P>,
     values: Vec<f64>,
     policy: DuplicatePolicy,
-    key: impl Fn(&P) -> K,
+    key: impl Fn(&P) -> K + Sync,
 ) -> Result<Merged<P>, DataError> {
+    use rayon::prelude::*;
     let n = positions.len();
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    order.sort_unstable_by_key(|&i| (key(&positions[i as usize]), i));
+    // (key, index) pairs sorted in parallel: the pairs are distinct (the indices are), so the
+    // unstable sort's order is the one total order, whatever the threads
+    let mut keyed: Vec<(K, u32)> = positions
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| (key(p), i as u32))
+        .collect();
+    keyed.par_sort_unstable();
+    let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
     let mut report = DuplicateReport {
         given: n,
         ..Default::default()
@@ -286,9 +294,9 @@ pub(crate) fn merge_duplicates<P, K: Ord>(
     let mut g = 0;
     while g < n {
         let first = order[g] as usize;
-        let k = key(&positions[first]);
+        let k = keyed[g].0;
         let mut e = g + 1;
-        while e < n && key(&positions[order[e] as usize]) == k {
+        while e < n && keyed[e].0 == k {
             e += 1;
         }
         if e - g > 1 {

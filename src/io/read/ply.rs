@@ -107,13 +107,16 @@ pub fn read_ply_columns_from(
     wanted: &[&str],
 ) -> Result<PlyColumns, InputError> {
     let wanted: Vec<String> = wanted.iter().map(|s| s.to_string()).collect();
-    read_selected(src, |_| Ok(wanted))
+    read_selected(src, |_| Ok(wanted), true)
 }
 
-/// Reads the vertex properties that `pick` chooses from the header's property names.
+/// Reads the vertex properties that `pick` chooses from the header's property names; a binary
+/// vertex element of scalars is read by [`read_binary_columns`] when `direct` (else by the
+/// generic parser: the same columns and errors, tested against each other).
 fn read_selected(
     src: &mut Source<'_>,
     pick: impl FnOnce(&[String]) -> Result<Vec<String>, InputError>,
+    direct: bool,
 ) -> Result<PlyColumns, InputError> {
     let path = &src.name().to_path_buf();
     if src.is_empty()? {
@@ -147,6 +150,36 @@ fn read_selected(
             .values()
             .map(|p| scalar_size(&p.data_type))
             .sum();
+        if direct && name == "vertex" && header.encoding != Encoding::Ascii && stride.is_some() {
+            let big = header.encoding == Encoding::BinaryBigEndian;
+            let cols = read_binary_columns(reader.get_mut(), def, &wanted, big).map_err(|e| {
+                let pos = reader.get_ref().pos;
+                let s = stride.unwrap_or(0);
+                let at = if s > 0 {
+                    Location::Element(pos, (pos - start) / s)
+                } else {
+                    Location::Byte(pos)
+                };
+                let what = if e.kind() == std::io::ErrorKind::UnexpectedEof {
+                    eof_message(name, def.count, header_end)
+                } else {
+                    format!("bad `{name}` data: {e}")
+                };
+                InputError::malformed(path, at, what)
+            })?;
+            for (k, (w, col)) in wanted.iter().zip(cols).enumerate() {
+                let Some(col) = col else { continue };
+                let what = format!("property `{w}`");
+                if let Some(i) = col.iter().position(|v| !v.is_finite()) {
+                    let s = stride.unwrap_or(0);
+                    let at = Location::Element(start + i as u64 * s, i as u64);
+                    let msg = check_finite(col[i], &what).expect_err("not finite");
+                    return Err(InputError::malformed(path, at, msg));
+                }
+                out.columns[k] = Some(col);
+            }
+            continue;
+        }
         let rows = parser
             .read_payload_for_element(&mut reader, def, &header)
             .map_err(|e| {
@@ -162,11 +195,7 @@ fn read_selected(
                     }
                 };
                 let what = if e.kind() == std::io::ErrorKind::UnexpectedEof {
-                    format!(
-                        "file ends inside element `{name}` (header declares {} of them, {} \
-                         header bytes)",
-                        def.count, header_end
-                    )
+                    eof_message(name, def.count, header_end)
                 } else {
                     format!("bad `{name}` data: {e}")
                 };
@@ -186,8 +215,9 @@ fn read_selected(
                 ));
             }
             let mut col = Vec::with_capacity(rows.len());
+            let label = format!("property `{w}`");
             for (i, r) in rows.iter().enumerate() {
-                let v = check_finite(r.0[j], &format!("property `{w}`")).map_err(|what| {
+                let v = check_finite(r.0[j], &label).map_err(|what| {
                     let at = match header.encoding {
                         // the ascii payload starts on the line after `end_header`
                         Encoding::Ascii => Location::Line(header_lines(&header) + i as u64 + 1),
@@ -233,6 +263,92 @@ fn read_selected(
     Ok(out)
 }
 
+/// The error text of a payload that ends before the header's count of elements.
+fn eof_message(name: &str, count: usize, header_bytes: u64) -> String {
+    format!(
+        "file ends inside element `{name}` (header declares {count} of them, {header_bytes} \
+         header bytes)"
+    )
+}
+
+/// Rows of binary elements read at a time by [`read_binary_columns`].
+const BINARY_ROWS: usize = 1 << 14;
+
+/// The wanted scalar properties of a binary element whose properties are all scalars, read
+/// straight from the bytes in blocks of [`BINARY_ROWS`] rows (the generic parser builds a map
+/// per row, which made reading most of the time of loading a large file). The columns hold
+/// the same values as the generic path's (every type converts to `f64` exactly); `None` for a
+/// name the element does not have. The stream is left after the element.
+fn read_binary_columns<R: Read>(
+    r: &mut R,
+    def: &ply_rs_bw::ply::ElementDef,
+    wanted: &[String],
+    big: bool,
+) -> std::io::Result<Vec<Option<Vec<f64>>>> {
+    use ply_rs_bw::ply::ScalarType;
+    let mut layout = Vec::new(); // (offset in the row, type) of each property
+    let mut row = 0usize;
+    for p in def.properties.values() {
+        let PropertyType::Scalar(t) = &p.data_type else {
+            return Err(std::io::Error::other("a list property"));
+        };
+        layout.push((p.name.as_str(), row, t));
+        row += scalar_size(&p.data_type).unwrap_or(0) as usize;
+    }
+    let picked: Vec<Option<(usize, &ScalarType)>> = wanted
+        .iter()
+        .map(|w| layout.iter().find(|l| l.0 == w).map(|l| (l.1, l.2)))
+        .collect();
+    let mut cols: Vec<Option<Vec<f64>>> = picked
+        .iter()
+        .map(|p| p.map(|_| Vec::with_capacity(def.count)))
+        .collect();
+    let mut buf = vec![0u8; row * BINARY_ROWS.min(def.count.max(1))];
+    let mut left = def.count;
+    while left > 0 {
+        let n = left.min(BINARY_ROWS);
+        let bytes = &mut buf[..n * row];
+        r.read_exact(bytes)?;
+        for (col, p) in cols.iter_mut().zip(&picked) {
+            let (Some(col), Some((off, t))) = (col.as_mut(), p) else {
+                continue;
+            };
+            col.extend(
+                bytes
+                    .chunks_exact(row)
+                    .map(|rw| decode(&rw[*off..], t, big)),
+            );
+        }
+        left -= n;
+    }
+    Ok(cols)
+}
+
+/// One binary scalar of type `t` at the start of `b`, as `f64` (exact for every PLY type).
+fn decode(b: &[u8], t: &ply_rs_bw::ply::ScalarType, big: bool) -> f64 {
+    use ply_rs_bw::ply::ScalarType::*;
+    macro_rules! num {
+        ($ty:ty, $n:expr) => {{
+            let a: [u8; $n] = b[..$n].try_into().expect("row holds the property");
+            if big {
+                <$ty>::from_be_bytes(a) as f64
+            } else {
+                <$ty>::from_le_bytes(a) as f64
+            }
+        }};
+    }
+    match t {
+        Char => b[0] as i8 as f64,
+        UChar => b[0] as f64,
+        Short => num!(i16, 2),
+        UShort => num!(u16, 2),
+        Int => num!(i32, 4),
+        UInt => num!(u32, 4),
+        Float => num!(f32, 4),
+        Double => num!(f64, 8),
+    }
+}
+
 /// Number of header lines (ascii payloads start after them). Only used for error locations of
 /// ascii files, where every header line is one of these.
 fn header_lines(h: &ply_rs_bw::ply::Header) -> u64 {
@@ -274,10 +390,14 @@ pub(super) fn read_points(
 ) -> Result<PointTable, InputError> {
     let path = &src.name().to_path_buf();
     let mut chosen = String::new();
-    let c = read_selected(src, |names| {
-        chosen = choose_value(path, names, value)?;
-        Ok(["x", "y", "z", chosen.as_str()].map(String::from).to_vec())
-    })?;
+    let c = read_selected(
+        src,
+        |names| {
+            chosen = choose_value(path, names, value)?;
+            Ok(["x", "y", "z", chosen.as_str()].map(String::from).to_vec())
+        },
+        true,
+    )?;
     let value_name = chosen;
     let mut cols = Vec::with_capacity(4);
     for (k, col) in c.columns.into_iter().enumerate() {
@@ -300,4 +420,124 @@ pub(super) fn read_points(
         values: cols.pop().unwrap_or_default(),
         value_name,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const TYPES: [(&str, usize); 8] = [
+        ("char", 1),
+        ("uchar", 1),
+        ("short", 2),
+        ("ushort", 2),
+        ("int", 4),
+        ("uint", 4),
+        ("float", 4),
+        ("double", 8),
+    ];
+
+    /// The bytes of `v` as PLY type `t` (truncated toward the type's range).
+    fn bytes(t: &str, v: f64, big: bool) -> Vec<u8> {
+        macro_rules! b {
+            ($x:expr) => {
+                if big {
+                    $x.to_be_bytes().to_vec()
+                } else {
+                    $x.to_le_bytes().to_vec()
+                }
+            };
+        }
+        match t {
+            "char" => vec![v as i8 as u8],
+            "uchar" => vec![v as u8],
+            "short" => b!(v as i16),
+            "ushort" => b!(v as u16),
+            "int" => b!(v as i32),
+            "uint" => b!(v as u32),
+            "float" => b!(v as f32),
+            _ => b!(v),
+        }
+    }
+
+    /// A binary PLY file: an `info` element before `vertex` (so the vertex payload does not
+    /// start right after the header), vertex properties of the given types (named x, y, z,
+    /// value, then p4...), `rows` rows of `vals` (cycled), cut to `keep` bytes of payload.
+    fn file(types: &[usize], rows: usize, vals: &[f64], big: bool, cut: usize) -> Vec<u8> {
+        let names = ["x", "y", "z", "value", "p4", "p5"];
+        let mut h = format!(
+            "ply\nformat binary_{}_endian 1.0\nelement info 2\nproperty short a\n\
+             element vertex {rows}\n",
+            if big { "big" } else { "little" }
+        );
+        for (k, &t) in types.iter().enumerate() {
+            h += &format!("property {} {}\n", TYPES[t].0, names[k]);
+        }
+        h += "end_header\n";
+        let mut body = bytes("short", 3.0, big);
+        body.extend(bytes("short", -3.0, big));
+        let mut i = 0;
+        for _ in 0..rows {
+            for &t in types {
+                body.extend(bytes(TYPES[t].0, vals[i % vals.len()], big));
+                i += 1;
+            }
+        }
+        body.truncate(body.len().saturating_sub(cut));
+        let mut out = h.into_bytes();
+        out.extend(body);
+        out
+    }
+
+    fn read(b: &[u8], direct: bool) -> Result<PlyColumns, String> {
+        let mut src = Source::from_reader(
+            Path::new("t.ply"),
+            Box::new(std::io::Cursor::new(b.to_vec())),
+            None,
+        )
+        .unwrap();
+        read_selected(
+            &mut src,
+            |_| {
+                Ok(["x", "y", "z", "value", "missing"]
+                    .map(String::from)
+                    .to_vec())
+            },
+            direct,
+        )
+        .map_err(|e| e.to_string())
+    }
+
+    proptest! {
+        /// The direct binary reader gives the generic parser's columns, and its errors
+        /// (truncated payloads, non-finite values) with the same locations.
+        #[test]
+        fn the_direct_reader_agrees_with_the_parser(
+            types in proptest::collection::vec(0usize..8, 4..6),
+            rows in 0usize..40,
+            vals in proptest::collection::vec(
+                prop_oneof![8 => -200.0f64..200.0, 1 => Just(f64::NAN), 1 => Just(f64::INFINITY)],
+                1..30,
+            ),
+            big in any::<bool>(),
+            cut in prop_oneof![4 => Just(0usize), 1 => 1usize..20],
+        ) {
+            let b = file(&types, rows, &vals, big, cut);
+            let (generic, direct) = (read(&b, false), read(&b, true));
+            prop_assert_eq!(&generic, &direct);
+        }
+    }
+
+    #[test]
+    fn a_truncated_binary_vertex_payload_names_the_point() {
+        let b = file(&[7, 7, 7, 7], 10, &[1.0, 2.0], false, 12);
+        let e = read(&b, true).unwrap_err();
+        // 2 info rows of 2 bytes, then 9 whole rows of 32 bytes, and 20 bytes of the tenth
+        assert!(
+            e.contains("point 9") && e.contains("file ends inside element `vertex`"),
+            "{e}"
+        );
+        assert_eq!(read(&b, false).unwrap_err(), e);
+    }
 }
