@@ -154,11 +154,9 @@ fn read_selected(
             let big = header.encoding == Encoding::BinaryBigEndian;
             let cols = read_binary_columns(reader.get_mut(), def, &wanted, big).map_err(|e| {
                 let pos = reader.get_ref().pos;
-                let s = stride.unwrap_or(0);
-                let at = if s > 0 {
-                    Location::Element(pos, (pos - start) / s)
-                } else {
-                    Location::Byte(pos)
+                let at = match stride.and_then(|s| (pos - start).checked_div(s)) {
+                    Some(k) => Location::Element(pos, k),
+                    None => Location::Byte(pos),
                 };
                 let what = if e.kind() == std::io::ErrorKind::UnexpectedEof {
                     eof_message(name, def.count, header_end)
