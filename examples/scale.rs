@@ -130,11 +130,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rows.push(r);
     }
     println!();
-    for w in rows.windows(2) {
-        let (a, b) = (&w[0], &w[1]);
-        if b.points <= a.points {
-            continue;
+    // Consecutive inputs of one distribution (growing point counts), then each run of them
+    // from its first to its last input (the 1 M → 10 M exponent).
+    let mut pairs: Vec<(&Row, &Row)> = rows
+        .windows(2)
+        .filter(|w| w[1].points > w[0].points)
+        .map(|w| (&w[0], &w[1]))
+        .collect();
+    let mut first = 0;
+    for i in 1..=rows.len() {
+        if i == rows.len() || rows[i].points <= rows[i - 1].points {
+            if i - 1 > first + 1 {
+                pairs.push((&rows[first], &rows[i - 1]));
+            }
+            first = i;
         }
+    }
+    for (a, b) in pairs {
         let ratio = (b.points / a.points).ln();
         let nlogn = 1.0 + (b.points.ln() / a.points.ln()).ln() / ratio;
         println!(
