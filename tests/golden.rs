@@ -5,7 +5,7 @@
 //! CPU); the thread count does not matter (the outputs are deterministic).
 //!
 //! When a change moves an output on purpose, run
-//! `GOLDEN_PRINT=1 cargo test --release --test golden -- --nocapture`, put the new hashes
+//! `GOLDEN_PRINT=1 cargo test --profile test-release --test golden -- --nocapture`, put the new hashes
 //! here, and say in the commit why the output changed and that coverage and accuracy held
 //! (`cargo run --release --example coverage`).
 
