@@ -4,14 +4,14 @@
 use crate::error::Error;
 use crate::report::{BuildReport, Report, Timings};
 use crate::stage::Stage;
-use isoscatter_contour::params::THIN_SHARE;
+use isoscatter_contour::internals::THIN_SHARE;
 use isoscatter_contour::{run, ContourParams, ContourReport, ProgressFn, Sink, Surface};
 use isoscatter_core::{
     Aabb, BinningGrid, Domain, InUnitCube, Normalization, Octree, Params, Point3, ScalarField,
     ScatteredData, QUERY_LEAF_SIZE,
 };
 use isoscatter_interp::{FitProgressFn, MpuField, MpuOptions};
-use isoscatter_mesh::stencil::Stencils;
+use isoscatter_mesh::Stencils;
 use std::time::Instant;
 
 /// Options of a run beyond the method's [`Params`].

@@ -4,7 +4,7 @@
 //! against the true field's own mesh, the distance to the truth, and the bytes with 1 and 2
 //! threads.
 
-use isoscatter::contour::check::{check_mesh, self_intersections};
+use isoscatter::contour::{check_mesh, self_intersections};
 use isoscatter::core::analytic::Gyroid;
 use isoscatter::core::datasets::{self, buckyball};
 use isoscatter::{extract_into, extract_with_field, Options, Params, ScalarField, ScatteredData};

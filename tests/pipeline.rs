@@ -179,11 +179,11 @@ fn a_user_field_is_used_for_projection() {
     // The welded mesh over Delaunay stencils: a closed torus (Euler characteristic 0); the
     // data's box [0.5, 3.5] × [-2.5, 0.5] × [-0.5, 1.5] (up to the sampling) holds it whole.
     let mesh = surf.mesh(0);
-    let c = isoscatter::contour::check::check_mesh(&mesh, None);
+    let c = isoscatter::contour::check_mesh(&mesh, None);
     assert!(c.is_watertight() && c.boundary_edges == 0, "{c:?}");
     assert_eq!((c.components, c.euler), (1, 0), "{c:?}");
     assert_eq!(
-        isoscatter::contour::check::self_intersections(&mesh, 0.1),
+        isoscatter::contour::self_intersections(&mesh, 0.1),
         0
     );
     // No holes: 20 000 true points each within 2h of an output point; no point twice.

@@ -4,7 +4,7 @@
 //! there; with it, every vertex lies near the data, the cut is a subset of the full mesh, and
 //! the mesh is edge-manifold with its boundary counted.
 
-use isoscatter::contour::check::check_mesh;
+use isoscatter::contour::check_mesh;
 use isoscatter::core::analytic::SphereDistance;
 use isoscatter::core::datasets;
 use isoscatter::core::{BinningGrid, Normalization, Octree, TrustRegion};

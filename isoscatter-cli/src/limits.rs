@@ -158,7 +158,7 @@ pub fn check_param_ranges(a: &ParamArgs, allow_large: bool) -> Result<(), CliErr
             return u(format!("--min-rbf-points {n}: more than 2000{large}"));
         }
     }
-    let max_level = isoscatter::core::octree::MAX_DEPTH;
+    let max_level = isoscatter::core::MAX_DEPTH;
     for (flag, l) in [
         ("--binning-level", a.binning_level),
         ("--binning-min-level", a.binning_min_level),

@@ -134,7 +134,7 @@ impl StencilSource for KuhnStencils {
                 }
             }
         }
-        if !isoscatter_mesh::stencil::straddles(&ws.values, isovalues) {
+        if !isoscatter_mesh::internals::straddles(&ws.values, isovalues) {
             return Ok(None);
         }
         let local = |i: usize, j: usize, k: usize| (i + n[0] * (j + n[1] * k)) as u32;

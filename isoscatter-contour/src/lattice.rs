@@ -27,6 +27,7 @@ pub const MAX_CELLS_PER_AXIS: usize = (1 << 20) - 2;
 
 /// The 7 edge directions of the Kuhn tetrahedrization, as corner bits (`x = 1, y = 2,
 /// z = 4`): an edge runs from node `n` to `n + d`.
+#[allow(dead_code)] // named by the docs, used by the tests
 pub const EDGE_DIRS: [[u32; 3]; 7] = [
     [1, 0, 0],
     [0, 1, 0],
@@ -95,7 +96,7 @@ impl Lattice {
     ///
     /// # Examples
     /// ```
-    /// use isoscatter_contour::lattice::Lattice;
+    /// use isoscatter_contour::internals::Lattice;
     /// use isoscatter_core::{Aabb, Point3};
     /// let l = Lattice::new(Aabb::new(Point3::origin(), Point3::new(1.0, 0.5, 0.25)), 0.1).unwrap();
     /// assert_eq!(l.cells, [10, 5, 3]);
@@ -135,7 +136,7 @@ impl Lattice {
     ///
     /// # Examples
     /// ```
-    /// use isoscatter_contour::lattice::Lattice;
+    /// use isoscatter_contour::internals::Lattice;
     /// use isoscatter_core::{Aabb, Point3};
     /// let l = Lattice::new(Aabb::new(Point3::origin(), Point3::new(1.0, 0.5, 0.3)), 0.1).unwrap();
     /// let f = l.refined(2).unwrap();

@@ -55,7 +55,7 @@
 //!     assert!(((p.position - sphere.center).norm() - 0.3).abs() <= params.tolerance);
 //! }
 //! // A closed surface of genus 0.
-//! let check = isoscatter_contour::check::check_mesh(&surface.mesh(0), None);
+//! let check = isoscatter_contour::check_mesh(&surface.mesh(0), None);
 //! assert!(check.is_watertight() && check.boundary_edges == 0);
 //! assert_eq!(check.euler, 2);
 //! # Ok::<(), isoscatter_contour::ContourError>(())
@@ -63,31 +63,51 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod check;
-pub mod driver;
-pub mod error;
-pub mod kuhn;
-pub mod lattice;
-pub mod marching;
-pub mod params;
+mod check;
+mod driver;
+mod error;
+mod kuhn;
+mod lattice;
+mod marching;
+mod params;
 pub mod plane;
-pub mod projection;
-pub mod report;
-pub mod sampling;
-pub mod seeds;
-pub mod shared;
-pub mod sink;
-pub mod source;
-pub mod track;
-pub mod vertex;
-pub mod weld;
+mod projection;
+mod report;
+mod sampling;
+mod seeds;
+mod shared;
+mod sink;
+mod source;
+mod track;
+mod vertex;
+mod weld;
 
-pub use driver::{finish_report, mesh_range, run, run_lattice, EmitFn, Progress, ProgressFn};
+pub use check::{check_mesh, self_intersections, MeshCheck};
+pub use driver::{finish_report, mesh_range, run, AgreeFn, EmitFn, Progress, ProgressFn};
 pub use error::{ContourError, SinkError};
-pub use kuhn::KuhnStencils;
+pub use kuhn::{KuhnStencils, KuhnWorkspace};
 pub use params::ContourParams;
 pub use projection::DropReason;
 pub use report::{ContourReport, DropCounts};
 pub use sink::{Face, Mesh, Sink, Surface, SurfaceInfo, SurfacePoint};
-pub use source::{covered_box, LocalMesh, StencilSource};
-pub use weld::Welder;
+pub use source::{LocalMesh, StencilSource};
+pub use track::{BlockFace, BlockOutput, BlockVertex};
+pub use weld::{TooManyVertices, Welder};
+
+/// What the other isoscatter crates need from this one and a user should not: the share of
+/// thin blocks that stops the lattice's refinement and the covered box of a stencil source;
+/// and the steps of the method whose documentation examples are compiled as doc tests (the
+/// global lattice, marching tetrahedra, the samples of a triangle, the projection, the
+/// vertex on a lattice edge).
+///
+/// **Not a stable API**: it follows the workspace's needs and may change in any release.
+#[doc(hidden)]
+pub mod internals {
+    pub use crate::lattice::Lattice;
+    pub use crate::marching::march_tet;
+    pub use crate::params::THIN_SHARE;
+    pub use crate::projection::project;
+    pub use crate::sampling::{sample_triangle, OwnedBox};
+    pub use crate::source::covered_box;
+    pub use crate::vertex::edge_vertex;
+}

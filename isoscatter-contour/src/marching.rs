@@ -45,7 +45,7 @@ pub fn crossing(a: u32, b: u32, points: &[Point3], values: &[f64], iso: f64) -> 
 ///
 /// # Examples
 /// ```
-/// use isoscatter_contour::marching::march_tet;
+/// use isoscatter_contour::internals::march_tet;
 /// use isoscatter_core::Point3;
 /// let pts = [Point3::origin(), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0),
 ///            Point3::new(0.0, 0.0, 1.0)];

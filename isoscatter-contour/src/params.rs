@@ -163,7 +163,7 @@ impl ContourParams {
             }
         }
         if let Some(k) = self.trust {
-            if !(k.is_finite() && k > 0.0 && k <= isoscatter_core::trust::MAX_TRUST_FACTOR) {
+            if !(k.is_finite() && k > 0.0 && k <= isoscatter_core::internals::MAX_TRUST_FACTOR) {
                 return bad("trust", k, "a factor in (0, 4] (local data spacings)");
             }
         }

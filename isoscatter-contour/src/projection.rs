@@ -42,13 +42,13 @@ pub struct Projected {
 ///
 /// # Examples
 /// ```
-/// use isoscatter_contour::{projection::project, ContourParams};
+/// use isoscatter_contour::{internals::project, ContourParams};
 /// use isoscatter_core::{analytic::SphereDistance, Aabb, Point3};
 /// let f = SphereDistance { center: Point3::new(0.5, 0.5, 0.5), radius: 0.3 };
 /// let dom = Aabb::new(Point3::origin(), Point3::new(1.0, 1.0, 1.0));
 /// let p = project(&f, 0.0, &Point3::new(0.9, 0.5, 0.5), &dom, &ContourParams::for_cell_size(0.25))?;
 /// assert!((p.position.x - 0.8).abs() < 1e-9);
-/// # Ok::<(), isoscatter_contour::projection::DropReason>(())
+/// # Ok::<(), isoscatter_contour::DropReason>(())
 /// ```
 ///
 /// # Errors

@@ -90,7 +90,7 @@ fn top_left(dx: f64, dy: f64) -> bool {
 ///
 /// # Examples
 /// ```
-/// use isoscatter_contour::sampling::{sample_triangle, OwnedBox};
+/// use isoscatter_contour::internals::{sample_triangle, OwnedBox};
 /// use isoscatter_core::{Aabb, Point3};
 /// // A unit right triangle in the plane z = 0.3, lattice spacing 0.1: area 0.5 gives about
 /// // 0.5 / 0.01 = 50 samples (exactly the lattice points under it).

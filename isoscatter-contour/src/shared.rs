@@ -106,16 +106,12 @@ impl<V: Copy> OnceMap<V> {
     }
 
     /// The number of keys held.
+    #[cfg(test)]
     pub fn len(&mut self) -> usize {
         self.shards
             .iter_mut()
             .map(|s| s.get_mut().map_or(0, |m| m.len()))
             .sum()
-    }
-
-    /// Whether no key is held.
-    pub fn is_empty(&mut self) -> bool {
-        self.len() == 0
     }
 }
 

@@ -3,8 +3,8 @@
 //! and [`LocalMesh`], one stencil's tetrahedrization as the contouring sees it.
 
 use isoscatter_core::{Aabb, Point3, ScalarField, TrustRegion};
-use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
-use isoscatter_mesh::MeshError;
+use isoscatter_mesh::internals::straddles;
+use isoscatter_mesh::{MeshError, StencilWorkspace, Stencils};
 
 /// One stencil's local tetrahedrization, as the contouring sees it (borrowed from a
 /// workspace). The mesh crate's `StencilView` converts into it.

@@ -44,7 +44,7 @@ pub struct EdgeVertex {
 ///
 /// # Examples
 /// ```
-/// use isoscatter_contour::vertex::edge_vertex;
+/// use isoscatter_contour::internals::edge_vertex;
 /// use isoscatter_core::{analytic::SphereDistance, Point3, ScalarField};
 /// let s = SphereDistance { center: Point3::origin(), radius: 0.5 };
 /// let (a, b) = (Point3::new(0.3, 0.2, 0.0), Point3::new(0.6, 0.2, 0.0));

@@ -4,7 +4,7 @@
 //! (the output does not depend on how the domain is cut into blocks), ties, several
 //! isovalues, determinism across thread counts, cancellation and sink errors.
 
-use isoscatter_contour::check::{check_mesh, self_intersections};
+use isoscatter_contour::{check_mesh, self_intersections};
 use isoscatter_contour::{
     run, ContourError, ContourParams, KuhnStencils, Sink, SinkError, Surface, SurfacePoint,
 };

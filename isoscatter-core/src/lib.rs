@@ -41,18 +41,18 @@
 #![warn(missing_docs)]
 
 pub mod analytic;
-pub mod binning;
-pub mod data;
+mod binning;
+mod data;
 pub mod datasets;
-pub mod error;
-pub mod field;
-pub mod geometry;
-pub mod morton;
-pub mod normalize;
-pub mod octree;
-pub mod params;
+mod error;
+mod field;
+mod geometry;
+mod morton;
+mod normalize;
+mod octree;
+mod params;
 pub mod plane;
-pub mod trust;
+mod trust;
 
 pub use binning::{BinningGrid, BinningRule};
 pub use data::{DuplicatePolicy, DuplicateReport, ScatteredData};
@@ -61,6 +61,23 @@ pub use field::{FnField, InUnitCube, InWorld, ScalarField};
 pub use geometry::{Aabb, Point3, Vector3};
 pub use nalgebra;
 pub use normalize::Normalization;
-pub use octree::{Node, NodeId, Octree, MAX_DEPTH, QUERY_LEAF_SIZE};
+pub use octree::{DepthFirst, Node, NodeId, Octree, MAX_DEPTH, QUERY_LEAF_SIZE};
 pub use params::{Domain, HardyConstant, Params};
 pub use trust::TrustRegion;
+
+/// What the other isoscatter crates need from this one and a user should not: Morton codes,
+/// the median rule alone, the octree's cell sides, the trust region's cap.
+///
+/// **Not a stable API**: it follows the workspace's needs and may change in any release.
+#[doc(hidden)]
+pub mod internals {
+    pub use crate::binning::median_level;
+    pub use crate::octree::cell_side;
+    pub use crate::plane::internals::*;
+    pub use crate::trust::MAX_TRUST_FACTOR;
+
+    /// Morton codes of the octree (21 bits an axis).
+    pub mod morton {
+        pub use crate::morton::*;
+    }
+}

@@ -68,7 +68,7 @@ fn construction(c: &mut Criterion) {
 /// caches of the previous one) and sorted along the Morton curve (the order the contouring
 /// asks in: stencil after stencil, each a small box).
 fn queries(d: &isoscatter_core::Aabb, n: usize) -> (Vec<Point3>, Vec<Point3>) {
-    use isoscatter_core::morton::{encode, lattice, MORTON_BITS};
+    use isoscatter_core::internals::morton::{encode, lattice, MORTON_BITS};
     let mut r = Rng::new(5);
     let random: Vec<Point3> = (0..n)
         .map(|_| {

@@ -8,6 +8,7 @@ use nalgebra::SVector;
 /// The quadratic B-spline `b(t)`: `0.75 - t²` for `|t| <= 0.5`, `0.5 (1.5 - |t|)²` for
 /// `|t| <= 1.5`, else 0. It is C¹, positive on `(-1.5, 1.5)` and integrates to 1.
 #[inline]
+#[cfg(test)]
 pub fn bspline(t: f64) -> f64 {
     let t = t.abs();
     if t <= 0.5 {

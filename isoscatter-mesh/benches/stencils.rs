@@ -6,7 +6,8 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use isoscatter_core::analytic::Gyroid;
 use isoscatter_core::{datasets, BinningGrid, Octree, Params, Point3, ScalarField};
-use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
+use isoscatter_mesh::internals::straddles;
+use isoscatter_mesh::{StencilWorkspace, Stencils};
 use rayon::prelude::*;
 use std::hint::black_box;
 use std::time::{Duration, Instant};

@@ -14,14 +14,30 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod delaunay;
-pub mod error;
+mod delaunay;
+mod error;
 pub mod plane;
-pub mod stencil;
+mod stencil;
 
-pub use delaunay::{Delaunay3, DelaunayError};
+pub use delaunay::{Delaunay3, DelaunayError, DEFAULT_SPATIAL_SORT_THRESHOLD, MAX_POINTS};
 pub use error::MeshError;
 pub use stencil::{
-    axis_windows, kuhn_lattice_tets, straddles, Regularization, Stencil, StencilPlan, StencilStats,
-    StencilView, StencilWorkspace, Stencils,
+    Regularization, Stencil, StencilPlan, StencilStats, StencilView, StencilWorkspace, Stencils,
+    DEFAULT_MAX_POINTS_PER_CELL, DEFAULT_WIDTH, SYNTHETIC,
 };
+
+/// What the other isoscatter crates and this crate's tests need and a user should not: the
+/// straddle test of a stencil's values, the windows of one axis, the Kuhn split of a lattice,
+/// the 2D lattice triangles and the exact predicates.
+///
+/// **Not a stable API**: it follows the workspace's needs and may change in any release.
+#[doc(hidden)]
+pub mod internals {
+    pub use crate::plane::triangulate::lattice_triangles;
+    pub use crate::stencil::{axis_windows, kuhn_lattice_tets, straddles};
+
+    /// The exact geometric predicates of the Delaunay tetrahedrization.
+    pub mod predicates {
+        pub use crate::delaunay::predicates::*;
+    }
+}

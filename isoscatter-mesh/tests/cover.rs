@@ -11,7 +11,8 @@
 use isoscatter_core::analytic::Gyroid;
 use isoscatter_core::datasets::{self, Rng};
 use isoscatter_core::{Aabb, BinningGrid, BinningRule, Octree, Point3, ScalarField};
-use isoscatter_mesh::stencil::{axis_windows, StencilPlan, Stencils};
+use isoscatter_mesh::internals::axis_windows;
+use isoscatter_mesh::{StencilPlan, Stencils};
 use rayon::prelude::*;
 use robust::{orient3d, Coord3D};
 
@@ -485,7 +486,7 @@ fn stencils_are_deterministic_and_sane() {
         if v.synthetic.iter().all(|&s| s) {
             // A lattice of fillers: the Kuhn template, which is Delaunay too; the same volume.
             let shape = st.plan().window(id).map(|r| r.len());
-            assert_eq!(tets, &isoscatter_mesh::kuhn_lattice_tets(shape));
+            assert_eq!(tets, &isoscatter_mesh::internals::kuhn_lattice_tets(shape));
             d.triangulate(points).unwrap();
             let vol = |ts: &[[u32; 4]]| -> f64 {
                 ts.iter()
@@ -522,7 +523,8 @@ fn stencils_are_deterministic_and_sane() {
 /// `straddles` follows the `>= iso` tie rule.
 #[test]
 fn build_if_skips_what_it_is_told_to() {
-    use isoscatter_mesh::stencil::{straddles, StencilWorkspace};
+    use isoscatter_mesh::internals::straddles;
+    use isoscatter_mesh::StencilWorkspace;
     assert!(straddles(&[0.0, 1.0], &[1.0]));
     assert!(!straddles(&[1.0, 1.0], &[1.0]));
     assert!(!straddles(&[0.0, 0.5], &[1.0]));

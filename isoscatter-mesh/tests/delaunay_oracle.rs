@@ -4,7 +4,7 @@
 
 use isoscatter_core::datasets::Rng;
 use isoscatter_core::Point3;
-use isoscatter_mesh::delaunay::predicates::{insphere, orient};
+use isoscatter_mesh::internals::predicates::{insphere, orient};
 use isoscatter_mesh::Delaunay3;
 use proptest::prelude::*;
 use std::collections::BTreeSet;

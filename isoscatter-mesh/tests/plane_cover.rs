@@ -15,7 +15,8 @@ use isoscatter_core::plane::analytic::Franke;
 use isoscatter_core::plane::datasets::{self, Rng};
 use isoscatter_core::plane::{Aabb2, BinningGrid2, Point2, Quadtree, ScalarField2};
 use isoscatter_core::BinningRule;
-use isoscatter_mesh::plane::{axis_windows, StencilPlan2, Stencils2};
+use isoscatter_mesh::internals::axis_windows;
+use isoscatter_mesh::plane::{StencilPlan2, Stencils2};
 use rayon::prelude::*;
 use robust::{orient2d, Coord};
 

@@ -9,10 +9,9 @@ use isoscatter_core::plane::analytic::{CircleDistance, Franke};
 use isoscatter_core::plane::datasets::{self, Rng};
 use isoscatter_core::plane::{BinningGrid2, Point2, Quadtree, ScalarField2};
 use isoscatter_core::BinningRule;
-use isoscatter_mesh::plane::{
-    lattice_triangles, straddles, MeshError2, StencilWorkspace2, Stencils2, Triangulator2,
-    SYNTHETIC,
-};
+use isoscatter_mesh::internals::{lattice_triangles, straddles};
+use isoscatter_mesh::plane::{MeshError2, StencilWorkspace2, Stencils2, Triangulator2};
+use isoscatter_mesh::SYNTHETIC;
 use robust::{incircle, orient2d, Coord};
 
 fn c2(p: &Point2) -> Coord<f64> {

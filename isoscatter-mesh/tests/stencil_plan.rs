@@ -2,7 +2,8 @@
 //! (odd and even, mixed per axis), its negative controls, and the half-open ownership rule.
 
 use isoscatter_core::{BinningGrid, BinningRule, Octree, Point3};
-use isoscatter_mesh::stencil::{axis_windows, StencilPlan};
+use isoscatter_mesh::internals::axis_windows;
+use isoscatter_mesh::StencilPlan;
 use proptest::prelude::*;
 use std::ops::Range;
 

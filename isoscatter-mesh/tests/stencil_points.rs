@@ -4,7 +4,7 @@
 
 use isoscatter_core::analytic::Gyroid;
 use isoscatter_core::{datasets, BinningGrid, BinningRule, Octree, Point3, ScalarField, Vector3};
-use isoscatter_mesh::stencil::{StencilWorkspace, Stencils, SYNTHETIC};
+use isoscatter_mesh::{StencilWorkspace, Stencils, SYNTHETIC};
 use isoscatter_mesh::MeshError;
 use std::collections::{HashMap, HashSet};
 use std::sync::Mutex;
@@ -316,7 +316,7 @@ fn shell_and_slab_stencils_stay_local() {
             .unwrap()
             .stats();
         eprintln!("{name}, paper rule, thinned: {st}");
-        let k = isoscatter_mesh::stencil::DEFAULT_MAX_POINTS_PER_CELL;
+        let k = isoscatter_mesh::DEFAULT_MAX_POINTS_PER_CELL;
         assert!(st.max_points <= 27 * k + 8, "{name}: {st}");
     }
 }
@@ -326,7 +326,7 @@ fn shell_and_slab_stencils_stay_local() {
 /// tetrahedrization of the lattice.
 #[test]
 fn kuhn_template_is_a_delaunay_tetrahedrization_of_the_lattice() {
-    use isoscatter_mesh::stencil::kuhn_lattice_tets;
+    use isoscatter_mesh::internals::kuhn_lattice_tets;
     use robust::{insphere, orient3d, Coord3D};
     for n in [[2, 2, 2], [3, 3, 3], [2, 3, 4], [4, 4, 2], [3, 2, 3]] {
         let s = 0.0625;
@@ -404,7 +404,7 @@ fn thinning_caps_points_per_cell() {
 /// The default cap: cells above it are thinned to it, the others untouched.
 #[test]
 fn default_thinning_touches_only_crowded_cells() {
-    use isoscatter_mesh::stencil::DEFAULT_MAX_POINTS_PER_CELL as K;
+    use isoscatter_mesh::DEFAULT_MAX_POINTS_PER_CELL as K;
     let pts = datasets::clustered_cube(60_000, 14);
     let (grid, vals) = setup(&pts, &BinningRule::fixed(4));
     let st = Stencils::new(&grid, &pts, &vals, &FIELD, 3).unwrap();

@@ -15,7 +15,8 @@
 //! the estimate does not count, about the same for every range.
 
 use isoscatter_core::ScalarField;
-use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
+use isoscatter_mesh::internals::straddles;
+use isoscatter_mesh::{StencilWorkspace, Stencils};
 use isoscatter_mesh::MeshError;
 use rayon::prelude::*;
 use std::ops::Range;

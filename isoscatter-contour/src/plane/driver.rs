@@ -105,9 +105,9 @@ impl<F: ScalarField2> StencilSource2 for Stencils2<'_, F> {
 }
 
 /// Whether some isovalue lies within `values` by the tie rule (some value `>= iso`, some
-/// `< iso`): the mesh crate's [`straddles`](isoscatter_mesh::plane::straddles), shared with 3D.
+/// `< iso`): the mesh crate's `straddles`, shared with 3D.
 pub fn straddles2(values: &[f64], isovalues: &[f64]) -> bool {
-    isoscatter_mesh::plane::straddles(values, isovalues)
+    isoscatter_mesh::internals::straddles(values, isovalues)
 }
 
 /// The union of the owned boxes of `source`: the covered box T.

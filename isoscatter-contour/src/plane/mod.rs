@@ -24,18 +24,18 @@
 //! - Every point is in exactly one polyline; polylines run with the higher values on their
 //!   left; the output does not depend on the number of threads.
 
-pub mod driver;
-pub mod error;
-pub mod join;
-pub mod marching;
-pub mod output;
-pub mod params;
-pub mod pieces;
-pub mod projection;
-pub mod report;
-pub mod sampling;
+mod driver;
+mod error;
+mod join;
+mod marching;
+mod output;
+mod params;
+mod pieces;
+mod projection;
+mod report;
+mod sampling;
 
-pub use driver::{covered_box2, run, straddles2, LocalMesh2, StencilSource2};
+pub use driver::{run, LocalMesh2, StencilSource2};
 pub use error::IsolineError;
 pub use output::{IsoPoint, Isolines, Polyline};
 pub use params::IsolineParams;

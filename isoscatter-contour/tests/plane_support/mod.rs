@@ -104,7 +104,7 @@ impl<F: ScalarField2> StencilSource2 for SpadeStencils<'_, F> {
                 ws.values.push(*v);
             }
         }
-        if !isoscatter_contour::plane::straddles2(&ws.values, isovalues) {
+        if !isoscatter_mesh::internals::straddles(&ws.values, isovalues) {
             return Ok(None);
         }
         let verts: Vec<V> = ws

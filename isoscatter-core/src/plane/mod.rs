@@ -27,18 +27,24 @@
 //! ```
 
 pub mod analytic;
-pub mod binning;
-pub mod data;
+mod binning;
+mod data;
 pub mod datasets;
-pub mod field;
-pub mod geometry;
-pub mod morton;
-pub mod normalize;
-pub mod quadtree;
+mod field;
+mod geometry;
+mod morton;
+mod normalize;
+mod quadtree;
 
-pub use binning::{median_level2, BinningGrid2};
+pub use binning::BinningGrid2;
 pub use data::ScatteredData2;
 pub use field::{InUnitSquare, InWorld2, ScalarField2};
 pub use geometry::{Aabb2, Point2, Vector2};
 pub use normalize::Normalization2;
 pub use quadtree::{QuadId, QuadNode, Quadtree, QUADTREE_MAX_DEPTH};
+
+/// The 2D half of the crate's [`internals`](crate::internals) (not a stable API).
+pub(crate) mod internals {
+    pub use super::binning::median_level2;
+    pub use super::morton::{child_slot2, code_of, encode2, MORTON_BITS_2D};
+}

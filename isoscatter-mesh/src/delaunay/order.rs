@@ -4,7 +4,7 @@
 //! The "random" part is a fixed hash of the input index, so the order (and the result) depends
 //! only on the input.
 
-use isoscatter_core::morton;
+use isoscatter_core::internals::morton;
 use isoscatter_core::Point3;
 
 /// Bits per axis of the Morton key (3 × 20 = 60 bits, the top 4 bits hold the BRIO round).

@@ -65,14 +65,15 @@ mod error;
 mod plan;
 mod regularize;
 mod stats;
-mod triangulate;
+pub(crate) mod triangulate;
 
-pub use crate::stencil::{axis_windows, straddles, SYNTHETIC};
+use crate::stencil::SYNTHETIC;
 pub use error::MeshError2;
 pub use plan::StencilPlan2;
 pub use regularize::Regularization2;
 pub use stats::StencilStats2;
-pub use triangulate::{lattice_triangles, Triangulator2};
+use triangulate::lattice_triangles;
+pub use triangulate::Triangulator2;
 
 use isoscatter_core::plane::{Aabb2, BinningGrid2, Point2, ScalarField2};
 use rayon::prelude::*;

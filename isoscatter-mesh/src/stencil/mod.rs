@@ -71,7 +71,7 @@
 //! # Example
 //! ```
 //! use isoscatter_core::{analytic::SphereDistance, datasets, BinningGrid, Octree, Params, Point3};
-//! use isoscatter_mesh::stencil::{StencilWorkspace, Stencils};
+//! use isoscatter_mesh::{StencilWorkspace, Stencils};
 //!
 //! let pts = datasets::uniform_cube(2_000, 7);
 //! let field = SphereDistance { center: Point3::new(0.5, 0.5, 0.5), radius: 0.3 };
@@ -630,7 +630,8 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     /// # Examples
     /// ```
     /// # use isoscatter_core::{analytic::SphereDistance, datasets, BinningGrid, Octree, Params, Point3};
-    /// # use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
+    /// # use isoscatter_mesh::internals::straddles;
+    /// # use isoscatter_mesh::{StencilWorkspace, Stencils};
     /// # let pts = datasets::uniform_cube(2_000, 7);
     /// # let field = SphereDistance { center: Point3::new(0.5, 0.5, 0.5), radius: 0.3 };
     /// # let vals: Vec<f64> = pts.iter().map(|p| (p - field.center).norm() - field.radius).collect();

@@ -20,7 +20,7 @@ pub const DEFAULT_WIDTH: usize = 3;
 ///
 /// # Examples
 /// ```
-/// use isoscatter_mesh::stencil::axis_windows;
+/// use isoscatter_mesh::internals::axis_windows;
 /// assert_eq!(axis_windows(5, 3), vec![0..3, 2..5]); // odd side: the paper's rule exactly
 /// assert_eq!(axis_windows(6, 3), vec![0..3, 2..5, 4..6]); // even side: last one truncated
 /// assert_eq!(axis_windows(8, 4), vec![0..4, 3..7, 6..8]);

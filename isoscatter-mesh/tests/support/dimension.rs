@@ -4,7 +4,7 @@
 //! Shared by the proptests, the fuzz regressions and the `delaunay_small` fuzz target.
 
 use isoscatter_core::{Degeneracy, Point3};
-use isoscatter_mesh::delaunay::predicates::{collinear, orient};
+use isoscatter_mesh::internals::predicates::{collinear, orient};
 use isoscatter_mesh::DelaunayError;
 
 /// `None` when the points span 3D, else why they do not (exact predicates, any finite input).
