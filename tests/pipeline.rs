@@ -182,10 +182,7 @@ fn a_user_field_is_used_for_projection() {
     let c = isoscatter::contour::check_mesh(&mesh, None);
     assert!(c.is_watertight() && c.boundary_edges == 0, "{c:?}");
     assert_eq!((c.components, c.euler), (1, 0), "{c:?}");
-    assert_eq!(
-        isoscatter::contour::self_intersections(&mesh, 0.1),
-        0
-    );
+    assert_eq!(isoscatter::contour::self_intersections(&mesh, 0.1), 0);
     // No holes: 20 000 true points each within 2h of an output point; no point twice.
     let h = 3.0 * rep.spacing; // world units: the data's longest side is 3
     let pts: Vec<Point3> = surf.points.iter().map(|p| p.position).collect();

@@ -3,18 +3,18 @@
 //! The surface of `F = iso` from a domain cover of local tetrahedrizations (Co, Hamann, Joy
 //! et al. 2005, §6, extended), as a welded, watertight triangle mesh whose vertices lie on
 //! `F = iso`:
-//! - **seeds** ([`seeds`]): over each stencil's tetrahedrization, [marching tetrahedra](marching)
-//!   give the paper's linear sheets; their [samples](sampling), [projected](projection) onto
-//!   `F = iso` by Newton's method, mark the cells of one global [`lattice`] where the surface
+//! - **seeds** (`seeds.rs`): over each stencil's tetrahedrization, marching tetrahedra
+//!   give the paper's linear sheets; their samples, projected onto
+//!   `F = iso` by Newton's method, mark the cells of one global lattice where the surface
 //!   is;
-//! - **tracking** ([`track`]): each stencil's owned box is a block of lattice cells; from the
+//! - **tracking** (`track.rs`): each stencil's owned box is a block of lattice cells; from the
 //!   seeds in its reach, a block follows the surface over the lattice and meshes the cells it
-//!   owns by marching tetrahedra over their Kuhn split, each [vertex] the root of `F`
+//!   owns by marching tetrahedra over their Kuhn split, each vertex the root of `F`
 //!   on its lattice edge;
-//! - **the weld** ([`weld`]): the blocks' meshes joined by lattice edge, in block order, into
+//! - **the weld** ([`Welder`]): the blocks' meshes joined by lattice edge, in block order, into
 //!   one indexed mesh per isovalue, streamed into a [`Sink`].
 //!
-//! The [driver] runs both passes in parallel (rayon); the output does not depend on the
+//! The driver ([`run`]) runs both passes in parallel (rayon); the output does not depend on the
 //! number of threads. The crate accepts any [`ScalarField`](isoscatter_core::ScalarField)
 //! (unit-cube coordinates, as the stencils): it never depends on a particular interpolant.
 //!

@@ -53,7 +53,7 @@ pub const DEFAULT_MAX_ITERATIONS: u32 = 20;
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 #[non_exhaustive]
 pub struct ContourParams {
-    /// The lattice step `h` the surface is meshed on (at most; see [`crate::lattice`]).
+    /// The lattice step `h` the surface is meshed on (at most).
     pub spacing: f64,
     /// The projection's guarantee: an emitted point `x` satisfies
     /// `|F(x) - iso| <= tolerance * |∇F(x)|`; Newton stops at the first iterate that does
@@ -75,7 +75,7 @@ pub struct ContourParams {
     pub domain: Option<isoscatter_core::Aabb>,
     /// The trust region: with `Some(k)`, a lattice cell is meshed only when its centre lies
     /// within `k` local data spacings of a data point ([`StencilSource::trusted`],
-    /// [`isoscatter_core::trust`]); the surface gets a boundary where the region cuts it
+    /// [`isoscatter_core::TrustRegion`]); the surface gets a boundary where the region cuts it
     /// (counted in [`ContourReport::boundary_edges`](crate::ContourReport), the cells cut in
     /// `cells_cut`). `None` (the default): the whole domain.
     ///
@@ -94,7 +94,7 @@ pub struct ContourParams {
     /// neighbour's side is found from the seeds on that side.
     pub reach: f64,
     /// Whether to seed also where `F` disagrees with linear interpolation near a
-    /// tetrahedron (7 field values per tetrahedron near the isovalue; see [`crate::seeds`]).
+    /// tetrahedron (7 field values per tetrahedron near the isovalue).
     /// Off by default: the tracking already follows `F`'s surface away from the linear
     /// sheets, and the checks cost more than the rest of the contouring (measured on the
     /// head analog: 2.38 M field values, 12 CPU-s, against 2 CPU-s for the seeds' sampling

@@ -11,7 +11,7 @@ pub struct SurfacePoint {
     /// The unit normal: the gradient's direction, toward increasing value.
     pub normal: Vector3,
     /// The splat radius for point-based rendering: the lattice step, within which of a
-    /// vertex every point of the mesh lies (see [`crate::track`]).
+    /// vertex every point of the mesh lies.
     pub radius: f64,
     /// Which isovalue (index into the list given to the driver).
     pub iso: u32,

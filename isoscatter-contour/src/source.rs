@@ -60,7 +60,7 @@ pub trait StencilSource: Sync {
     fn workspace(&self) -> Self::Workspace;
     /// Builds stencil `id` in `ws`, or returns `None` when no isosurface of `isovalues` can
     /// cross it: its point values all lie on one side of every isovalue (by the tie rule of
-    /// [`crate::marching`]: none `>= iso` or none `< iso`), so that no tetrahedrization is
+    /// marching tetrahedra: none `>= iso` or none `< iso`), so that no tetrahedrization is
     /// needed.
     ///
     /// # Errors

@@ -126,7 +126,7 @@ pub type CellRange = [Range<u32>; 3];
 /// One vertex of a block's mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BlockVertex {
-    /// Its lattice edge's key ([`lattice::edge_key`]).
+    /// Its lattice edge's key (`lattice::edge_key`).
     pub edge: u64,
     /// The point, its normal and splat radius, caller's coordinates.
     pub point: SurfacePoint,
@@ -161,7 +161,7 @@ pub struct BlockOutput {
     /// Surface cells owned but not meshed: outside the trust region.
     pub cells_cut: u64,
     /// Field values computed at lattice nodes by this block. With values shared between the
-    /// blocks ([`TrackJob::nodes`]) the block that computes a node depends on timing; the
+    /// blocks (`TrackJob::nodes`) the block that computes a node depends on timing; the
     /// sum over the blocks does not.
     pub node_evaluations: u64,
     /// Field evaluations of the edge iterations (shared as the node values are).

@@ -94,7 +94,7 @@ pub struct Params {
     pub domain: Domain,
     /// A tighter trust region inside the domain, or `None` (the default): with `Some(k)`
     /// the surface is emitted only where a data point lies within `k` local data spacings
-    /// ([`crate::trust`]); elsewhere (holes in the data, beyond a non-convex boundary) the
+    /// ([`TrustRegion`](crate::TrustRegion)); elsewhere (holes in the data, beyond a non-convex boundary) the
     /// interpolant is extrapolation. `k` in `(0, 4]`.
     pub trust: Option<f64>,
     /// How many times the surface lattice's step may be halved where the surface is thinner

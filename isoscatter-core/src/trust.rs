@@ -1,29 +1,7 @@
 //! The trust region: the part of the domain close enough to the data for the interpolant to
 //! be believed (the paper's "non-convex domains" future work).
 //!
-//! A point `p` is trusted when it lies within `k · s(q)` of some data point `q`, where
-//! `s(q)` is the local data spacing at `q`: for `n` data points in the 3×3×3 binning cells
-//! around `q`'s cell (of side `w`), `s = w · (27 / n)^(1/3)`, the side of a cube holding one
-//! point at that density. In a hole of the data or beyond a non-convex boundary the nearest
-//! data point lies many spacings away, and the interpolant there is extrapolation; the
-//! region reaches `k` spacings (of the data at its edge) into it.
-//!
-//! # Examples
-//! ```
-//! use isoscatter_core::{datasets, BinningGrid, Octree, Params, Point3, TrustRegion};
-//! // Uniform points in the unit cube, but none where x > 0.6.
-//! // (and a thin strip along the x axis, so that the grid spans the cube).
-//! let pts: Vec<Point3> = datasets::uniform_cube(20_000, 3)
-//!     .into_iter()
-//!     .filter(|p| p.x <= 0.6 || (p.y < 0.02 && p.z < 0.02))
-//!     .collect();
-//! let tree = Octree::new(&pts);
-//! let grid = BinningGrid::new(&tree, &Params::default().binning)?;
-//! let trust = TrustRegion::new(&grid, &pts, 1.0);
-//! assert!(trust.contains(&Point3::new(0.3, 0.5, 0.5)));
-//! assert!(!trust.contains(&Point3::new(0.9, 0.5, 0.5)));
-//! # Ok::<(), isoscatter_core::DataError>(())
-//! ```
+//! The method and its guarantees are documented on [`TrustRegion`].
 
 use crate::binning::BinningGrid;
 use crate::geometry::Point3;
@@ -32,7 +10,31 @@ use crate::geometry::Point3;
 /// almost nothing (use the data's box instead).
 pub const MAX_TRUST_FACTOR: f64 = 4.0;
 
-/// Points within `k` local spacings of the data (see the [module docs](self)).
+/// Points within `k` local spacings of the data.
+///
+/// A point `p` is trusted when it lies within `k · s(q)` of some data point `q`, where
+/// `s(q)` is the local data spacing at `q`: for `n` data points in the 3×3×3 binning cells
+/// around `q`'s cell (of side `w`), `s = w · (27 / n)^(1/3)`, the side of a cube holding one
+/// point at that density. In a hole of the data or beyond a non-convex boundary the nearest
+/// data point lies many spacings away, and the interpolant there is extrapolation; the
+/// region reaches `k` spacings (of the data at its edge) into it.
+///
+/// # Examples
+/// ```
+/// use isoscatter_core::{datasets, BinningGrid, Octree, Params, Point3, TrustRegion};
+/// // Uniform points in the unit cube, but none where x > 0.6.
+/// // (and a thin strip along the x axis, so that the grid spans the cube).
+/// let pts: Vec<Point3> = datasets::uniform_cube(20_000, 3)
+///     .into_iter()
+///     .filter(|p| p.x <= 0.6 || (p.y < 0.02 && p.z < 0.02))
+///     .collect();
+/// let tree = Octree::new(&pts);
+/// let grid = BinningGrid::new(&tree, &Params::default().binning)?;
+/// let trust = TrustRegion::new(&grid, &pts, 1.0);
+/// assert!(trust.contains(&Point3::new(0.3, 0.5, 0.5)));
+/// assert!(!trust.contains(&Point3::new(0.9, 0.5, 0.5)));
+/// # Ok::<(), isoscatter_core::DataError>(())
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct TrustRegion<'a> {
     grid: &'a BinningGrid,
@@ -52,7 +54,7 @@ impl<'a> TrustRegion<'a> {
         }
     }
 
-    /// The local spacing `s` at binning cell `c` (see the module docs; `n` counted at least
+    /// The local spacing `s` at binning cell `c` (see [`TrustRegion`]; `n` counted at least
     /// 1).
     pub fn spacing_at(&self, c: [usize; 3]) -> f64 {
         let d = self.grid.dims();

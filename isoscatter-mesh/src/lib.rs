@@ -9,7 +9,7 @@
 //! - [`Stencils::new`]: the marching stencil over a [`BinningGrid`](isoscatter_core::BinningGrid):
 //!   the window plan ([`StencilPlan`]), the synthetic point values ([`Regularization`]), and per
 //!   stencil its points and tetrahedrization ([`Stencils::build`], [`Stencils::par_map`]). The
-//!   cover theorem and the ownership rule are stated in [`stencil`].
+//!   cover theorem and the ownership rule are stated on [`Stencils`].
 //! - [`Delaunay3`]: the local tetrahedrizations.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]

@@ -4,8 +4,8 @@
 
 use isoscatter_core::analytic::Gyroid;
 use isoscatter_core::{datasets, BinningGrid, BinningRule, Octree, Point3, ScalarField, Vector3};
-use isoscatter_mesh::{StencilWorkspace, Stencils, SYNTHETIC};
 use isoscatter_mesh::MeshError;
+use isoscatter_mesh::{StencilWorkspace, Stencils, SYNTHETIC};
 use std::collections::{HashMap, HashSet};
 use std::sync::Mutex;
 

@@ -16,8 +16,8 @@
 
 use isoscatter_core::ScalarField;
 use isoscatter_mesh::internals::straddles;
-use isoscatter_mesh::{StencilWorkspace, Stencils};
 use isoscatter_mesh::MeshError;
+use isoscatter_mesh::{StencilWorkspace, Stencils};
 use rayon::prelude::*;
 use std::ops::Range;
 

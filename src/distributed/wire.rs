@@ -21,8 +21,8 @@
 //! theirs the weld counts ([`BlockEncoder::new`]). A block with neither vertex nor face is not sent: welding it changes nothing, and
 //! its forget value is implied by the next block's (the layers of a layered run only grow).
 
-use isoscatter_contour::{BlockFace, BlockOutput, BlockVertex};
 use isoscatter_contour::SurfacePoint;
+use isoscatter_contour::{BlockFace, BlockOutput, BlockVertex};
 use isoscatter_core::{Point3, Vector3};
 
 /// Bytes of a block's header record (its tag included).

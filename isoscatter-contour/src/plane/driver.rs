@@ -41,7 +41,7 @@ pub struct LocalMesh2<'w> {
     pub values: &'w [f64],
     /// The triangles, as indices into `points` (either orientation).
     pub triangles: &'w [[u32; 3]],
-    /// The box this stencil owns (the half-open rule of [`OwnedBox2`] applies).
+    /// The box this stencil owns (half-open: a point on a shared side belongs to one owner).
     pub owned: Aabb2,
     /// Synthetic points among `points` (fillers and owned-box corners).
     pub synthetic: usize,

@@ -1,14 +1,14 @@
 //! # The plane: isolines of 2D scattered data
 //!
 //! The 2D twin of the crate's point-based isosurface: over each stencil's local Delaunay
-//! triangulation, [marching triangles](marching) give an initial segment approximation of
-//! `F = iso`; the segments are [sampled](sampling) where they cross a global lattice of lines
+//! triangulation, marching triangles give an initial segment approximation of
+//! `F = iso`; the segments are sampled where they cross a global lattice of lines
 //! of spacing `h`, only the samples in the stencil's owned box are kept (the half-open rule
-//! of 3D), and each is [projected](projection) onto the isoline of any
+//! of 3D), and each is projected onto the isoline of any
 //! [`ScalarField2`](isoscatter_core::plane::ScalarField2) by Newton's method (the 3D stop
 //! rule). The segments are oriented (higher values on the left) and chained within each
-//! stencil; the chains are cut at the owned box into [pieces], and the pieces of
-//! neighbouring stencils are [joined](join) into [polylines](Polyline), open or closed.
+//! stencil; the chains are cut at the owned box into pieces, and the pieces of
+//! neighbouring stencils are joined into [polylines](Polyline), open or closed.
 //!
 //! ## Entry points
 //! - [`run`]: the marching stencil over any [`StencilSource2`] (the mesh crate's

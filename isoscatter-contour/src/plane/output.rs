@@ -14,7 +14,7 @@ pub struct IsoPoint {
 }
 
 /// A polyline through the points of one isovalue, oriented with the higher values on its
-/// left (see [`crate::plane::marching`]).
+/// left.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Polyline {
     /// Which isovalue.

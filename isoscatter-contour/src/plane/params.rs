@@ -21,7 +21,7 @@ pub struct IsolineParams {
     /// in 3D (its `triangles` flag is unused in 2D).
     pub contour: ContourParams,
     /// A piece's tail is joined to a head of a neighbouring stencil's piece at most this far
-    /// away (see [`crate::plane::join`]); default one binning cell. Where an isoline grazes
+    /// away; default one binning cell. Where an isoline grazes
     /// a side of an owned box, the two stencils' approximations cross that side far apart
     /// along it (measured: a third of a cell on a circle of radius 42 cells), so the distance
     /// must be a good part of a cell.
@@ -33,7 +33,7 @@ pub const PLANE_SPACING_PER_CELL: f64 = 1.0 / 3.0;
 
 impl IsolineParams {
     /// The defaults for a binning grid of cell side `cell`: [`ContourParams::for_cell_size`]
-    /// with the plane's sample spacing `cell / 3` ([`PLANE_SPACING_PER_CELL`]; the
+    /// with the plane's sample spacing `cell / 3` (the
     /// isolines are still sampled along the segments), tolerance 1e-5, 20 iterations, travel
     /// `2 cell`, and a join distance of one cell.
     pub fn for_cell_size(cell: f64) -> Self {

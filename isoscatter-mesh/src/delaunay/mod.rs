@@ -1,103 +1,7 @@
 //! [`Delaunay3`]: incremental 3D Delaunay tetrahedrization on exact predicates, correct on
 //! degenerate input (lattices, cospherical and coplanar points, duplicates).
 //!
-//! # Algorithm
-//! Incremental Bowyer–Watson with an *infinite vertex* (no super-tetrahedron, as in CGAL):
-//! the convex hull's outside is tiled by *infinite tetrahedra*, one per hull triangle, whose
-//! fourth vertex is the symbolic point at infinity. Each insertion of a point `p`
-//! 1. **locates** `p` by a remembering stochastic visibility walk from the last created
-//!    tetrahedron (exact `orient3d` signs; the face order is drawn from a fixed-seed generator,
-//!    so the walk terminates on any triangulation and the result is deterministic; a linear scan
-//!    backs it up after a step limit). The walk ends in a finite tetrahedron whose closure holds
-//!    `p`, or in an infinite one whose hull triangle `p` lies strictly beyond. If `p` equals a
-//!    vertex of the finite tetrahedron it is an **exact duplicate** and is mapped to that vertex
-//!    (a point of a closed tetrahedron that is a vertex of the triangulation is one of its four
-//!    corners);
-//! 2. grows the **cavity**, the connected set of tetrahedra in conflict with `p`, by a
-//!    depth-first search from the located one (per-tet stamps: nothing is cleared between
-//!    insertions);
-//! 3. deletes the cavity (its records go to a free list) and joins `p` to every boundary
-//!    triangle of it; the new tetrahedra find their neighbours through a small open-addressing
-//!    table keyed by the edge opposite `p` in each new face.
-//!
-//! Tetrahedra are compact records of four vertex and four neighbour indices (`u32`, the
-//! neighbour index also carries the face slot on the other side in its low two bits).
-//! Sets of at least [`Delaunay3::spatial_sort_threshold`] points (default
-//! [`DEFAULT_SPATIAL_SORT_THRESHOLD`]) are inserted in a biased randomized insertion order
-//! (BRIO) with Morton order inside each round; smaller sets in input order. The randomness is a
-//! fixed hash of the input index: the same input always gives the same tetrahedra, in the same
-//! order.
-//!
-//! # Degeneracy rules, and why they give a valid Delaunay tetrahedrization
-//! No symbolic perturbation is used; every sign is exact. `robust`'s floating-point filter
-//! (stage A of Shewchuk's predicates) decides almost every call on random data; the undecided
-//! ones (many on lattices and voxel centres) go to exact integer arithmetic (384-bit
-//! fixed-width when the call's coordinates span at most 62 bits, arbitrary range otherwise),
-//! which unlike floating-point expansions cannot underflow. See [`predicates`] for the sign
-//! convention and the filter's input range.
-//! - A finite tetrahedron is in conflict with `p` iff `insphere > 0`: `p` strictly inside its
-//!   circumsphere. Cospherical is *not* in conflict.
-//! - An infinite tetrahedron with hull triangle `f` is in conflict iff `orient3d(f, p) > 0`
-//!   (`p` strictly beyond `f`), or `orient3d(f, p) = 0` and the finite tetrahedron behind `f`
-//!   is in conflict. In the plane of `f`, the circumsphere of the tetrahedron behind `f` cuts
-//!   exactly the circumcircle of `f`, so this is "p inside the open half-space beyond f or inside
-//!   the open circumdisc of f": the limit of the circumballs of `f` and a point moving to
-//!   infinity beyond `f`. Call this the generalized circumball of the infinite tetrahedron.
-//!
-//! *Invariant:* the tetrahedrization (finite and infinite) is Delaunay: no vertex lies strictly
-//! inside any (generalized) circumball. *Star-shapedness:* let `t` be in the cavity and `t'` its
-//! neighbour across a boundary triangle `f` of the cavity (so `t'` is not in conflict). The balls
-//! of `t` and `t'` both pass through the circle of `f`; on the side `B` of `f` holding `t'`,
-//! the Delaunay invariant (the apex of `t'` is not strictly inside the ball of `t`) nests them:
-//! `ball(t) ∩ B ⊆ ball(t') ∩ B`, with equality of the open balls when the apex of `t'` is
-//! cospherical. Since `p` is strictly inside `ball(t)` and not strictly inside `ball(t')`, `p`
-//! is not strictly on side `B`; if `p` lay in the plane of `f`, it would be in the open
-//! circumdisc of `f`, which both balls share, so `t'` would be in conflict. Hence `p` lies
-//! *strictly* on the cavity side of every boundary triangle: each new tetrahedron `(f, p)` is
-//! positively oriented, never flat, and the new tetrahedra tile the cavity. The same argument
-//! with the generalized balls covers hull triangles (this is where the `orient3d = 0` rule is
-//! needed: without it a point on the plane of a hull triangle would produce a flat tetrahedron,
-//! or a hull that is not convex), and a point on the line of a hull edge is inside the open
-//! circumdisc of both hull triangles of that edge, so no infinite tetrahedron of a collinear
-//! edge and `p` is ever made. The new tetrahedra are Delaunay by the usual Bowyer–Watson argument
-//! (every ball through `p` and a boundary triangle is empty of vertices). The checker
-//! [`Delaunay3::sanity_check`] verifies all of it after the fact, with exact predicates.
-//!
-//! # Complexity
-//! Expected `O(n log n)` time for points in BRIO order with bounded density (the walk is short
-//! and the cavity has a constant expected size), `O(n²)` in the worst case (points on a moment
-//! curve). Memory: 36 bytes per tetrahedron record (about 6.5 per point for uniform data), 16
-//! per output tetrahedron, and about 50 bytes per point. One object per thread: after warm-up, [`Delaunay3::triangulate`] allocates nothing
-//! for point sets no larger than before.
-//!
-//! # Performance
-//! Thread CPU time on the shared 2-core build machine (criterion, `benches/delaunay.rs`,
-//! medians): sets of 50 random points 91 µs (11,000 sets/s, 2.4 M tets/s), of 50 voxel centres
-//! 126 µs (7,900 sets/s); 300 random points 0.92 ms, 300 voxel centres 1.19 ms; 100,000 random
-//! points 0.49 s, 1,000,000 random points 4.9 s. Voxel-centre sets are 1.3–1.4× slower than
-//! random ones: their nearly cospherical `insphere` calls and nearly coplanar `orient3d` calls
-//! take the exact integer paths (with `robust`'s adaptive expansions instead, about 80 % of the
-//! time went to those expansions and to zeroing their scratch arrays).
-//!
-//! # Example
-//! ```
-//! use isoscatter_core::Point3;
-//! use isoscatter_mesh::Delaunay3;
-//!
-//! // The 8 corners of a cube (cospherical) and its centre.
-//! let mut pts: Vec<Point3> = (0..8)
-//!     .map(|i| Point3::new((i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2) as f64))
-//!     .collect();
-//! pts.push(Point3::new(0.5, 0.5, 0.5));
-//! pts.push(pts[3]); // an exact duplicate: mapped to point 3
-//!
-//! let mut dt = Delaunay3::new();
-//! dt.triangulate(&pts)?;
-//! assert_eq!(dt.tets().len(), 12); // two per cube face, each joined to the centre
-//! assert!(dt.tets().iter().all(|t| !t.contains(&10)));
-//! dt.sanity_check(&pts).unwrap();
-//! # Ok::<(), isoscatter_mesh::DelaunayError>(())
-//! ```
+//! The method and its guarantees are documented on [`Delaunay3`].
 
 mod bigint;
 mod build;
@@ -177,8 +81,103 @@ pub(crate) struct Slot {
 /// (scratch space is reserved in proportion to the set size; only adversarial input, with a
 /// single insertion's cavity larger than the whole set, could outgrow it).
 ///
-/// See the [module documentation](self) for the algorithm, the degeneracy rules and the
-/// complexity.
+/// # Algorithm
+/// Incremental Bowyer–Watson with an *infinite vertex* (no super-tetrahedron, as in CGAL):
+/// the convex hull's outside is tiled by *infinite tetrahedra*, one per hull triangle, whose
+/// fourth vertex is the symbolic point at infinity. Each insertion of a point `p`
+/// 1. **locates** `p` by a remembering stochastic visibility walk from the last created
+///    tetrahedron (exact `orient3d` signs; the face order is drawn from a fixed-seed generator,
+///    so the walk terminates on any triangulation and the result is deterministic; a linear scan
+///    backs it up after a step limit). The walk ends in a finite tetrahedron whose closure holds
+///    `p`, or in an infinite one whose hull triangle `p` lies strictly beyond. If `p` equals a
+///    vertex of the finite tetrahedron it is an **exact duplicate** and is mapped to that vertex
+///    (a point of a closed tetrahedron that is a vertex of the triangulation is one of its four
+///    corners);
+/// 2. grows the **cavity**, the connected set of tetrahedra in conflict with `p`, by a
+///    depth-first search from the located one (per-tet stamps: nothing is cleared between
+///    insertions);
+/// 3. deletes the cavity (its records go to a free list) and joins `p` to every boundary
+///    triangle of it; the new tetrahedra find their neighbours through a small open-addressing
+///    table keyed by the edge opposite `p` in each new face.
+///
+/// Tetrahedra are compact records of four vertex and four neighbour indices (`u32`, the
+/// neighbour index also carries the face slot on the other side in its low two bits).
+/// Sets of at least [`Delaunay3::spatial_sort_threshold`] points (default
+/// [`DEFAULT_SPATIAL_SORT_THRESHOLD`]) are inserted in a biased randomized insertion order
+/// (BRIO) with Morton order inside each round; smaller sets in input order. The randomness is a
+/// fixed hash of the input index: the same input always gives the same tetrahedra, in the same
+/// order.
+///
+/// # Degeneracy rules, and why they give a valid Delaunay tetrahedrization
+/// No symbolic perturbation is used; every sign is exact. `robust`'s floating-point filter
+/// (stage A of Shewchuk's predicates) decides almost every call on random data; the undecided
+/// ones (many on lattices and voxel centres) go to exact integer arithmetic (384-bit
+/// fixed-width when the call's coordinates span at most 62 bits, arbitrary range otherwise),
+/// which unlike floating-point expansions cannot underflow. The sign convention and the
+/// filter's input range are documented in `delaunay/predicates.rs`.
+/// - A finite tetrahedron is in conflict with `p` iff `insphere > 0`: `p` strictly inside its
+///   circumsphere. Cospherical is *not* in conflict.
+/// - An infinite tetrahedron with hull triangle `f` is in conflict iff `orient3d(f, p) > 0`
+///   (`p` strictly beyond `f`), or `orient3d(f, p) = 0` and the finite tetrahedron behind `f`
+///   is in conflict. In the plane of `f`, the circumsphere of the tetrahedron behind `f` cuts
+///   exactly the circumcircle of `f`, so this is "p inside the open half-space beyond f or inside
+///   the open circumdisc of f": the limit of the circumballs of `f` and a point moving to
+///   infinity beyond `f`. Call this the generalized circumball of the infinite tetrahedron.
+///
+/// *Invariant:* the tetrahedrization (finite and infinite) is Delaunay: no vertex lies strictly
+/// inside any (generalized) circumball. *Star-shapedness:* let `t` be in the cavity and `t'` its
+/// neighbour across a boundary triangle `f` of the cavity (so `t'` is not in conflict). The balls
+/// of `t` and `t'` both pass through the circle of `f`; on the side `B` of `f` holding `t'`,
+/// the Delaunay invariant (the apex of `t'` is not strictly inside the ball of `t`) nests them:
+/// `ball(t) ∩ B ⊆ ball(t') ∩ B`, with equality of the open balls when the apex of `t'` is
+/// cospherical. Since `p` is strictly inside `ball(t)` and not strictly inside `ball(t')`, `p`
+/// is not strictly on side `B`; if `p` lay in the plane of `f`, it would be in the open
+/// circumdisc of `f`, which both balls share, so `t'` would be in conflict. Hence `p` lies
+/// *strictly* on the cavity side of every boundary triangle: each new tetrahedron `(f, p)` is
+/// positively oriented, never flat, and the new tetrahedra tile the cavity. The same argument
+/// with the generalized balls covers hull triangles (this is where the `orient3d = 0` rule is
+/// needed: without it a point on the plane of a hull triangle would produce a flat tetrahedron,
+/// or a hull that is not convex), and a point on the line of a hull edge is inside the open
+/// circumdisc of both hull triangles of that edge, so no infinite tetrahedron of a collinear
+/// edge and `p` is ever made. The new tetrahedra are Delaunay by the usual Bowyer–Watson argument
+/// (every ball through `p` and a boundary triangle is empty of vertices). The checker
+/// [`Delaunay3::sanity_check`] verifies all of it after the fact, with exact predicates.
+///
+/// # Complexity
+/// Expected `O(n log n)` time for points in BRIO order with bounded density (the walk is short
+/// and the cavity has a constant expected size), `O(n²)` in the worst case (points on a moment
+/// curve). Memory: 36 bytes per tetrahedron record (about 6.5 per point for uniform data), 16
+/// per output tetrahedron, and about 50 bytes per point. One object per thread: after warm-up, [`Delaunay3::triangulate`] allocates nothing
+/// for point sets no larger than before.
+///
+/// # Performance
+/// Thread CPU time on the shared 2-core build machine (criterion, `benches/delaunay.rs`,
+/// medians): sets of 50 random points 91 µs (11,000 sets/s, 2.4 M tets/s), of 50 voxel centres
+/// 126 µs (7,900 sets/s); 300 random points 0.92 ms, 300 voxel centres 1.19 ms; 100,000 random
+/// points 0.49 s, 1,000,000 random points 4.9 s. Voxel-centre sets are 1.3–1.4× slower than
+/// random ones: their nearly cospherical `insphere` calls and nearly coplanar `orient3d` calls
+/// take the exact integer paths (with `robust`'s adaptive expansions instead, about 80 % of the
+/// time went to those expansions and to zeroing their scratch arrays).
+///
+/// # Example
+/// ```
+/// use isoscatter_core::Point3;
+/// use isoscatter_mesh::Delaunay3;
+///
+/// // The 8 corners of a cube (cospherical) and its centre.
+/// let mut pts: Vec<Point3> = (0..8)
+///     .map(|i| Point3::new((i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2) as f64))
+///     .collect();
+/// pts.push(Point3::new(0.5, 0.5, 0.5));
+/// pts.push(pts[3]); // an exact duplicate: mapped to point 3
+///
+/// let mut dt = Delaunay3::new();
+/// dt.triangulate(&pts)?;
+/// assert_eq!(dt.tets().len(), 12); // two per cube face, each joined to the centre
+/// assert!(dt.tets().iter().all(|t| !t.contains(&10)));
+/// dt.sanity_check(&pts).unwrap();
+/// # Ok::<(), isoscatter_mesh::DelaunayError>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct Delaunay3 {
     spatial_sort_threshold: usize,
@@ -276,7 +275,7 @@ impl Delaunay3 {
 
     /// The finite tetrahedra as indices into the last input slice, each positively oriented:
     /// right-handed, `(b − a) · ((c − a) × (d − a)) > 0`, which is `robust::orient3d(a, b, c, d)
-    /// < 0` in robust's convention (see [`predicates`]). An exact duplicate is represented by
+    /// < 0` in robust's convention (see `delaunay/predicates.rs`). An exact duplicate is represented by
     /// its first occurrence in the input.
     pub fn tets(&self) -> &[[u32; 4]] {
         &self.out

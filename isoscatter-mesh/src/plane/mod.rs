@@ -1,7 +1,7 @@
 //! The plane: 2D stencils over the binning grid of a quadtree, their Delaunay triangulations
 //! (spade), and the 2D domain cover (the paper's Figure 3).
 //!
-//! The method of [`stencil`](crate::stencil) with squares for cubes:
+//! The method of [`Stencils`](crate::Stencils) with squares for cubes:
 //!
 //! # The cover theorem in 2D
 //! In binning-grid cell units (cell `k` is `[k, k + 1)` per axis, cells `0` and `N − 1` the
@@ -15,7 +15,7 @@
 //! A Delaunay triangulation covers exactly the hull of its points. The condition is also
 //! necessary for box-shaped stencils (cluster a block's 4 points at their shared vertex and no
 //! hull reaches it; the negative control of `tests/plane_cover.rs`). The windows of
-//! [`StencilPlan2`] (width `w` at stride `w − 1`, the last one truncated; [`axis_windows`],
+//! [`StencilPlan2`] (width `w` at stride `w − 1`, the last one truncated, `axis_windows`,
 //! shared with 3D) meet it; [`StencilPlan2::uncovered_block`] checks it.
 //!
 //! # Ownership
@@ -446,7 +446,7 @@ impl<'a, F: ScalarField2> Stencils2<'a, F> {
     }
 
     /// Gathers stencil `id` and triangulates it only if `keep` accepts its points (for example
-    /// [`straddles`] on its values: a stencil whose values all lie on one side of every
+    /// `straddles` on its values: a stencil whose values all lie on one side of every
     /// isovalue holds no isoline).
     ///
     /// # Errors

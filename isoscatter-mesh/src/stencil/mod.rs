@@ -1,107 +1,7 @@
 //! The marching stencil (Co, Hamann, Joy et al. 2005, §3–4): windows of binning cells,
 //! regularization with filler points, and the local tetrahedrization of each window.
 //!
-//! # The cover theorem
-//! Work in binning-grid cell units: cell `k` is `[k, k + 1)` on each axis, cells `0` and
-//! `N − 1` form the surrounding layer, each layer cell holding exactly its centre point. After
-//! regularization (a filler point at the centre of every empty cell, see [`Regularization`])
-//! every cell holds at least one point. Let `T` be the box spanned by the layer's centre points
-//! ([`BinningGrid::covered_box`]); it contains the data's bounding box.
-//!
-//! **If every 2×2×2 block of cells lies inside at least one stencil, the union of the
-//! stencils' convex hulls covers `T`.** Proof: pick one point per cell and map the lattice of
-//! cell indices onto them, piecewise linearly over the Kuhn triangulation of each unit cube of
-//! the lattice of cell centres. Each image tetrahedron has its vertices in one 2×2×2 block,
-//! hence lies in the hull of a stencil holding that block. On the boundary of the lattice box
-//! the chosen points are the layer's centres, so the map is the identity onto `∂T` (the layer
-//! cells' points lie on `∂T`, and the map is affine on each boundary face); by Brouwer's
-//! no-retraction theorem its image is all of `T`. A Delaunay tetrahedrization covers exactly the
-//! hull of its points, so the stencils' local meshes cover `T`.
-//!
-//! The condition is also necessary for box-shaped stencils: cluster one block's 8 points
-//! next to their shared vertex and no stencil's hull reaches it (the negative control of the
-//! tests). Windows of `w` cells at stride `w − 1` ([`axis_windows`]) meet it, the last window
-//! along each axis truncated at the grid's last cell; `w = 3` is the paper's 3×3×3 stencil at
-//! alternate cells. [`StencilPlan::uncovered_block`] checks it.
-//!
-//! # Ownership
-//! Each stencil owns the box from the centre of its window's first corner cell to the centre of
-//! its last ([`StencilPlan::owned_box`]); along each axis consecutive windows share one cell, so
-//! these boxes tile `T`. A point on a shared face belongs to the upper box: per axis the box is
-//! half-open `[lo, hi)`, closed only on the far face of `T` ([`StencilPlan::owns`],
-//! [`StencilView::owns`]), so every point of `T` has exactly one owner. Each stencil also gets
-//! the 8 centres of its corner cells as synthetic points (an empty corner cell's filler already
-//! is that centre and is not added twice; neither is a centre that a data point sits on
-//! exactly), so its own tetrahedrization contains the box it owns: a stencil that emits only
-//! the samples in its owned box leaves no holes and no duplicates.
-//!
-//! # Lattice stencils and crowded cells
-//! A stencil with no data point is a cubic lattice of filler centres: the slowest input for
-//! exact predicates (everything cospherical), and most stencils of strongly clustered data
-//! (65 % of them on 345,452 clustered points at width 3). [`Stencils::build`] gives it the
-//! precomputed Kuhn tetrahedrization ([`kuhn_lattice_tets`], Delaunay as well) instead of
-//! running [`Delaunay3`]. [`Stencils::build_if`] with [`straddles`] skips the tetrahedrization
-//! of stencils that no isosurface crosses. Tight clusters that the binning level cannot
-//! resolve (the grid is bounded by `BinningRule::max_cells`) give stencils of thousands of
-//! points (15,542 on 345,452 clustered points); by default a stencil takes at most
-//! [`DEFAULT_MAX_POINTS_PER_CELL`] points of a cell, a stratified subset
-//! ([`Stencils::with_max_points_per_cell`]; the cover theorem needs only one point per cell).
-//! [`Stencils::stats`] reports the sizes and the points left out.
-//!
-//! # Choosing the width
-//! Width 4 is faster on uniform data and slower on large clustered data than the paper's 3,
-//! so the default stays [`DEFAULT_WIDTH`] = 3 (the dated measurements: docs/MEASUREMENTS.md
-//! in the repository).
-//!
-//! # Runtime
-//! [`Stencils::new`]: O(cells) (the plan and the filler values, one field evaluation per
-//! empty or corner cell). [`Stencils::build`]: the points of the stencil's cells, then an
-//! expected O(m log m) Delaunay tetrahedrization of its m points (none for a lattice
-//! stencil).
-//!
-//! # Memory and parallelism
-//! The synthetic values are evaluated once each, in parallel and deterministically, when
-//! [`Stencils::new`] runs (one `f64` per empty cell and per corner-lattice cell, see
-//! [`Regularization`]: 19 MB for the 2.15 M empty cells of 345,452 clustered points, bounded
-//! through `BinningRule::max_cells` like the grid itself). A stencil's points and tetrahedra live in a per-thread
-//! [`StencilWorkspace`], reused from one stencil to the next; nothing of a stencil outlives its
-//! processing. [`Stencils::par_map`] runs a closure on every stencil with rayon and returns the
-//! results in stencil order, whatever the thread count.
-//!
-//! # Example
-//! ```
-//! use isoscatter_core::{analytic::SphereDistance, datasets, BinningGrid, Octree, Params, Point3};
-//! use isoscatter_mesh::{StencilWorkspace, Stencils};
-//!
-//! let pts = datasets::uniform_cube(2_000, 7);
-//! let field = SphereDistance { center: Point3::new(0.5, 0.5, 0.5), radius: 0.3 };
-//! let vals: Vec<f64> = pts.iter().map(|p| (p - field.center).norm() - field.radius).collect();
-//! let tree = Octree::new(&pts);
-//! let grid = BinningGrid::new(&tree, &Params::default().binning)?;
-//! let stencils = Stencils::new(&grid, &pts, &vals, &field, 3)?;
-//! assert!(stencils.plan().uncovered_block().is_none()); // the cover condition holds
-//!
-//! // Every point of T has exactly one owner, and its stencil holds the 8 corners of that box.
-//! let t = grid.covered_box();
-//! let q = t.center();
-//! let id = stencils.plan().owner_of(&q).expect("q lies in T");
-//! let mut ws = StencilWorkspace::new();
-//! stencils.gather(id, &mut ws)?;
-//! let owned = stencils.plan().owned_box(id);
-//! assert!(owned.contains(&q));
-//! assert!(ws.points.iter().any(|p| *p == owned.min) && ws.points.iter().any(|p| *p == owned.max));
-//!
-//! // Its local tetrahedrization (right-handed tetrahedra indexing `points`).
-//! let view = stencils.build(id, &mut ws)?;
-//! assert!(view.owns(&q) && !view.tets.is_empty());
-//!
-//! // All stencils in parallel, results in stencil order whatever the thread count.
-//! let tets: Vec<usize> = stencils.par_map(|v| v.tets.len())?;
-//! assert_eq!(tets.len(), stencils.len());
-//! let stats = stencils.stats();
-//! assert!(stats.max_points < 27 * 64 + 8);
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
+//! The method and its guarantees are documented on [`Stencils`].
 
 mod axis;
 mod corner;
@@ -263,6 +163,108 @@ impl Stencil {
 /// default rule) and allocates nothing once the workspace has grown.
 ///
 /// [`BinningRule::max_points_per_cell`]: isoscatter_core::BinningRule
+///
+/// # The cover theorem
+/// Work in binning-grid cell units: cell `k` is `[k, k + 1)` on each axis, cells `0` and
+/// `N − 1` form the surrounding layer, each layer cell holding exactly its centre point. After
+/// regularization (a filler point at the centre of every empty cell, see [`Regularization`])
+/// every cell holds at least one point. Let `T` be the box spanned by the layer's centre points
+/// ([`BinningGrid::covered_box`]); it contains the data's bounding box.
+///
+/// **If every 2×2×2 block of cells lies inside at least one stencil, the union of the
+/// stencils' convex hulls covers `T`.** Proof: pick one point per cell and map the lattice of
+/// cell indices onto them, piecewise linearly over the Kuhn triangulation of each unit cube of
+/// the lattice of cell centres. Each image tetrahedron has its vertices in one 2×2×2 block,
+/// hence lies in the hull of a stencil holding that block. On the boundary of the lattice box
+/// the chosen points are the layer's centres, so the map is the identity onto `∂T` (the layer
+/// cells' points lie on `∂T`, and the map is affine on each boundary face); by Brouwer's
+/// no-retraction theorem its image is all of `T`. A Delaunay tetrahedrization covers exactly the
+/// hull of its points, so the stencils' local meshes cover `T`.
+///
+/// The condition is also necessary for box-shaped stencils: cluster one block's 8 points
+/// next to their shared vertex and no stencil's hull reaches it (the negative control of the
+/// tests). Windows of `w` cells at stride `w − 1` ([`axis_windows`]) meet it, the last window
+/// along each axis truncated at the grid's last cell; `w = 3` is the paper's 3×3×3 stencil at
+/// alternate cells. [`StencilPlan::uncovered_block`] checks it.
+///
+/// # Ownership
+/// Each stencil owns the box from the centre of its window's first corner cell to the centre of
+/// its last ([`StencilPlan::owned_box`]); along each axis consecutive windows share one cell, so
+/// these boxes tile `T`. A point on a shared face belongs to the upper box: per axis the box is
+/// half-open `[lo, hi)`, closed only on the far face of `T` ([`StencilPlan::owns`],
+/// [`StencilView::owns`]), so every point of `T` has exactly one owner. Each stencil also gets
+/// the 8 centres of its corner cells as synthetic points (an empty corner cell's filler already
+/// is that centre and is not added twice; neither is a centre that a data point sits on
+/// exactly), so its own tetrahedrization contains the box it owns: a stencil that emits only
+/// the samples in its owned box leaves no holes and no duplicates.
+///
+/// # Lattice stencils and crowded cells
+/// A stencil with no data point is a cubic lattice of filler centres: the slowest input for
+/// exact predicates (everything cospherical), and most stencils of strongly clustered data
+/// (65 % of them on 345,452 clustered points at width 3). [`Stencils::build`] gives it the
+/// precomputed Kuhn tetrahedrization ([`kuhn_lattice_tets`], Delaunay as well) instead of
+/// running [`Delaunay3`]. [`Stencils::build_if`] with [`straddles`] skips the tetrahedrization
+/// of stencils that no isosurface crosses. Tight clusters that the binning level cannot
+/// resolve (the grid is bounded by `BinningRule::max_cells`) give stencils of thousands of
+/// points (15,542 on 345,452 clustered points); by default a stencil takes at most
+/// [`DEFAULT_MAX_POINTS_PER_CELL`] points of a cell, a stratified subset
+/// ([`Stencils::with_max_points_per_cell`]; the cover theorem needs only one point per cell).
+/// [`Stencils::stats`] reports the sizes and the points left out.
+///
+/// # Choosing the width
+/// Width 4 is faster on uniform data and slower on large clustered data than the paper's 3,
+/// so the default stays [`DEFAULT_WIDTH`] = 3 (the dated measurements: docs/MEASUREMENTS.md
+/// in the repository).
+///
+/// # Runtime
+/// [`Stencils::new`]: O(cells) (the plan and the filler values, one field evaluation per
+/// empty or corner cell). [`Stencils::build`]: the points of the stencil's cells, then an
+/// expected O(m log m) Delaunay tetrahedrization of its m points (none for a lattice
+/// stencil).
+///
+/// # Memory and parallelism
+/// The synthetic values are evaluated once each, in parallel and deterministically, when
+/// [`Stencils::new`] runs (one `f64` per empty cell and per corner-lattice cell, see
+/// [`Regularization`]: 19 MB for the 2.15 M empty cells of 345,452 clustered points, bounded
+/// through `BinningRule::max_cells` like the grid itself). A stencil's points and tetrahedra live in a per-thread
+/// [`StencilWorkspace`], reused from one stencil to the next; nothing of a stencil outlives its
+/// processing. [`Stencils::par_map`] runs a closure on every stencil with rayon and returns the
+/// results in stencil order, whatever the thread count.
+///
+/// # Example
+/// ```
+/// use isoscatter_core::{analytic::SphereDistance, datasets, BinningGrid, Octree, Params, Point3};
+/// use isoscatter_mesh::{StencilWorkspace, Stencils};
+///
+/// let pts = datasets::uniform_cube(2_000, 7);
+/// let field = SphereDistance { center: Point3::new(0.5, 0.5, 0.5), radius: 0.3 };
+/// let vals: Vec<f64> = pts.iter().map(|p| (p - field.center).norm() - field.radius).collect();
+/// let tree = Octree::new(&pts);
+/// let grid = BinningGrid::new(&tree, &Params::default().binning)?;
+/// let stencils = Stencils::new(&grid, &pts, &vals, &field, 3)?;
+/// assert!(stencils.plan().uncovered_block().is_none()); // the cover condition holds
+///
+/// // Every point of T has exactly one owner, and its stencil holds the 8 corners of that box.
+/// let t = grid.covered_box();
+/// let q = t.center();
+/// let id = stencils.plan().owner_of(&q).expect("q lies in T");
+/// let mut ws = StencilWorkspace::new();
+/// stencils.gather(id, &mut ws)?;
+/// let owned = stencils.plan().owned_box(id);
+/// assert!(owned.contains(&q));
+/// assert!(ws.points.iter().any(|p| *p == owned.min) && ws.points.iter().any(|p| *p == owned.max));
+///
+/// // Its local tetrahedrization (right-handed tetrahedra indexing `points`).
+/// let view = stencils.build(id, &mut ws)?;
+/// assert!(view.owns(&q) && !view.tets.is_empty());
+///
+/// // All stencils in parallel, results in stencil order whatever the thread count.
+/// let tets: Vec<usize> = stencils.par_map(|v| v.tets.len())?;
+/// assert_eq!(tets.len(), stencils.len());
+/// let stats = stencils.stats();
+/// assert!(stats.max_points < 27 * 64 + 8);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct Stencils<'a, F: ScalarField> {
     grid: &'a BinningGrid,
     positions: &'a [Point3],

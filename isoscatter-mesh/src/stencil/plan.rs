@@ -5,8 +5,8 @@ use crate::error::MeshError;
 use isoscatter_core::{Aabb, BinningGrid, Point3};
 use std::ops::Range;
 
-/// The default stencil width in cells: the paper's 3×3×3 stencils (see the module docs of
-/// [`stencil`](crate::stencil) for the benchmark that chose it).
+/// The default stencil width in cells: the paper's 3×3×3 stencils (see [`Stencils`](crate::Stencils)
+/// for the benchmark that chose it).
 pub const DEFAULT_WIDTH: usize = 3;
 
 /// The windows along one axis of `cells` cells: width `width` (at least 2) at stride
