@@ -110,4 +110,11 @@ pub mod internals {
     pub use crate::sampling::{sample_triangle, OwnedBox};
     pub use crate::source::covered_box;
     pub use crate::vertex::edge_vertex;
+
+    /// The same steps in the plane.
+    pub mod plane {
+        pub use crate::plane::marching::march_triangle;
+        pub use crate::plane::projection::project;
+        pub use crate::plane::sampling::{sample_segment, OwnedBox2};
+    }
 }

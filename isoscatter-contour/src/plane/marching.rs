@@ -58,7 +58,7 @@ fn key(a: u32, b: u32) -> (u32, u32) {
 ///
 /// # Examples
 /// ```
-/// use isoscatter_contour::plane::marching::march_triangle;
+/// use isoscatter_contour::internals::plane::march_triangle;
 /// use isoscatter_core::plane::Point2;
 /// let pts = [Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0)];
 /// let mut out = Vec::new();

@@ -27,13 +27,13 @@
 mod driver;
 mod error;
 mod join;
-mod marching;
+pub(crate) mod marching;
 mod output;
 mod params;
 mod pieces;
-mod projection;
+pub(crate) mod projection;
 mod report;
-mod sampling;
+pub(crate) mod sampling;
 
 pub use driver::{run, LocalMesh2, StencilSource2};
 pub use error::IsolineError;

@@ -27,7 +27,7 @@ pub struct Projected2 {
 ///
 /// # Examples
 /// ```
-/// use isoscatter_contour::{plane::projection::project, ContourParams};
+/// use isoscatter_contour::{internals::plane::project, ContourParams};
 /// use isoscatter_core::plane::{analytic::CircleDistance, Aabb2, Point2};
 /// let c = CircleDistance { center: Point2::new(0.5, 0.5), radius: 0.3 };
 /// let dom = Aabb2::new(Point2::origin(), Point2::new(1.0, 1.0));

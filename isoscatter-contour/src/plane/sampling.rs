@@ -94,7 +94,7 @@ pub fn clip(a: &Point2, b: &Point2, bx: &Aabb2) -> Option<(f64, f64)> {
 ///
 /// # Examples
 /// ```
-/// use isoscatter_contour::plane::sampling::{sample_segment, OwnedBox2};
+/// use isoscatter_contour::internals::plane::{sample_segment, OwnedBox2};
 /// use isoscatter_core::plane::{Aabb2, Point2};
 /// let all = Aabb2::new(Point2::new(-1.0, -1.0), Point2::new(2.0, 2.0));
 /// let mut xs = Vec::new();
