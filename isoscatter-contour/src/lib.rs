@@ -3,18 +3,18 @@
 //! The surface of `F = iso` from a domain cover of local tetrahedrizations (Co, Hamann, Joy
 //! et al. 2005, §6, extended), as a welded, watertight triangle mesh whose vertices lie on
 //! `F = iso`:
-//! - **seeds** ([`seeds`]): over each stencil's tetrahedrization, [marching tetrahedra](marching)
-//!   give the paper's linear sheets; their [samples](sampling), [projected](projection) onto
-//!   `F = iso` by Newton's method, mark the cells of one global [`lattice`] where the surface
+//! - **seeds** (`seeds.rs`): over each stencil's tetrahedrization, marching tetrahedra
+//!   give the paper's linear sheets; their samples, projected onto
+//!   `F = iso` by Newton's method, mark the cells of one global lattice where the surface
 //!   is;
-//! - **tracking** ([`track`]): each stencil's owned box is a block of lattice cells; from the
+//! - **tracking** (`track.rs`): each stencil's owned box is a block of lattice cells; from the
 //!   seeds in its reach, a block follows the surface over the lattice and meshes the cells it
-//!   owns by marching tetrahedra over their Kuhn split, each [vertex] the root of `F`
+//!   owns by marching tetrahedra over their Kuhn split, each vertex the root of `F`
 //!   on its lattice edge;
-//! - **the weld** ([`weld`]): the blocks' meshes joined by lattice edge, in block order, into
+//! - **the weld** ([`Welder`]): the blocks' meshes joined by lattice edge, in block order, into
 //!   one indexed mesh per isovalue, streamed into a [`Sink`].
 //!
-//! The [driver] runs both passes in parallel (rayon); the output does not depend on the
+//! The driver ([`run`]) runs both passes in parallel (rayon); the output does not depend on the
 //! number of threads. The crate accepts any [`ScalarField`](isoscatter_core::ScalarField)
 //! (unit-cube coordinates, as the stencils): it never depends on a particular interpolant.
 //!
@@ -55,7 +55,7 @@
 //!     assert!(((p.position - sphere.center).norm() - 0.3).abs() <= params.tolerance);
 //! }
 //! // A closed surface of genus 0.
-//! let check = isoscatter_contour::check::check_mesh(&surface.mesh(0), None);
+//! let check = isoscatter_contour::check_mesh(&surface.mesh(0), None);
 //! assert!(check.is_watertight() && check.boundary_edges == 0);
 //! assert_eq!(check.euler, 2);
 //! # Ok::<(), isoscatter_contour::ContourError>(())
@@ -63,31 +63,58 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod check;
-pub mod driver;
-pub mod error;
-pub mod kuhn;
-pub mod lattice;
-pub mod marching;
-pub mod params;
+mod check;
+mod driver;
+mod error;
+mod kuhn;
+mod lattice;
+mod marching;
+mod params;
 pub mod plane;
-pub mod projection;
-pub mod report;
-pub mod sampling;
-pub mod seeds;
-pub mod shared;
-pub mod sink;
-pub mod source;
-pub mod track;
-pub mod vertex;
-pub mod weld;
+mod projection;
+mod report;
+mod sampling;
+mod seeds;
+mod shared;
+mod sink;
+mod source;
+mod track;
+mod vertex;
+mod weld;
 
-pub use driver::{finish_report, mesh_range, run, run_lattice, EmitFn, Progress, ProgressFn};
+pub use check::{check_mesh, self_intersections, MeshCheck};
+pub use driver::{finish_report, mesh_range, run, AgreeFn, EmitFn, Progress, ProgressFn};
 pub use error::{ContourError, SinkError};
-pub use kuhn::KuhnStencils;
+pub use kuhn::{KuhnStencils, KuhnWorkspace};
 pub use params::ContourParams;
 pub use projection::DropReason;
 pub use report::{ContourReport, DropCounts};
 pub use sink::{Face, Mesh, Sink, Surface, SurfaceInfo, SurfacePoint};
-pub use source::{covered_box, LocalMesh, StencilSource};
-pub use weld::Welder;
+pub use source::{LocalMesh, StencilSource};
+pub use track::{BlockFace, BlockOutput, BlockVertex};
+pub use weld::{TooManyVertices, Welder};
+
+/// What the other isoscatter crates need from this one and a user should not: the share of
+/// thin blocks that stops the lattice's refinement and the covered box of a stencil source;
+/// and the steps of the method whose documentation examples are compiled as doc tests (the
+/// global lattice, marching tetrahedra, the samples of a triangle, the projection, the
+/// vertex on a lattice edge).
+///
+/// **Not a stable API**: it follows the workspace's needs and may change in any release.
+#[doc(hidden)]
+pub mod internals {
+    pub use crate::lattice::Lattice;
+    pub use crate::marching::march_tet;
+    pub use crate::params::THIN_SHARE;
+    pub use crate::projection::project;
+    pub use crate::sampling::{sample_triangle, OwnedBox};
+    pub use crate::source::covered_box;
+    pub use crate::vertex::edge_vertex;
+
+    /// The same steps in the plane.
+    pub mod plane {
+        pub use crate::plane::marching::march_triangle;
+        pub use crate::plane::projection::project;
+        pub use crate::plane::sampling::{sample_segment, OwnedBox2};
+    }
+}

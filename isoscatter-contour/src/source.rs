@@ -3,8 +3,8 @@
 //! and [`LocalMesh`], one stencil's tetrahedrization as the contouring sees it.
 
 use isoscatter_core::{Aabb, Point3, ScalarField, TrustRegion};
-use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
-use isoscatter_mesh::MeshError;
+use isoscatter_mesh::internals::straddles;
+use isoscatter_mesh::{MeshError, StencilWorkspace, Stencils};
 
 /// One stencil's local tetrahedrization, as the contouring sees it (borrowed from a
 /// workspace). The mesh crate's `StencilView` converts into it.
@@ -60,7 +60,7 @@ pub trait StencilSource: Sync {
     fn workspace(&self) -> Self::Workspace;
     /// Builds stencil `id` in `ws`, or returns `None` when no isosurface of `isovalues` can
     /// cross it: its point values all lie on one side of every isovalue (by the tie rule of
-    /// [`crate::marching`]: none `>= iso` or none `< iso`), so that no tetrahedrization is
+    /// marching tetrahedra: none `>= iso` or none `< iso`), so that no tetrahedrization is
     /// needed.
     ///
     /// # Errors
