@@ -238,6 +238,7 @@ mod progress;
 mod shepard;
 pub mod solve;
 pub mod stats;
+pub mod subset;
 
 pub use bspline::bspline;
 pub use check::SANITY_LATTICE;
@@ -249,3 +250,4 @@ pub use options::{LocalMethod, MpuOptions, MAX_LEVEL};
 pub use progress::{FitProgress, FitProgressFn};
 pub use solve::{Factorization, SolveStatus};
 pub use stats::{MpuMemory, MpuStats, Summary};
+pub use subset::Region;

@@ -14,6 +14,7 @@ use crate::progress::{self, fit_batch, FitProgressFn};
 use crate::shepard::shepard;
 use crate::solve::SolveStatus;
 use crate::stats::{MpuMemory, MpuStats, Summary};
+use crate::subset::{OwnedCounts, Region};
 use isoscatter_core::{
     Aabb, BinningGrid, Normalization, Octree, Params, Point3, ScalarField, ScatteredData, Vector3,
     QUERY_LEAF_SIZE,
@@ -107,6 +108,7 @@ pub struct MpuField {
     domain: Aabb,
     normalization: Normalization,
     stats: MpuStats,
+    owned: OwnedCounts,
 }
 
 impl MpuField {
@@ -219,7 +221,40 @@ impl MpuField {
         values: &[f64],
         params: &Params,
         options: &MpuOptions,
+        progress: Option<&mut FitProgressFn<'_>>,
+    ) -> Result<Self, InterpError> {
+        Self::build_placed(tree, values, params, options, progress, None)
+    }
+
+    /// The part of the field [`from_octree_with_progress`](Self::from_octree_with_progress)
+    /// builds that `region` needs: the nodes whose sphere of influence may meet
+    /// `region.reach` (and their local fits), placed by the same queries on the same octree
+    /// of all the points. Inside `region.reach` it evaluates as the whole field does, bit for
+    /// bit, once given the whole field's kernel ([`set_kernel`](Self::set_kernel)): the
+    /// argument is in [`crate::subset`]. Its [`stats`](Self::stats) are the part's;
+    /// [`owned`](Self::owned) counts the nodes centred in `region.own`. Its point table holds
+    /// only the points its fits use.
+    ///
+    /// # Errors
+    /// As [`from_octree_with_progress`](Self::from_octree_with_progress).
+    pub fn from_octree_in_region(
+        tree: &Octree,
+        values: &[f64],
+        params: &Params,
+        options: &MpuOptions,
+        progress: Option<&mut FitProgressFn<'_>>,
+        region: &Region,
+    ) -> Result<Self, InterpError> {
+        Self::build_placed(tree, values, params, options, progress, Some(region))
+    }
+
+    fn build_placed(
+        tree: &Octree,
+        values: &[f64],
+        params: &Params,
+        options: &MpuOptions,
         mut progress: Option<&mut FitProgressFn<'_>>,
+        region: Option<&Region>,
     ) -> Result<Self, InterpError> {
         params.validate()?;
         options.validate()?;
@@ -267,7 +302,7 @@ impl MpuField {
             min_points: params.min_rbf_points,
             max_level: options.max_level,
         };
-        let mut placement = place(tree, &domain, &pp);
+        let mut placement = place(tree, &domain, &pp, region);
         let placement_time = t1.elapsed();
 
         // Lay out the hierarchy (depth-first) and every node's range of terms first, so that
@@ -283,6 +318,7 @@ impl MpuField {
             domain,
             normalization: Normalization::identity(),
             stats: MpuStats::default(),
+            owned: OwnedCounts::default(),
         };
         // spec_of[k]: the placement leaf (BFS order) of the field's leaf k (DFS order).
         let mut spec_of: Vec<u32> = Vec::with_capacity(placement.leaves.len());
@@ -292,7 +328,9 @@ impl MpuField {
         }
         let pts = tree.points();
         let order = tree.order();
-        field.points.pts = pts.iter().map(|p| [p.x, p.y, p.z]).collect();
+        if region.is_none() {
+            field.points.pts = pts.iter().map(|p| [p.x, p.y, p.z]).collect();
+        }
         field.points.idx = vec![0u32; terms];
         field.points.l = vec![0.0f64; terms];
         let mut layout_time = t3.elapsed();
@@ -308,6 +346,24 @@ impl MpuField {
             .map(|&s| (std::mem::take(&mut positions[s as usize]), s))
             .collect();
         drop(positions);
+        // A part's point table: the points its fits use, in order of first use; `remap` takes
+        // an octree position to its row (the whole field's table is the octree's).
+        let remap = region.map(|_| {
+            let mut remap = vec![u32::MAX; pts.len()];
+            for (pos, _) in &work {
+                for &i in pos {
+                    let row = &mut remap[i as usize];
+                    if *row == u32::MAX {
+                        *row = field.points.pts.len() as u32;
+                        let p = &pts[i as usize];
+                        field.points.pts.push([p.x, p.y, p.z]);
+                    }
+                }
+            }
+            field.points.pts.shrink_to_fit();
+            remap
+        });
+        let remap = remap.as_deref();
         let mut slots: Vec<(&mut [u32], &mut [f64])> = Vec::with_capacity(work.len());
         {
             let (mut ri, mut rl) = (&mut field.points.idx[..], &mut field.points.l[..]);
@@ -338,7 +394,14 @@ impl MpuField {
                     }));
                     vals.clear();
                     vals.extend(pos.iter().map(|&i| values[order[i as usize] as usize]));
-                    ix.copy_from_slice(pos);
+                    match remap {
+                        None => ix.copy_from_slice(pos),
+                        Some(m) => {
+                            for (row, &i) in ix.iter_mut().zip(pos.iter()) {
+                                *row = m[i as usize];
+                            }
+                        }
+                    }
                     // the positions are in the field's terms now: free them
                     drop(std::mem::take(pos));
                     let (fit, lambdas) = fit_node(spec, buf, vals, options.local, &hardy);
@@ -359,6 +422,35 @@ impl MpuField {
             leaf.shepard = fit.status.is_none_or(|s| s == SolveStatus::Fallback);
         }
         let build_stats = stats(&placement, &field.leaves, &fits, tree.len(), terms);
+        let owned = match region {
+            None => OwnedCounts {
+                local: build_stats.local_count,
+                fallbacks: build_stats.fallbacks,
+                rescued: build_stats.solved_rescued,
+                retried: build_stats.retried,
+            },
+            Some(r) => {
+                let mine = || {
+                    field
+                        .leaves
+                        .iter()
+                        .zip(&fits)
+                        .filter(|(l, _)| r.owns(&l.center))
+                        .map(|(_, f)| f)
+                };
+                OwnedCounts {
+                    local: mine().count(),
+                    fallbacks: mine()
+                        .filter(|f| f.status == Some(SolveStatus::Fallback))
+                        .count(),
+                    rescued: mine()
+                        .filter(|f| f.status == Some(SolveStatus::Rescued))
+                        .count(),
+                    retried: mine().filter(|f| f.retried).count(),
+                }
+            }
+        };
+        field.owned = owned;
         // Only the cells are needed from here on: free the node specs and the fits before the
         // locator's lists are built (the build's peak).
         drop(fits);
@@ -377,15 +469,34 @@ impl MpuField {
         field.stats.placement_time = placement_time;
         field.stats.fit_time = fit_time;
         field.stats.layout_time = layout_time;
-        let min_c2 = field
-            .leaves
+        field.set_kernel(options.kernel, field.smallest_c2());
+        Ok(field)
+    }
+
+    /// The smallest `c²` of the nodes' multiquadrics (infinite without any), from which the
+    /// build chooses the evaluation kernel.
+    pub fn smallest_c2(&self) -> f64 {
+        self.leaves
             .iter()
             .filter(|l| !l.shepard)
             .map(|l| l.c2)
-            .fold(f64::INFINITY, f64::min);
-        field.kernel = options.kernel.resolve_for(min_c2);
-        field.stats.kernel = field.kernel;
-        Ok(field)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Chooses the evaluation kernel as the build does from `kernel` (the options') and
+    /// `smallest_c2`: a part of a field ([`from_octree_in_region`](Self::from_octree_in_region))
+    /// takes the whole field's smallest `c²` (the minimum of the parts'
+    /// [`smallest_c2`](Self::smallest_c2)), so that it evaluates with the whole field's
+    /// kernel.
+    pub fn set_kernel(&mut self, kernel: Kernel, smallest_c2: f64) {
+        self.kernel = kernel.resolve_for(smallest_c2);
+        self.stats.kernel = self.kernel;
+    }
+
+    /// The counts of this field's own nodes: all of them for a whole field, those centred in
+    /// [`Region::own`] for a part.
+    pub fn owned(&self) -> OwnedCounts {
+        self.owned
     }
 
     /// Appends cell `id`'s subtree in depth-first order, each leaf with its range of terms

@@ -352,7 +352,19 @@ fn classify(
 
 /// Places the interpolation nodes over `domain` (unit-cube coordinates) for the points of
 /// `tree`. Deterministic: the parallel classification of each level is collected in order.
-pub(crate) fn place(tree: &Octree, domain: &Aabb, p: &PlaceParams) -> Placement {
+///
+/// With a `region`, only the part of the placement that can reach it ([`crate::subset`]): a
+/// split cell's children that no descendant sphere of which can meet the region are not
+/// made, and a leaf whose sphere misses it is left out (its cell is kept as an internal cell
+/// without children). Every cell that is classified is classified as in the whole placement
+/// (same tree, same queries), so the leaves kept are the whole placement's leaves whose
+/// sphere meets the region (and a few more), in the same relative order.
+pub(crate) fn place(
+    tree: &Octree,
+    domain: &Aabb,
+    p: &PlaceParams,
+    region: Option<&crate::subset::Region>,
+) -> Placement {
     let lo = [0, 1, 2].map(|a| domain.min[a].floor() as i64);
     let hi = [0, 1, 2].map(|a| domain.max[a].ceil() as i64);
     let mut frontier = Vec::new();
@@ -391,6 +403,11 @@ pub(crate) fn place(tree: &Octree, domain: &Aabb, p: &PlaceParams) -> Placement 
         let mut next_ids = Vec::new();
         for ((cell, id), d) in frontier.iter().zip(&ids).zip(decisions) {
             match d {
+                Decision::Leaf(spec)
+                    if region.is_some_and(|r| !crate::subset::sphere_meets(r, &spec)) =>
+                {
+                    cells[*id as usize].kind = CellKind::Internal { first: 0, count: 0 };
+                }
                 Decision::Leaf(spec) => {
                     cells[*id as usize].kind = CellKind::Leaf(leaves.len() as u32);
                     leaves.push(spec);
@@ -402,7 +419,18 @@ pub(crate) fn place(tree: &Octree, domain: &Aabb, p: &PlaceParams) -> Placement 
                             level: cell.level + 1,
                             ijk: [0, 1, 2].map(|a| cell.ijk[a] * 2 + ((slot >> a) & 1)),
                         };
-                        if overlaps(&child.aabb(), domain) {
+                        let reaches = || {
+                            region.is_none_or(|r| {
+                                crate::subset::subtree_may_reach(
+                                    r,
+                                    cell.side(),
+                                    p.alpha,
+                                    &child.center(),
+                                    child.side(),
+                                )
+                            })
+                        };
+                        if overlaps(&child.aabb(), domain) && reaches() {
                             next_ids.push(cells.len() as u32);
                             cells.push(CellRec {
                                 center: child.center(),

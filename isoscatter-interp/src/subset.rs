@@ -1,0 +1,227 @@
+//! [`Region`]: the part of an [`MpuField`](crate::MpuField) one process of a partitioned run
+//! builds, and why that part evaluates, bit for bit, as the whole field does inside it.
+//!
+//! # The claim
+//! Let `W` be the whole field of a data set and `S` the field built by
+//! [`MpuField::from_octree_in_region`](crate::MpuField::from_octree_in_region) from the same
+//! octree, values, parameters and options (and the whole field's kernel:
+//! [`MpuField::set_kernel`](crate::MpuField::set_kernel)) for a region `R` (a closed box).
+//! Then for every `x` in `R` (and in `W`'s domain box), `S(x)` and `W(x)` have the same bits,
+//! value and gradient.
+//!
+//! # Why
+//! 1. *Every cell `S` classifies is classified as in `W`.* The placement
+//!    ([`crate::placement`]) decides a cell from sphere queries on the octree of **all** the
+//!    points (the octree is replicated; only the placement below it is partitioned): the same
+//!    queries give the same points in the same order, so the same decision, centre, radius
+//!    and point list. The cells `S` classifies are the roots and children of split cells, as
+//!    in `W`; `S` only leaves some out.
+//! 2. *No node left out reaches `R`.* A leaf is left out only when its sphere misses `R`
+//!    ([`sphere_meets`], with a margin). A child `C` of a split cell `P` is not made when no
+//!    node of its subtree can have a sphere meeting `R` ([`subtree_may_reach`]): a node `D`
+//!    of `C`'s subtree has its centre `d` in `C`'s cube (within `C`'s half-diagonal of `C`'s
+//!    centre) and its radius is either the unexpanded `α √3 side(D) ≤ α √3 side(C)`, or,
+//!    when grown, the distance `k(d)` to its `N_min`-th nearest point (times `1 + 4ε`). That
+//!    distance is 1-Lipschitz in `d`, and `P` was split because its ball of radius
+//!    `r0(P) = α √3 side(P)` holds more than `N ≥ N_min` points, so `k(c_P) ≤ r0(P)` and
+//!    `k(d) ≤ r0(P) + |d - c_P| ≤ r0(P) + half-diagonal(P)`. So every sphere of `C`'s
+//!    subtree lies within `half-diagonal(C) + r0(P) + half-diagonal(P)` of `C`'s centre.
+//! 3. *So `S`'s nodes are `W`'s nodes that reach `R` (and a few more), in `W`'s order.* The
+//!    hierarchy is laid out depth-first over the same children in the same order; leaving
+//!    subtrees out keeps the relative order of the rest. The local fits take the same points
+//!    in the same order (their coordinates and values: the fits do not see indices), so
+//!    they have the same coefficients.
+//! 4. *The blend at `x ∈ R` sums the same terms in the same order.* It sums over the nodes
+//!    whose open ball holds `x`, in the hierarchy's order; by 2 they are all in `S`. The
+//!    locator finds them from the leaf cell holding `x` (that cell's sphere holds `x`, so it
+//!    is in `S`), or, where `S` has no such cell, the pruned walk finds them; both list the
+//!    nodes of a box in increasing order. Outside the domain box the field extends from the
+//!    nearest point of the box, which lies in `R` when `R` meets the box on every axis.
+//! 5. The kernel is chosen from the smallest `c²` of the nodes: a part's may be larger than
+//!    the whole field's, so the caller gives the whole field's (the minimum over the parts,
+//!    which cover every node when their regions cover the domain box).
+//!
+//! Tested: the value and gradient bits of `S` and `W` at random points of random regions
+//! (`tests` below, with proptest).
+
+use crate::placement::LeafSpec;
+use isoscatter_core::{Aabb, Point3};
+
+/// The relative margin of the tests below (a superset is harmless: the blend tests each
+/// node it finds).
+const MARGIN: f64 = 1e-6;
+
+/// The part of the field to build, and the part of it this process counts as its own.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Region {
+    /// The closed box (unit-cube coordinates; infinite bounds allowed) in which the part
+    /// must evaluate as the whole field does.
+    pub reach: Aabb,
+    /// The half-open box `[min, max)` of node centres this part counts in
+    /// [`MpuField::owned`](crate::MpuField::owned) (infinite bounds allowed): parts whose
+    /// boxes partition space count every node once.
+    pub own: Aabb,
+}
+
+impl Region {
+    /// Whether the node centre `c` is this part's own.
+    pub fn owns(&self, c: &[f64; 3]) -> bool {
+        (0..3).all(|a| self.own.min[a] <= c[a] && c[a] < self.own.max[a])
+    }
+}
+
+/// Whether the node's open sphere may meet the closed box `r` (with a margin).
+pub(crate) fn sphere_meets(r: &Region, spec: &LeafSpec) -> bool {
+    let d2 = r.reach.distance_squared(&Point3::from(spec.center));
+    d2 <= spec.radius * spec.radius * (1.0 + MARGIN)
+}
+
+/// Whether some node of the subtree of the child (centre `cc`, side `sc`) of a split cell of
+/// side `sp` may have a sphere meeting `r`: the bound of the module's point 2.
+pub(crate) fn subtree_may_reach(r: &Region, sp: f64, alpha: f64, cc: &[f64; 3], sc: f64) -> bool {
+    let half_diag = |s: f64| 0.5 * 3f64.sqrt() * s;
+    let r0_parent = alpha * sp * 3f64.sqrt();
+    let reach = (half_diag(sc) + r0_parent + half_diag(sp)) * (1.0 + MARGIN);
+    r.reach.distance_squared(&Point3::from(*cc)) <= reach * reach
+}
+
+/// The counts of a part's own nodes ([`Region::own`]): summed over parts whose own boxes
+/// partition space (and whose regions cover the domain box), the whole field's
+/// [`MpuStats`](crate::MpuStats) counts of the same names.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OwnedCounts {
+    /// Interpolation nodes (`local_count`).
+    pub local: usize,
+    /// Nodes that fell back to Shepard's method (`fallbacks`).
+    pub fallbacks: usize,
+    /// Solves rescued (`solved_rescued`).
+    pub rescued: usize,
+    /// Fits that needed the Hardy retry (`retried`).
+    pub retried: usize,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{MpuField, MpuOptions};
+    use isoscatter_core::datasets::{clustered_cube, Rng};
+    use isoscatter_core::{Octree, Params, ScalarField, QUERY_LEAF_SIZE};
+    use proptest::prelude::*;
+
+    const INF: f64 = f64::INFINITY;
+
+    fn slab(lo: f64, hi: f64, own: [f64; 2]) -> Region {
+        Region {
+            reach: Aabb::new(Point3::new(-INF, -INF, lo), Point3::new(INF, INF, hi)),
+            own: Aabb::new(
+                Point3::new(-INF, -INF, own[0]),
+                Point3::new(INF, INF, own[1]),
+            ),
+        }
+    }
+
+    struct Fixture {
+        tree: Octree,
+        vals: Vec<f64>,
+        whole: MpuField,
+    }
+
+    fn fixture() -> &'static Fixture {
+        static F: std::sync::OnceLock<Fixture> = std::sync::OnceLock::new();
+        F.get_or_init(|| {
+            // clustered: nodes of many levels, grown nodes in the sparse parts
+            let pts = clustered_cube(6_000, 5);
+            let vals: Vec<f64> = pts
+                .iter()
+                .map(|p| (3.0 * p.x).sin() + p.y * p.z - 0.4 * p.z)
+                .collect();
+            let tree = Octree::with_leaf_size(&pts, QUERY_LEAF_SIZE);
+            let whole =
+                MpuField::from_octree(&tree, &vals, &Params::default(), &MpuOptions::default())
+                    .unwrap();
+            Fixture { tree, vals, whole }
+        })
+    }
+
+    fn part(r: &Region) -> MpuField {
+        let f = fixture();
+        let o = MpuOptions::default();
+        let mut s =
+            MpuField::from_octree_in_region(&f.tree, &f.vals, &Params::default(), &o, None, r)
+                .unwrap();
+        s.set_kernel(o.kernel, f.whole.smallest_c2());
+        s
+    }
+
+    fn same_bits(s: &MpuField, w: &MpuField, p: &Point3) {
+        let (a, ga) = s.value_and_gradient(p);
+        let (b, gb) = w.value_and_gradient(p);
+        assert_eq!(a.to_bits(), b.to_bits(), "value at {p:?}");
+        for k in 0..3 {
+            assert_eq!(ga[k].to_bits(), gb[k].to_bits(), "gradient at {p:?}");
+        }
+        assert_eq!(s.value(p).to_bits(), w.value(p).to_bits(), "value() at {p:?}");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(12))]
+        /// A part evaluates as the whole field, bit for bit, at random points of its region
+        /// (and on its faces), and holds fewer nodes when the region is thin.
+        #[test]
+        fn a_part_evaluates_as_the_whole_field_in_its_region(
+            lo in -0.1f64..0.9, width in 0.02f64..0.6, seed in 0u64..1000,
+        ) {
+            let f = fixture();
+            let hi = lo + width;
+            let s = part(&slab(lo, hi, [lo, hi]));
+            prop_assert!(s.stats().local_count <= f.whole.stats().local_count);
+            if width < 0.2 {
+                prop_assert!(s.stats().local_count < f.whole.stats().local_count);
+                prop_assert!(s.memory().points < f.whole.memory().points);
+            }
+            let d = *f.whole.domain();
+            let mut r = Rng::new(seed);
+            for k in 0..400 {
+                let z = match k % 8 { 0 => lo, 1 => hi, _ => r.range(lo, hi) };
+                // points beyond the domain box too: the extension from the box
+                let p = Point3::new(
+                    r.range(d.min.x - 0.1, d.max.x + 0.1),
+                    r.range(d.min.y - 0.1, d.max.y + 0.1),
+                    z,
+                );
+                same_bits(&s, &f.whole, &p);
+            }
+        }
+    }
+
+    /// Parts whose own boxes partition space and whose regions cover the domain count every
+    /// node once, and their smallest `c²` is the whole field's; a region holding everything
+    /// builds the whole field.
+    #[test]
+    fn parts_count_every_node_once() {
+        let f = fixture();
+        let w = f.whole.stats();
+        let cuts = [-INF, 0.2, 0.45, 0.5, 0.8, INF];
+        let mut sum = OwnedCounts::default();
+        let mut c2 = INF;
+        for k in 0..cuts.len() - 1 {
+            let (lo, hi) = (cuts[k].max(-0.5), cuts[k + 1].min(1.5));
+            let s = part(&slab(lo, hi, [cuts[k], cuts[k + 1]]));
+            let o = s.owned();
+            sum.local += o.local;
+            sum.fallbacks += o.fallbacks;
+            sum.rescued += o.rescued;
+            sum.retried += o.retried;
+            c2 = c2.min(s.smallest_c2());
+        }
+        assert_eq!(sum.local, w.local_count);
+        assert_eq!(sum.fallbacks, w.fallbacks);
+        assert_eq!(sum.rescued, w.solved_rescued);
+        assert_eq!(sum.retried, w.retried);
+        assert_eq!(c2.to_bits(), f.whole.smallest_c2().to_bits());
+        let all = part(&slab(-INF, INF, [-INF, INF]));
+        assert_eq!(all.stats().local_count, w.local_count);
+        assert_eq!(all.owned(), f.whole.owned());
+        assert_eq!(all.stats().stored_terms, w.stored_terms);
+    }
+}
