@@ -48,6 +48,16 @@ pub enum DistributedError {
         /// Which input: "data", "isovalues" or "parameters".
         what: &'static str,
     },
+    /// The contouring on this rank asked for field values outside the slab its part of the
+    /// interpolant was built for (a bug in the slab's bounds: the output would not be the
+    /// one-process output, so there is none).
+    #[error("rank {rank}: {evaluations} field evaluations outside its slab")]
+    OutsideRegion {
+        /// This rank.
+        rank: usize,
+        /// How many.
+        evaluations: u64,
+    },
     /// A message between ranks could not be decoded (a bug or a corrupted transfer).
     #[error("rank {from}: malformed message to rank {to}: {reason}")]
     Protocol {

@@ -62,9 +62,11 @@
 mod comm;
 pub mod cpu;
 mod error;
+pub mod guard;
 mod hash;
 pub mod launcher;
 pub mod partition;
+pub mod region;
 mod report;
 pub mod wire;
 
@@ -79,7 +81,7 @@ use isoscatter_contour::{finish_report, mesh_range, ContourError, ContourReport,
 use isoscatter_contour::{Sink, SinkError, Surface, SurfaceInfo, Welder};
 use isoscatter_core::{Params, ScatteredData};
 use isoscatter_interp::MpuField;
-use isoscatter_mesh::stencil::Stencils;
+use isoscatter_mesh::stencil::{StencilPlan, Stencils};
 use mpi::topology::{Communicator, SimpleCommunicator};
 use mpi::traits::*;
 use report::{WeldCounts, WeldShare};
@@ -169,7 +171,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         }
     }
 
-    // 2. the replicated preprocessing
+    // 2. the replicated preprocessing: normalization, octree, binning grid
     let cpu0 = cpu::process_cpu_seconds();
     let t = Instant::now();
     let pre = params
@@ -184,54 +186,87 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         ..
     } = agree(&comm, "preprocessing", pre.map_err(pipeline))?;
     stats.timings.octree = t.elapsed().as_secs_f64();
+
+    // 3. the partition, from the grid alone: contiguous ranges of stencils of equal point
+    //    counts, and each rank's slab
+    let t_part = Instant::now();
+    let plan = StencilPlan::new(&grid, params.stencil_width);
+    let all_costs = partition::point_costs(&grid, &plan);
+    let ranges = partition::balanced_ranges(&all_costs, size);
+    let span = region::neighbour_span(&plan);
+    let regions = region::regions(&grid, &plan, &ranges, span);
+    let mine = regions[rank];
+    stats.stencils = ranges[rank].clone();
+    stats.estimated_cost = all_costs[stats.stencils.clone()].iter().sum();
+    drop(all_costs);
+    stats.estimate_seconds = t_part.elapsed().as_secs_f64();
+
+    // 4. this rank's part of the interpolant, with the whole field's kernel
     let t = Instant::now();
-    let field = MpuField::from_octree_with_progress(
+    let field = MpuField::from_octree_in_region(
         &tree,
         data.values(),
         params,
         &options.interpolant,
         options.fit_progress.take(),
+        &mine,
     )
     .map_err(Error::from);
-    let field = agree(&comm, "preprocessing", field.map_err(pipeline))?;
+    let mut field = agree(&comm, "preprocessing", field.map_err(pipeline))?;
+    let mut smallest = [0f64];
+    comm.all_reduce_into(
+        &[field.smallest_c2()][..],
+        &mut smallest[..],
+        mpi::collective::SystemOperation::min(),
+    );
+    field.set_kernel(options.interpolant.kernel, smallest[0]);
+    let owned = field.owned();
+    let mut counts = [0u64; 4];
+    comm.all_reduce_into(
+        &[owned.local, owned.fallbacks, owned.rescued, owned.retried].map(|c| c as u64)[..],
+        &mut counts[..],
+        mpi::collective::SystemOperation::sum(),
+    );
+    stats.bytes_sent += 40 * (size as u64 - 1);
+    stats.bytes_received += 40 * (size as u64 - 1);
     stats.timings.local_rbf = t.elapsed().as_secs_f64();
     // The octree has served the binning grid and the interpolant: free it before contouring.
     drop(tree);
-    let local_rbfs = field.stats().local_count;
-    let (local_fallbacks, local_rescued, local_retried) = (
-        field.stats().fallbacks,
-        field.stats().solved_rescued,
-        field.stats().retried,
-    );
+    let [local_rbfs, local_fallbacks, local_rescued, local_retried] =
+        counts.map(|c| c as usize);
     let kernel = format!("{:?}", field.stats().kernel);
+    let guarded = guard::Guarded::new(&field, &mine);
     let t = Instant::now();
-    let stencils = Stencils::new(&grid, &unit, data.values(), &field, params.stencil_width)
-        .map_err(Error::from);
+    let stencils = Stencils::with_plan(&grid, &unit, data.values(), &guarded, plan)
+        .map_err(Error::from)
+        .and_then(|s| {
+            // the span the slabs were cut for is the driver's
+            if s.neighbour_span() == span {
+                Ok(s)
+            } else {
+                Err(Error::Contour(ContourError::InvalidParameter {
+                    name: "neighbour span",
+                    value: s.neighbour_span() as f64,
+                    reason: "the one the slabs were cut for",
+                }))
+            }
+        });
     let stencils = agree(&comm, "preprocessing", stencils.map_err(pipeline))?;
+    // The regularization asks for the cells of the whole grid; those outside the slab are
+    // not this rank's (their values are never read).
+    guarded.take_outside();
     stats.timings.regularization = t.elapsed().as_secs_f64();
     stats.timings.preprocess =
         stats.timings.octree + stats.timings.local_rbf + stats.timings.regularization;
     let cp = contour_params(&grid, data, params, options.contour, options.mesh, &unit);
     let mut messages = range_messages(data, isovalues);
-
-    // 3. the partition
     let cpu1 = cpu::process_cpu_seconds();
     stats.preprocess_cpu_seconds = cpu1 - cpu0;
     let t_iso = Instant::now();
     let total = stencils.len();
-    let mine = partition::even_ranges(total, size)[rank].clone();
-    let costs =
-        partition::estimate_costs(&stencils, mine, isovalues).map_err(|e| pipeline(Error::Mesh(e)));
-    let costs = agree(&comm, "preprocessing", costs)?;
-    let all_costs: Vec<u64> = comm::all_gather_u64s(&comm, &costs).concat();
-    stats.bytes_sent += 8 * costs.len() as u64 * (size as u64 - 1);
-    stats.bytes_received += 8 * (all_costs.len() - costs.len()) as u64;
-    let ranges = partition::balanced_ranges(&all_costs, size);
-    stats.stencils = ranges[rank].clone();
-    stats.estimated_cost = all_costs[stats.stencils.clone()].iter().sum();
-    stats.estimate_seconds = t_iso.elapsed().as_secs_f64();
+    let field = &guarded;
 
-    // 4. this rank's blocks: welded on rank 0, encoded elsewhere
+    // 5. this rank's blocks: welded on rank 0, encoded elsewhere
     let t = Instant::now();
     let mut root = RootWeld::new(isovalues.len(), cp.mesh, layered_by_id(&stencils));
     let mut encoded = wire::BlockEncoder::new(cp.mesh);
@@ -254,7 +289,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
             Ok(()) => mesh_range(
                 &stencils,
                 stats.stencils.clone(),
-                &field,
+                field,
                 isovalues,
                 &cp,
                 &norm,
@@ -281,7 +316,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         mesh_range(
             &stencils,
             stats.stencils.clone(),
-            &field,
+            field,
             isovalues,
             &cp,
             &norm,
@@ -312,7 +347,20 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         c => agree(&comm, "contouring", c.map_err(|e| pipeline(e.into())))?,
     };
 
-    // 5. the gather to rank 0, in rank order
+    // every value the contouring used came from inside the slab (else it is not the
+    // one-process surface)
+    let outside = guarded.take_outside();
+    let inside = if outside == 0 {
+        Ok(())
+    } else {
+        Err(DistributedError::OutsideRegion {
+            rank,
+            evaluations: outside,
+        })
+    };
+    agree(&comm, "contouring", inside)?;
+
+    // 6. the gather to rank 0, in rank order
     let cpu2 = cpu::process_cpu_seconds();
     stats.contour_cpu_seconds = cpu2 - cpu1;
     let t = Instant::now();
@@ -371,7 +419,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.timings.isosurface = t_iso.elapsed().as_secs_f64();
     stats.timings.total = t_start.elapsed().as_secs_f64();
 
-    // 6. the stats, the root's write status and the weld's counts, to everyone
+    // 7. the stats, the root's write status and the weld's counts, to everyone
     let status = if write.is_ok() {
         WRITE_OK
     } else {

@@ -14,8 +14,8 @@
 //! around it (the seeds its blocks' tracking may reach): a cost at the range's borders that
 //! the estimate does not count, about the same for every range.
 
-use isoscatter_core::ScalarField;
-use isoscatter_mesh::stencil::{straddles, StencilWorkspace, Stencils};
+use isoscatter_core::{BinningGrid, ScalarField};
+use isoscatter_mesh::stencil::{straddles, StencilPlan, StencilWorkspace, Stencils};
 use isoscatter_mesh::MeshError;
 use rayon::prelude::*;
 use std::ops::Range;
@@ -48,6 +48,28 @@ pub fn estimate_costs<F: ScalarField>(
             } else {
                 SKIPPED_WEIGHT * n
             })
+        })
+        .collect()
+}
+
+/// The cost of each stencil of `plan` over `grid` known before the interpolant: the data
+/// points in its window's cells, plus one (a window without data still costs its fillers).
+/// The partition of a distributed run ([`super::extract_into`]) balances these, which
+/// balances the interpolant's build (its nodes and fits follow the points) and the stencils'
+/// gathering, not the contouring (it follows the surface, unknown before the interpolant).
+pub fn point_costs(grid: &BinningGrid, plan: &StencilPlan) -> Vec<u64> {
+    (0..plan.len())
+        .map(|id| {
+            let [x, y, z] = plan.window(id);
+            let mut n = 1u64;
+            for k in z.clone() {
+                for j in y.clone() {
+                    for i in x.clone() {
+                        n += grid.count(grid.index([i, j, k])) as u64;
+                    }
+                }
+            }
+            n
         })
         .collect()
 }
