@@ -122,6 +122,7 @@ mod progress;
 mod shepard;
 mod solve;
 mod stats;
+mod subset;
 
 pub use check::SANITY_LATTICE;
 pub use error::InterpError;
@@ -132,3 +133,4 @@ pub use options::{LocalMethod, MpuOptions, MAX_LEVEL};
 pub use progress::{FitProgress, FitProgressFn};
 pub use solve::{Factorization, SolveStatus};
 pub use stats::{MpuMemory, MpuStats, Summary};
+pub use subset::Region;
