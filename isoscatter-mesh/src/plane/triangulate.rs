@@ -105,7 +105,7 @@ impl Triangulator2 {
 /// without data points, which are lattices of filler centres).
 ///
 /// ```
-/// let t = isoscatter_mesh::plane::lattice_triangles([3, 2]);
+/// let t = isoscatter_mesh::internals::lattice_triangles([3, 2]);
 /// assert_eq!(t, vec![[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]]);
 /// ```
 pub fn lattice_triangles(n: [usize; 2]) -> Vec<[u32; 3]> {
