@@ -56,7 +56,6 @@ struct Job {
     meshes: Option<Vec<PathBuf>>,
     params: Params,
     report: Option<PathBuf>,
-    threads: Option<usize>,
     kernel: Kernel,
     precision: Option<Precision>,
 }
@@ -81,7 +80,14 @@ pub fn main() {
             std::process::exit(if e.use_stderr() { 2 } else { 0 });
         }
     };
-    let code = match job(cli.command).and_then(|j| run(&world, &j, cli.verbose)) {
+    let threads = match &cli.command {
+        Command::Extract(a) => a.threads,
+        Command::Demo(a) => a.threads,
+    };
+    let code = match global_pool(threads)
+        .and_then(|()| job(cli.command))
+        .and_then(|j| run(&world, &j, cli.verbose))
+    {
         Ok(()) => 0,
         Err(Failure::Usage(m)) => {
             if rank == 0 {
@@ -150,7 +156,6 @@ fn job(cmd: Command) -> Result<Job, Failure> {
                 isovalues: a.iso,
                 params,
                 report: a.report,
-                threads: a.threads,
                 kernel: a.kernel.into(),
                 precision: a.precision.fixed(),
             })
@@ -183,7 +188,6 @@ fn job(cmd: Command) -> Result<Job, Failure> {
                 meshes: None,
                 params: Params::default(),
                 report: Some(a.output.join("report.json")),
-                threads: a.threads,
                 kernel: Kernel::Auto,
                 precision: None,
             })
@@ -191,17 +195,20 @@ fn job(cmd: Command) -> Result<Job, Failure> {
     }
 }
 
-fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failure> {
-    if let Some(n) = job.threads {
-        if n == 0 {
-            return Err(Failure::Usage("--threads 0: at least 1".into()));
-        }
-        // the global pool: MPI stays on this (the main) thread
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(|e| Failure::Other(format!("{n} threads: {e}")))?;
+/// `--threads`: the global pool (MPI stays on this, the main, thread), built before anything
+/// else uses rayon (reading the input and merging its duplicates do).
+fn global_pool(threads: Option<usize>) -> Result<(), Failure> {
+    let Some(n) = threads else { return Ok(()) };
+    if n == 0 {
+        return Err(Failure::Usage("--threads 0: at least 1".into()));
     }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build_global()
+        .map_err(|e| Failure::Other(format!("{n} threads: {e}")))
+}
+
+fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failure> {
     // the CLI's own sink (same header, same precision rule): byte-identical files
     let mut sink = cli::sink(&cli::Job {
         data: &job.data,

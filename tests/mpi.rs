@@ -330,6 +330,9 @@ fn driver() {
         ];
         if with_mesh {
             args.extend(["--mesh", mesh.to_str().unwrap()]);
+        } else {
+            // one thread a rank: the global pool must be built before the reading uses rayon
+            args.extend(["--threads", "1"]);
         }
         let o = mpirun(np, "extract", &args);
         if !o.status.success() {
