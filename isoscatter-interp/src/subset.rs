@@ -160,7 +160,11 @@ mod tests {
         for k in 0..3 {
             assert_eq!(ga[k].to_bits(), gb[k].to_bits(), "gradient at {p:?}");
         }
-        assert_eq!(s.value(p).to_bits(), w.value(p).to_bits(), "value() at {p:?}");
+        assert_eq!(
+            s.value(p).to_bits(),
+            w.value(p).to_bits(),
+            "value() at {p:?}"
+        );
     }
 
     proptest! {

@@ -7,17 +7,24 @@
 //! 1. checks that the launcher started as many processes as MPI's world holds
 //!    ([`launcher::check_launcher_size`]) and that every rank was given the same input
 //!    (fingerprints of the data, isovalues and parameters, compared in one all-gather);
-//! 2. replicates the preprocessing: normalization, octree, binning grid, the MPU interpolant
-//!    and the regularization. They are deterministic, so every rank holds the same ones;
-//! 3. estimates the cost of its share of the stencils ([`partition::estimate_costs`]),
-//!    all-gathers the estimates, and cuts the stencil ids into `P` contiguous ranges of equal
-//!    estimated cost ([`partition::balanced_ranges`]);
-//! 4. contours its range with the one-machine driver's [`mesh_range`] (rayon inside) over
-//!    the whole [`Stencils`]: it seeds the stencils within
-//!    [`StencilSource::neighbour_span`] of its range (a little more than the range: the work at a range's borders is done
-//!    twice, by design) and meshes its own blocks on the one global lattice, each block's
-//!    vertices and faces bit for bit those of a one-process run;
-//! 5. hands its blocks to rank 0, in block order: rank 0 welds its own straight into the
+//! 2. replicates the cheap preprocessing: normalization, octree, binning grid;
+//! 3. cuts the stencil ids into `P` contiguous ranges of equal point counts, from the grid
+//!    alone ([`partition::point_costs`], [`partition::balanced_ranges`]), and takes its
+//!    range's slab of the domain ([`region::regions`]: the `z` extent of its stencils'
+//!    windows and [`region::MARGIN_CELLS`] on each side);
+//! 4. builds only its slab's part of the MPU interpolant
+//!    ([`MpuField::from_octree_in_region`]: the nodes whose spheres may reach the slab,
+//!    placed by the same queries as the whole field's, so every value inside the slab is the
+//!    whole field's, bit for bit), with the whole field's kernel (the smallest Hardy constant
+//!    all-reduced) and the whole run's node counts (summed over the ranks' owned nodes); a
+//!    value asked outside the slab is never computed but counted ([`guard::Guarded`]), and a
+//!    run that asked for one is an error, never another surface;
+//! 5. contours its range with the one-machine driver's two passes,
+//!    [`mesh_range_exchanging`] (rayon inside): it seeds its own stencils, all-gathers the
+//!    seeds (12 bytes a seed) so that it tracks from the whole run's, and meshes its own
+//!    blocks on the one global lattice, each block's vertices and faces bit for bit those of
+//!    a one-process run;
+//! 6. hands its blocks to rank 0, in block order: rank 0 welds its own straight into the
 //!    caller's sink while it computes them, then receives every other rank's ([`wire`]:
 //!    vertices keyed by lattice edge, faces, exact bits) in rank order, chunk by chunk, and
 //!    welds them into the same [`Welder`].
@@ -32,14 +39,13 @@
 //! panic on any rank aborts the job ([`launcher::AbortOnPanic`], installed for the call).
 //!
 //! # What each rank holds
-//! The whole data, its unit-cube copy, the octree, the binning grid, the interpolant (local
-//! RBFs) and the regularization's values: as much memory as a one-process run's
-//! preprocessing (see `docs/DISTRIBUTED.md` for the numbers and for what a partitioned
-//! version would hold); the seed cells of its range; and its own blocks' output until it is
-//! sent ([`wire::VERTEX_BYTES`] a block vertex, [`wire::FACE_BYTES`] a face when the run
-//! asks for a mesh). Rank 0 holds
-//! the weld's index (about one layer of blocks) and one chunk of another rank's output at a
-//! time ([`wire::CHUNK_BYTES`]).
+//! The whole data, its unit-cube copy, the octree (until its part of the interpolant is
+//! built) and the binning grid, replicated; its slab's part of the interpolant (on the head
+//! set at 2 ranks, about 60 % of the whole field's bytes each: `docs/DISTRIBUTED.md`); the
+//! whole run's seed cells; and its own blocks' output until it is sent
+//! ([`wire::VERTEX_BYTES`] a block vertex, [`wire::FACE_BYTES`] a face when the run asks for
+//! a mesh). Rank 0 holds the weld's index (about one layer of blocks) and one chunk of
+//! another rank's output at a time ([`wire::CHUNK_BYTES`]): never the whole surface.
 //!
 //! # Threads
 //! MPI is called only from the calling thread; rayon's workers never call it. Initialize MPI
@@ -76,8 +82,12 @@ pub use report::{DistributedReport, RankStats};
 use crate::pipeline::{contour_params, range_messages, resolution_message, Options, Prepared};
 use crate::report::{Report, Timings};
 use crate::Error;
+#[cfg(test)]
+use isoscatter_contour::mesh_range;
 use isoscatter_contour::BlockOutput;
-use isoscatter_contour::{finish_report, mesh_range, ContourError, ContourReport, StencilSource};
+use isoscatter_contour::{
+    finish_report, mesh_range_exchanging, ContourError, ContourReport, StencilSource,
+};
 use isoscatter_contour::{Sink, SinkError, Surface, SurfaceInfo, Welder};
 use isoscatter_core::{Params, ScatteredData};
 use isoscatter_interp::MpuField;
@@ -193,8 +203,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     let plan = StencilPlan::new(&grid, params.stencil_width);
     let all_costs = partition::point_costs(&grid, &plan);
     let ranges = partition::balanced_ranges(&all_costs, size);
-    let span = region::neighbour_span(&plan);
-    let regions = region::regions(&grid, &plan, &ranges, span);
+    let regions = region::regions(&grid, &plan, &ranges);
     let mine = regions[rank];
     stats.stencils = ranges[rank].clone();
     stats.estimated_cost = all_costs[stats.stencils.clone()].iter().sum();
@@ -232,25 +241,12 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.timings.local_rbf = t.elapsed().as_secs_f64();
     // The octree has served the binning grid and the interpolant: free it before contouring.
     drop(tree);
-    let [local_rbfs, local_fallbacks, local_rescued, local_retried] =
-        counts.map(|c| c as usize);
+    let [local_rbfs, local_fallbacks, local_rescued, local_retried] = counts.map(|c| c as usize);
     let kernel = format!("{:?}", field.stats().kernel);
     let guarded = guard::Guarded::new(&field, &mine);
     let t = Instant::now();
-    let stencils = Stencils::with_plan(&grid, &unit, data.values(), &guarded, plan)
-        .map_err(Error::from)
-        .and_then(|s| {
-            // the span the slabs were cut for is the driver's
-            if s.neighbour_span() == span {
-                Ok(s)
-            } else {
-                Err(Error::Contour(ContourError::InvalidParameter {
-                    name: "neighbour span",
-                    value: s.neighbour_span() as f64,
-                    reason: "the one the slabs were cut for",
-                }))
-            }
-        });
+    let stencils =
+        Stencils::with_plan(&grid, &unit, data.values(), &guarded, plan).map_err(Error::from);
     let stencils = agree(&comm, "preprocessing", stencils.map_err(pipeline))?;
     // The regularization asks for the cells of the whole grid; those outside the slab are
     // not this rank's (their values are never read).
@@ -284,9 +280,25 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         counts.copy_from_slice(&sum[..counts.len()]);
         sum[counts.len()] > failed as u64
     };
+    // Between the two passes, after the agreement: every rank's seeds to every rank (12 bytes
+    // a seed), so that each tracks from the whole run's seeds without seeding its
+    // neighbours' stencils.
+    let mut seeds_moved = (0u64, 0u64);
+    let mut exchange = |seeds: &mut Vec<(u32, u64)>| {
+        let mine: Vec<u64> = seeds.iter().flat_map(|&(i, c)| [u64::from(i), c]).collect();
+        let all = comm::all_gather_u64s(&comm, &mine);
+        seeds_moved.0 += 12 * seeds.len() as u64 * (size as u64 - 1);
+        seeds.clear();
+        for (r, words) in all.iter().enumerate() {
+            if r != rank {
+                seeds_moved.1 += 6 * words.len() as u64;
+            }
+            seeds.extend(words.chunks_exact(2).map(|w| (w[0] as u32, w[1])));
+        }
+    };
     let contour = if rank == 0 {
         match begin(sink, isovalues, total, &cp) {
-            Ok(()) => mesh_range(
+            Ok(()) => mesh_range_exchanging(
                 &stencils,
                 stats.stencils.clone(),
                 field,
@@ -296,6 +308,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
                 &mut |out: &BlockOutput, forget: Option<u32>| root.push(out, forget, sink),
                 options.progress,
                 Some(&mut agree_counts),
+                &mut exchange,
             ),
             Err(e) => {
                 // A parameter or isovalue the other ranks refuse too (before their
@@ -313,7 +326,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
             }
         }
     } else {
-        mesh_range(
+        mesh_range_exchanging(
             &stencils,
             stats.stencils.clone(),
             field,
@@ -326,8 +339,11 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
             },
             options.progress,
             Some(&mut agree_counts),
+            &mut exchange,
         )
     };
+    stats.bytes_sent += seeds_moved.0;
+    stats.bytes_received += seeds_moved.1;
     let contour = contour.map(|mut c| {
         c.wall_seconds = t.elapsed().as_secs_f64();
         c

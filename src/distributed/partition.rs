@@ -10,9 +10,11 @@
 //! and weighs them: [`STRADDLING_WEIGHT`] per point for a stencil that will be tetrahedrized,
 //! seeded and meshed, [`SKIPPED_WEIGHT`] per point for one that will be skipped. The weights
 //! are integers so that every rank, summing the same costs in the same order, draws the same
-//! boundaries. A range's rank also seeds the stencils within the driver's neighbour span
-//! around it (the seeds its blocks' tracking may reach): a cost at the range's borders that
-//! the estimate does not count, about the same for every range.
+//! boundaries.
+//!
+//! A distributed run partitions before the interpolant exists (each rank builds only its
+//! slab's part of it), so it cannot tell straddling stencils from skipped ones: it balances
+//! [`point_costs`], the points of each window, which the interpolant's build follows.
 
 use isoscatter_core::{BinningGrid, ScalarField};
 use isoscatter_mesh::internals::straddles;

@@ -1,13 +1,13 @@
 //! The slab of the domain each rank builds its part of the interpolant for, decided before
 //! the interpolant from the binning grid alone.
 //!
-//! Rank `r` contours the stencils of its range and seeds those within the driver's neighbour
-//! span of it ([`isoscatter_contour::StencilSource::neighbour_span`]); every field value it
-//! needs lies in the windows of those stencils (the regularization's fillers and corners are
-//! cell centres of the windows; the lattice and the Newton projection work in the blocks,
-//! which lie in the windows), so its region is the `z` extent of those windows, grown by
-//! [`MARGIN_CELLS`] binning cells on each side, over all `x` and `y`; the first rank's reaches
-//! down to `-∞`, the last rank's up to `+∞`. A field value asked for outside the region is
+//! Rank `r` seeds and contours the stencils of its range only (the other ranks' seeds come
+//! by exchange: [`isoscatter_contour::mesh_range_exchanging`]); the field values it needs lie
+//! in the windows of those stencils (the regularization's fillers and corners are cell
+//! centres of the windows) and near its blocks (the lattice nodes its tracking reaches and
+//! the Newton projection), so its region is the `z` extent of those windows, grown by
+//! [`MARGIN_CELLS`] binning cells on each side, over all `x` and `y`; the first rank's
+//! reaches down to `-∞`, the last rank's up to `+∞`. A field value asked for outside the region is
 //! not computed but counted ([`super::guard::Guarded`]), and a contouring that asked for one
 //! is an error: the output is the one-process output or an error, never another surface.
 //!
@@ -21,16 +21,9 @@ use isoscatter_interp::Region;
 use isoscatter_mesh::StencilPlan;
 use std::ops::Range;
 
-/// Binning cells added to each side of a rank's slab, beyond the windows of its stencils and
-/// of their neighbour span.
-pub const MARGIN_CELLS: f64 = 2.0;
-
-/// The neighbour span of the driver for `plan` (as `StencilSource::neighbour_span` gives it
-/// for `Stencils`: checked by the caller once the stencils exist).
-pub fn neighbour_span(plan: &StencilPlan) -> usize {
-    let [cx, cy, _] = plan.counts();
-    2 * (cx * cy + cx + 1)
-}
+/// Binning cells added to each side of a rank's slab, beyond the windows of its own stencils
+/// (the lattice nodes and Newton steps next to its blocks).
+pub const MARGIN_CELLS: f64 = 1.0;
 
 /// The lowest `z` (unit-cube coordinates) of stencil `id`'s window.
 fn window_z0(grid: &BinningGrid, plan: &StencilPlan, id: usize) -> f64 {
@@ -38,12 +31,7 @@ fn window_z0(grid: &BinningGrid, plan: &StencilPlan, id: usize) -> f64 {
 }
 
 /// The regions of the ranks of `ranges` (contiguous, tiling `0..plan.len()` in order).
-pub fn regions(
-    grid: &BinningGrid,
-    plan: &StencilPlan,
-    ranges: &[Range<usize>],
-    span: usize,
-) -> Vec<Region> {
+pub fn regions(grid: &BinningGrid, plan: &StencilPlan, ranges: &[Range<usize>]) -> Vec<Region> {
     let n = plan.len();
     let s = grid.cell_size();
     let z_min = grid.bounds().min.z;
@@ -66,8 +54,7 @@ pub fn regions(
                 let b = bound(r).clamp(z_min, grid.bounds().max.z);
                 (b, b)
             } else {
-                let first = range.start.saturating_sub(span);
-                let last = (range.end + span).min(n);
+                let (first, last) = (range.start, range.end.min(n));
                 let (mut lo, mut hi) = (inf, -inf);
                 for id in [first, last - 1] {
                     let w = &plan.window(id)[2];
