@@ -231,7 +231,7 @@ impl MpuField {
     /// `region.reach` (and their local fits), placed by the same queries on the same octree
     /// of all the points. Inside `region.reach` it evaluates as the whole field does, bit for
     /// bit, once given the whole field's kernel ([`set_kernel`](Self::set_kernel)): the
-    /// argument is in [`crate::subset`]. Its [`stats`](Self::stats) are the part's;
+    /// argument is in the source, `isoscatter-interp/src/subset.rs`. Its [`stats`](Self::stats) are the part's;
     /// [`owned`](Self::owned) counts the nodes centred in `region.own`. Its point table holds
     /// only the points its fits use.
     ///
