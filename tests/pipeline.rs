@@ -6,7 +6,7 @@ use isoscatter::core::analytic::{MarschnerLobb, TorusDistance};
 use isoscatter::core::datasets::{self, Rng};
 use isoscatter::{
     extract, extract_into, extract_with_field, Error, InWorld, MpuField, Options, Params, Point3,
-    ScalarField, ScatteredData, Surface, Vector3,
+    ScalarField, ScatteredData, Surface, SurfacePoint, Vector3,
 };
 use std::ops::ControlFlow;
 
@@ -117,21 +117,7 @@ fn marschner_lobb_from_scattered_samples() {
 }
 
 fn bits(s: &Surface) -> Vec<u64> {
-    s.points
-        .iter()
-        .flat_map(|p| {
-            [
-                p.position.x,
-                p.position.y,
-                p.position.z,
-                p.normal.x,
-                p.normal.y,
-                p.normal.z,
-                p.radius,
-            ]
-            .map(f64::to_bits)
-        })
-        .collect()
+    s.points.iter().flat_map(SurfacePoint::to_bits).collect()
 }
 
 #[test]

@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use isoscatter::budget;
 use isoscatter::core::Params;
 
 use crate::args::ParamArgs;
@@ -73,25 +74,6 @@ pub(crate) fn with_threads<R: Send>(
             Ok(pool.install(f))
         }
     }
-}
-
-/// The most surface samples per isovalue that `--spacing` may ask for without
-/// `--allow-large` (by the estimate of [`estimated_samples`]).
-pub const MAX_SAMPLES: f64 = 1e8;
-
-/// The number of surface samples a spacing `h` (unit-cube units) gives per isovalue, about:
-/// the area of the data box's surface (unit-cube units, at most 6) over `h²`. A rough
-/// estimate: a surface inside the box has an area of that order unless it folds a lot.
-pub fn estimated_samples(unit_extent: [f64; 3], h: f64) -> f64 {
-    let [a, b, c] = unit_extent;
-    let area = (2.0 * (a * b + b * c + c * a)).max(1e-300);
-    area / (h * h)
-}
-
-/// The number of isoline samples a spacing `h` gives per isovalue in 2D, about: the
-/// perimeter of the data box (unit-square units, at most 4) over `h`.
-pub fn estimated_samples_2d(unit_extent: [f64; 2], h: f64) -> f64 {
-    2.0 * (unit_extent[0] + unit_extent[1]) / h
 }
 
 /// The limits on the method's parameters that do not depend on the data (range checks and
@@ -230,27 +212,15 @@ pub fn check_resources(
             }
         }
     }
-    if let (Some(h), Some(hu)) = (a.spacing, p.spacing) {
-        let n = estimated_samples(unit_extent, hu);
-        if n > MAX_SAMPLES && !allow_large {
-            return Err(CliError::Usage(format!(
-                "--spacing {h}: about {n:.1e} surface samples per isovalue (the data box's \
-                 surface over the spacing squared), more than {MAX_SAMPLES:.0e}; choose a \
-                 larger spacing, or --allow-large to go on"
-            )));
-        }
-        // Where the surface is thinner than the step, the run halves the whole lattice up to
-        // max_refinement times: four times the samples each time.
+    if let (Some(h), Some(hu), false) = (a.spacing, p.spacing, allow_large) {
         let r = p.max_refinement;
-        let finest = estimated_samples(unit_extent, hu / f64::from(1u32 << r.min(30)));
-        if finest > MAX_SAMPLES && !allow_large {
-            return Err(CliError::Usage(format!(
-                "--spacing {h}: about {finest:.1e} surface samples per isovalue if the lattice \
-                 is refined {r} times (where the surface is thinner than the step; \
-                 --max-refinement {r}), more than {MAX_SAMPLES:.0e}; choose a larger spacing, a \
-                 smaller --max-refinement, or --allow-large to go on"
-            )));
-        }
+        budget::check_spacing(unit_extent, hu, r).map_err(|e| {
+            CliError::Usage(e.message(
+                &format!("--spacing {h}"),
+                &format!("--max-refinement {r}"),
+                "--allow-large",
+            ))
+        })?;
     }
     Ok(())
 }
@@ -264,14 +234,10 @@ pub(crate) fn check_spacing_2d(
     p: &Params,
     allow_large: bool,
 ) -> Result<(), CliError> {
-    if let (Some(h), Some(hu)) = (a.spacing, p.spacing) {
-        let n = estimated_samples_2d([1.0, 1.0], hu);
-        if n > MAX_SAMPLES && !allow_large {
-            return Err(CliError::Usage(format!(
-                "--spacing {h}: about {n:.1e} isoline samples per isovalue, more than \
-                 {MAX_SAMPLES:.0e}; choose a larger spacing, or --allow-large to go on"
-            )));
-        }
+    if let (Some(h), Some(hu), false) = (a.spacing, p.spacing, allow_large) {
+        budget::check_spacing_2d([1.0, 1.0], hu).map_err(|e| {
+            CliError::Usage(e.message(&format!("--spacing {h}"), "", "--allow-large"))
+        })?;
     }
     Ok(())
 }

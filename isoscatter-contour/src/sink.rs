@@ -17,6 +17,37 @@ pub struct SurfacePoint {
     pub iso: u32,
 }
 
+impl SurfacePoint {
+    /// The exact bits of the point (position, normal, radius, isovalue index), to compare
+    /// two runs for identity: the output of a run is a deterministic function of its input,
+    /// whatever the threads or ranks.
+    ///
+    /// ```
+    /// use isoscatter_contour::SurfacePoint;
+    /// use isoscatter_core::{Point3, Vector3};
+    /// let p = SurfacePoint { position: Point3::new(0.5, 0.0, -0.0), normal: Vector3::x(),
+    ///     radius: 0.1, iso: 2 };
+    /// let b = p.to_bits();
+    /// assert_eq!(b[0], 0.5f64.to_bits());
+    /// assert_ne!(b[2], 0.0f64.to_bits()); // -0.0 is not +0.0
+    /// assert_eq!(b[7], 2);
+    /// ```
+    pub fn to_bits(&self) -> [u64; 8] {
+        let (p, n) = (&self.position, &self.normal);
+        let b = [p.x, p.y, p.z, n.x, n.y, n.z, self.radius].map(f64::to_bits);
+        [
+            b[0],
+            b[1],
+            b[2],
+            b[3],
+            b[4],
+            b[5],
+            b[6],
+            u64::from(self.iso),
+        ]
+    }
+}
+
 /// A triangle of the welded mesh of one isovalue: three indices into the points of that
 /// isovalue, counted in the order the sink received them (the first point of isovalue `iso`
 /// is index 0). Counterclockwise seen from the side of increasing value, so that its normal

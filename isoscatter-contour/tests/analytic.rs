@@ -376,23 +376,7 @@ fn several_isovalues_in_one_pass() {
 }
 
 fn bits(s: &Surface) -> Vec<u64> {
-    s.points
-        .iter()
-        .flat_map(|p| {
-            [
-                p.position.x,
-                p.position.y,
-                p.position.z,
-                p.normal.x,
-                p.normal.y,
-                p.normal.z,
-                p.radius,
-            ]
-            .map(f64::to_bits)
-            .into_iter()
-            .chain([p.iso as u64])
-        })
-        .collect()
+    s.points.iter().flat_map(SurfacePoint::to_bits).collect()
 }
 
 #[test]

@@ -28,6 +28,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Mutex};
 use std::time::Duration;
 
+use isoscatter::budget;
 use isoscatter::contour::plane::IsolineError;
 use isoscatter::contour::ContourError;
 use isoscatter::contour::ProgressFn;
@@ -78,10 +79,6 @@ const THREADS_PER_CORE: usize = 4;
 
 /// The most threads even with `allow_large` (as the CLI).
 const MAX_THREADS: usize = 1 << 16;
-
-/// The most surface samples per isovalue that `spacing` may ask for without `allow_large`
-/// (as the CLI).
-const MAX_SAMPLES: f64 = 1e8;
 
 /// The keyword arguments, read and type-checked, not yet applied.
 #[derive(Default)]
@@ -679,29 +676,14 @@ fn _extract<'py>(
     let p = kw.params(spacing, norm.scale)?;
     if let (Some(h), false) = (p.spacing, kw.allow_large) {
         let e = norm.to_unit(&data.bounds().max).coords;
-        let area = (2.0 * (e.x * e.y + e.y * e.z + e.z * e.x)).max(1e-300);
-        let n = area / (h * h);
-        if n > MAX_SAMPLES {
-            return Err(PyValueError::new_err(format!(
-                "spacing = {}: about {n:.1e} surface samples per isovalue (the data box's \
-                 surface over the spacing squared), more than {MAX_SAMPLES:.0e}; choose a \
-                 larger spacing, or allow_large=True to go on",
-                spacing.unwrap_or(h)
-            )));
-        }
-        // Where the surface is thinner than the step the whole lattice is halved, up to
-        // max_refinement times: four times the samples each time.
-        let r = p.max_refinement.min(30);
-        let finest = n * 4f64.powi(r as i32);
-        if finest > MAX_SAMPLES {
-            return Err(PyValueError::new_err(format!(
-                "spacing = {}: about {finest:.1e} surface samples per isovalue if the lattice \
-                 is refined {r} times (where the surface is thinner than the step; \
-                 max_refinement={r}), more than {MAX_SAMPLES:.0e}; choose a larger spacing, a \
-                 smaller max_refinement, or allow_large=True to go on",
-                spacing.unwrap_or(h)
-            )));
-        }
+        let r = p.max_refinement;
+        budget::check_spacing([e.x, e.y, e.z], h, r).map_err(|e| {
+            PyValueError::new_err(e.message(
+                &format!("spacing = {}", spacing.unwrap_or(h)),
+                &format!("max_refinement={r}"),
+                "allow_large=True",
+            ))
+        })?;
     }
     let (result, stop) = run_detached(py, threads, progress, |progress, fits| {
         let mut surface = Surface::new();
@@ -756,14 +738,13 @@ fn _extract_isolines<'py>(
     let norm = isoscatter::plane::Normalization2::fit(&data.bounds());
     let p = kw.params(spacing, norm.scale)?;
     if let (Some(h), false) = (p.spacing, kw.allow_large) {
-        let n = 4.0 / h;
-        if n > MAX_SAMPLES {
-            return Err(PyValueError::new_err(format!(
-                "spacing = {}: about {n:.1e} isoline samples per isovalue, more than \
-                 {MAX_SAMPLES:.0e}; choose a larger spacing, or allow_large=True to go on",
-                spacing.unwrap_or(h)
-            )));
-        }
+        budget::check_spacing_2d([1.0, 1.0], h).map_err(|e| {
+            PyValueError::new_err(e.message(
+                &format!("spacing = {}", spacing.unwrap_or(h)),
+                "",
+                "allow_large=True",
+            ))
+        })?;
     }
     let (result, stop) = run_detached(py, threads, progress, |progress, _fits| {
         let mut options = Options2::default();

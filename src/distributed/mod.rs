@@ -677,21 +677,8 @@ mod tests {
     use isoscatter_core::{datasets, Aabb, BinningGrid, Normalization, Octree, Point3};
 
     fn bits(s: &Surface) -> (Vec<u64>, Vec<Face>) {
-        let p = |p: &SurfacePoint| {
-            [
-                p.position.x,
-                p.position.y,
-                p.position.z,
-                p.normal.x,
-                p.normal.y,
-                p.normal.z,
-                p.radius,
-            ]
-            .map(f64::to_bits)
-            .into_iter()
-            .chain([p.iso as u64])
-        };
-        (s.points.iter().flat_map(p).collect(), s.faces.clone())
+        let points = s.points.iter().flat_map(SurfacePoint::to_bits).collect();
+        (points, s.faces.clone())
     }
 
     /// What [`extract_into`] does without MPI: each part meshes its range with the whole

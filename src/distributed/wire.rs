@@ -490,19 +490,8 @@ mod tests {
         for x in &b.vertices {
             let p = &x.point;
             v.push(x.edge);
-            v.extend(
-                [
-                    p.position.x,
-                    p.position.y,
-                    p.position.z,
-                    p.normal.x,
-                    p.normal.y,
-                    p.normal.z,
-                    p.radius,
-                ]
-                .map(f64::to_bits),
-            );
-            v.extend([p.iso as u64, x.converged as u64]);
+            v.extend(p.to_bits());
+            v.push(x.converged as u64);
         }
         for f in &b.faces {
             v.extend(f.vertices.map(u64::from));
