@@ -179,6 +179,7 @@ where
         },
         progress,
         None,
+        None,
     )?;
     sink.finish().map_err(|e| sink_err(total, e))?;
     finish_report(&mut report, &welder);
@@ -219,84 +220,31 @@ pub type EmitFn<'a> = dyn FnMut(&BlockOutput, Option<u32>) -> Result<(), SinkErr
 /// Without it a part decides from its own counts, which for the whole range are the run's.
 pub type AgreeFn<'a> = dyn FnMut(&mut [u64], bool) -> bool + 'a;
 
-/// How the parts of a distributed run share their seeds between [`mesh_range_exchanging`]'s
+/// How the parts of a distributed run share their seeds between [`mesh_range`]'s
 /// two passes: every part calls it once with the seeds of its own stencils (isovalue index,
 /// key of the unrefined lattice cell) and gets, in the same vector, the whole run's (in any
 /// order: the driver sorts and deduplicates them).
 pub type ExchangeFn<'a> = dyn FnMut(&mut Vec<(u32, u64)>) + 'a;
 
 /// The two passes for the blocks `blocks` of `source` (a part of its stencils, or all): the
-/// seeds of the stencils within [`StencilSource::neighbour_span`] of the range, then the
-/// lattice's refinement ([`ContourParams::max_refinement`], agreed by `agree` in a
-/// distributed run), then the blocks' meshes, handed to `emit` in block order. Returns the
-/// counts (without the weld's: see [`finish_report`]). A distributed run calls it per rank,
-/// and welds on one rank.
+/// seeds, then the lattice's refinement ([`ContourParams::max_refinement`], agreed by
+/// `agree` in a distributed run), then the blocks' meshes, handed to `emit` in block order.
+/// Returns the counts (without the weld's: see [`finish_report`]). A distributed run calls
+/// it per rank, and welds on one rank.
+///
+/// Without `exchange` the first pass seeds the stencils within
+/// [`StencilSource::neighbour_span`] of the range (the seeds its blocks' tracking may
+/// reach). With it, the first pass seeds only the range's own stencils and `exchange`
+/// gives it the other parts' seeds: with every part's, the whole run's seeds, those a
+/// one-process run tracks from, and the field is evaluated only in the range's own
+/// stencils and the cells their tracking reaches. The report's `seeds` counts the seeds
+/// tracked from.
 ///
 /// # Errors
 /// As [`run`] (the sink's errors are `emit`'s); [`ContourError::OtherPart`] when `agree`
 /// says another part failed.
 #[allow(clippy::too_many_arguments)]
 pub fn mesh_range<S, F>(
-    source: &S,
-    blocks: Range<usize>,
-    field: &F,
-    isovalues: &[f64],
-    params: &ContourParams,
-    to_world: &Normalization,
-    emit: &mut EmitFn<'_>,
-    progress: Option<&mut ProgressFn<'_>>,
-    agree: Option<&mut AgreeFn<'_>>,
-) -> Result<ContourReport, ContourError>
-where
-    S: StencilSource + ?Sized,
-    F: ScalarField + ?Sized,
-{
-    mesh_range_with(
-        source, blocks, field, isovalues, params, to_world, emit, progress, agree, None,
-    )
-}
-
-/// As [`mesh_range`], but the first pass seeds only the range's own stencils, and `exchange`
-/// gives it the other parts' seeds: with every part's, the whole run's seeds, those a
-/// one-process run tracks from. The field is then evaluated only in the range's own blocks
-/// and the cells their tracking reaches, not in the neighbour span's stencils. The report's
-/// `seeds` counts the whole run's seeds.
-///
-/// # Errors
-/// As [`mesh_range`].
-#[allow(clippy::too_many_arguments)]
-pub fn mesh_range_exchanging<S, F>(
-    source: &S,
-    blocks: Range<usize>,
-    field: &F,
-    isovalues: &[f64],
-    params: &ContourParams,
-    to_world: &Normalization,
-    emit: &mut EmitFn<'_>,
-    progress: Option<&mut ProgressFn<'_>>,
-    agree: Option<&mut AgreeFn<'_>>,
-    exchange: &mut ExchangeFn<'_>,
-) -> Result<ContourReport, ContourError>
-where
-    S: StencilSource + ?Sized,
-    F: ScalarField + ?Sized,
-{
-    mesh_range_with(
-        source,
-        blocks,
-        field,
-        isovalues,
-        params,
-        to_world,
-        emit,
-        progress,
-        agree,
-        Some(exchange),
-    )
-}
-
-#[allow(clippy::too_many_arguments)]
-fn mesh_range_with<S, F>(
     source: &S,
     blocks: Range<usize>,
     field: &F,

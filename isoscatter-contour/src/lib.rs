@@ -84,8 +84,7 @@ mod weld;
 
 pub use check::{check_mesh, self_intersections, MeshCheck};
 pub use driver::{
-    finish_report, mesh_range, mesh_range_exchanging, run, AgreeFn, EmitFn, ExchangeFn, Progress,
-    ProgressFn,
+    finish_report, mesh_range, run, AgreeFn, EmitFn, ExchangeFn, Progress, ProgressFn,
 };
 pub use error::{ContourError, SinkError};
 pub use kuhn::{KuhnStencils, KuhnWorkspace};

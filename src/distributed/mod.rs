@@ -19,9 +19,9 @@
 //!    all-reduced) and the whole run's node counts (summed over the ranks' owned nodes); a
 //!    value asked outside the slab is never computed but counted ([`guard::Guarded`]), and a
 //!    run that asked for one is an error, never another surface;
-//! 5. contours its range with the one-machine driver's two passes,
-//!    [`mesh_range_exchanging`] (rayon inside): it seeds its own stencils, all-gathers the
-//!    seeds (12 bytes a seed) so that it tracks from the whole run's, and meshes its own
+//! 5. contours its range with the one-machine driver's two passes, [`mesh_range`] with a
+//!    seed exchange (rayon inside): it seeds its own stencils, all-gathers the seeds
+//!    (12 bytes a seed) so that it tracks from the whole run's, and meshes its own
 //!    blocks on the one global lattice, each block's vertices and faces bit for bit those of
 //!    a one-process run;
 //! 6. hands its blocks to rank 0, in block order: rank 0 welds its own straight into the
@@ -82,12 +82,8 @@ pub use report::{DistributedReport, RankStats};
 use crate::pipeline::{contour_params, range_messages, resolution_message, Options, Prepared};
 use crate::report::{Report, Timings};
 use crate::Error;
-#[cfg(test)]
-use isoscatter_contour::mesh_range;
 use isoscatter_contour::BlockOutput;
-use isoscatter_contour::{
-    finish_report, mesh_range_exchanging, ContourError, ContourReport, StencilSource,
-};
+use isoscatter_contour::{finish_report, mesh_range, ContourError, ContourReport, StencilSource};
 use isoscatter_contour::{Sink, SinkError, Surface, SurfaceInfo, Welder};
 use isoscatter_core::{Params, ScatteredData};
 use isoscatter_interp::MpuField;
@@ -298,7 +294,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     };
     let contour = if rank == 0 {
         match begin(sink, isovalues, total, &cp) {
-            Ok(()) => mesh_range_exchanging(
+            Ok(()) => mesh_range(
                 &stencils,
                 stats.stencils.clone(),
                 field,
@@ -308,7 +304,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
                 &mut |out: &BlockOutput, forget: Option<u32>| root.push(out, forget, sink),
                 options.progress,
                 Some(&mut agree_counts),
-                &mut exchange,
+                Some(&mut exchange),
             ),
             Err(e) => {
                 // A parameter or isovalue the other ranks refuse too (before their
@@ -326,7 +322,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
             }
         }
     } else {
-        mesh_range_exchanging(
+        mesh_range(
             &stencils,
             stats.stencils.clone(),
             field,
@@ -339,7 +335,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
             },
             options.progress,
             Some(&mut agree_counts),
-            &mut exchange,
+            Some(&mut exchange),
         )
     };
     stats.bytes_sent += seeds_moved.0;
@@ -734,6 +730,7 @@ mod tests {
                         &mut |o: &BlockOutput, f: Option<u32>| root.push(o, f, &mut joined),
                         None,
                         None,
+                        None,
                     )
                 } else {
                     mesh_range(
@@ -747,6 +744,7 @@ mod tests {
                             enc.block(o, f);
                             Ok(())
                         },
+                        None,
                         None,
                         None,
                     )

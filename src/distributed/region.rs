@@ -2,7 +2,7 @@
 //! the interpolant from the binning grid alone.
 //!
 //! Rank `r` seeds and contours the stencils of its range only (the other ranks' seeds come
-//! by exchange: [`isoscatter_contour::mesh_range_exchanging`]); the field values it needs lie
+//! by exchange: [`isoscatter_contour::mesh_range`]'s `exchange`); the field values it needs lie
 //! in the windows of those stencils (the regularization's fillers and corners are cell
 //! centres of the windows) and near its blocks (the lattice nodes its tracking reaches and
 //! the Newton projection), so its region is the `z` extent of those windows, grown by
