@@ -24,11 +24,15 @@ with open(sys.argv[1], "w") as f:
                 x, y, z = [(c + 0.5 + 0.4 * (random.random() - 0.5)) / 20 for c in (i, j, k)]
                 f.write(f"{x},{y},{z},{((x-.5)**2 + (y-.5)**2 + (z-.5)**2) ** .5}\n")
 PY
-cargo run --profile test-release -q -p isoscatter-cli -- extract "$DIR/data.csv" --iso 0.3 \
+# The CLI as the test suite built it (`--workspace`: with `cargo run -p isoscatter-cli` Cargo
+# would resolve that package's features alone and build the dependencies again).
+cargo build -q --profile test-release --workspace --bins
+isoscatter="${CARGO_TARGET_DIR:-target}/test-release/isoscatter"
+"$isoscatter" extract "$DIR/data.csv" --iso 0.3 \
     -o "$DIR/surface.vtp" --mesh "$DIR/mesh.vtp" --report "$DIR/report.json"
 "$VENV/bin/python" scripts/vtk_check.py "$DIR/report.json"
 # Float64 where asked for (what --precision auto picks for data far from the origin)
-cargo run --profile test-release -q -p isoscatter-cli -- -q extract "$DIR/data.csv" --iso 0.3 \
+"$isoscatter" -q extract "$DIR/data.csv" --iso 0.3 \
     -o "$DIR/surface64.vtp" --precision double --report "$DIR/report64.json"
 "$VENV/bin/python" scripts/vtk_check.py "$DIR/report64.json"
 # and the other way: VTK's writers in every mode, read by isoscatter
@@ -36,7 +40,7 @@ mkdir -p "$DIR/written"
 "$VENV/bin/python" scripts/vtk_check.py write "$DIR/written" >/dev/null
 n=0
 for f in "$DIR"/written/*; do
-    out=$(cargo run --profile test-release -q -p isoscatter-cli -- info "$f" --value rho)
+    out=$("$isoscatter" info "$f" --value rho)
     grep -q "points               1000 " <<<"$out" || { echo "$f: $out"; exit 1; }
     n=$((n + 1))
 done
