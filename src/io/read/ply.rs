@@ -150,20 +150,25 @@ fn read_selected(
             .values()
             .map(|p| scalar_size(&p.data_type))
             .sum();
+        // where a binary payload broke (the element, when the rows have a fixed size), and
+        // what, for both readers
+        let binary_at = |pos: u64| match stride.and_then(|s| (pos - start).checked_div(s)) {
+            Some(k) => Location::Element(pos, k),
+            None => Location::Byte(pos),
+        };
+        let payload_error = |at: Location, eof: bool, e: &dyn std::fmt::Display| {
+            let what = if eof {
+                eof_message(name, def.count, header_end)
+            } else {
+                format!("bad `{name}` data: {e}")
+            };
+            InputError::malformed(path, at, what)
+        };
         if direct && name == "vertex" && header.encoding != Encoding::Ascii && stride.is_some() {
             let big = header.encoding == Encoding::BinaryBigEndian;
             let cols = read_binary_columns(reader.get_mut(), def, &wanted, big).map_err(|e| {
-                let pos = reader.get_ref().pos;
-                let at = match stride.and_then(|s| (pos - start).checked_div(s)) {
-                    Some(k) => Location::Element(pos, k),
-                    None => Location::Byte(pos),
-                };
-                let what = if e.kind() == std::io::ErrorKind::UnexpectedEof {
-                    eof_message(name, def.count, header_end)
-                } else {
-                    format!("bad `{name}` data: {e}")
-                };
-                InputError::malformed(path, at, what)
+                let eof = e.kind() == std::io::ErrorKind::UnexpectedEof;
+                payload_error(binary_at(reader.get_ref().pos), eof, &e)
             })?;
             for (k, (w, col)) in wanted.iter().zip(cols).enumerate() {
                 let Some(col) = col else { continue };
@@ -184,20 +189,9 @@ fn read_selected(
                 let at = match (header.encoding, e.line()) {
                     (Encoding::Ascii, Some(l)) => Location::Line(l as u64),
                     (Encoding::Ascii, None) => Location::Line(reader.line() as u64),
-                    _ => {
-                        let pos = reader.get_ref().pos;
-                        match stride {
-                            Some(s) if s > 0 => Location::Element(pos, (pos - start) / s),
-                            _ => Location::Byte(pos),
-                        }
-                    }
+                    _ => binary_at(reader.get_ref().pos),
                 };
-                let what = if e.kind() == std::io::ErrorKind::UnexpectedEof {
-                    eof_message(name, def.count, header_end)
-                } else {
-                    format!("bad `{name}` data: {e}")
-                };
-                InputError::malformed(path, at, what)
+                payload_error(at, e.kind() == std::io::ErrorKind::UnexpectedEof, &e)
             })?;
         if name != "vertex" {
             continue;
