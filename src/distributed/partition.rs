@@ -1,59 +1,15 @@
 //! The static partition of the stencils: contiguous ranges of ids (slabs of the binning grid,
-//! the plan numbering windows x fastest), balanced by an estimate of each stencil's cost.
-//!
-//! # The cost estimate
-//! A stencil's cost is dominated by its Delaunay tetrahedrization and the seeding over it,
-//! which happen only when an isovalue lies within its values ([`straddles`]; the driver
-//! skips the others after gathering their points), and by the meshing of its block, which
-//! follows the surface over the lattice: the surface crosses (nearly) only the blocks of such
-//! stencils. So the estimate gathers each stencil's points (the cheap part of building it)
-//! and weighs them: [`STRADDLING_WEIGHT`] per point for a stencil that will be tetrahedrized,
-//! seeded and meshed, [`SKIPPED_WEIGHT`] per point for one that will be skipped. The weights
-//! are integers so that every rank, summing the same costs in the same order, draws the same
-//! boundaries.
+//! the plan numbering windows x fastest), balanced by each stencil's data points.
 //!
 //! A distributed run partitions before the interpolant exists (each rank builds only its
-//! slab's part of it), so it cannot tell straddling stencils from skipped ones: it balances
-//! [`point_costs`], the points of each window, which the interpolant's build follows.
+//! slab's part of it), so it cannot tell the stencils an isovalue crosses (tetrahedrized,
+//! seeded and meshed) from those it skips: it balances [`point_costs`], the points of each
+//! window, which the interpolant's build follows. The costs are integers, so every rank,
+//! summing the same costs in the same order, draws the same boundaries.
 
-use isoscatter_core::{BinningGrid, ScalarField};
-use isoscatter_mesh::internals::straddles;
-use isoscatter_mesh::MeshError;
-use isoscatter_mesh::{StencilPlan, StencilWorkspace, Stencils};
-use rayon::prelude::*;
+use isoscatter_core::BinningGrid;
+use isoscatter_mesh::StencilPlan;
 use std::ops::Range;
-
-/// Cost per point of a stencil an isovalue crosses (tetrahedrized and contoured), relative
-/// to [`SKIPPED_WEIGHT`]. On the head data set a tetrahedrized point costs about 3.7 µs of
-/// CPU and a skipped one about 25 ns (a ratio near 150); the skipped stencils then weigh
-/// about 1 % of the estimate at 40 and 0.3 % at 150, and the measured balance is within 2 %
-/// at 2 and 4 ranks (see `docs/DISTRIBUTED.md`). Measured with the per-stencil sampling
-/// driver that preceded the lattice mesh; not measured again since.
-pub const STRADDLING_WEIGHT: u64 = 40;
-/// Cost per point of a stencil no isovalue crosses (gathered and skipped).
-pub const SKIPPED_WEIGHT: u64 = 1;
-
-/// The estimated cost of each stencil of `ids` (see the [module docs](self)), in parallel.
-///
-/// # Errors
-/// [`MeshError::StencilOutOfRange`] for an id beyond `stencils`.
-pub fn estimate_costs<F: ScalarField>(
-    stencils: &Stencils<'_, F>,
-    ids: Range<usize>,
-    isovalues: &[f64],
-) -> Result<Vec<u64>, MeshError> {
-    ids.into_par_iter()
-        .map_init(StencilWorkspace::new, |ws, id| {
-            stencils.gather(id, ws)?;
-            let n = ws.values.len() as u64;
-            Ok(if straddles(&ws.values, isovalues) {
-                STRADDLING_WEIGHT * n
-            } else {
-                SKIPPED_WEIGHT * n
-            })
-        })
-        .collect()
-}
 
 /// The cost of each stencil of `plan` over `grid` known before the interpolant: the data
 /// points in its window's cells, plus one (a window without data still costs its fillers).

@@ -19,7 +19,7 @@ pub struct RankStats {
     /// `local_rbf`, `regularization`), its share of the contouring and the gather
     /// (`isosurface`), and `total`.
     pub timings: Timings,
-    /// Seconds of the cost estimate (its share, then the exchange).
+    /// Seconds of the partition (the point costs from the grid, the ranges, the slabs).
     pub estimate_seconds: f64,
     /// Seconds of the gather: sending its output (ranks > 0), or receiving and writing
     /// everyone's (rank 0).
