@@ -12,6 +12,7 @@ use isoscatter_core::{
 };
 use isoscatter_interp::{FitProgressFn, MpuField, MpuOptions};
 use isoscatter_mesh::Stencils;
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// Options of a run beyond the method's [`Params`].
@@ -335,7 +336,11 @@ impl Prepared {
     pub(crate) fn new(data: &ScatteredData, params: &Params) -> Result<Self, Error> {
         let t = Instant::now();
         let norm = Normalization::fit(&data.bounds());
-        let unit: Vec<Point3> = data.positions().iter().map(|p| norm.to_unit(p)).collect();
+        let unit: Vec<Point3> = data
+            .positions()
+            .par_iter()
+            .map(|p| norm.to_unit(p))
+            .collect();
         let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
         let grid = BinningGrid::new(&tree, &params.binning)?;
         Ok(Self {

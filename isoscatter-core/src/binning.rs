@@ -5,6 +5,7 @@ use crate::error::DataError;
 use crate::geometry::{Aabb, Point3};
 use crate::morton;
 use crate::octree::{cell_side, Octree, MAX_DEPTH};
+use rayon::prelude::*;
 
 /// How the binning grid level `l_b` is chosen.
 ///
@@ -86,11 +87,34 @@ pub fn median_level(tree: &Octree) -> (u8, Vec<u8>) {
     // below the depth cap, and a child is empty when no code has its digit.
     let codes = tree.codes();
     let max_depth = tree.max_depth();
-    let mut levels = Vec::new();
-    let mut stack = vec![(0u8, 0usize, codes.len())];
+    // The listed levels are counted (the list is their sorted expansion), subtrees in
+    // parallel: the counts do not depend on the order of the walk.
+    let counts = listed_counts(codes, max_depth, 0, 0, codes.len());
+    let mut levels = Vec::with_capacity(counts.iter().sum());
+    for (l, &c) in counts.iter().enumerate() {
+        levels.extend(std::iter::repeat_n(l as u8, c));
+    }
+    let lb = levels[(levels.len() - 1) / 2];
+    (lb, levels)
+}
+
+/// Ranges of sorted codes above this many points are walked by parallel subtrees.
+const PARALLEL_RANGE: usize = 1 << 16;
+
+/// How many nodes of each level the median rule lists in the subtree of the codes
+/// `start..end` (one prefix, at `level`).
+fn listed_counts(
+    codes: &[u64],
+    max_depth: u8,
+    level: u8,
+    start: usize,
+    end: usize,
+) -> [usize; MAX_DEPTH as usize + 1] {
+    let mut counts = [0usize; MAX_DEPTH as usize + 1];
+    let mut stack = vec![(level, start, end)];
     while let Some((level, start, end)) = stack.pop() {
         if end - start <= 1 || level >= max_depth {
-            levels.push(level);
+            counts[level as usize] += 1;
             continue;
         }
         let range = &codes[start..end];
@@ -103,17 +127,33 @@ pub fn median_level(tree: &Octree) -> (u8, Vec<u8>) {
                 lo + range[lo..].partition_point(|&c| morton::child_slot(c, level as u32) <= slot)
             };
         }
-        if (0..8).all(|s| bounds[s + 1] > bounds[s]) {
+        if !(0..8).all(|s| bounds[s + 1] > bounds[s]) {
+            counts[level as usize] += 1;
+        } else if end - start > PARALLEL_RANGE {
+            let parts: Vec<_> = (0..8)
+                .into_par_iter()
+                .map(|s| {
+                    listed_counts(
+                        codes,
+                        max_depth,
+                        level + 1,
+                        start + bounds[s],
+                        start + bounds[s + 1],
+                    )
+                })
+                .collect();
+            for part in parts {
+                for (c, p) in counts.iter_mut().zip(part) {
+                    *c += p;
+                }
+            }
+        } else {
             for s in 0..8 {
                 stack.push((level + 1, start + bounds[s], start + bounds[s + 1]));
             }
-        } else {
-            levels.push(level);
         }
     }
-    levels.sort_unstable();
-    let lb = levels[(levels.len() - 1) / 2];
-    (lb, levels)
+    counts
 }
 
 /// The median rule over any tree with 2^d children per inner node (shared by the octree and
@@ -166,9 +206,21 @@ pub(crate) fn crowded_points(codes: &[u64], bits: u32, depth: u8, level: u8, k: 
     crowded
 }
 
+/// The bounding box of the (non-empty) points, in parallel (exact: min and max).
+fn bounding_box(pts: &[Point3]) -> Aabb {
+    pts.par_chunks(1 << 16)
+        .map(|c| Aabb::from_points(c).expect("non-empty chunk"))
+        .reduce_with(|mut a, b| {
+            a.grow(&b.min);
+            a.grow(&b.max);
+            a
+        })
+        .expect("non-empty octree")
+}
+
 /// The median level adjusted by the floor and the two guards of [`BinningRule`].
 fn guarded_level(tree: &Octree, median: u8, rule: &BinningRule) -> u8 {
-    let b = Aabb::from_points(tree.points()).expect("non-empty octree");
+    let b = bounding_box(tree.points());
     guard_level(
         median,
         rule,
@@ -308,15 +360,9 @@ impl BinningGrid {
     fn at_level(tree: &Octree, level: u8, median: u8, listed: &[u8]) -> Result<Self, DataError> {
         let pts = tree.points();
         let lat = |p: &Point3| [0, 1, 2].map(|a| morton::lattice(p[a], level as u32) as i64);
-        let mut lo = [i64::MAX; 3];
-        let mut hi = [i64::MIN; 3];
-        for p in pts {
-            let c = lat(p);
-            for a in 0..3 {
-                lo[a] = lo[a].min(c[a]);
-                hi[a] = hi[a].max(c[a]);
-            }
-        }
+        // The lattice is monotone: the bounding box's corners give the extreme cells.
+        let b = bounding_box(pts);
+        let (lo, hi) = (lat(&b.min), lat(&b.max));
         let origin = lo.map(|l| l - 1);
         let dims = [0, 1, 2].map(|a| (hi[a] - lo[a] + 3) as usize);
         let ncells = dims.iter().try_fold(1usize, |acc, &d| acc.checked_mul(d));
@@ -344,7 +390,10 @@ impl BinningGrid {
             cell_points,
             empty,
             max_cell_count,
-        } = Bins::new(ncells, tree.order(), |i| index_of(&pts[i]));
+        } = {
+            let cells: Vec<u32> = pts.par_iter().map(|p| index_of(p) as u32).collect();
+            Bins::new(ncells, tree.order(), |i| cells[i] as usize)
+        };
         Ok(Self {
             level,
             median_level: median,
@@ -591,6 +640,9 @@ mod tests {
         let sets = [
             datasets::uniform_cube(20_000, 1),
             datasets::clustered_cube(20_000, 2),
+            // above `PARALLEL_RANGE`: subtrees counted in parallel
+            datasets::uniform_cube(3 * PARALLEL_RANGE, 5),
+            datasets::clustered_cube(3 * PARALLEL_RANGE, 6),
             datasets::shell(5_000, 3),
             datasets::slab(5_000, 0.01, 4),
             vec![p(0.5, 0.5, 0.5), p(0.5, 0.5, 0.5), p(0.1, 0.2, 0.3)],
@@ -605,6 +657,7 @@ mod tests {
             );
             assert_eq!(median_level(&paper), nodes);
             let g = BinningGrid::new(&paper, &BinningRule::default()).unwrap();
+            g.sanity_check(pts).unwrap();
             for leaf in [2, 8, 64] {
                 let t = Octree::with_leaf_size(pts, leaf);
                 assert!(t.nodes().len() < paper.nodes().len() || pts.len() < 4);

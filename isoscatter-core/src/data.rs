@@ -2,6 +2,10 @@
 
 use crate::error::{DataError, Degeneracy};
 use crate::geometry::{Aabb, Point3};
+use rayon::prelude::*;
+
+/// The chunk of [`ScatteredData::thickness`]'s partial sums.
+const THICKNESS_CHUNK: usize = 1 << 16;
 
 /// What to do with points that share their coordinates but not their values.
 ///
@@ -192,19 +196,39 @@ impl ScatteredData {
         }
         let n = self.positions.len() as f64;
         let u = |p: &Point3| [0, 1, 2].map(|a| (0.5 * p[a] - 0.5 * c[a]) / half);
+        // Partial sums over fixed chunks, added in chunk order: the same bits at any
+        // number of threads.
+        let chunks = || self.positions.par_chunks(THICKNESS_CHUNK);
+        let partial_means: Vec<[f64; 3]> = chunks()
+            .map(|c| {
+                let mut mean = [0.0; 3];
+                for p in c {
+                    let q = u(p);
+                    for a in 0..3 {
+                        mean[a] += q[a] / n;
+                    }
+                }
+                mean
+            })
+            .collect();
         let mut mean = [0.0; 3];
-        for p in &self.positions {
-            let q = u(p);
+        for m in partial_means {
             for a in 0..3 {
-                mean[a] += q[a] / n;
+                mean[a] += m[a];
             }
         }
-        let mut cov = nalgebra::Matrix3::<f64>::zeros();
-        for p in &self.positions {
-            let q = u(p);
-            let d = nalgebra::Vector3::new(q[0] - mean[0], q[1] - mean[1], q[2] - mean[2]);
-            cov += d * d.transpose() / n;
-        }
+        let partial_covs: Vec<nalgebra::Matrix3<f64>> = chunks()
+            .map(|c| {
+                let mut cov = nalgebra::Matrix3::<f64>::zeros();
+                for p in c {
+                    let q = u(p);
+                    let d = nalgebra::Vector3::new(q[0] - mean[0], q[1] - mean[1], q[2] - mean[2]);
+                    cov += d * d.transpose() / n;
+                }
+                cov
+            })
+            .collect();
+        let cov: nalgebra::Matrix3<f64> = partial_covs.into_iter().sum();
         let e = cov.symmetric_eigenvalues();
         let (lo, hi) = e
             .iter()
@@ -273,7 +297,6 @@ pub(crate) fn merge_duplicates<P: Sync, K: Ord + Copy + Send + Sync>(
     policy: DuplicatePolicy,
     key: impl Fn(&P) -> K + Sync,
 ) -> Result<Merged<P>, DataError> {
-    use rayon::prelude::*;
     let n = positions.len();
     // (key, index) pairs sorted in parallel: the pairs are distinct (the indices are), so the
     // unstable sort's order is the one total order, whatever the threads
@@ -283,7 +306,7 @@ pub(crate) fn merge_duplicates<P: Sync, K: Ord + Copy + Send + Sync>(
         .map(|(i, p)| (key(p), i as u32))
         .collect();
     keyed.par_sort_unstable();
-    let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
+    let order: Vec<u32> = keyed.par_iter().map(|&(_, i)| i).collect();
     let mut report = DuplicateReport {
         given: n,
         ..Default::default()

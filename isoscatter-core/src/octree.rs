@@ -140,9 +140,10 @@ impl Octree {
             })
             .collect();
         keyed.par_sort_unstable();
-        let codes: Vec<u64> = keyed.iter().map(|k| k.0).collect();
-        let order: Vec<u32> = keyed.iter().map(|k| k.1).collect();
-        let sorted: Vec<Point3> = order.iter().map(|&i| points[i as usize]).collect();
+        let codes: Vec<u64> = keyed.par_iter().map(|k| k.0).collect();
+        let order: Vec<u32> = keyed.par_iter().map(|k| k.1).collect();
+        drop(keyed);
+        let sorted: Vec<Point3> = order.par_iter().map(|&i| points[i as usize]).collect();
         let n = points.len() as u32;
         let mut nodes = Vec::with_capacity(points.len() * 2 / leaf_size + 1);
         nodes.push(Node {

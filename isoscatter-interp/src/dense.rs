@@ -184,14 +184,22 @@ fn solve_q<const Q: usize>(
         buf.clear();
         buf.resize(n * Q, 0.0);
     }
-    s.clear();
-    s.resize(m * m, 0.0);
-    b21.clear();
-    b21.resize(m * Q, 0.0);
-    g.clear();
-    g.resize(n, 0.0);
-    x.clear();
-    x.resize(n, 0.0);
+    // `s` (its lower triangle), `b21`, `g` and `x[Q..]` are written before they are read:
+    // they are only sized, not cleared (stale values above `s`'s diagonal are never read).
+    if s.len() < m * m {
+        s.resize(m * m, 0.0);
+    }
+    if b21.len() < m * Q {
+        b21.resize(m * Q, 0.0);
+    }
+    if g.len() < n {
+        g.resize(n, 0.0);
+    }
+    if x.len() < n {
+        x.resize(n, 0.0);
+    }
+    let (s, b21, g, x) = (&mut s[..m * m], &mut b21[..m * Q], &mut g[..n], &mut x[..n]);
+    x[..Q].fill(0.0);
 
     // Householder QR of P: V (column k zero above row k), β, R.
     v.copy_from_slice(p);

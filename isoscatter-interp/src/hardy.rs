@@ -261,16 +261,26 @@ fn fit_nullspace<const D: usize>(
     for k in 0..D {
         ws.coords.extend(pts.iter().map(|p| p[k]));
     }
-    ws.a.clear();
-    ws.a.resize(n * n, 0.0);
+    // Every entry of `A` is written before it is read: sized, not cleared.
+    if ws.a.len() < n * n {
+        ws.a.resize(n * n, 0.0);
+    }
     ws.best.clear();
     let nn = !matches!(opts.c, HardyConstant::Fixed(_));
-    for (j, col) in ws.a.chunks_exact_mut(n).enumerate() {
+    for (j, col) in ws.a[..n * n].chunks_exact_mut(n).enumerate() {
         for k in 0..D {
             let pk = pts[j][k];
-            for (e, &x) in col.iter_mut().zip(&ws.coords[k * n..(k + 1) * n]) {
-                let d = x - pk;
-                *e += d * d;
+            let xs = &ws.coords[k * n..(k + 1) * n];
+            if k == 0 {
+                for (e, &x) in col.iter_mut().zip(xs) {
+                    let d = x - pk;
+                    *e = d * d;
+                }
+            } else {
+                for (e, &x) in col.iter_mut().zip(xs) {
+                    let d = x - pk;
+                    *e += d * d;
+                }
             }
         }
         if nn {

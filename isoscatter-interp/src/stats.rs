@@ -1,5 +1,6 @@
 //! [`MpuStats`]: what building an [`MpuField`](crate::MpuField) did, for reports and tuning.
 
+use rayon::prelude::*;
 use std::time::Duration;
 
 /// A summary of a distribution of non-negative numbers.
@@ -26,7 +27,9 @@ impl Summary {
             return Self::default();
         }
         let mut v = values.to_vec();
-        v.sort_by(|a, b| a.total_cmp(b));
+        // In parallel: elements that compare equal have the same bits, so the sorted
+        // vector (and the mean summed over it) is the same as a serial sort's.
+        v.par_sort_unstable_by(|a, b| a.total_cmp(b));
         let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
         Self {
             min: v[0],
