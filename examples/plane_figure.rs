@@ -7,9 +7,8 @@
 use isoscatter::core::plane::analytic::Franke;
 use isoscatter::core::plane::datasets;
 use isoscatter::mesh::plane::{StencilWorkspace2, Stencils2};
-use isoscatter::plane::{
-    extract_isolines, BinningGrid2, Params, Point2, ScalarField2, ScatteredData2,
-};
+use isoscatter::plane::{extract_isolines, BinningGrid2, Params, Point2, ScatteredData2};
+use isoscatter::ScalarField;
 use isoscatter_cli::Image;
 
 const SS: f64 = 3.0; // supersampling

@@ -14,13 +14,14 @@
 //!   `hardy_c`, `max_rbf_points`, `newton_tol`, `binning`, `stencil_width`, `spacing`).
 //! - [`extract_isolines_with`]: the same with [`Options2`] (contour parameters, progress and
 //!   cancellation).
-//! - [`extract_isolines_with_field`]: your own [`ScalarField2`] (in your coordinates)
+//! - [`extract_isolines_with_field`]: your own [`ScalarField<2>`](crate::ScalarField) (in your coordinates)
 //!   instead of the interpolant.
 //!
 //! ## Example
 //! ```
 //! use isoscatter::plane::{extract_isolines, ScatteredData2};
-//! use isoscatter::core::plane::{analytic::Franke, datasets, ScalarField2};
+//! use isoscatter::core::plane::{analytic::Franke, datasets};
+//! use isoscatter::core::ScalarField;
 //! use isoscatter::Params;
 //!
 //! let pts = datasets::uniform_square(4000, 1);
@@ -40,6 +41,7 @@
 //! - An isovalue outside the data's range is not an error: its isoline is empty and
 //!   [`Report2::messages`] says why.
 
+use isoscatter_core::ScalarField;
 use std::time::Instant;
 
 use isoscatter_contour::plane::{run, IsolineError};
@@ -50,7 +52,7 @@ use isoscatter_mesh::plane::MeshError2;
 
 pub use isoscatter_contour::plane::{IsoPoint, IsolineParams, IsolineReport, Isolines, Polyline};
 pub use isoscatter_core::plane::{
-    Aabb2, BinningGrid2, Normalization2, Point2, ScalarField2, ScatteredData2, Vector2,
+    Aabb2, BinningGrid2, Normalization2, Point2, ScatteredData2, Vector2,
 };
 pub use isoscatter_core::{DataError, Params};
 pub use isoscatter_interp::plane::MpuField2;
@@ -194,7 +196,8 @@ pub fn extract_isolines_with(
 /// # Examples
 /// ```
 /// use isoscatter::plane::{extract_isolines_with_field, ScatteredData2};
-/// use isoscatter::core::plane::{analytic::CircleDistance, datasets, Point2, ScalarField2};
+/// use isoscatter::core::plane::{analytic::CircleDistance, datasets, Point2};
+/// use isoscatter::core::ScalarField;
 /// let c = CircleDistance { center: Point2::new(5.0, 5.0), radius: 3.0 };
 /// let pts: Vec<Point2> = datasets::uniform_square(3000, 2).iter().map(|p| p * 10.0).collect();
 /// let vals = pts.iter().map(|p| c.value(p)).collect();
@@ -208,7 +211,7 @@ pub fn extract_isolines_with(
 /// assert!(lines.polylines[0].closed);
 /// # Ok::<(), isoscatter::plane::PlaneError>(())
 /// ```
-pub fn extract_isolines_with_field<F: ScalarField2>(
+pub fn extract_isolines_with_field<F: ScalarField<2>>(
     data: &ScatteredData2,
     field: &F,
     isovalues: &[f64],
@@ -266,7 +269,7 @@ impl Prepared {
         ip
     }
 
-    fn contour<F: ScalarField2>(
+    fn contour<F: ScalarField<2>>(
         &self,
         data: &ScatteredData2,
         field: &F,

@@ -4,10 +4,11 @@
 use isoscatter::core::plane::analytic::{CircleDistance, Franke};
 use isoscatter::core::plane::datasets;
 use isoscatter::plane::{
-    extract_isolines, extract_isolines_with_field, Isolines, PlaneError, Point2, ScalarField2,
-    ScatteredData2, Vector2,
+    extract_isolines, extract_isolines_with_field, Isolines, PlaneError, Point2, ScatteredData2,
+    Vector2,
 };
 use isoscatter::Params;
+use isoscatter::ScalarField;
 
 const SCALE: f64 = 100.0;
 

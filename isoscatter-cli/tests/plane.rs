@@ -1,9 +1,10 @@
 //! 2D input through the command line: `x,y,value` CSV and three-column XYZ give isolines
 //! (CSV), SVG and PNG contour maps; `demo --data franke`; `info` on 2D data; errors.
 
+use isoscatter::ScalarField;
 use std::path::{Path, PathBuf};
 
-use isoscatter::core::plane::{analytic::Franke, datasets, ScalarField2};
+use isoscatter::core::plane::{analytic::Franke, datasets};
 use isoscatter_cli::run_with;
 
 fn dir(name: &str) -> PathBuf {

@@ -11,9 +11,9 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use isoscatter_contour::plane::{run, IsolineParams};
 use isoscatter_core::plane::analytic::Franke;
-use isoscatter_core::plane::ScalarField2;
 use isoscatter_core::plane::{datasets, BinningGrid2, Normalization2, Point2, Quadtree};
 use isoscatter_core::BinningRule;
+use isoscatter_core::ScalarField;
 use isoscatter_mesh::plane::Stencils2;
 use spade::{DelaunayTriangulation, HasPosition, Triangulation};
 use std::hint::black_box;

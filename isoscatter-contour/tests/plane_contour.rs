@@ -5,7 +5,8 @@ mod plane_support;
 
 use isoscatter_contour::plane::{run, IsolineParams, IsolineReport, Isolines};
 use isoscatter_core::plane::analytic::{CircleDistance, Franke};
-use isoscatter_core::plane::{Normalization2, Point2, ScalarField2};
+use isoscatter_core::plane::{Normalization2, Point2};
+use isoscatter_core::ScalarField;
 use plane_support::{scattered, SpadeStencils};
 
 fn circle() -> CircleDistance {
@@ -15,7 +16,7 @@ fn circle() -> CircleDistance {
     }
 }
 
-fn contour<F: ScalarField2>(
+fn contour<F: ScalarField<2>>(
     field: &F,
     n: usize,
     blocks: usize,

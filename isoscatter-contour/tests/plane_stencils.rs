@@ -4,13 +4,12 @@
 
 use isoscatter_contour::plane::{run, IsolineParams, IsolineReport, Isolines};
 use isoscatter_core::plane::analytic::{CircleDistance, Franke};
-use isoscatter_core::plane::{
-    datasets, BinningGrid2, Normalization2, Point2, Quadtree, ScalarField2, Vector2,
-};
+use isoscatter_core::plane::{datasets, BinningGrid2, Normalization2, Point2, Quadtree, Vector2};
 use isoscatter_core::BinningRule;
+use isoscatter_core::ScalarField;
 use isoscatter_mesh::plane::Stencils2;
 
-fn contour<F: ScalarField2>(
+fn contour<F: ScalarField<2>>(
     field: &F,
     pts: &[Point2],
     isovalues: &[f64],

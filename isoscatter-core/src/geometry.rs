@@ -1,27 +1,49 @@
-//! Geometry types shared by every crate: points, vectors and axis-aligned boxes.
+//! Geometry types shared by every crate: points, vectors and axis-aligned boxes, in any
+//! dimension `D` (3 in space, 2 in the plane).
 
 /// A point in 3D, `f64` coordinates (nalgebra).
 pub type Point3 = nalgebra::Point3<f64>;
 /// A vector in 3D, `f64` coordinates (nalgebra).
 pub type Vector3 = nalgebra::Vector3<f64>;
+/// A point in the plane, `f64` coordinates (nalgebra).
+pub type Point2 = nalgebra::Point2<f64>;
+/// A vector in the plane, `f64` coordinates (nalgebra).
+pub type Vector2 = nalgebra::Vector2<f64>;
+/// A point in `D` dimensions, `f64` coordinates (nalgebra).
+pub type Point<const D: usize> = nalgebra::Point<f64, D>;
+/// A vector in `D` dimensions, `f64` coordinates (nalgebra).
+pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;
 
-/// An axis-aligned box, closed: `min <= p <= max` on every axis.
+/// An axis-aligned box in `D` dimensions (a rectangle in the plane), closed:
+/// `min <= p <= max` on every axis. `Aabb` alone is the 3D box; [`Aabb2`](crate::plane::Aabb2) the plane's.
+///
+/// ```
+/// use isoscatter_core::plane::{Aabb2, Point2};
+/// let b = Aabb2::from_points(&[Point2::new(1.0, 0.0), Point2::new(0.0, 2.0)]).unwrap();
+/// assert_eq!(b.max, Point2::new(1.0, 2.0));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Aabb {
+pub struct Aabb<const D: usize = 3> {
     /// The corner with the smallest coordinates.
-    pub min: Point3,
+    pub min: Point<D>,
     /// The corner with the largest coordinates.
-    pub max: Point3,
+    pub max: Point<D>,
 }
 
-impl Aabb {
+/// The plane's axis-aligned rectangle.
+pub type Aabb2 = Aabb<2>;
+
+impl<const D: usize> Aabb<D> {
     /// The box with the given corners (`min <= max` on every axis is the caller's duty).
-    pub fn new(min: Point3, max: Point3) -> Self {
+    pub fn new(min: Point<D>, max: Point<D>) -> Self {
         Self { min, max }
     }
 
     /// The smallest box holding every point of `points`, or `None` when it is empty.
-    pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Point3>) -> Option<Self> {
+    ///
+    /// # Runtime
+    /// `O(n)`.
+    pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Point<D>>) -> Option<Self> {
         let mut it = points.into_iter();
         let first = *it.next()?;
         let mut b = Self::new(first, first);
@@ -32,20 +54,20 @@ impl Aabb {
     }
 
     /// Extends the box to hold `p`.
-    pub fn grow(&mut self, p: &Point3) {
-        for a in 0..3 {
+    pub fn grow(&mut self, p: &Point<D>) {
+        for a in 0..D {
             self.min[a] = self.min[a].min(p[a]);
             self.max[a] = self.max[a].max(p[a]);
         }
     }
 
     /// The side lengths.
-    pub fn extent(&self) -> Vector3 {
+    pub fn extent(&self) -> Vector<D> {
         self.max - self.min
     }
 
     /// The centre of the box.
-    pub fn center(&self) -> Point3 {
+    pub fn center(&self) -> Point<D> {
         nalgebra::center(&self.min, &self.max)
     }
 
@@ -55,14 +77,14 @@ impl Aabb {
     }
 
     /// Whether `p` lies in the closed box.
-    pub fn contains(&self, p: &Point3) -> bool {
-        (0..3).all(|a| self.min[a] <= p[a] && p[a] <= self.max[a])
+    pub fn contains(&self, p: &Point<D>) -> bool {
+        (0..D).all(|a| self.min[a] <= p[a] && p[a] <= self.max[a])
     }
 
     /// The squared distance from `p` to the box (0 inside).
-    pub fn distance_squared(&self, p: &Point3) -> f64 {
+    pub fn distance_squared(&self, p: &Point<D>) -> f64 {
         let mut d2 = 0.0;
-        for a in 0..3 {
+        for a in 0..D {
             let d = (self.min[a] - p[a]).max(0.0).max(p[a] - self.max[a]);
             d2 += d * d;
         }

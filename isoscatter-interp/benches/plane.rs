@@ -5,8 +5,9 @@
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use isoscatter_core::plane::analytic::Franke;
 use isoscatter_core::plane::datasets::{clustered_square, uniform_square};
-use isoscatter_core::plane::{Point2, ScalarField2, ScatteredData2};
+use isoscatter_core::plane::{Point2, ScatteredData2};
 use isoscatter_core::Params;
+use isoscatter_core::ScalarField;
 use isoscatter_interp::plane::MpuField2;
 use rayon::prelude::*;
 use std::hint::black_box;

@@ -8,7 +8,8 @@
 
 use isoscatter_core::plane::analytic::{CircleDistance, Franke};
 use isoscatter_core::plane::datasets::{clustered_square, uniform_square};
-use isoscatter_core::plane::{Point2, ScalarField2};
+use isoscatter_core::plane::Point2;
+use isoscatter_core::ScalarField;
 use isoscatter_core::{HardyConstant, Params};
 use isoscatter_interp::plane::MpuField2;
 use isoscatter_interp::MpuOptions;
@@ -23,7 +24,7 @@ fn clustered(n: usize, seed: u64) -> Vec<Point2> {
     clustered_square(n, seed)
 }
 
-fn fields() -> Vec<(&'static str, Box<dyn ScalarField2>)> {
+fn fields() -> Vec<(&'static str, Box<dyn ScalarField<2>>)> {
     vec![
         (
             "circle",
@@ -36,7 +37,7 @@ fn fields() -> Vec<(&'static str, Box<dyn ScalarField2>)> {
     ]
 }
 
-fn errors(f: &dyn ScalarField2, g: &dyn ScalarField2, test: &[Point2]) -> (f64, f64) {
+fn errors(f: &dyn ScalarField<2>, g: &dyn ScalarField<2>, test: &[Point2]) -> (f64, f64) {
     let e: Vec<f64> = test
         .par_iter()
         .map(|p| (f.value(p) - g.value(p)).abs())

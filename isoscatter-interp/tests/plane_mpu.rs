@@ -6,8 +6,9 @@ use isoscatter_core::datasets::Rng;
 use isoscatter_core::plane::analytic::{CircleDistance, Franke};
 use isoscatter_core::plane::datasets::{clustered_square, lattice_subset, uniform_square};
 use isoscatter_core::plane::{
-    Aabb2, BinningGrid2, InWorld2, Point2, Quadtree, ScalarField2, ScatteredData2, Vector2,
+    Aabb2, BinningGrid2, InWorld2, Point2, Quadtree, ScatteredData2, Vector2,
 };
+use isoscatter_core::ScalarField;
 use isoscatter_core::{HardyConstant, Params};
 use isoscatter_interp::plane::MpuField2;
 use isoscatter_interp::{InterpError, LocalMethod, MpuOptions, Polynomial};
@@ -424,7 +425,7 @@ fn from_quadtree_takes_values_in_the_callers_order() {
 }
 
 /// RMS and max error of the field of `f` sampled at `data` against `f`, at `test` points.
-fn accuracy(f: &dyn ScalarField2, data: &[Point2], test: &[Point2]) -> (f64, f64) {
+fn accuracy(f: &dyn ScalarField<2>, data: &[Point2], test: &[Point2]) -> (f64, f64) {
     let vals: Vec<f64> = data.iter().map(|p| f.value(p)).collect();
     let m = MpuField2::from_unit_points(data, &vals, &Params::default(), &MpuOptions::default())
         .unwrap();
@@ -447,7 +448,7 @@ fn accuracy_on_the_circle_and_franke() {
         center: Point2::new(0.5, 0.5),
         radius: 0.3,
     };
-    let fields: [(&str, &dyn ScalarField2); 2] = [("circle", &circle), ("franke", &Franke)];
+    let fields: [(&str, &dyn ScalarField<2>); 2] = [("circle", &circle), ("franke", &Franke)];
     let test_uniform = uniform_square(100_000, 99);
     // (set, n, field, rms bound, max bound)
     let bounds: [(&str, usize, &str, f64, f64); 8] = [

@@ -6,8 +6,9 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use isoscatter_core::plane::analytic::Franke;
-use isoscatter_core::plane::{datasets, BinningGrid2, Point2, Quadtree, ScalarField2};
+use isoscatter_core::plane::{datasets, BinningGrid2, Point2, Quadtree};
 use isoscatter_core::BinningRule;
+use isoscatter_core::ScalarField;
 use isoscatter_mesh::plane::Stencils2;
 use spade::{DelaunayTriangulation, Triangulation};
 use std::hint::black_box;

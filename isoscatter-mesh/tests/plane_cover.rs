@@ -13,8 +13,9 @@
 
 use isoscatter_core::plane::analytic::Franke;
 use isoscatter_core::plane::datasets::{self, Rng};
-use isoscatter_core::plane::{Aabb2, BinningGrid2, Point2, Quadtree, ScalarField2};
+use isoscatter_core::plane::{Aabb2, BinningGrid2, Point2, Quadtree};
 use isoscatter_core::BinningRule;
+use isoscatter_core::ScalarField;
 use isoscatter_mesh::internals::axis_windows;
 use isoscatter_mesh::plane::{StencilPlan2, Stencils2};
 use rayon::prelude::*;
@@ -91,7 +92,7 @@ impl Located {
     }
 }
 
-fn build_all<F: ScalarField2>(st: &Stencils2<'_, F>) -> Vec<Located> {
+fn build_all<F: ScalarField<2>>(st: &Stencils2<'_, F>) -> Vec<Located> {
     st.par_map(|v| Located::new(v.points.to_vec(), v.triangles.to_vec()))
         .expect("every stencil triangulates")
 }
@@ -168,7 +169,7 @@ struct Failures {
 
 /// Checks every query against the stencils of `cover` (coverage) and, when given, the
 /// ownership rule on the stencils of `owned`; returns the counts and the uncovered queries.
-fn check_cover<F: ScalarField2>(
+fn check_cover<F: ScalarField<2>>(
     grid: &BinningGrid2,
     cover: &Stencils2<'_, F>,
     owned: Option<&Stencils2<'_, F>>,

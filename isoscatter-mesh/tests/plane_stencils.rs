@@ -7,8 +7,9 @@
 use approx::assert_relative_eq;
 use isoscatter_core::plane::analytic::{CircleDistance, Franke};
 use isoscatter_core::plane::datasets::{self, Rng};
-use isoscatter_core::plane::{BinningGrid2, Point2, Quadtree, ScalarField2};
+use isoscatter_core::plane::{BinningGrid2, Point2, Quadtree};
 use isoscatter_core::BinningRule;
+use isoscatter_core::ScalarField;
 use isoscatter_mesh::internals::{lattice_triangles, straddles};
 use isoscatter_mesh::plane::{MeshError2, StencilWorkspace2, Stencils2, Triangulator2};
 use isoscatter_mesh::SYNTHETIC;
@@ -210,7 +211,7 @@ fn bad_input_gives_typed_errors() {
         Err(MeshError2::PointIndexOutOfRange { len: 100, .. })
     ));
     struct Nan;
-    impl ScalarField2 for Nan {
+    impl isoscatter_core::ScalarField<2> for Nan {
         fn value_and_gradient(&self, _: &Point2) -> (f64, isoscatter_core::plane::Vector2) {
             (f64::NAN, isoscatter_core::plane::Vector2::zeros())
         }

@@ -1,6 +1,7 @@
 //! `isoscatter demo`: a built-in data set (the paper's buckyball, silicium and head analogs,
 //! or Franke's function in 2D) to its surface, mesh, picture and report.
 
+use isoscatter::ScalarField;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -121,7 +122,7 @@ pub(crate) fn run(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
 /// # Errors
 /// The pipeline, or writing.
 fn franke(a: DemoArgs, o: &mut Out<'_>) -> Result<(), CliError> {
-    use isoscatter::core::plane::{analytic::Franke, datasets, ScalarField2};
+    use isoscatter::core::plane::{analytic::Franke, datasets};
     std::fs::create_dir_all(&a.output).map_err(|e| CliError::write(&a.output, e))?;
     let pts = datasets::uniform_square(20_000, a.seed);
     let vals: Vec<f64> = pts.iter().map(|p| Franke.value(p)).collect();

@@ -22,7 +22,8 @@ use super::report::IsolineReport;
 use super::sampling::OwnedBox2;
 use crate::driver::{Progress, ProgressFn};
 use crate::error::ContourError;
-use isoscatter_core::plane::{Aabb2, Normalization2, Point2, ScalarField2};
+use isoscatter_core::plane::{Aabb2, Normalization2, Point2};
+use isoscatter_core::ScalarField;
 use isoscatter_mesh::plane::{MeshError2, StencilWorkspace2, Stencils2};
 use rayon::prelude::*;
 use std::ops::ControlFlow;
@@ -75,7 +76,7 @@ pub trait StencilSource2: Sync {
     ) -> Result<Option<LocalMesh2<'w>>, MeshError2>;
 }
 
-impl<F: ScalarField2> StencilSource2 for Stencils2<'_, F> {
+impl<F: ScalarField<2>> StencilSource2 for Stencils2<'_, F> {
     type Workspace = StencilWorkspace2;
     fn len(&self) -> usize {
         Stencils2::len(self)
@@ -182,7 +183,7 @@ pub fn run<S, F>(
 ) -> Result<(Isolines, IsolineReport), IsolineError>
 where
     S: StencilSource2 + ?Sized,
-    F: ScalarField2 + ?Sized,
+    F: ScalarField<2> + ?Sized,
 {
     let start = Instant::now();
     params.validate()?;

@@ -5,7 +5,7 @@
 //! `F = iso`; the segments are sampled where they cross a global lattice of lines
 //! of spacing `h`, only the samples in the stencil's owned box are kept (the half-open rule
 //! of 3D), and each is projected onto the isoline of any
-//! [`ScalarField2`](isoscatter_core::plane::ScalarField2) by Newton's method (the 3D stop
+//! [`ScalarField<2>`](isoscatter_core::ScalarField) by Newton's method (the 3D stop
 //! rule). The segments are oriented (higher values on the left) and chained within each
 //! stencil; the chains are cut at the owned box into pieces, and the pieces of
 //! neighbouring stencils are joined into [polylines](Polyline), open or closed.

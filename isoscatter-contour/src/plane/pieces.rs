@@ -17,7 +17,8 @@ use super::projection::project;
 use super::report::IsolineReport;
 use super::sampling::{clip, sample_segment, OwnedBox2};
 use crate::params::ContourParams;
-use isoscatter_core::plane::{Aabb2, Normalization2, Point2, ScalarField2};
+use isoscatter_core::plane::{Aabb2, Normalization2, Point2};
+use isoscatter_core::ScalarField;
 
 /// A piece of an isoline in one stencil (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -71,7 +72,7 @@ pub struct PieceContext<'a, F: ?Sized> {
 
 const NONE: u32 = u32::MAX;
 
-impl<F: ScalarField2 + ?Sized> PieceContext<'_, F> {
+impl<F: ScalarField<2> + ?Sized> PieceContext<'_, F> {
     /// Appends the pieces of every isovalue to `pieces` and their points to `points`
     /// (indices of `pieces` refer to `points` as given, appended to), counting in `rep`.
     pub fn build(

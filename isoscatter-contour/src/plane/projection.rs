@@ -1,5 +1,5 @@
 //! Newton projection of a sample onto the isoline `F(x) = iso` of a
-//! [`ScalarField2`]: the 2D twin of [`crate::projection`], with the same stop rule and the
+//! [`ScalarField<2>`](isoscatter_core::ScalarField): the 2D twin of [`crate::projection`], with the same stop rule and the
 //! same drop reasons ([`DropReason`]).
 //!
 //! `x ← x − (F(x) − iso) ∇F(x) / |∇F(x)|²`; the iteration stops at the first iterate, after
@@ -10,7 +10,8 @@
 
 use crate::params::ContourParams;
 use crate::projection::DropReason;
-use isoscatter_core::plane::{Aabb2, Point2, ScalarField2, Vector2};
+use isoscatter_core::plane::{Aabb2, Point2, Vector2};
+use isoscatter_core::ScalarField;
 
 /// A sample projected onto the isoline.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,7 +39,7 @@ pub struct Projected2 {
 ///
 /// # Errors
 /// The [`DropReason`] when the sample cannot be projected.
-pub fn project<F: ScalarField2 + ?Sized>(
+pub fn project<F: ScalarField<2> + ?Sized>(
     field: &F,
     iso: f64,
     x0: &Point2,
@@ -83,7 +84,7 @@ mod tests {
     use isoscatter_core::plane::analytic::{CircleDistance, Franke};
 
     struct Fn2<V, G>(V, G);
-    impl<V, G> ScalarField2 for Fn2<V, G>
+    impl<V, G> isoscatter_core::ScalarField<2> for Fn2<V, G>
     where
         V: Fn(&Point2) -> f64 + Send + Sync,
         G: Fn(&Point2) -> Vector2 + Send + Sync,

@@ -2,7 +2,8 @@
 //! triangulations of scattered points, owned boxes tiling the unit square.
 
 use isoscatter_contour::plane::{LocalMesh2, StencilSource2};
-use isoscatter_core::plane::{Aabb2, Point2, ScalarField2};
+use isoscatter_core::plane::{Aabb2, Point2};
+use isoscatter_core::ScalarField;
 use isoscatter_mesh::plane::MeshError2;
 use spade::{DelaunayTriangulation, HasPosition, Triangulation};
 
@@ -50,7 +51,7 @@ pub fn scattered(n: usize, seed: u64) -> Vec<Point2> {
     (0..n).map(|_| Point2::new(next(), next())).collect()
 }
 
-impl<'f, F: ScalarField2> SpadeStencils<'f, F> {
+impl<'f, F: ScalarField<2>> SpadeStencils<'f, F> {
     pub fn new(points: Vec<Point2>, field: &'f F, blocks: usize) -> Self {
         let values = points.iter().map(|p| field.value(p)).collect();
         Self {
@@ -63,7 +64,7 @@ impl<'f, F: ScalarField2> SpadeStencils<'f, F> {
     }
 }
 
-impl<F: ScalarField2> StencilSource2 for SpadeStencils<'_, F> {
+impl<F: ScalarField<2>> StencilSource2 for SpadeStencils<'_, F> {
     type Workspace = Ws;
     fn len(&self) -> usize {
         self.blocks * self.blocks

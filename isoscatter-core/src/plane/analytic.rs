@@ -2,8 +2,8 @@
 //! [`CircleDistance`] (exact distance to its zero set) and [`Franke`], the classic
 //! scattered-data test function (Franke 1979).
 
-use super::field::ScalarField2;
-use super::geometry::{Point2, Vector2};
+use crate::geometry::{Point2, Vector2};
+use crate::ScalarField;
 
 /// Signed distance to a circle: `|p - center| - radius` (negative inside).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -14,7 +14,7 @@ pub struct CircleDistance {
     pub radius: f64,
 }
 
-impl ScalarField2 for CircleDistance {
+impl ScalarField<2> for CircleDistance {
     fn value_and_gradient(&self, p: &Point2) -> (f64, Vector2) {
         let d = p - self.center;
         let r = d.norm();
@@ -29,14 +29,15 @@ impl ScalarField2 for CircleDistance {
 ///  + 0.5 e^{-((9x-7)² + (9y-3)²)/4} - 0.2 e^{-(9x-4)² - (9y-7)²}`.
 ///
 /// ```
-/// use isoscatter_core::plane::{analytic::Franke, Point2, ScalarField2};
+/// use isoscatter_core::plane::{analytic::Franke, Point2};
+/// use isoscatter_core::ScalarField;
 /// let v = Franke.value(&Point2::new(0.5, 0.5));
 /// assert!((v - 0.3258).abs() < 1e-4); // 0.0330 + 0.2334 + 0.0597 - 0.0003
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Franke;
 
-impl ScalarField2 for Franke {
+impl ScalarField<2> for Franke {
     fn value_and_gradient(&self, p: &Point2) -> (f64, Vector2) {
         let (x, y) = (9.0 * p.x, 9.0 * p.y);
         let t1 = 0.75 * (-((x - 2.0).powi(2) + (y - 2.0).powi(2)) / 4.0).exp();
@@ -61,7 +62,7 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    fn check_gradient(f: &impl ScalarField2, p: Point2) {
+    fn check_gradient(f: &impl ScalarField<2>, p: Point2) {
         let h = 1e-6;
         let (_, g) = f.value_and_gradient(&p);
         for a in 0..2 {

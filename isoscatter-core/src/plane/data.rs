@@ -1,8 +1,8 @@
 //! [`ScatteredData2`]: validated points in the plane with one scalar value each.
 
-use super::geometry::{Aabb2, Point2};
 use crate::data::{check_finite, merge_duplicates, DuplicatePolicy, DuplicateReport};
 use crate::error::{DataError, Degeneracy};
+use crate::geometry::{Aabb2, Point2};
 
 /// Scattered data in the plane: N distinct points `(x, y)`, each with a finite scalar value.
 /// The 2D twin of [`ScatteredData`](crate::ScatteredData).

@@ -1,8 +1,8 @@
 //! Seeded 2D point-set generators for tests, examples and benchmarks (the plane's twin of
 //! [`crate::datasets`], with the same [`Rng`]): deterministic on every machine.
 
-use super::geometry::Point2;
 pub use crate::datasets::Rng;
+use crate::geometry::Point2;
 
 /// `n` points uniform in the unit square.
 pub fn uniform_square(n: usize, seed: u64) -> Vec<Point2> {

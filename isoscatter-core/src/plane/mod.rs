@@ -3,7 +3,7 @@
 //! The method is the same as in 3D with squares for cubes (the paper's Figure 3 explains the
 //! domain cover in 2D): a quadtree and a binning grid, 3×3 stencils, local Delaunay
 //! triangulations, marching triangles and Newton projection onto the isoline of a
-//! [`ScalarField2`]. This module holds the geometry ([`Point2`], [`Aabb2`]), the map into the
+//! [`ScalarField<2>`](crate::ScalarField). This module holds the geometry ([`Point2`], [`Aabb2`]), the map into the
 //! unit square ([`Normalization2`]), the field trait and analytic 2D fields
 //! ([`analytic`]: circle and Franke's function), and the data structures of §3 in the plane:
 //! [`ScatteredData2`] (validated data), [`Quadtree`] (≤ 1 point per leaf, Morton order),
@@ -21,7 +21,8 @@
 //! ```
 //!
 //! ```
-//! use isoscatter_core::plane::{analytic::CircleDistance, Point2, ScalarField2};
+//! use isoscatter_core::plane::{analytic::CircleDistance, Point2};
+//! use isoscatter_core::ScalarField;
 //! let c = CircleDistance { center: Point2::new(0.5, 0.5), radius: 0.25 };
 //! assert!((c.value(&Point2::new(1.0, 0.5)) - 0.25).abs() < 1e-15);
 //! ```
@@ -31,16 +32,14 @@ mod binning;
 mod data;
 pub mod datasets;
 mod field;
-mod geometry;
 mod morton;
-mod normalize;
 mod quadtree;
 
+pub use crate::geometry::{Aabb2, Point2, Vector2};
+pub use crate::normalize::Normalization2;
 pub use binning::BinningGrid2;
 pub use data::ScatteredData2;
-pub use field::{InUnitSquare, InWorld2, ScalarField2};
-pub use geometry::{Aabb2, Point2, Vector2};
-pub use normalize::Normalization2;
+pub use field::{InUnitSquare, InWorld2};
 pub use quadtree::{QuadId, QuadNode, Quadtree, QUADTREE_MAX_DEPTH};
 
 /// The 2D half of the crate's [`internals`](crate::internals) (not a stable API).

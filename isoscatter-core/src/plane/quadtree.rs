@@ -1,8 +1,8 @@
 //! [`Quadtree`]: the adaptive quadtree of the plane (the paper's octree, §3, with squares),
 //! refined until each leaf holds at most one data point.
 
-use super::geometry::{Aabb2, Point2, Vector2};
 use super::morton::{child_slot2, code_of, MORTON_BITS_2D};
+use crate::geometry::{Aabb2, Point2, Vector2};
 use crate::octree::cell_side;
 use rayon::prelude::*;
 

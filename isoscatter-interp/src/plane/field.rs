@@ -11,8 +11,9 @@ use crate::options::{LocalMethod, MpuOptions};
 use crate::solve::SolveStatus;
 use crate::stats::{MpuStats, Summary};
 use isoscatter_core::plane::{
-    Aabb2, BinningGrid2, Normalization2, Point2, Quadtree, ScalarField2, ScatteredData2, Vector2,
+    Aabb2, BinningGrid2, Normalization2, Point2, Quadtree, ScatteredData2, Vector2,
 };
+use isoscatter_core::ScalarField;
 use isoscatter_core::{DataError, Params};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -130,7 +131,8 @@ fn validate(points: &[Point2], values: &[f64]) -> Result<(), InterpError> {
 ///
 /// # Examples
 /// ```
-/// use isoscatter_core::plane::{analytic::Franke, InWorld2, Point2, ScalarField2, ScatteredData2};
+/// use isoscatter_core::plane::{analytic::Franke, InWorld2, Point2, ScatteredData2};
+/// use isoscatter_core::ScalarField;
 /// use isoscatter_core::{datasets::Rng, Params};
 /// use isoscatter_interp::plane::MpuField2;
 ///
@@ -718,7 +720,7 @@ fn stats(
     }
 }
 
-impl ScalarField2 for MpuField2 {
+impl ScalarField<2> for MpuField2 {
     fn value_and_gradient(&self, p: &Point2) -> (f64, Vector2) {
         let x = [p.x, p.y];
         if self.domain.contains(p) {

@@ -1,4 +1,4 @@
-//! The plane: the MPU blend of local 2D Hardy multiquadrics, a `ScalarField2`.
+//! The plane: the MPU blend of local 2D Hardy multiquadrics, a `ScalarField<2>`.
 //!
 //! [`MpuField2`] is the 2D twin of [`MpuField`](crate::MpuField) for scattered `(x, y, value)`
 //! data: interpolation nodes at the cells of a quadtree over the unit square, each with a
@@ -16,7 +16,7 @@
 //!   [`MpuField2::build_with`] takes [`MpuOptions`](crate::MpuOptions).
 //! - [`MpuField2::from_quadtree`] (a pipeline reuses its quadtree; covers the binning grid's
 //!   box), [`MpuField2::from_quadtree_covering`] (any box), [`MpuField2::from_unit_points`].
-//! - The field is a [`ScalarField2`](isoscatter_core::plane::ScalarField2) in unit-square
+//! - The field is a [`ScalarField<2>`](isoscatter_core::ScalarField) in unit-square
 //!   coordinates; wrap it in [`InWorld2`](isoscatter_core::plane::InWorld2) for the data's.
 //!
 //! ## How it differs from the volume

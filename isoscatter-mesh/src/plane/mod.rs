@@ -39,7 +39,8 @@
 //!
 //! # Example
 //! ```
-//! use isoscatter_core::plane::{analytic::Franke, datasets, BinningGrid2, Quadtree, ScalarField2};
+//! use isoscatter_core::plane::{analytic::Franke, datasets, BinningGrid2, Quadtree};
+//! use isoscatter_core::ScalarField;
 //! use isoscatter_core::BinningRule;
 //! use isoscatter_mesh::plane::{StencilWorkspace2, Stencils2};
 //!
@@ -69,13 +70,14 @@ pub(crate) mod triangulate;
 
 use crate::stencil::SYNTHETIC;
 pub use error::MeshError2;
+use isoscatter_core::ScalarField;
 pub use plan::StencilPlan2;
 pub use regularize::Regularization2;
 pub use stats::StencilStats2;
 use triangulate::lattice_triangles;
 pub use triangulate::Triangulator2;
 
-use isoscatter_core::plane::{Aabb2, BinningGrid2, Point2, ScalarField2};
+use isoscatter_core::plane::{Aabb2, BinningGrid2, Point2};
 use rayon::prelude::*;
 
 /// The default cap on data points per cell in a 2D stencil (see
@@ -165,7 +167,7 @@ impl StencilView2<'_> {
 /// [`new`](Self::new) evaluates the field once per empty cell and per non-empty corner cell
 /// (in parallel); [`build`](Self::build) costs one spade triangulation of the stencil's points
 /// (9 cells for the paper's width 3) in buffers kept by the workspace.
-pub struct Stencils2<'a, F: ScalarField2> {
+pub struct Stencils2<'a, F: ScalarField<2>> {
     grid: &'a BinningGrid2,
     positions: &'a [Point2],
     values: &'a [f64],
@@ -177,7 +179,7 @@ pub struct Stencils2<'a, F: ScalarField2> {
     templates: Vec<([usize; 2], Vec<[u32; 3]>)>,
 }
 
-impl<'a, F: ScalarField2> Stencils2<'a, F> {
+impl<'a, F: ScalarField<2>> Stencils2<'a, F> {
     /// The stencils of `grid` over the data (`positions` in unit-square coordinates, indexed
     /// as the grid's cell lists index them; `values` alike), synthetic points valued by `field`
     /// (unit-square coordinates), windows of `width` cells (paper: 3).

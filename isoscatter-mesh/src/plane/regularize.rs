@@ -4,7 +4,8 @@
 use super::error::MeshError2;
 use super::plan::StencilPlan2;
 use crate::stencil::CornerLattice;
-use isoscatter_core::plane::{BinningGrid2, ScalarField2};
+use isoscatter_core::plane::BinningGrid2;
+use isoscatter_core::ScalarField;
 use rayon::prelude::*;
 
 /// The field's values at every synthetic point of the 2D stencils, each evaluated exactly once
@@ -33,7 +34,7 @@ impl Regularization2 {
     /// # Errors
     /// [`MeshError2::NonFiniteFieldValue`] naming the first cell (fillers in ascending cell
     /// order, then corners) where the field is NaN or infinite.
-    pub fn new<F: ScalarField2>(
+    pub fn new<F: ScalarField<2>>(
         grid: &BinningGrid2,
         plan: &StencilPlan2,
         field: &F,
