@@ -1,7 +1,7 @@
 //! [`ScatteredData`]: validated points with one scalar value each.
 
 use crate::error::{DataError, Degeneracy};
-use crate::geometry::{Aabb, Point3};
+use crate::geometry::{Aabb, Point, Point3};
 use rayon::prelude::*;
 
 /// The chunk of [`ScatteredData::thickness`]'s partial sums.
@@ -35,12 +35,14 @@ pub struct DuplicateReport {
     pub max_value_spread: f64,
 }
 
-/// Scattered data: N distinct points in 3D, each with a finite scalar value.
+/// Scattered data: N distinct points in `D` dimensions (3 by default; the plane's
+/// [`ScatteredData2`](crate::plane::ScatteredData2) is `D = 2`), each with a finite scalar value.
 ///
 /// Built with [`ScatteredData::new`] (or [`from_slices`](Self::from_slices),
 /// [`from_points`](Self::from_points)), which validates the input once: finite coordinates and
-/// values, at least 4 distinct points, a true 3D extent (not all coplanar), and duplicate
-/// coordinates merged under a [`DuplicatePolicy`]. Merged points keep the order of their first
+/// values, at least `D + 1` distinct points, a true `D`-dimensional extent (not all coplanar;
+/// in the plane not all collinear; decided with exact predicates), and duplicate coordinates
+/// merged under a [`DuplicatePolicy`]. Merged points keep the order of their first
 /// occurrence.
 ///
 /// # Examples
@@ -57,22 +59,35 @@ pub struct DuplicateReport {
 /// # Ok::<(), isoscatter_core::DataError>(())
 /// ```
 ///
-/// # Performance
+/// In the plane:
+/// ```
+/// use isoscatter_core::plane::{Point2, ScatteredData2};
+/// let pts = vec![
+///     Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0),
+///     Point2::new(0.0, 1.0), // a duplicate, merged
+/// ];
+/// let data = ScatteredData2::new(pts, vec![0.0, 1.0, 2.0, 4.0])?;
+/// assert_eq!(data.len(), 3);
+/// assert_eq!(data.values()[2], 3.0); // the mean of 2 and 4
+/// # Ok::<(), isoscatter_core::DataError>(())
+/// ```
+///
+/// # Runtime
 /// O(n log n) (a sort for duplicate detection).
 #[derive(Clone, Debug)]
-pub struct ScatteredData {
-    positions: Vec<Point3>,
+pub struct ScatteredData<const D: usize = 3> {
+    positions: Vec<Point<D>>,
     values: Vec<f64>,
-    bounds: Aabb,
+    bounds: Aabb<D>,
     duplicates: DuplicateReport,
 }
 
-impl ScatteredData {
+impl<const D: usize> ScatteredData<D> {
     /// Validates and builds the data with the default [`DuplicatePolicy::Average`].
     ///
     /// # Errors
     /// See [`with_policy`](Self::with_policy).
-    pub fn new(positions: Vec<Point3>, values: Vec<f64>) -> Result<Self, DataError> {
+    pub fn new(positions: Vec<Point<D>>, values: Vec<f64>) -> Result<Self, DataError> {
         Self::with_policy(positions, values, DuplicatePolicy::default())
     }
 
@@ -81,10 +96,11 @@ impl ScatteredData {
     /// # Errors
     /// [`DataError::LengthMismatch`], [`DataError::NonFiniteCoordinate`],
     /// [`DataError::NonFiniteValue`] (naming the first bad point), [`DataError::ConflictingDuplicates`]
-    /// (with [`DuplicatePolicy::Error`]), [`DataError::TooFewPoints`],
-    /// [`DataError::Degenerate`] and [`DataError::ExtentOutOfRange`].
+    /// (with [`DuplicatePolicy::Error`]), [`DataError::TooFewPoints`] (in the plane
+    /// [`DataError::TooFewPoints2`]), [`DataError::Degenerate`] (in the plane
+    /// [`DataError::Degenerate2`]) and [`DataError::ExtentOutOfRange`].
     pub fn with_policy(
-        positions: Vec<Point3>,
+        positions: Vec<Point<D>>,
         values: Vec<f64>,
         policy: DuplicatePolicy,
     ) -> Result<Self, DataError> {
@@ -94,21 +110,28 @@ impl ScatteredData {
                 values: values.len(),
             });
         }
-        check_finite(positions.iter().map(|p| [p.x, p.y, p.z]), &values)?;
+        let coords = |p: &Point<D>| -> [f64; D] { std::array::from_fn(|a| p[a]) };
+        check_finite(positions.iter().map(coords), &values)?;
         let given = positions.len();
         let (positions, values, duplicates) = merge_duplicates(positions, values, policy, key)?;
         // the invariant, whatever merging did: every value is finite
-        check_finite(positions.iter().map(|p| [p.x, p.y, p.z]), &values)?;
-        if positions.len() < 4 {
-            return Err(DataError::TooFewPoints {
-                given,
-                distinct: positions.len(),
+        check_finite(positions.iter().map(coords), &values)?;
+        let distinct = positions.len();
+        if distinct < D + 1 {
+            return Err(if D == 2 {
+                DataError::TooFewPoints2 { given, distinct }
+            } else {
+                DataError::TooFewPoints { given, distinct }
             });
         }
         if let Some(d) = degeneracy(&positions) {
-            return Err(DataError::Degenerate(d));
+            return Err(if D == 2 {
+                DataError::Degenerate2(d)
+            } else {
+                DataError::Degenerate(d)
+            });
         }
-        let bounds = Aabb::from_points(&positions).expect("at least 4 points");
+        let bounds = Aabb::from_points(&positions).expect("at least D + 1 points");
         check_extent(bounds.extent().max())?;
         Ok(Self {
             positions,
@@ -118,13 +141,13 @@ impl ScatteredData {
         })
     }
 
-    /// Builds the data from coordinate triples and values.
+    /// Builds the data from coordinate tuples and values.
     ///
     /// # Errors
     /// As [`with_policy`](Self::with_policy).
-    pub fn from_slices(xyz: &[[f64; 3]], values: &[f64]) -> Result<Self, DataError> {
+    pub fn from_slices(coords: &[[f64; D]], values: &[f64]) -> Result<Self, DataError> {
         Self::new(
-            xyz.iter().map(|&c| Point3::from(c)).collect(),
+            coords.iter().map(|&c| Point::from(c)).collect(),
             values.to_vec(),
         )
     }
@@ -133,7 +156,7 @@ impl ScatteredData {
     ///
     /// # Errors
     /// As [`with_policy`](Self::with_policy).
-    pub fn from_points<I: IntoIterator<Item = (Point3, f64)>>(
+    pub fn from_points<I: IntoIterator<Item = (Point<D>, f64)>>(
         points: I,
     ) -> Result<Self, DataError> {
         let (p, v): (Vec<_>, Vec<_>) = points.into_iter().unzip();
@@ -145,13 +168,13 @@ impl ScatteredData {
         self.positions.len()
     }
 
-    /// Always false: valid data holds at least 4 points.
+    /// Always false: valid data holds at least `D + 1` points.
     pub fn is_empty(&self) -> bool {
         self.positions.is_empty()
     }
 
     /// The positions, in the caller's coordinates.
-    pub fn positions(&self) -> &[Point3] {
+    pub fn positions(&self) -> &[Point<D>] {
         &self.positions
     }
 
@@ -161,7 +184,7 @@ impl ScatteredData {
     }
 
     /// The bounding box of the positions.
-    pub fn bounds(&self) -> Aabb {
+    pub fn bounds(&self) -> Aabb<D> {
         self.bounds
     }
 
@@ -172,9 +195,20 @@ impl ScatteredData {
 
     /// The bytes these data hold on the heap (positions and values), by capacity.
     pub fn heap_bytes(&self) -> usize {
-        self.positions.capacity() * std::mem::size_of::<Point3>() + self.values.capacity() * 8
+        self.positions.capacity() * std::mem::size_of::<Point<D>>() + self.values.capacity() * 8
     }
 
+    /// The smallest and largest value.
+    pub fn value_range(&self) -> (f64, f64) {
+        self.values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
+    }
+}
+
+impl ScatteredData<3> {
     /// How thin the data are across their best-fitting plane, relative to their extent: the
     /// square root of the ratio of the smallest to the largest eigenvalue of the covariance of
     /// the positions (a uniform slab of thickness `t` and side 1 gives about `t`; data filling
@@ -239,15 +273,6 @@ impl ScatteredData {
             f64::NAN
         }
     }
-
-    /// The smallest and largest value.
-    pub fn value_range(&self) -> (f64, f64) {
-        self.values
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                (lo.min(v), hi.max(v))
-            })
-    }
 }
 
 /// The first point with a NaN or infinite coordinate or value, point by point (shared by the
@@ -283,8 +308,8 @@ pub(crate) fn check_extent(extent: f64) -> Result<(), DataError> {
 }
 
 /// The bit pattern used to compare coordinates exactly (`-0.0` equals `0.0`).
-fn key(p: &Point3) -> [u64; 3] {
-    [0, 1, 2].map(|a| (p[a] + 0.0).to_bits())
+fn key<const D: usize>(p: &Point<D>) -> [u64; D] {
+    std::array::from_fn(|a| (p[a] + 0.0).to_bits())
 }
 
 type Merged<P> = (Vec<P>, Vec<f64>, DuplicateReport);
@@ -415,46 +440,52 @@ pub(crate) fn unit_exponent(max_abs: f64) -> i32 {
     }
 }
 
-/// Whether the (distinct) points fail to span 3D, decided with exact predicates on the
-/// coordinates scaled by a power of two to the unit scale (exact, and so the same answer as at
-/// the raw scale where that one does not underflow).
-pub(crate) fn degeneracy(points: &[Point3]) -> Option<Degeneracy> {
+/// Whether the (distinct) points fail to span `D` dimensions (in the plane: all coincident
+/// or collinear), decided with exact predicates on the coordinates scaled by a power of two
+/// to the unit scale (exact, and so the same answer as at the raw scale where that one does
+/// not underflow).
+pub(crate) fn degeneracy<const D: usize>(points: &[Point<D>]) -> Option<Degeneracy> {
     let m = points
         .iter()
-        .flat_map(|p| [p.x.abs(), p.y.abs(), p.z.abs()])
+        .flat_map(|p| p.iter().map(|c| c.abs()))
         .fold(0.0, f64::max);
     let e = unit_exponent(m);
-    let scaled: Vec<Point3> = points.iter().map(|p| p.map(|c| ldexp(c, e))).collect();
+    let scaled: Vec<Point<D>> = points.iter().map(|p| p.map(|c| ldexp(c, e))).collect();
     degeneracy_at_scale(&scaled)
 }
 
-fn c3(p: &Point3) -> robust::Coord3D<f64> {
-    robust::Coord3D {
-        x: p.x,
-        y: p.y,
-        z: p.z,
-    }
-}
-
-fn degeneracy_at_scale(points: &[Point3]) -> Option<Degeneracy> {
+fn degeneracy_at_scale<const D: usize>(points: &[Point<D>]) -> Option<Degeneracy> {
     let p0 = points[0];
     let Some(p1) = points.iter().find(|p| **p != p0) else {
         return Some(Degeneracy::Coincident);
     };
-    let proj = |p: &Point3, a: usize, b: usize| robust::Coord { x: p[a], y: p[b] };
-    let collinear = |q: &Point3| {
-        [(0, 1), (1, 2), (2, 0)]
+    let proj = |p: &Point<D>, a: usize, b: usize| robust::Coord { x: p[a], y: p[b] };
+    // The coordinate planes a line must be degenerate in: the plane itself, or all three.
+    let planes: &[(usize, usize)] = if D == 2 {
+        &[(0, 1)]
+    } else {
+        &[(0, 1), (1, 2), (2, 0)]
+    };
+    let collinear = |q: &Point<D>| {
+        planes
             .iter()
             .all(|&(a, b)| robust::orient2d(proj(&p0, a, b), proj(p1, a, b), proj(q, a, b)) == 0.0)
     };
     let Some(p2) = points.iter().find(|q| !collinear(q)) else {
         return Some(Degeneracy::Collinear);
     };
-    if points
-        .iter()
-        .all(|q| robust::orient3d(c3(&p0), c3(p1), c3(p2), c3(q)) == 0.0)
-    {
-        return Some(Degeneracy::Coplanar);
+    if D == 3 {
+        let c3 = |p: &Point<D>| robust::Coord3D {
+            x: p[0],
+            y: p[1],
+            z: p[2],
+        };
+        if points
+            .iter()
+            .all(|q| robust::orient3d(c3(&p0), c3(p1), c3(p2), c3(q)) == 0.0)
+        {
+            return Some(Degeneracy::Coplanar);
+        }
     }
     None
 }
@@ -643,6 +674,92 @@ mod tests {
             DataError::ConflictingDuplicates {
                 first: 1,
                 second: 4,
+                ..
+            }
+        ));
+    }
+}
+
+#[cfg(test)]
+mod plane_tests {
+    use super::*;
+    use crate::plane::{Point2, ScatteredData2};
+
+    fn tri() -> Vec<Point2> {
+        vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 0.0),
+            Point2::new(0.0, 1.0),
+        ]
+    }
+
+    #[test]
+    fn rejects_non_finite_and_mismatch() {
+        let mut p = tri();
+        p[1].y = f64::NAN;
+        let e = ScatteredData2::new(p, vec![0.0; 3]).unwrap_err();
+        assert!(matches!(
+            e,
+            DataError::NonFiniteCoordinate {
+                index: 1,
+                axis: 'y',
+                ..
+            }
+        ));
+        let e = ScatteredData2::new(tri(), vec![0.0, f64::NEG_INFINITY, 0.0]).unwrap_err();
+        assert!(matches!(e, DataError::NonFiniteValue { index: 1, .. }));
+        let e = ScatteredData2::new(tri(), vec![0.0; 2]).unwrap_err();
+        assert!(matches!(e, DataError::LengthMismatch { .. }));
+    }
+
+    #[test]
+    fn rejects_too_few_and_degenerate() {
+        let mut p = tri();
+        p[2] = p[0];
+        let e = ScatteredData2::new(p, vec![0.0; 3]).unwrap_err();
+        assert_eq!(
+            e,
+            DataError::TooFewPoints2 {
+                given: 3,
+                distinct: 2
+            }
+        );
+        // 0.1 i is not exactly representable: whatever the answer, it is the exact one.
+        let line: Vec<_> = (0..10)
+            .map(|i| Point2::new(i as f64, 3.0 * i as f64))
+            .collect();
+        let e = ScatteredData2::new(line, vec![0.0; 10]).unwrap_err();
+        assert_eq!(e, DataError::Degenerate2(Degeneracy::Collinear));
+        let near: Vec<_> = (0..10)
+            .map(|i| Point2::new(0.1 * i as f64, 0.3 * i as f64))
+            .collect();
+        let r = ScatteredData2::new(near.clone(), vec![0.0; 10]);
+        assert_eq!(r.is_err(), degeneracy(&near).is_some());
+        let mut off = tri();
+        off[2] = Point2::new(2.0, 1e-300);
+        assert!(ScatteredData2::new(off, vec![0.0; 3]).is_ok());
+    }
+
+    #[test]
+    fn merges_duplicates_by_policy() {
+        let mut p = tri();
+        p.push(p[1]);
+        p.push(Point2::new(-0.0, 0.0));
+        let v = vec![0.0, 1.0, 2.0, 3.0, 0.0];
+        let d = ScatteredData2::new(p.clone(), v.clone()).unwrap();
+        assert_eq!(d.len(), 3);
+        assert_eq!(d.duplicates().merged, 2);
+        assert_eq!(d.duplicates().conflicting_groups, 1);
+        assert_eq!(d.values()[1], 2.0);
+        let k =
+            ScatteredData2::with_policy(p.clone(), v.clone(), DuplicatePolicy::KeepFirst).unwrap();
+        assert_eq!(k.values()[1], 1.0);
+        let e = ScatteredData2::with_policy(p, v, DuplicatePolicy::Error).unwrap_err();
+        assert!(matches!(
+            e,
+            DataError::ConflictingDuplicates {
+                first: 1,
+                second: 3,
                 ..
             }
         ));
