@@ -4,7 +4,7 @@
 use crate::error::DataError;
 use crate::geometry::{Aabb, Point3};
 use crate::morton;
-use crate::octree::{cell_side, Octree, MAX_DEPTH};
+use crate::tree::{cell_side, Octree, MAX_DEPTH};
 use rayon::prelude::*;
 
 /// How the binning grid level `l_b` is chosen.

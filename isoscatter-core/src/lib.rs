@@ -49,9 +49,9 @@ mod field;
 mod geometry;
 mod morton;
 mod normalize;
-mod octree;
 mod params;
 pub mod plane;
+mod tree;
 mod trust;
 
 pub use binning::{BinningGrid, BinningRule};
@@ -61,8 +61,8 @@ pub use field::{FnField, InUnitCube, InWorld, ScalarField};
 pub use geometry::{Aabb, Point, Point3, Vector, Vector3};
 pub use nalgebra;
 pub use normalize::Normalization;
-pub use octree::{DepthFirst, Node, NodeId, Octree, MAX_DEPTH, QUERY_LEAF_SIZE};
 pub use params::{Domain, HardyConstant, Params};
+pub use tree::{DepthFirst, Node, NodeId, Octree, Tree, MAX_DEPTH, QUERY_LEAF_SIZE};
 pub use trust::TrustRegion;
 
 /// What the other isoscatter crates need from this one and a user should not: Morton codes,
@@ -72,8 +72,8 @@ pub use trust::TrustRegion;
 #[doc(hidden)]
 pub mod internals {
     pub use crate::binning::median_level;
-    pub use crate::octree::cell_side;
     pub use crate::plane::internals::*;
+    pub use crate::tree::cell_side;
     pub use crate::trust::MAX_TRUST_FACTOR;
 
     /// Morton codes of the octree (21 bits an axis).

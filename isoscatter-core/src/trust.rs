@@ -116,8 +116,8 @@ impl<'a> TrustRegion<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::octree::Octree;
     use crate::params::Params;
+    use crate::tree::Octree;
     use proptest::prelude::*;
 
     fn lattice_points(n: usize, keep: impl Fn(&Point3) -> bool) -> Vec<Point3> {

@@ -2,12 +2,12 @@
 //! with one layer of empty cells around the data's bounding rectangle: the 2D twin of
 //! [`BinningGrid`](crate::BinningGrid).
 
-use super::morton::{lattice, MORTON_BITS_2D};
-use super::quadtree::{Quadtree, QUADTREE_MAX_DEPTH};
+use super::{Quadtree, QUADTREE_MAX_DEPTH};
 use crate::binning::{crowded_points, guard_level, median_rule, BinningRule, Bins};
 use crate::error::DataError;
 use crate::geometry::{Aabb2, Point2, Vector2};
-use crate::octree::cell_side;
+use crate::morton::{lattice, MORTON_BITS_2D};
+use crate::tree::cell_side;
 
 /// The paper's median rule over a quadtree, exactly as [`median_level`](crate::binning::median_level)
 /// over an octree (the same code): depth first, at a node with an empty child (a leaf counts)

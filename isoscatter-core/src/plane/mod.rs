@@ -32,18 +32,25 @@ mod binning;
 mod data;
 pub mod datasets;
 mod field;
-mod morton;
-mod quadtree;
 
 pub use crate::geometry::{Aabb2, Point2, Vector2};
 pub use crate::normalize::Normalization2;
 pub use binning::BinningGrid2;
 pub use data::ScatteredData2;
 pub use field::{InUnitSquare, InWorld2};
-pub use quadtree::{QuadId, QuadNode, Quadtree, QUADTREE_MAX_DEPTH};
+
+/// The plane's adaptive tree: [`Tree`](crate::Tree) in two dimensions (the paper's octree,
+/// §3, with squares).
+pub type Quadtree = crate::Tree<2>;
+/// A quadtree node.
+pub type QuadNode = crate::Node<2>;
+/// Index of a node in [`Quadtree::nodes`](crate::Tree::nodes).
+pub type QuadId = crate::NodeId;
+/// The deepest level a quadtree may reach: cells of `2^-31` ≈ 4.7e-10 unit-square units.
+pub const QUADTREE_MAX_DEPTH: u8 = Quadtree::MAX_DEPTH;
 
 /// The 2D half of the crate's [`internals`](crate::internals) (not a stable API).
 pub(crate) mod internals {
     pub use super::binning::median_level2;
-    pub use super::morton::{child_slot2, code_of, encode2, MORTON_BITS_2D};
+    pub use crate::morton::{child_slot2, code_of, encode2, MORTON_BITS_2D};
 }
