@@ -1,10 +1,10 @@
-//! [`BinningGrid`]: one full level of octree subdivision, chosen by the paper's median rule,
-//! with one layer of cells around the data's bounding box (paper §3).
+//! [`BinningGrid`]: one full level of octree (in the plane quadtree) subdivision, chosen by
+//! the paper's median rule, with one layer of cells around the data's bounding box (paper §3).
 
 use crate::error::DataError;
-use crate::geometry::{Aabb, Point3};
+use crate::geometry::{Aabb, Point, Vector};
 use crate::morton;
-use crate::tree::{cell_side, Octree, MAX_DEPTH};
+use crate::tree::{cell_side, Tree};
 use rayon::prelude::*;
 
 /// How the binning grid level `l_b` is chosen.
@@ -80,7 +80,7 @@ impl BinningRule {
 /// empty child (a leaf counts: all its children are empty) list its level and go no deeper;
 /// `l_b` is the median of the list (the lower median for an even count, the coarser choice,
 /// since the paper found finer grids too fine). Returns `(l_b, the listed levels sorted)`.
-pub fn median_level(tree: &Octree) -> (u8, Vec<u8>) {
+pub fn median_level<const D: usize>(tree: &Tree<D>) -> (u8, Vec<u8>) {
     // Over the paper's octree (at most one point per leaf), from the sorted Morton codes, so
     // that an octree with larger leaves ([`Octree::with_leaf_size`]) gives the same rule: a
     // node holds the codes of one prefix; it has children when it holds more than one point
@@ -89,7 +89,7 @@ pub fn median_level(tree: &Octree) -> (u8, Vec<u8>) {
     let max_depth = tree.max_depth();
     // The listed levels are counted (the list is their sorted expansion), subtrees in
     // parallel: the counts do not depend on the order of the walk.
-    let counts = listed_counts(codes, max_depth, 0, 0, codes.len());
+    let counts = listed_counts::<D>(codes, max_depth, 0, 0, codes.len());
     let mut levels = Vec::with_capacity(counts.iter().sum());
     for (l, &c) in counts.iter().enumerate() {
         levels.extend(std::iter::repeat_n(l as u8, c));
@@ -98,19 +98,23 @@ pub fn median_level(tree: &Octree) -> (u8, Vec<u8>) {
     (lb, levels)
 }
 
+/// Levels of any tree (the quadtree's 31 and the root).
+const MAX_LEVELS: usize = morton::MORTON_BITS_2D as usize + 1;
+
 /// Ranges of sorted codes above this many points are walked by parallel subtrees.
 const PARALLEL_RANGE: usize = 1 << 16;
 
 /// How many nodes of each level the median rule lists in the subtree of the codes
 /// `start..end` (one prefix, at `level`).
-fn listed_counts(
+fn listed_counts<const D: usize>(
     codes: &[u64],
     max_depth: u8,
     level: u8,
     start: usize,
     end: usize,
-) -> [usize; MAX_DEPTH as usize + 1] {
-    let mut counts = [0usize; MAX_DEPTH as usize + 1];
+) -> [usize; MAX_LEVELS] {
+    let mut counts = [0usize; MAX_LEVELS];
+    let children = 1usize << D;
     let mut stack = vec![(level, start, end)];
     while let Some((level, start, end)) = stack.pop() {
         if end - start <= 1 || level >= max_depth {
@@ -119,21 +123,22 @@ fn listed_counts(
         }
         let range = &codes[start..end];
         let mut bounds = [0usize; 9];
-        for slot in 0..8 {
+        for slot in 0..children {
             let lo = bounds[slot];
-            bounds[slot + 1] = if slot == 7 {
+            bounds[slot + 1] = if slot == children - 1 {
                 range.len()
             } else {
-                lo + range[lo..].partition_point(|&c| morton::child_slot(c, level as u32) <= slot)
+                lo + range[lo..]
+                    .partition_point(|&c| morton::child_slot_of::<D>(c, level as u32) <= slot)
             };
         }
-        if !(0..8).all(|s| bounds[s + 1] > bounds[s]) {
+        if !(0..children).all(|s| bounds[s + 1] > bounds[s]) {
             counts[level as usize] += 1;
         } else if end - start > PARALLEL_RANGE {
-            let parts: Vec<_> = (0..8)
+            let parts: Vec<_> = (0..children)
                 .into_par_iter()
                 .map(|s| {
-                    listed_counts(
+                    listed_counts::<D>(
                         codes,
                         max_depth,
                         level + 1,
@@ -148,7 +153,7 @@ fn listed_counts(
                 }
             }
         } else {
-            for s in 0..8 {
+            for s in 0..children {
                 stack.push((level + 1, start + bounds[s], start + bounds[s + 1]));
             }
         }
@@ -156,8 +161,9 @@ fn listed_counts(
     counts
 }
 
-/// The median rule over any tree with 2^d children per inner node (shared by the octree and
-/// the plane's quadtree): `level`, `children` and `count` describe node `id`.
+/// The median rule over the nodes of a tree of one point per leaf: the reference the rule from
+/// the codes is tested against. `level`, `children` and `count` describe node `id`.
+#[cfg(test)]
 pub(crate) fn median_rule(
     root: u32,
     level: impl Fn(u32) -> u8,
@@ -178,8 +184,8 @@ pub(crate) fn median_rule(
 }
 
 /// The number of cells (layer included) of the grid at `level`.
-fn cells_at(lo: &Point3, hi: &Point3, level: u8) -> u128 {
-    (0..3)
+fn cells_at<const D: usize>(lo: &Point<D>, hi: &Point<D>, level: u8) -> u128 {
+    (0..D)
         .map(|a| {
             let l = morton::lattice(lo[a], level as u32) as u128;
             let h = morton::lattice(hi[a], level as u32) as u128;
@@ -207,7 +213,7 @@ pub(crate) fn crowded_points(codes: &[u64], bits: u32, depth: u8, level: u8, k: 
 }
 
 /// The bounding box of the (non-empty) points, in parallel (exact: min and max).
-fn bounding_box(pts: &[Point3]) -> Aabb {
+fn bounding_box<const D: usize>(pts: &[Point<D>]) -> Aabb<D> {
     pts.par_chunks(1 << 16)
         .map(|c| Aabb::from_points(c).expect("non-empty chunk"))
         .reduce_with(|mut a, b| {
@@ -219,15 +225,16 @@ fn bounding_box(pts: &[Point3]) -> Aabb {
 }
 
 /// The median level adjusted by the floor and the two guards of [`BinningRule`].
-fn guarded_level(tree: &Octree, median: u8, rule: &BinningRule) -> u8 {
+fn guarded_level<const D: usize>(tree: &Tree<D>, median: u8, rule: &BinningRule) -> u8 {
     let b = bounding_box(tree.points());
+    let depth = Tree::<D>::MAX_DEPTH;
     guard_level(
         median,
         rule,
         tree.len(),
-        MAX_DEPTH,
+        depth,
         |l| cells_at(&b.min, &b.max, l),
-        |l| crowded_points(tree.codes(), 3, MAX_DEPTH, l, rule.max_points_per_cell),
+        |l| crowded_points(tree.codes(), D as u32, depth, l, rule.max_points_per_cell),
     )
 }
 
@@ -299,14 +306,26 @@ impl Bins {
     }
 }
 
-/// The binning grid: cells of side `2^-l_b` (unit-cube units), exactly one layer of cells
-/// around the data's bounding box, and for every cell the points inside it (compressed rows).
+/// The binning grid in `D` dimensions (3 by default; the plane's
+/// [`BinningGrid2`](crate::plane::BinningGrid2) is `D = 2`): cells of side `2^-l_b`
+/// (unit-cube units), exactly one layer of cells around the data's bounding box, and for every
+/// cell the points inside it (compressed rows).
 ///
 /// Cells are indexed `[i, j, k]` with `0 <= i < dims[0]` etc.; cell `[i, j, k]` is the
 /// half-open cube `[(o_x + i) s, (o_x + i + 1) s) × …` where `o` is [`origin`](Self::origin) and
 /// `s` the cell side; points on the root cube's far faces belong to the last cell (the octree's
 /// root is closed). Cells of index 0 and `dims[a] - 1` form the surrounding layer; they hold no
 /// data points.
+///
+/// # In the plane
+/// In the plane ([`BinningGrid2`](crate::plane::BinningGrid2)) the same rule and guards apply to
+/// the quadtree; the default thresholds read in 2D as follows:
+/// `min_level` 2 is a 4×4 lattice; the collapse guard's `max_points_per_cell` = 64 bounds a
+/// typical 3×3 stencil at 9 × 64 = 576 points (in 3D 27 × 64); `max_cells` = 2^22 is a
+/// 2048 × 2048 grid (each empty cell costs one interpolant evaluation and one filler point, as
+/// in 3D); `max_cells_per_point` = 8 bounds the cells the collapse guard may create per data
+/// point. A thin ring (see [`datasets::ring`](crate::plane::datasets::ring)) collapses the plain
+/// median rule as a spherical shell does in 3D.
 ///
 /// # Examples
 /// ```
@@ -322,33 +341,59 @@ impl Bins {
 /// assert_eq!(grid.interior_empty_count(), 0);
 /// # Ok::<(), isoscatter_core::DataError>(())
 /// ```
+///
+/// In the plane:
+/// ```
+/// use isoscatter_core::plane::{BinningGrid2, Point2, Quadtree};
+/// use isoscatter_core::BinningRule;
+/// let pts: Vec<Point2> = (0..64)
+///     .map(|i| Point2::new((i % 8) as f64 / 8.0 + 0.06, (i / 8) as f64 / 8.0 + 0.06))
+///     .collect();
+/// let grid = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::paper())?;
+/// assert_eq!((grid.level(), grid.dims()), (3, [10, 10]));
+/// # Ok::<(), isoscatter_core::DataError>(())
+/// ```
 #[derive(Clone, Debug)]
-pub struct BinningGrid {
+pub struct BinningGrid<const D: usize = 3> {
     level: u8,
     median_level: u8,
     listed_levels: Vec<u8>,
-    origin: [i64; 3],
-    dims: [usize; 3],
+    origin: [i64; D],
+    dims: [usize; D],
     cell_start: Vec<u32>,
     cell_points: Vec<u32>,
     empty: Vec<u32>,
     max_cell_count: usize,
 }
 
-impl BinningGrid {
+impl<const D: usize> BinningGrid<D> {
     /// Builds the grid over the points of `tree` by `rule`.
     ///
     /// # Errors
-    /// [`DataError::InvalidParameter`] for a fixed level above [`MAX_DEPTH`], or one whose grid
-    /// would not fit in memory (more than 2^31 cells).
-    pub fn new(tree: &Octree, rule: &BinningRule) -> Result<Self, DataError> {
+    /// [`DataError::InvalidParameter`] for an empty tree, a fixed level above
+    /// [`Tree::MAX_DEPTH`], or one whose grid would not fit in memory (more than 2^31 cells).
+    ///
+    /// # Runtime
+    /// O(n + cells), the median rule's walk in parallel subtrees.
+    pub fn new(tree: &Tree<D>, rule: &BinningRule) -> Result<Self, DataError> {
+        if tree.is_empty() {
+            return Err(DataError::InvalidParameter {
+                name: "points",
+                value: 0.0,
+                reason: "a binning grid needs at least one point",
+            });
+        }
         let (median, listed) = median_level(tree);
         let level = match rule.level {
-            Some(l) if l > MAX_DEPTH => {
+            Some(l) if l > Tree::<D>::MAX_DEPTH => {
                 return Err(DataError::InvalidParameter {
                     name: "binning level",
                     value: l as f64,
-                    reason: "at most 21",
+                    reason: if D == 2 {
+                        "at most 31 in the plane"
+                    } else {
+                        "at most 21"
+                    },
                 })
             }
             Some(l) => l,
@@ -357,14 +402,16 @@ impl BinningGrid {
         Self::at_level(tree, level, median, &listed)
     }
 
-    fn at_level(tree: &Octree, level: u8, median: u8, listed: &[u8]) -> Result<Self, DataError> {
+    fn at_level(tree: &Tree<D>, level: u8, median: u8, listed: &[u8]) -> Result<Self, DataError> {
         let pts = tree.points();
-        let lat = |p: &Point3| [0, 1, 2].map(|a| morton::lattice(p[a], level as u32) as i64);
+        let lat = |p: &Point<D>| -> [i64; D] {
+            std::array::from_fn(|a| morton::lattice(p[a], level as u32) as i64)
+        };
         // The lattice is monotone: the bounding box's corners give the extreme cells.
         let b = bounding_box(pts);
         let (lo, hi) = (lat(&b.min), lat(&b.max));
         let origin = lo.map(|l| l - 1);
-        let dims = [0, 1, 2].map(|a| (hi[a] - lo[a] + 3) as usize);
+        let dims: [usize; D] = std::array::from_fn(|a| (hi[a] - lo[a] + 3) as usize);
         let ncells = dims.iter().try_fold(1usize, |acc, &d| acc.checked_mul(d));
         let ncells = match ncells {
             Some(n) if n < (1 << 31) => n,
@@ -376,14 +423,9 @@ impl BinningGrid {
                 })
             }
         };
-        let index_of = |p: &Point3| {
+        let index_of = |p: &Point<D>| {
             let c = lat(p);
-            let (i, j, k) = (
-                (c[0] - origin[0]) as usize,
-                (c[1] - origin[1]) as usize,
-                (c[2] - origin[2]) as usize,
-            );
-            i + dims[0] * (j + dims[1] * k)
+            linear_index(&dims, std::array::from_fn(|a| (c[a] - origin[a]) as usize))
         };
         let Bins {
             cell_start,
@@ -418,7 +460,7 @@ impl BinningGrid {
     ///
     /// # Runtime
     /// O(n + cells).
-    pub fn sanity_check(&self, unit_points: &[Point3]) -> Result<(), String> {
+    pub fn sanity_check(&self, unit_points: &[Point<D>]) -> Result<(), String> {
         let cells = self.cell_count();
         if self.dims.iter().any(|&d| d < 3) {
             return Err(format!(
@@ -491,47 +533,59 @@ impl BinningGrid {
     }
     /// The level-`l_b` lattice coordinates of cell `[0, 0, 0]` (may be negative: the layer
     /// can lie outside the unit cube).
-    pub fn origin(&self) -> [i64; 3] {
+    pub fn origin(&self) -> [i64; D] {
         self.origin
     }
     /// Number of cells per axis, the layer included.
-    pub fn dims(&self) -> [usize; 3] {
+    pub fn dims(&self) -> [usize; D] {
         self.dims
     }
     /// Number of cells.
     pub fn cell_count(&self) -> usize {
-        self.dims[0] * self.dims[1] * self.dims[2]
+        self.dims.iter().product()
     }
     /// The linear index of cell `c` (x fastest).
     #[inline]
-    pub fn index(&self, c: [usize; 3]) -> usize {
-        c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2])
+    pub fn index(&self, c: [usize; D]) -> usize {
+        linear_index(&self.dims, c)
     }
     /// The cell of linear index `i`.
     #[inline]
-    pub fn coords(&self, i: usize) -> [usize; 3] {
-        let (nx, ny) = (self.dims[0], self.dims[1]);
-        [i % nx, (i / nx) % ny, i / (nx * ny)]
+    pub fn coords(&self, i: usize) -> [usize; D] {
+        let mut rest = i;
+        std::array::from_fn(|a| {
+            if a + 1 == D {
+                rest
+            } else {
+                let c = rest % self.dims[a];
+                rest /= self.dims[a];
+                c
+            }
+        })
     }
     /// The cube of cell `c`, unit-cube coordinates.
-    pub fn cell_box(&self, c: [usize; 3]) -> Aabb {
+    pub fn cell_box(&self, c: [usize; D]) -> Aabb<D> {
         let s = self.cell_size();
-        let min = Point3::from([0, 1, 2].map(|a| (self.origin[a] + c[a] as i64) as f64 * s));
-        Aabb::new(min, min + nalgebra::Vector3::repeat(s))
+        let min = Point::from(std::array::from_fn(|a| {
+            (self.origin[a] + c[a] as i64) as f64 * s
+        }));
+        Aabb::new(min, min + Vector::repeat(s))
     }
     /// The centre of cell `c`, unit-cube coordinates.
-    pub fn cell_center(&self, c: [usize; 3]) -> Point3 {
+    pub fn cell_center(&self, c: [usize; D]) -> Point<D> {
         let s = self.cell_size();
-        Point3::from([0, 1, 2].map(|a| ((self.origin[a] + c[a] as i64) as f64 + 0.5) * s))
+        Point::from(std::array::from_fn(|a| {
+            ((self.origin[a] + c[a] as i64) as f64 + 0.5) * s
+        }))
     }
     /// The cell holding the point `p` (unit-cube coordinates), or `None` when it lies outside
     /// the grid. Inside the unit cube this is the octree's lattice rule (the cube is closed:
     /// a point at 1 lies in the last cell); outside it, in the layer, the cell whose box holds
     /// `p` (lower faces closed).
-    pub fn cell_of(&self, p: &Point3) -> Option<[usize; 3]> {
+    pub fn cell_of(&self, p: &Point<D>) -> Option<[usize; D]> {
         let n = (1u64 << self.level) as f64;
-        let mut c = [0usize; 3];
-        for a in 0..3 {
+        let mut c = [0usize; D];
+        for a in 0..D {
             if !p[a].is_finite() {
                 return None;
             }
@@ -548,7 +602,7 @@ impl BinningGrid {
         Some(c)
     }
     /// The caller's indices of the data points in cell `c`.
-    pub fn cell_points(&self, c: [usize; 3]) -> &[u32] {
+    pub fn cell_points(&self, c: [usize; D]) -> &[u32] {
         let i = self.index(c);
         &self.cell_points[self.cell_start[i] as usize..self.cell_start[i + 1] as usize]
     }
@@ -573,13 +627,12 @@ impl BinningGrid {
         &self.empty
     }
     /// Whether cell `c` belongs to the surrounding layer.
-    pub fn is_layer(&self, c: [usize; 3]) -> bool {
-        (0..3).any(|a| c[a] == 0 || c[a] + 1 == self.dims[a])
+    pub fn is_layer(&self, c: [usize; D]) -> bool {
+        (0..D).any(|a| c[a] == 0 || c[a] + 1 == self.dims[a])
     }
     /// Number of cells in the surrounding layer.
     pub fn layer_count(&self) -> usize {
-        let [x, y, z] = self.dims;
-        x * y * z - (x - 2) * (y - 2) * (z - 2)
+        self.cell_count() - self.dims.iter().map(|d| d - 2).product::<usize>()
     }
     /// Empty cells inside the layer: the cells regularization fills with an interpolated point
     /// (the paper's Table 1 column "number of empty cells").
@@ -587,28 +640,40 @@ impl BinningGrid {
         self.empty.len() - self.layer_count()
     }
     /// The whole grid's box, unit-cube coordinates.
-    pub fn bounds(&self) -> Aabb {
+    pub fn bounds(&self) -> Aabb<D> {
         let s = self.cell_size();
-        let min = Point3::from(self.origin.map(|o| o as f64 * s));
-        let max =
-            Point3::from([0, 1, 2].map(|a| (self.origin[a] + self.dims[a] as i64) as f64 * s));
+        let min = Point::from(self.origin.map(|o| o as f64 * s));
+        let max = Point::from(std::array::from_fn(|a| {
+            (self.origin[a] + self.dims[a] as i64) as f64 * s
+        }));
         Aabb::new(min, max)
     }
     /// The box T spanned by the layer's centre points (from the centre of cell `[0, 0, 0]` to
     /// the centre of the last cell): the box that the stencils provably cover. It contains the
     /// data's bounding box.
-    pub fn covered_box(&self) -> Aabb {
-        let [x, y, z] = self.dims;
+    pub fn covered_box(&self) -> Aabb<D> {
         Aabb::new(
-            self.cell_center([0, 0, 0]),
-            self.cell_center([x - 1, y - 1, z - 1]),
+            self.cell_center([0; D]),
+            self.cell_center(self.dims.map(|d| d - 1)),
         )
     }
+}
+
+/// The linear index of cell `c` in a grid of `dims` (x fastest).
+#[inline]
+fn linear_index<const D: usize>(dims: &[usize; D], c: [usize; D]) -> usize {
+    let mut i = c[D - 1];
+    for a in (0..D - 1).rev() {
+        i = i * dims[a] + c[a];
+    }
+    i
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::Point3;
+    use crate::tree::Octree;
 
     #[test]
     fn sanity_check_passes_and_sees_broken_grids() {
@@ -821,5 +886,130 @@ mod tests {
         let b = g.bounds();
         assert_eq!(g.cell_of(&(b.max + nalgebra::Vector3::repeat(1e-9))), None);
         assert_eq!(g.cell_of(&Point3::new(f64::NAN, 0.5, 0.5)), None);
+    }
+}
+
+#[cfg(test)]
+mod plane_tests {
+    use super::*;
+    use crate::plane::{datasets, BinningGrid2, Point2, Quadtree};
+
+    #[test]
+    fn median_of_one_point_per_quadrant() {
+        let pts: Vec<_> = (0..4)
+            .map(|s| Point2::new(0.25 + 0.5 * (s & 1) as f64, 0.25 + 0.5 * (s >> 1) as f64))
+            .collect();
+        let t = Quadtree::new(&pts);
+        assert_eq!(median_level(&t), (1, vec![1; 4]));
+        // Three quadrants: the root has an empty child.
+        let t = Quadtree::new(&pts[..3]);
+        assert_eq!(median_level(&t), (0, vec![0]));
+    }
+
+    #[test]
+    fn guard_raises_a_collapsed_ring() {
+        let n = 4000;
+        let pts = datasets::ring(n, 0.005, 4);
+        let t = Quadtree::new(&pts);
+        let paper = BinningGrid2::new(&t, &BinningRule::paper()).unwrap();
+        let guarded = BinningGrid2::new(&t, &BinningRule::default()).unwrap();
+        let crowded = |g: &BinningGrid2| {
+            (0..g.cell_count())
+                .map(|c| g.count(c))
+                .filter(|&c| c > 64)
+                .sum::<usize>()
+        };
+        assert!(2 * crowded(&paper) > n, "{} of {n}", crowded(&paper));
+        assert!(2 * crowded(&guarded) <= n);
+        assert!(guarded.level() > paper.level());
+        let fixed = BinningGrid2::new(&t, &BinningRule::fixed(1)).unwrap();
+        assert_eq!(fixed.dims(), [4, 4]);
+    }
+
+    #[test]
+    fn explosion_guard_bounds_the_cells() {
+        let pts = datasets::clustered_square(200_000, 2);
+        let t = Quadtree::new(&pts);
+        let rule = BinningRule {
+            max_cells: 1 << 16,
+            ..BinningRule::default()
+        };
+        let g = BinningGrid2::new(&t, &rule).unwrap();
+        assert!(g.cell_count() <= rule.max_cells, "{}", g.cell_count());
+        assert!(g.level() < g.median_level());
+        assert!(BinningGrid2::new(&t, &BinningRule::fixed(32)).is_err());
+        assert!(BinningGrid2::new(&Quadtree::new(&[]), &rule).is_err());
+    }
+
+    #[test]
+    fn cell_of_finds_layer_cells_outside_the_unit_square() {
+        let pts = vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 0.5),
+            Point2::new(0.3, 1.0),
+        ];
+        let g = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::fixed(3)).unwrap();
+        assert_eq!(g.origin(), [-1, -1]);
+        for i in 0..g.cell_count() {
+            let c = g.coords(i);
+            assert_eq!(g.cell_of(&g.cell_center(c)), Some(c));
+        }
+        assert_eq!(g.cell_of(&Point2::new(1.0, 1.0)), Some([8, 8]));
+        assert_eq!(g.cell_of(&Point2::new(-0.2, 0.5)), None);
+        assert_eq!(g.cell_of(&Point2::new(f64::NAN, 0.5)), None);
+    }
+
+    #[test]
+    fn uniform_points_give_a_few_points_per_cell() {
+        let pts = datasets::uniform_square(100_000, 1);
+        let g = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::default()).unwrap();
+        let mean = 100_000.0 / (g.cell_count() - g.layer_count()) as f64;
+        assert!(
+            (1.0..16.0).contains(&mean),
+            "level {} mean {mean}",
+            g.level()
+        );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// Every data point lies in exactly one cell, the one `cell_of` names, inside its
+        /// square; the layer is empty; the empty list is exactly the cells of count 0; T holds
+        /// every point.
+        #[test]
+        fn every_point_in_its_cell_and_the_layer_empty(
+            raw in proptest::collection::vec((0u32..65, 0u32..65, 0u32..3), 1..200),
+            level in proptest::option::of(0u8..8),
+        ) {
+            let nudge = [0.0, 1e-9, -1e-15];
+            let pts: Vec<Point2> = raw
+                .iter()
+                .map(|&(x, y, e)| {
+                    let c = |k: u32| (k as f64 / 64.0 + nudge[e as usize]).clamp(0.0, 1.0);
+                    Point2::new(c(x), c(y))
+                })
+                .collect();
+            let rule = level.map_or_else(BinningRule::default, BinningRule::fixed);
+            let g = BinningGrid2::new(&Quadtree::new(&pts), &rule).unwrap();
+            let mut seen = vec![0usize; pts.len()];
+            for i in 0..g.cell_count() {
+                let c = g.coords(i);
+                proptest::prop_assert_eq!(g.index(c), i);
+                for &k in g.cell_points(c) {
+                    seen[k as usize] += 1;
+                    let p = pts[k as usize];
+                    proptest::prop_assert_eq!(g.cell_of(&p), Some(c));
+                    let b = g.cell_box(c);
+                    proptest::prop_assert!(b.contains(&p));
+                    proptest::prop_assert!(!g.is_layer(c));
+                }
+                proptest::prop_assert_eq!(g.count(i) == 0, g.empty_cells().binary_search(&(i as u32)).is_ok());
+            }
+            proptest::prop_assert!(seen.iter().all(|&k| k == 1));
+            let layer = (0..g.cell_count()).filter(|&i| g.is_layer(g.coords(i))).count();
+            proptest::prop_assert_eq!(layer, g.layer_count());
+            let t = g.covered_box();
+            proptest::prop_assert!(pts.iter().all(|p| t.contains(p)));
+        }
     }
 }

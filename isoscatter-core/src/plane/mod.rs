@@ -28,14 +28,14 @@
 //! ```
 
 pub mod analytic;
-mod binning;
 mod data;
 pub mod datasets;
 mod field;
 
 pub use crate::geometry::{Aabb2, Point2, Vector2};
 pub use crate::normalize::Normalization2;
-pub use binning::BinningGrid2;
+/// The plane's binning grid: [`BinningGrid`](crate::BinningGrid) in two dimensions.
+pub type BinningGrid2 = crate::BinningGrid<2>;
 pub use data::ScatteredData2;
 pub use field::{InUnitSquare, InWorld2};
 
@@ -51,6 +51,5 @@ pub const QUADTREE_MAX_DEPTH: u8 = Quadtree::MAX_DEPTH;
 
 /// The 2D half of the crate's [`internals`](crate::internals) (not a stable API).
 pub(crate) mod internals {
-    pub use super::binning::median_level2;
     pub use crate::morton::{child_slot2, code_of, encode2, MORTON_BITS_2D};
 }
