@@ -693,6 +693,14 @@ mod tests {
         assert!(g.sanity_check(&pts).is_err());
     }
 
+    /// The points in cells of more than `k` points.
+    pub(super) fn crowded_in<const D: usize>(g: &BinningGrid<D>, k: usize) -> usize {
+        (0..g.cell_count())
+            .map(|c| g.count(c))
+            .filter(|&c| c > k)
+            .sum()
+    }
+
     fn p(x: f64, y: f64, z: f64) -> Point3 {
         Point3::new(x, y, z)
     }
@@ -850,13 +858,7 @@ mod tests {
         let t = Octree::new(&pts);
         let paper = BinningGrid::new(&t, &BinningRule::paper()).unwrap();
         let guarded = BinningGrid::new(&t, &BinningRule::default()).unwrap();
-        let crowded = |g: &BinningGrid| {
-            let cells = g.cell_count();
-            (0..cells)
-                .map(|c| g.count(c))
-                .filter(|&c| c > 64)
-                .sum::<usize>()
-        };
+        let crowded = |g: &BinningGrid| crowded_in(g, 64);
         assert!(2 * crowded(&paper) > n, "{} of {n}", crowded(&paper));
         assert!(2 * crowded(&guarded) <= n);
         assert!(guarded.level() > paper.level());
@@ -891,6 +893,7 @@ mod tests {
 
 #[cfg(test)]
 mod plane_tests {
+    use super::tests::crowded_in;
     use super::*;
     use crate::plane::{datasets, BinningGrid2, Point2, Quadtree};
 
@@ -913,12 +916,7 @@ mod plane_tests {
         let t = Quadtree::new(&pts);
         let paper = BinningGrid2::new(&t, &BinningRule::paper()).unwrap();
         let guarded = BinningGrid2::new(&t, &BinningRule::default()).unwrap();
-        let crowded = |g: &BinningGrid2| {
-            (0..g.cell_count())
-                .map(|c| g.count(c))
-                .filter(|&c| c > 64)
-                .sum::<usize>()
-        };
+        let crowded = |g: &BinningGrid2| crowded_in(g, 64);
         assert!(2 * crowded(&paper) > n, "{} of {n}", crowded(&paper));
         assert!(2 * crowded(&guarded) <= n);
         assert!(guarded.level() > paper.level());

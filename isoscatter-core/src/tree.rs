@@ -527,6 +527,37 @@ mod tests {
         assert_eq!(Octree::new(&[]).sanity_check(), Ok(()));
     }
 
+    /// Every query `(centre, radius)` returns exactly the points a linear scan finds.
+    pub(super) fn assert_queries_exact<const D: usize>(
+        t: &Tree<D>,
+        pts: &[Point<D>],
+        queries: impl Iterator<Item = (Point<D>, f64)>,
+    ) {
+        for (q, (c, r)) in queries.enumerate() {
+            let mut got = Vec::new();
+            t.points_in_sphere(&c, r, &mut got);
+            got.sort_unstable();
+            let want: Vec<u32> = (0..pts.len() as u32)
+                .filter(|&i| (pts[i as usize] - c).norm() <= r)
+                .collect();
+            assert_eq!(t.count_in_sphere(&c, r), want.len(), "query {q}");
+            assert_eq!(got, want, "query {q}");
+        }
+    }
+
+    /// Every point lies in the leaf `leaf_containing` names, inside its cell; the depth-first
+    /// walk visits every node once, from the root.
+    pub(super) fn assert_leaves_hold<const D: usize>(t: &Tree<D>, pts: &[Point<D>]) {
+        for (i, p) in pts.iter().enumerate() {
+            let leaf = t.leaf_containing(p);
+            assert!(t.node_indices(leaf).contains(&(i as u32)));
+            assert!(t.node(leaf).cube().contains(p));
+        }
+        let df: Vec<_> = t.depth_first().collect();
+        assert_eq!(df.len(), t.nodes().len());
+        assert_eq!(df[0], 0);
+    }
+
     fn lcg(seed: &mut u64) -> f64 {
         *seed = seed
             .wrapping_mul(6364136223846793005)
@@ -541,18 +572,11 @@ mod tests {
             .map(|_| Point3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s).powi(3)))
             .collect();
         let t = Octree::new(&pts);
-        for q in 0..50 {
+        let queries = (0..50).map(|q| {
             let c = Point3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s));
-            let r = 0.02 + 0.3 * (q as f64 / 50.0);
-            let mut got = Vec::new();
-            t.points_in_sphere(&c, r, &mut got);
-            got.sort_unstable();
-            let want: Vec<u32> = (0..pts.len() as u32)
-                .filter(|&i| (pts[i as usize] - c).norm() <= r)
-                .collect();
-            assert_eq!(got, want);
-            assert_eq!(t.count_in_sphere(&c, r), want.len());
-        }
+            (c, 0.02 + 0.3 * (q as f64 / 50.0))
+        });
+        assert_queries_exact(&t, &pts, queries);
     }
 
     #[test]
@@ -564,17 +588,11 @@ mod tests {
             .collect();
         let t = Octree::with_leaf_size(&pts, 8);
         assert_eq!(t.sanity_check(), Ok(()));
-        for q in 0..40 {
+        let queries = (0..40).map(|q| {
             let c = Point3::new(1.6 * lcg(&mut s) - 0.3, lcg(&mut s), 1.3 * lcg(&mut s));
-            let r = 0.01 + 0.2 * (q as f64 / 40.0);
-            let mut got = Vec::new();
-            t.points_in_sphere(&c, r, &mut got);
-            got.sort_unstable();
-            let want: Vec<u32> = (0..pts.len() as u32)
-                .filter(|&i| (pts[i as usize] - c).norm() <= r)
-                .collect();
-            assert_eq!(got, want, "query {q}");
-        }
+            (c, 0.01 + 0.2 * (q as f64 / 40.0))
+        });
+        assert_queries_exact(&t, &pts, queries);
     }
 
     #[test]
@@ -583,14 +601,7 @@ mod tests {
         let pts: Vec<Point3> = (0..500)
             .map(|_| Point3::new(lcg(&mut s), lcg(&mut s), lcg(&mut s)))
             .collect();
-        let t = Octree::new(&pts);
-        for (i, p) in pts.iter().enumerate() {
-            let leaf = t.leaf_containing(p);
-            assert!(t.node_indices(leaf).contains(&(i as u32)));
-        }
-        let df: Vec<_> = t.depth_first().collect();
-        assert_eq!(df.len(), t.nodes().len());
-        assert_eq!(df[0], 0);
+        assert_leaves_hold(&Octree::new(&pts), &pts);
     }
 
     #[test]
@@ -613,6 +624,7 @@ mod tests {
 
 #[cfg(test)]
 mod plane_tests {
+    use super::tests::{assert_leaves_hold, assert_queries_exact};
     use crate::datasets::Rng;
     use crate::plane::{Point2, Quadtree, QUADTREE_MAX_DEPTH};
 
@@ -624,18 +636,11 @@ mod plane_tests {
             .collect();
         let t = Quadtree::new(&pts);
         t.sanity_check().unwrap();
-        for q in 0..50 {
+        let queries = (0..50).map(|q| {
             let c = Point2::new(r.uniform(), r.uniform());
-            let rad = 0.02 + 0.3 * (q as f64 / 50.0);
-            let mut got = Vec::new();
-            t.points_in_sphere(&c, rad, &mut got);
-            got.sort_unstable();
-            let want: Vec<u32> = (0..pts.len() as u32)
-                .filter(|&i| (pts[i as usize] - c).norm() <= rad)
-                .collect();
-            assert_eq!(got, want);
-            assert_eq!(t.count_in_sphere(&c, rad), want.len());
-        }
+            (c, 0.02 + 0.3 * (q as f64 / 50.0))
+        });
+        assert_queries_exact(&t, &pts, queries);
     }
 
     #[test]
@@ -644,15 +649,7 @@ mod plane_tests {
         let pts: Vec<Point2> = (0..500)
             .map(|_| Point2::new(r.uniform(), r.uniform()))
             .collect();
-        let t = Quadtree::new(&pts);
-        for (i, p) in pts.iter().enumerate() {
-            let leaf = t.leaf_containing(p);
-            assert!(t.node_indices(leaf).contains(&(i as u32)));
-            assert!(t.node(leaf).cube().contains(p));
-        }
-        let df: Vec<_> = t.depth_first().collect();
-        assert_eq!(df.len(), t.nodes().len());
-        assert_eq!(df[0], 0);
+        assert_leaves_hold(&Quadtree::new(&pts), &pts);
     }
 
     #[test]
