@@ -2,11 +2,12 @@
 
 use crate::delaunay::DelaunayError;
 
-/// An error while building the domain cover.
+/// An error while building the domain cover, in space or in the plane
+/// ([`MeshError2`](crate::plane::MeshError2) is `MeshError<2>`).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
-pub enum MeshError {
-    /// A stencil's tetrahedrization failed.
+pub enum MeshError<const D: usize = 3> {
+    /// A stencil's tetrahedrization failed (in space).
     #[error("stencil {stencil}: {source}")]
     Delaunay {
         /// The stencil's id.
@@ -14,6 +15,19 @@ pub enum MeshError {
         /// What went wrong.
         #[source]
         source: DelaunayError,
+    },
+    /// Spade refused a stencil point (in the plane): a coordinate NaN, infinite or beyond
+    /// [`spade::MAX_ALLOWED_VALUE`] (subnormal-small ones are rounded to 0, see
+    /// [`Triangulator2`](crate::plane::Triangulator2)).
+    #[error("stencil {stencil}: point {point} cannot be triangulated: {source}")]
+    Triangulation {
+        /// The stencil's id.
+        stencil: usize,
+        /// The point's index within the stencil.
+        point: usize,
+        /// What spade said.
+        #[source]
+        source: spade::InsertionError,
     },
     /// Two inputs that must have one length do not.
     #[error("{what}: expected {expected} entries, got {got}")]
@@ -33,7 +47,7 @@ pub enum MeshError {
         /// The number of positions given.
         len: usize,
     },
-    /// A stencil width below 2 (a window must hold a 2×2×2 block of cells).
+    /// A stencil width below 2 (a window must hold a 2×2×2 block of cells, in the plane 2×2).
     #[error("stencil width {0}: at least 2 cells are needed")]
     InvalidWidth(usize),
     /// A hand-made window plan is malformed.
@@ -49,7 +63,7 @@ pub enum MeshError {
     #[error("the field is not finite ({value}) at the centre of cell {cell:?}")]
     NonFiniteFieldValue {
         /// The cell whose centre was evaluated.
-        cell: [usize; 3],
+        cell: [usize; D],
         /// The value the field gave.
         value: f64,
     },

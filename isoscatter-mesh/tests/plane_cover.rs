@@ -349,6 +349,10 @@ fn negative_control_without_overlap_is_detected() {
     let blocks = vec![0..2, 2..4];
     let broken = StencilPlan2::from_windows(&grid, [blocks.clone(), blocks]).unwrap();
     assert!(broken.uncovered_block().is_some());
+    assert!(
+        broken.sanity_check().is_err(),
+        "the plan's check sees the gap too"
+    );
     for with_corners in [false, true] {
         let mut st = Stencils2::with_plan(&grid, &pts, &vals, &FIELD, broken.clone()).unwrap();
         if !with_corners {

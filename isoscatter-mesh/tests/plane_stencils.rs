@@ -421,6 +421,8 @@ proptest::proptest! {
         let grid = BinningGrid2::new(&Quadtree::new(&pts), &BinningRule::fixed(level)).unwrap();
         let plan = isoscatter_mesh::plane::StencilPlan2::new(&grid, width);
         proptest::prop_assert_eq!(plan.uncovered_block(), None);
+        // The plan's own invariants (cover and tiling), shared with 3D's plan.
+        proptest::prop_assert_eq!(plan.sanity_check(), Ok(()));
         let t = grid.covered_box();
         let total: f64 = (0..plan.len())
             .map(|id| {

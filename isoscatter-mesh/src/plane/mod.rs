@@ -63,17 +63,18 @@
 //! ```
 
 mod error;
-mod plan;
-mod regularize;
-mod stats;
 pub(crate) mod triangulate;
 
 use crate::stencil::SYNTHETIC;
 pub use error::MeshError2;
 use isoscatter_core::ScalarField;
-pub use plan::StencilPlan2;
-pub use regularize::Regularization2;
-pub use stats::StencilStats2;
+/// The plane's window plan: [`StencilPlan`](crate::StencilPlan) in two dimensions.
+pub type StencilPlan2 = crate::StencilPlan<2>;
+/// The plane's synthetic point values: [`Regularization`](crate::Regularization) in two
+/// dimensions.
+pub type Regularization2 = crate::Regularization<2>;
+/// The sizes of the plane's stencils: [`StencilStats`](crate::StencilStats) in two dimensions.
+pub type StencilStats2 = crate::StencilStats<2>;
 use triangulate::lattice_triangles;
 pub use triangulate::Triangulator2;
 
@@ -539,7 +540,8 @@ impl<'a, F: ScalarField<2>> Stencils2<'a, F> {
             .into_par_iter()
             .map(|id| self.sizes(id))
             .collect();
-        let total: usize = sizes.iter().map(|s| s.0).sum();
+        let counts: Vec<usize> = sizes.iter().map(|s| s.0).collect();
+        let lattice = sizes.iter().filter(|s| s.1 == 0).count();
         let thinned = if self.max_points_per_cell.is_some() {
             (0..self.grid.cell_count())
                 .map(|i| self.grid.count(i) - self.kept(self.grid.count(i)))
@@ -547,21 +549,6 @@ impl<'a, F: ScalarField<2>> Stencils2<'a, F> {
         } else {
             0
         };
-        StencilStats2 {
-            level: self.grid.level(),
-            median_level: self.grid.median_level(),
-            dims: self.grid.dims(),
-            width: self.plan.width(),
-            stencils: sizes.len(),
-            filler_points: self.grid.empty_cells().len(),
-            interior_empty_cells: self.grid.interior_empty_count(),
-            evaluations: self.reg.evaluations(),
-            min_points: sizes.iter().map(|s| s.0).min().unwrap_or(0),
-            mean_points: total as f64 / sizes.len().max(1) as f64,
-            max_points: sizes.iter().map(|s| s.0).max().unwrap_or(0),
-            total_points: total,
-            lattice_stencils: sizes.iter().filter(|s| s.1 == 0).count(),
-            thinned_points: thinned,
-        }
+        StencilStats2::new(self.grid, &self.plan, &self.reg, &counts, lattice, thinned)
     }
 }

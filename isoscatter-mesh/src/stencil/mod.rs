@@ -9,9 +9,6 @@ mod plan;
 mod regularize;
 mod stats;
 
-pub(crate) use axis::AxisPlan;
-pub(crate) use corner::CornerLattice;
-
 pub use plan::{axis_windows, StencilPlan, DEFAULT_WIDTH};
 pub use regularize::Regularization;
 pub use stats::StencilStats;

@@ -1,8 +1,9 @@
-//! [`StencilPlan`]: which cells each stencil holds and which box it owns.
+//! [`StencilPlan`]: which cells each stencil holds and which box it owns, in space or in the
+//! plane ([`StencilPlan2`](crate::plane::StencilPlan2) is `StencilPlan<2>`).
 
 use super::axis::AxisPlan;
 use crate::error::MeshError;
-use isoscatter_core::{Aabb, BinningGrid, Point3};
+use isoscatter_core::{Aabb, BinningGrid, Point};
 use std::ops::Range;
 
 /// The default stencil width in cells: the paper's 3×3×3 stencils (see [`Stencils`](crate::Stencils)
@@ -51,20 +52,22 @@ pub fn axis_windows(cells: usize, width: usize) -> Vec<Range<usize>> {
 /// two boxes belongs to the upper one: per axis a box is half-open `[lo, hi)`, closed `[lo, hi]`
 /// only where `hi` is the far face of `T` ([`owns`](Self::owns), [`owner_of`](Self::owner_of)).
 /// So every point of `T` has exactly one owner.
+///
+/// In the plane (`D = 2`) the same holds with rectangles: 2×2 blocks, windows per axis x and y.
 #[derive(Clone, Debug)]
-pub struct StencilPlan {
+pub struct StencilPlan<const D: usize = 3> {
     width: Option<usize>,
-    dims: [usize; 3],
+    dims: [usize; D],
     /// Per axis: the windows and their owned intervals, unit-cube coordinates.
-    axes: [AxisPlan; 3],
+    axes: [AxisPlan; D],
 }
 
-impl StencilPlan {
+impl<const D: usize> StencilPlan<D> {
     /// The plan for `grid` with windows of `width` cells (paper: 3). A width below 2 is
     /// taken as 2 ([`Stencils::new`](crate::stencil::Stencils::new) rejects it instead).
-    pub fn new(grid: &BinningGrid, width: usize) -> Self {
+    pub fn new(grid: &BinningGrid<D>, width: usize) -> Self {
         let dims = grid.dims();
-        let windows = [0, 1, 2].map(|a| axis_windows(dims[a], width));
+        let windows = dims.map(|d| axis_windows(d, width));
         Self::assemble(grid, Some(width.max(2)), windows)
     }
 
@@ -77,27 +80,33 @@ impl StencilPlan {
     /// [`MeshError::InvalidWindows`] for an axis without windows, a window narrower than 2
     /// cells or reaching past the grid, or starts that do not increase.
     pub fn from_windows(
-        grid: &BinningGrid,
-        windows: [Vec<Range<usize>>; 3],
-    ) -> Result<Self, MeshError> {
+        grid: &BinningGrid<D>,
+        windows: [Vec<Range<usize>>; D],
+    ) -> Result<Self, MeshError<D>> {
         let dims = grid.dims();
-        for a in 0..3 {
+        for a in 0..D {
             AxisPlan::check(&windows[a], dims[a])
                 .map_err(|reason| MeshError::InvalidWindows { axis: a, reason })?;
         }
         Ok(Self::assemble(grid, None, windows))
     }
 
-    fn assemble(grid: &BinningGrid, width: Option<usize>, windows: [Vec<Range<usize>>; 3]) -> Self {
+    fn assemble(
+        grid: &BinningGrid<D>,
+        width: Option<usize>,
+        windows: [Vec<Range<usize>>; D],
+    ) -> Self {
         let centre = |a: usize, k: usize| {
-            let mut c = [0usize; 3];
+            let mut c = [0usize; D];
             c[a] = k;
             grid.cell_center(c)[a]
         };
         let t_max = grid.covered_box().max;
-        let [wx, wy, wz] = windows;
-        let axis = |a: usize, w| AxisPlan::new(w, |k| centre(a, k), t_max[a]);
-        let axes = [axis(0, wx), axis(1, wy), axis(2, wz)];
+        let mut windows = windows.into_iter().enumerate();
+        let axes = std::array::from_fn(|_| {
+            let (a, w) = windows.next().expect("one window list per axis");
+            AxisPlan::new(w, |k| centre(a, k), t_max[a])
+        });
         Self {
             width,
             dims: grid.dims(),
@@ -110,12 +119,12 @@ impl StencilPlan {
         self.width
     }
     /// The grid's number of cells per axis.
-    pub fn dims(&self) -> [usize; 3] {
+    pub fn dims(&self) -> [usize; D] {
         self.dims
     }
     /// Number of windows per axis.
-    pub fn counts(&self) -> [usize; 3] {
-        [0, 1, 2].map(|a| self.axes[a].len())
+    pub fn counts(&self) -> [usize; D] {
+        std::array::from_fn(|a| self.axes[a].len())
     }
     /// Number of stencils.
     pub fn len(&self) -> usize {
@@ -125,37 +134,49 @@ impl StencilPlan {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
-    /// The windows along `axis` (0, 1, 2).
+    /// The windows along `axis` (0, 1, 2; in the plane 0, 1).
     pub fn axis(&self, axis: usize) -> &[Range<usize>] {
         &self.axes[axis].windows
     }
     /// The window indices `(ix, iy, iz)` of stencil `id`.
     #[inline]
-    pub fn coords(&self, id: usize) -> [usize; 3] {
-        let [nx, ny, _] = self.counts();
-        [id % nx, (id / nx) % ny, id / (nx * ny)]
+    pub fn coords(&self, id: usize) -> [usize; D] {
+        let mut rest = id;
+        std::array::from_fn(|a| {
+            if a + 1 == D {
+                rest
+            } else {
+                let n = self.axes[a].len();
+                let c = rest % n;
+                rest /= n;
+                c
+            }
+        })
     }
     /// The id of the stencil with window indices `w`.
     #[inline]
-    pub fn id_of(&self, w: [usize; 3]) -> usize {
-        let [nx, ny, _] = self.counts();
-        w[0] + nx * (w[1] + ny * w[2])
+    pub fn id_of(&self, w: [usize; D]) -> usize {
+        let mut id = w[D - 1];
+        for a in (0..D - 1).rev() {
+            id = id * self.axes[a].len() + w[a];
+        }
+        id
     }
     /// The cells of stencil `id`, as index ranges per axis.
     ///
     /// # Panics
     /// If `id >= self.len()`.
-    pub fn window(&self, id: usize) -> [Range<usize>; 3] {
+    pub fn window(&self, id: usize) -> [Range<usize>; D] {
         let w = self.coords(id);
-        [0, 1, 2].map(|a| self.axes[a].windows[w[a]].clone())
+        std::array::from_fn(|a| self.axes[a].windows[w[a]].clone())
     }
-    /// The 8 corner cells of stencil `id`'s window (x fastest: corner `b` takes the last cell
-    /// along axis `a` when bit `a` of `b` is set). Their centres are the corners of the owned
-    /// box.
-    pub fn corner_cells(&self, id: usize) -> [[usize; 3]; 8] {
+    /// The `N = 2^D` corner cells of stencil `id`'s window (x fastest: corner `b` takes the
+    /// last cell along axis `a` when bit `a` of `b` is set); `corner_cells` of each dimension.
+    fn corners<const N: usize>(&self, id: usize) -> [[usize; D]; N] {
+        debug_assert_eq!(N, 1 << D);
         let w = self.window(id);
         std::array::from_fn(|b| {
-            [0, 1, 2].map(|a| {
+            std::array::from_fn(|a| {
                 if b >> a & 1 == 0 {
                     w[a].start
                 } else {
@@ -166,28 +187,28 @@ impl StencilPlan {
     }
     /// The box stencil `id` owns (unit-cube coordinates): from the centre of its first corner
     /// cell to the centre of its last. These boxes tile the covered box T.
-    pub fn owned_box(&self, id: usize) -> Aabb {
+    pub fn owned_box(&self, id: usize) -> Aabb<D> {
         let w = self.coords(id);
-        let iv = [0, 1, 2].map(|a| self.axes[a].owned(w[a]));
-        Aabb::new(Point3::from(iv.map(|i| i.0)), Point3::from(iv.map(|i| i.1)))
+        let iv: [(f64, f64); D] = std::array::from_fn(|a| self.axes[a].owned(w[a]));
+        Aabb::new(Point::from(iv.map(|i| i.0)), Point::from(iv.map(|i| i.1)))
     }
     /// Per axis, whether stencil `id`'s owned box is closed at its upper face (it lies on the
     /// far face of `T`) rather than half-open.
-    pub fn owned_closed_max(&self, id: usize) -> [bool; 3] {
+    pub fn owned_closed_max(&self, id: usize) -> [bool; D] {
         let w = self.coords(id);
-        [0, 1, 2].map(|a| self.axes[a].closed_max(w[a]))
+        std::array::from_fn(|a| self.axes[a].closed_max(w[a]))
     }
     /// Whether stencil `id` owns `p` (unit-cube coordinates), by the half-open rule of the
     /// type docs.
-    pub fn owns(&self, id: usize, p: &Point3) -> bool {
+    pub fn owns(&self, id: usize, p: &Point<D>) -> bool {
         let w = self.coords(id);
-        (0..3).all(|a| self.axes[a].owns(w[a], p[a]))
+        (0..D).all(|a| self.axes[a].owns(w[a], p[a]))
     }
     /// The stencil that owns `p` (unit-cube coordinates), or `None` outside `T` (or in a gap
     /// of a hand-made plan). O(log of the windows per axis).
-    pub fn owner_of(&self, p: &Point3) -> Option<usize> {
-        let mut w = [0usize; 3];
-        for a in 0..3 {
+    pub fn owner_of(&self, p: &Point<D>) -> Option<usize> {
+        let mut w = [0usize; D];
+        for a in 0..D {
             w[a] = self.axes[a].owner(p[a])?;
         }
         Some(self.id_of(w))
@@ -198,16 +219,30 @@ impl StencilPlan {
     }
     /// The ids of every stencil whose window holds `cell`, ascending, into `out` (cleared
     /// first).
-    pub fn stencils_containing(&self, cell: [usize; 3], out: &mut Vec<usize>) {
+    pub fn stencils_containing(&self, cell: [usize; D], out: &mut Vec<usize>) {
         out.clear();
         // Windows of `new` have increasing ends too; hand-made ones need not.
-        let hits = [0, 1, 2].map(|a| self.axes[a].candidates(cell[a], self.width.is_some()));
-        for iz in hits[2].clone() {
-            for iy in hits[1].clone() {
-                for ix in hits[0].clone() {
-                    if (0..3).all(|a| self.axes[a].windows[[ix, iy, iz][a]].contains(&cell[a])) {
-                        out.push(self.id_of([ix, iy, iz]));
-                    }
+        let hits: [Range<usize>; D] =
+            std::array::from_fn(|a| self.axes[a].candidates(cell[a], self.width.is_some()));
+        if hits.iter().any(|h| h.is_empty()) {
+            return;
+        }
+        // Every combination of candidate windows, x fastest (ascending ids).
+        let mut w: [usize; D] = std::array::from_fn(|a| hits[a].start);
+        loop {
+            if (0..D).all(|a| self.axes[a].windows[w[a]].contains(&cell[a])) {
+                out.push(self.id_of(w));
+            }
+            let mut a = 0;
+            loop {
+                w[a] += 1;
+                if w[a] < hits[a].end {
+                    break;
+                }
+                w[a] = hits[a].start;
+                a += 1;
+                if a == D {
+                    return;
                 }
             }
         }
@@ -225,7 +260,7 @@ impl StencilPlan {
     /// # Runtime
     /// O(windows × cells) per axis.
     pub fn sanity_check(&self) -> Result<(), String> {
-        for a in 0..3 {
+        for a in 0..D {
             self.axes[a]
                 .sanity_check(self.dims[a])
                 .map_err(|e| format!("axis {a}: {e}"))?;
@@ -236,14 +271,31 @@ impl StencilPlan {
     /// window, otherwise the lowest cell of a block that lies in none. Since stencils are
     /// products of per-axis windows, a block is inside a stencil iff each of its three pairs
     /// of neighbouring cells is inside that stencil's window on its axis.
-    pub fn uncovered_block(&self) -> Option<[usize; 3]> {
-        for a in 0..3 {
+    pub fn uncovered_block(&self) -> Option<[usize; D]> {
+        for a in 0..D {
             if let Some(k) = self.axes[a].uncovered_pair(self.dims[a]) {
-                let mut b = [0usize; 3];
+                let mut b = [0usize; D];
                 b[a] = k;
                 return Some(b);
             }
         }
         None
+    }
+}
+
+impl StencilPlan<3> {
+    /// The 8 corner cells of stencil `id`'s window (x fastest: corner `b` takes the last cell
+    /// along axis `a` when bit `a` of `b` is set). Their centres are the corners of the owned
+    /// box.
+    pub fn corner_cells(&self, id: usize) -> [[usize; 3]; 8] {
+        self.corners(id)
+    }
+}
+
+impl StencilPlan<2> {
+    /// The 4 corner cells of stencil `id`'s window (corner `b` takes the last cell along axis
+    /// `a` when bit `a` of `b` is set). Their centres are the corners of the owned rectangle.
+    pub fn corner_cells(&self, id: usize) -> [[usize; 2]; 4] {
+        self.corners(id)
     }
 }

@@ -1,5 +1,6 @@
 //! [`Regularization`]: the values of the synthetic points, filler and owned-box corner centres
-//! (the paper's §3 "Regularization" stage, timed on its own in the paper's Table 1).
+//! (the paper's §3 "Regularization" stage, timed on its own in the paper's Table 1), in space
+//! or in the plane ([`Regularization2`](crate::plane::Regularization2) is `Regularization<2>`).
 
 use super::corner::CornerLattice;
 use crate::error::MeshError;
@@ -24,26 +25,27 @@ use rayon::prelude::*;
 /// the corner lattice (the cells whose index is a window's first or last cell on every axis:
 /// about `cells / (w − 1)³`, an eighth of the grid for the paper's `w = 3`). The grid itself
 /// already spends 4 bytes per cell, so this at most triples its footprint; the guard of
-/// [`BinningRule::max_cells`](isoscatter_core::BinningRule) bounds both.
+/// [`BinningRule::max_cells`](isoscatter_core::BinningRule) bounds both. (In the plane the
+/// corner lattice is about a quarter of the grid for `w = 3`.)
 #[derive(Clone, Debug)]
-pub struct Regularization {
+pub struct Regularization<const D: usize = 3> {
     filler: Vec<f64>,
-    corner: CornerLattice<3>,
+    corner: CornerLattice<D>,
     evaluations: usize,
 }
 
-impl Regularization {
+impl<const D: usize> Regularization<D> {
     /// Evaluates `field` (unit-cube coordinates) at every filler and corner centre of `plan`
     /// over `grid`.
     ///
     /// # Errors
     /// [`MeshError::NonFiniteFieldValue`] naming the first cell (fillers in ascending cell
     /// order, then corners) where the field is NaN or infinite.
-    pub fn new<F: ScalarField>(
-        grid: &BinningGrid,
-        plan: &StencilPlan,
+    pub fn new<F: ScalarField<D>>(
+        grid: &BinningGrid<D>,
+        plan: &StencilPlan<D>,
         field: &F,
-    ) -> Result<Self, MeshError> {
+    ) -> Result<Self, MeshError<D>> {
         let empty = grid.empty_cells();
         let filler: Vec<f64> = empty
             .par_iter()
@@ -56,7 +58,7 @@ impl Regularization {
             });
         }
 
-        let axes = [0, 1, 2].map(|a| plan.axis_plan(a).corner_cells());
+        let axes: [Vec<usize>; D] = std::array::from_fn(|a| plan.axis_plan(a).corner_cells());
         let corner = CornerLattice::new(axes, grid.dims(), |c| {
             let lin = grid.index(c);
             if grid.count(lin) == 0 {
@@ -84,7 +86,7 @@ impl Regularization {
     }
 
     /// The value at the centre of `cell` if it is a corner cell of some window.
-    pub fn corner_value(&self, cell: [usize; 3]) -> Option<f64> {
+    pub fn corner_value(&self, cell: [usize; D]) -> Option<f64> {
         self.corner.get(cell)
     }
 

@@ -1,4 +1,5 @@
-//! [`StencilStats`]: the sizes of the stencils, to watch for the `l_b` collapse.
+//! [`StencilStats`]: the sizes of the stencils, to watch for the `l_b` collapse (in space or
+//! in the plane: [`StencilStats2`](crate::plane::StencilStats2) is `StencilStats<2>`).
 
 use crate::stencil::{Regularization, StencilPlan};
 use isoscatter_core::BinningGrid;
@@ -11,13 +12,13 @@ use isoscatter_core::BinningGrid;
 /// than 64 points; these numbers are where to see that it worked.
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
-pub struct StencilStats {
+pub struct StencilStats<const D: usize = 3> {
     /// The binning level `l_b` in use.
     pub level: u8,
     /// The level the median rule gave, before the floor and the guard.
     pub median_level: u8,
     /// Cells per axis, the layer included.
-    pub dims: [usize; 3],
+    pub dims: [usize; D],
     /// The window width (`None` for a hand-made plan).
     pub width: Option<usize>,
     /// Number of stencils.
@@ -44,11 +45,11 @@ pub struct StencilStats {
     pub thinned_points: usize,
 }
 
-impl StencilStats {
+impl<const D: usize> StencilStats<D> {
     pub(crate) fn new(
-        grid: &BinningGrid,
-        plan: &StencilPlan,
-        reg: &Regularization,
+        grid: &BinningGrid<D>,
+        plan: &StencilPlan<D>,
+        reg: &Regularization<D>,
         counts: &[usize],
         lattice_stencils: usize,
         thinned_points: usize,
@@ -73,16 +74,15 @@ impl StencilStats {
     }
 }
 
-impl std::fmt::Display for StencilStats {
+impl<const D: usize> std::fmt::Display for StencilStats<D> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let dims: Vec<String> = self.dims.iter().map(|d| d.to_string()).collect();
         write!(
             f,
-            "l_b {} (median rule {}), {}×{}×{} cells, {} stencils of width {}, points per stencil min {} mean {:.1} max {}, {} lattice stencils, {} fillers ({} interior), {} field evaluations, {} points thinned",
+            "l_b {} (median rule {}), {} cells, {} stencils of width {}, points per stencil min {} mean {:.1} max {}, {} lattice stencils, {} fillers ({} interior), {} field evaluations, {} points thinned",
             self.level,
             self.median_level,
-            self.dims[0],
-            self.dims[1],
-            self.dims[2],
+            dims.join("×"),
             self.stencils,
             self.width.map_or("custom".to_string(), |w| w.to_string()),
             self.min_points,
