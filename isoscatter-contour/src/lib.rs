@@ -116,7 +116,7 @@ pub mod internals {
     /// The same steps in the plane.
     pub mod plane {
         pub use crate::plane::marching::march_triangle;
-        pub use crate::plane::projection::project;
         pub use crate::plane::sampling::{sample_segment, OwnedBox2};
+        pub use crate::projection::project;
     }
 }

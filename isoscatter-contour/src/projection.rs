@@ -1,4 +1,5 @@
-//! Newton–Raphson projection of a sample onto `F(x) = iso` (paper §6).
+//! Newton–Raphson projection of a sample onto `F(x) = iso` (paper §6), in any dimension (the
+//! plane's isolines use the same function, with the same stop rule and drop reasons).
 //!
 //! `x ← x − (F(x) − iso) ∇F(x) / |∇F(x)|²`, the step along the gradient that zeroes the
 //! linearization of `F`. The iteration stops at the first iterate, after at least one step,
@@ -12,7 +13,7 @@
 //! - it does not converge within `max_iterations` steps.
 
 use crate::params::ContourParams;
-use isoscatter_core::{Aabb, Point3, ScalarField, Vector3};
+use isoscatter_core::{Aabb, Point, ScalarField, Vector};
 
 /// Why a sample was dropped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -29,11 +30,11 @@ pub enum DropReason {
 
 /// A sample projected onto the isosurface.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Projected {
+pub struct Projected<const D: usize = 3> {
     /// The point on `F = iso` (within the tolerance).
-    pub position: Point3,
+    pub position: Point<D>,
     /// The unit normal `∇F / |∇F|` at it (toward increasing value).
-    pub normal: Vector3,
+    pub normal: Vector<D>,
     /// Newton steps taken.
     pub iterations: u32,
 }
@@ -53,13 +54,13 @@ pub struct Projected {
 ///
 /// # Errors
 /// The [`DropReason`] when the sample is dropped.
-pub fn project<F: ScalarField + ?Sized>(
+pub fn project<F: ScalarField<D> + ?Sized, const D: usize>(
     field: &F,
     iso: f64,
-    x0: &Point3,
-    domain: &Aabb,
+    x0: &Point<D>,
+    domain: &Aabb<D>,
     params: &ContourParams,
-) -> Result<Projected, DropReason> {
+) -> Result<Projected<D>, DropReason> {
     let mut x = *x0;
     let (mut f, mut g) = field.value_and_gradient(&x);
     let travel2 = params.max_travel * params.max_travel;
@@ -95,8 +96,8 @@ pub fn project<F: ScalarField + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use isoscatter_core::analytic::{SphereDistance, TorusDistance};
-    use isoscatter_core::FnField;
+    use isoscatter_core::analytic::TorusDistance;
+    use isoscatter_core::{FnField, Point3};
 
     fn dom() -> Aabb {
         Aabb::new(Point3::origin(), Point3::new(1.0, 1.0, 1.0))
@@ -122,41 +123,78 @@ mod tests {
         }
     }
 
-    #[test]
-    fn drop_reasons() {
+    /// Each drop reason, from fields along the first axis, in `D` dimensions.
+    pub(crate) fn assert_drop_reasons<const D: usize>() {
         let p = ContourParams::for_cell_size(0.1);
-        let flat = FnField::new(|_: &Point3| 1.0, |_: &Point3| Vector3::zeros());
+        let at = |x: f64| Point::<D>::from(std::array::from_fn(|a| if a == 0 { x } else { 0.5 }));
+        let e0 = |s: f64| Vector::<D>::from_fn(|i, _| if i == 0 { s } else { 0.0 });
+        let dom = Aabb::new(Point::<D>::origin(), Point::from([1.0; D]));
+        let flat = FnField::new(|_: &Point<D>| 1.0, |_: &Point<D>| Vector::<D>::zeros());
         assert_eq!(
-            project(&flat, 0.0, &Point3::new(0.5, 0.5, 0.5), &dom(), &p),
+            project(&flat, 0.0, &at(0.5), &dom, &p),
             Err(DropReason::VanishingGradient)
         );
-        // A gentle slope: the first step jumps far.
-        let slope = FnField::new(
-            |q: &Point3| 1e-3 * q.x + 1.0,
-            |_: &Point3| Vector3::new(1e-3, 0.0, 0.0),
-        );
+        let slope = FnField::new(|q: &Point<D>| 1e-3 * q[0] + 1.0, |_: &Point<D>| e0(1e-3));
         assert_eq!(
-            project(&slope, 0.0, &Point3::new(0.5, 0.5, 0.5), &dom(), &p),
+            project(&slope, 0.0, &at(0.5), &dom, &p),
             Err(DropReason::Diverged)
         );
-        // A sphere just outside the domain's face.
-        let s = SphereDistance {
-            center: Point3::new(1.05, 0.5, 0.5),
-            radius: 0.02,
-        };
+        // A small sphere (circle) centred just outside the domain.
+        let c = at(1.05);
+        let sphere = FnField::new(
+            move |q: &Point<D>| (q - c).norm() - 0.02,
+            move |q: &Point<D>| (q - c).normalize(),
+        );
         assert_eq!(
-            project(&s, 0.0, &Point3::new(0.99, 0.5, 0.5), &dom(), &p),
+            project(&sphere, 0.0, &at(0.99), &dom, &p),
             Err(DropReason::LeftDomain)
         );
-        // Newton cycles between t = 0 and t = 1 on t³ - 2t + 2 (t = x - 0.5).
         let cycle = FnField::new(
-            |q: &Point3| (q.x - 0.5).powi(3) - 2.0 * (q.x - 0.5) + 2.0,
-            |q: &Point3| Vector3::new(3.0 * (q.x - 0.5).powi(2) - 2.0, 0.0, 0.0),
+            |q: &Point<D>| (q[0] - 0.5).powi(3) - 2.0 * (q[0] - 0.5) + 2.0,
+            |q: &Point<D>| e0(3.0 * (q[0] - 0.5).powi(2) - 2.0),
         );
         let mut p2 = p.clone();
         p2.max_travel = 10.0;
-        let big = Aabb::new(Point3::new(-9.0, -9.0, -9.0), Point3::new(9.0, 9.0, 9.0));
-        let r = project(&cycle, 0.0, &Point3::new(0.5, 0.5, 0.5), &big, &p2);
+        let big = Aabb::new(Point::from([-9.0; D]), Point::from([9.0; D]));
+        let r = project(&cycle, 0.0, &at(0.5), &big, &p2);
         assert_eq!(r, Err(DropReason::NotConverged));
+    }
+
+    #[test]
+    fn drop_reasons() {
+        assert_drop_reasons::<3>();
+    }
+}
+
+#[cfg(test)]
+mod plane_tests {
+    use super::*;
+    use isoscatter_core::plane::analytic::Franke;
+    use isoscatter_core::plane::{Aabb2, Point2};
+
+    fn dom() -> Aabb2 {
+        Aabb2::new(Point2::origin(), Point2::new(1.0, 1.0))
+    }
+
+    #[test]
+    fn the_guarantee_holds_and_the_normal_points_uphill() {
+        let p = ContourParams::for_cell_size(0.1);
+        for x0 in [
+            Point2::new(0.3, 0.3),
+            Point2::new(0.7, 0.4),
+            Point2::new(0.5, 0.8),
+        ] {
+            // An isovalue slightly off the start's value: an isoline close by.
+            let iso = Franke.value(&x0) + 0.01;
+            let q = project(&Franke, iso, &x0, &dom(), &p).unwrap();
+            let (f, g) = Franke.value_and_gradient(&q.position);
+            assert!((f - iso).abs() <= p.tolerance * g.norm());
+            approx::assert_relative_eq!(q.normal, g.normalize(), epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn drop_reasons() {
+        super::tests::assert_drop_reasons::<2>();
     }
 }

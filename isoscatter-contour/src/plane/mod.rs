@@ -31,7 +31,7 @@ pub(crate) mod marching;
 mod output;
 mod params;
 mod pieces;
-pub(crate) mod projection;
+
 mod report;
 pub(crate) mod sampling;
 

@@ -13,10 +13,10 @@
 
 use super::marching::{march_triangle, Segment};
 use super::output::IsoPoint;
-use super::projection::project;
 use super::report::IsolineReport;
 use super::sampling::{clip, sample_segment, OwnedBox2};
 use crate::params::ContourParams;
+use crate::projection::project;
 use isoscatter_core::plane::{Aabb2, Normalization2, Point2};
 use isoscatter_core::ScalarField;
 
