@@ -552,16 +552,7 @@ impl<const D: usize> BinningGrid<D> {
     /// The cell of linear index `i`.
     #[inline]
     pub fn coords(&self, i: usize) -> [usize; D] {
-        let mut rest = i;
-        std::array::from_fn(|a| {
-            if a + 1 == D {
-                rest
-            } else {
-                let c = rest % self.dims[a];
-                rest /= self.dims[a];
-                c
-            }
-        })
+        grid_coords(&self.dims, i)
     }
     /// The cube of cell `c`, unit-cube coordinates.
     pub fn cell_box(&self, c: [usize; D]) -> Aabb<D> {
@@ -659,14 +650,31 @@ impl<const D: usize> BinningGrid<D> {
     }
 }
 
-/// The linear index of cell `c` in a grid of `dims` (x fastest).
+/// The linear index of cell `c` in a grid of `dims` (x fastest); [`grid_coords`] inverts it.
+/// Shared by the binning grid and the stencil plan (its windows are a grid too).
 #[inline]
-fn linear_index<const D: usize>(dims: &[usize; D], c: [usize; D]) -> usize {
+pub fn linear_index<const D: usize>(dims: &[usize; D], c: [usize; D]) -> usize {
     let mut i = c[D - 1];
     for a in (0..D - 1).rev() {
         i = i * dims[a] + c[a];
     }
     i
+}
+
+/// The cell of linear index `i` in a grid of `dims` (x fastest): the inverse of
+/// [`linear_index`].
+#[inline]
+pub fn grid_coords<const D: usize>(dims: &[usize; D], i: usize) -> [usize; D] {
+    let mut rest = i;
+    std::array::from_fn(|a| {
+        if a + 1 == D {
+            rest
+        } else {
+            let c = rest % dims[a];
+            rest /= dims[a];
+            c
+        }
+    })
 }
 
 #[cfg(test)]

@@ -71,7 +71,7 @@ pub use trust::TrustRegion;
 /// **Not a stable API**: it follows the workspace's needs and may change in any release.
 #[doc(hidden)]
 pub mod internals {
-    pub use crate::binning::median_level;
+    pub use crate::binning::{grid_coords, linear_index, median_level};
     pub use crate::plane::internals::*;
     pub use crate::tree::cell_side;
     pub use crate::trust::MAX_TRUST_FACTOR;

@@ -3,6 +3,7 @@
 
 use super::axis::AxisPlan;
 use crate::error::MeshError;
+use isoscatter_core::internals::{grid_coords, linear_index};
 use isoscatter_core::{Aabb, BinningGrid, Point};
 use std::ops::Range;
 
@@ -141,26 +142,12 @@ impl<const D: usize> StencilPlan<D> {
     /// The window indices `(ix, iy, iz)` of stencil `id`.
     #[inline]
     pub fn coords(&self, id: usize) -> [usize; D] {
-        let mut rest = id;
-        std::array::from_fn(|a| {
-            if a + 1 == D {
-                rest
-            } else {
-                let n = self.axes[a].len();
-                let c = rest % n;
-                rest /= n;
-                c
-            }
-        })
+        grid_coords(&self.counts(), id)
     }
     /// The id of the stencil with window indices `w`.
     #[inline]
     pub fn id_of(&self, w: [usize; D]) -> usize {
-        let mut id = w[D - 1];
-        for a in (0..D - 1).rev() {
-            id = id * self.axes[a].len() + w[a];
-        }
-        id
+        linear_index(&self.counts(), w)
     }
     /// The cells of stencil `id`, as index ranges per axis.
     ///
