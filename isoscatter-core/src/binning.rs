@@ -780,6 +780,11 @@ mod tests {
         let paper = BinningGrid::new(&t, &BinningRule::paper()).unwrap();
         assert_eq!(paper.level(), paper.median_level());
         assert!(paper.cell_count() > rule.max_cells);
+        // No points: a typed error, not a panic (as in the plane).
+        assert!(matches!(
+            BinningGrid::new(&Octree::new(&[]), &rule),
+            Err(DataError::InvalidParameter { name: "points", .. })
+        ));
     }
 
     #[test]
