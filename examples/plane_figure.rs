@@ -179,7 +179,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut ws = StencilWorkspace2::new();
     for (k, &id) in [sa, sb].iter().enumerate() {
         let v = stencils.build(id, &mut ws)?;
-        for tri in v.triangles {
+        for tri in v.simplices {
             for e in 0..3 {
                 let (a, b) = (tri[e] as usize, tri[(e + 1) % 3] as usize);
                 cv.line(&v.points[a], &v.points[b], 1.4, light[k], 0.0);

@@ -153,7 +153,7 @@ impl StencilSource for KuhnStencils {
             points: &ws.points,
             values: &ws.values,
             synthetic: 0,
-            tets: &ws.tets,
+            simplices: &ws.tets,
             owned: self.owned_box(id),
         }))
     }

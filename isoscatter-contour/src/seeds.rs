@@ -58,13 +58,13 @@ pub fn seed_stencil<F: ScalarField + ?Sized>(
     rep.stencil_points += view.points.len() as u64;
     rep.synthetic_points += view.synthetic as u64;
     rep.max_stencil_points = rep.max_stencil_points.max(view.points.len() as u64);
-    rep.tets += view.tets.len() as u64;
+    rep.tets += view.simplices.len() as u64;
     let ob = &owned.aabb;
     let dom = &lattice.domain;
     rep.thin_samples
         .resize(params.max_refinement as usize + 1, 0);
     scratch.near.clear();
-    for (t, tet) in view.tets.iter().enumerate() {
+    for (t, tet) in view.simplices.iter().enumerate() {
         let touches = (0..3).all(|a| {
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for &v in tet {
@@ -96,7 +96,13 @@ pub fn seed_stencil<F: ScalarField + ?Sized>(
         let tris = &mut scratch.triangles;
         tris.clear();
         for &t in &scratch.near {
-            march_tet(&view.tets[t as usize], view.points, view.values, iso, tris);
+            march_tet(
+                &view.simplices[t as usize],
+                view.points,
+                view.values,
+                iso,
+                tris,
+            );
         }
         rep.triangles += tris.len() as u64;
         for tri in tris.iter() {
@@ -121,7 +127,7 @@ pub fn seed_stencil<F: ScalarField + ?Sized>(
         if params.nonlinear_seeds {
             for &t in &scratch.near {
                 nonlinear_seeds(
-                    &view.tets[t as usize],
+                    &view.simplices[t as usize],
                     view,
                     field,
                     iso,

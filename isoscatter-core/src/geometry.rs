@@ -14,6 +14,13 @@ pub type Point<const D: usize> = nalgebra::Point<f64, D>;
 /// A vector in `D` dimensions, `f64` coordinates (nalgebra).
 pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;
 
+/// The dimension `D` as a type. What really differs between the plane and space is a trait
+/// that the crates above implement for `Dim<2>` and `Dim<3>` (the mesh crate's
+/// `Meshing`: the simplex, the local Delaunay mesher, the lattice template), so that one
+/// generic type such as `Stencils<'_, F, D>` serves both.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Dim<const D: usize>;
+
 /// An axis-aligned box in `D` dimensions (a rectangle in the plane), closed:
 /// `min <= p <= max` on every axis. `Aabb` alone is the 3D box; [`Aabb2`](crate::plane::Aabb2) the plane's.
 ///

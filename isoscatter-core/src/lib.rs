@@ -58,7 +58,7 @@ pub use binning::{BinningGrid, BinningRule};
 pub use data::{DuplicatePolicy, DuplicateReport, ScatteredData};
 pub use error::{DataError, Degeneracy};
 pub use field::{FnField, InUnitCube, InWorld, ScalarField};
-pub use geometry::{Aabb, Point, Point3, Vector, Vector3};
+pub use geometry::{Aabb, Dim, Point, Point3, Vector, Vector3};
 pub use nalgebra;
 pub use normalize::Normalization;
 pub use params::{Domain, HardyConstant, Params};

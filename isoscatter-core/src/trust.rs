@@ -3,8 +3,8 @@
 //!
 //! The method and its guarantees are documented on [`TrustRegion`].
 
-use crate::binning::BinningGrid;
-use crate::geometry::Point3;
+use crate::binning::{grid_coords, BinningGrid};
+use crate::geometry::Point;
 
 /// The largest factor `k` a trust region takes: beyond it the test searches far and excludes
 /// almost nothing (use the data's box instead).
@@ -15,7 +15,7 @@ pub const MAX_TRUST_FACTOR: f64 = 4.0;
 /// A point `p` is trusted when it lies within `k · s(q)` of some data point `q`, where
 /// `s(q)` is the local data spacing at `q`: for `n` data points in the 3×3×3 binning cells
 /// around `q`'s cell (of side `w`), `s = w · (27 / n)^(1/3)`, the side of a cube holding one
-/// point at that density. In a hole of the data or beyond a non-convex boundary the nearest
+/// point at that density (in the plane, `D = 2`: the 3×3 cells and `w · (9 / n)^(1/2)`). In a hole of the data or beyond a non-convex boundary the nearest
 /// data point lies many spacings away, and the interpolant there is extrapolation; the
 /// region reaches `k` spacings (of the data at its edge) into it.
 ///
@@ -36,17 +36,31 @@ pub const MAX_TRUST_FACTOR: f64 = 4.0;
 /// # Ok::<(), isoscatter_core::DataError>(())
 /// ```
 #[derive(Clone, Copy, Debug)]
-pub struct TrustRegion<'a> {
-    grid: &'a BinningGrid,
-    points: &'a [Point3],
+pub struct TrustRegion<'a, const D: usize = 3> {
+    grid: &'a BinningGrid<D>,
+    points: &'a [Point<D>],
     k: f64,
 }
 
-impl<'a> TrustRegion<'a> {
+/// Calls `f` on every cell of the box `lo..=hi` (x fastest) until it returns `true`; whether
+/// it did.
+fn any_cell<const D: usize>(
+    lo: [usize; D],
+    hi: [usize; D],
+    mut f: impl FnMut([usize; D]) -> bool,
+) -> bool {
+    let shape: [usize; D] = std::array::from_fn(|a| hi[a] + 1 - lo[a]);
+    (0..shape.iter().product::<usize>()).any(|t| {
+        let o = grid_coords(&shape, t);
+        f(std::array::from_fn(|a| lo[a] + o[a]))
+    })
+}
+
+impl<'a, const D: usize> TrustRegion<'a, D> {
     /// The region of `k` spacings around `points` (unit-cube coordinates, the points `grid`
     /// bins). `k` is clamped to `(0, MAX_TRUST_FACTOR]`; validate it in the caller's
     /// parameters.
-    pub fn new(grid: &'a BinningGrid, points: &'a [Point3], k: f64) -> Self {
+    pub fn new(grid: &'a BinningGrid<D>, points: &'a [Point<D>], k: f64) -> Self {
         Self {
             grid,
             points,
@@ -56,22 +70,27 @@ impl<'a> TrustRegion<'a> {
 
     /// The local spacing `s` at binning cell `c` (see [`TrustRegion`]; `n` counted at least
     /// 1).
-    pub fn spacing_at(&self, c: [usize; 3]) -> f64 {
+    pub fn spacing_at(&self, c: [usize; D]) -> f64 {
         let d = self.grid.dims();
+        let lo = c.map(|x| x.saturating_sub(1));
+        let hi: [usize; D] = std::array::from_fn(|a| (c[a] + 1).min(d[a] - 1));
         let mut n = 0usize;
-        for k in c[2].saturating_sub(1)..(c[2] + 2).min(d[2]) {
-            for j in c[1].saturating_sub(1)..(c[1] + 2).min(d[1]) {
-                for i in c[0].saturating_sub(1)..(c[0] + 2).min(d[0]) {
-                    n += self.grid.count(self.grid.index([i, j, k]));
-                }
-            }
-        }
-        self.grid.cell_size() * (27.0 / n.max(1) as f64).cbrt()
+        any_cell(lo, hi, |cell| {
+            n += self.grid.count(self.grid.index(cell));
+            false
+        });
+        let cells_per_point = 3f64.powi(D as i32) / n.max(1) as f64;
+        let side = match D {
+            3 => cells_per_point.cbrt(),
+            2 => cells_per_point.sqrt(),
+            _ => cells_per_point.powf(1.0 / D as f64),
+        };
+        self.grid.cell_size() * side
     }
 
     /// Whether `p` (unit-cube coordinates) lies within `k · s(q)` of some data point `q`,
     /// `s(q)` the spacing at `q`'s cell. Points outside the binning grid are not trusted.
-    pub fn contains(&self, p: &Point3) -> bool {
+    pub fn contains(&self, p: &Point<D>) -> bool {
         let Some(c) = self.grid.cell_of(p) else {
             return false;
         };
@@ -85,28 +104,23 @@ impl<'a> TrustRegion<'a> {
                 break;
             }
             let lo = c.map(|x| x.saturating_sub(ring));
-            let hi = [0, 1, 2].map(|a| (c[a] + ring).min(d[a] - 1));
-            for k in lo[2]..=hi[2] {
-                for j in lo[1]..=hi[1] {
-                    for i in lo[0]..=hi[0] {
-                        let cell = [i, j, k];
-                        let on_ring = cell.iter().zip(&c).any(|(&x, &y)| x.abs_diff(y) == ring);
-                        let pts = self.grid.cell_points(cell);
-                        if !on_ring || pts.is_empty() {
-                            continue;
-                        }
-                        let r = self.k * self.spacing_at(cell);
-                        let r2 = r * r;
-                        let hit = pts.iter().any(|&q| {
-                            self.points
-                                .get(q as usize)
-                                .is_some_and(|q| (q - p).norm_squared() <= r2)
-                        });
-                        if hit {
-                            return true;
-                        }
-                    }
+            let hi: [usize; D] = std::array::from_fn(|a| (c[a] + ring).min(d[a] - 1));
+            let hit = any_cell(lo, hi, |cell| {
+                let on_ring = cell.iter().zip(&c).any(|(&x, &y)| x.abs_diff(y) == ring);
+                let pts = self.grid.cell_points(cell);
+                if !on_ring || pts.is_empty() {
+                    return false;
                 }
+                let r = self.k * self.spacing_at(cell);
+                let r2 = r * r;
+                pts.iter().any(|&q| {
+                    self.points
+                        .get(q as usize)
+                        .is_some_and(|q| (q - p).norm_squared() <= r2)
+                })
+            });
+            if hit {
+                return true;
             }
         }
         false
@@ -116,7 +130,9 @@ impl<'a> TrustRegion<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::{Point2, Point3};
     use crate::params::Params;
+    use crate::plane::Quadtree;
     use crate::tree::Octree;
     use proptest::prelude::*;
 
@@ -149,7 +165,39 @@ mod tests {
         approx::assert_relative_eq!(t.spacing_at(c), 1.0 / 32.0, max_relative = 1e-12);
     }
 
+    fn square_lattice(n: usize, keep: impl Fn(&Point2) -> bool) -> Vec<Point2> {
+        (0..n * n)
+            .map(|t| Point2::new((t % n) as f64 + 0.5, (t / n) as f64 + 0.5) / n as f64)
+            .filter(|p| keep(p))
+            .collect()
+    }
+
+    #[test]
+    fn spacing_is_the_lattice_step_on_a_square_lattice() {
+        let pts = square_lattice(64, |_| true);
+        let grid = BinningGrid::new(&Quadtree::new(&pts), &Params::default().binning).unwrap();
+        let t = TrustRegion::new(&grid, &pts, 1.0);
+        let c = grid.cell_of(&Point2::new(0.5, 0.5)).unwrap();
+        approx::assert_relative_eq!(t.spacing_at(c), 1.0 / 64.0, max_relative = 1e-12);
+    }
+
     proptest! {
+        /// The plane's test is the same exact rule as in space.
+        #[test]
+        fn contains_is_the_nearest_distance_rule_in_the_plane(
+            x in 0.0f64..1.0, y in 0.0f64..1.0, k in 0.25f64..=4.0
+        ) {
+            let pts = square_lattice(40, |p| (p - Point2::new(0.5, 0.5)).norm() > 0.3);
+            let grid = BinningGrid::new(&Quadtree::new(&pts), &Params::default().binning).unwrap();
+            let t = TrustRegion::new(&grid, &pts, k);
+            let p = Point2::new(x, y);
+            prop_assume!(grid.cell_of(&p).is_some());
+            let brute = pts.iter().any(|q| {
+                (q - p).norm() <= k * t.spacing_at(grid.cell_of(q).unwrap())
+            });
+            prop_assert_eq!(t.contains(&p), brute);
+        }
+
         /// The test is the exact rule: some point within k·s, by brute force.
         #[test]
         fn contains_is_the_nearest_distance_rule(

@@ -20,7 +20,7 @@ fn geometry(pts: &[Point2], vals: &[f64]) -> usize {
     let tree = Quadtree::new(pts);
     let grid = BinningGrid2::new(&tree, &BinningRule::default()).unwrap();
     let st = Stencils2::new(&grid, pts, vals, &Franke, 3).unwrap();
-    st.par_map(|v| v.triangles.len()).unwrap().iter().sum()
+    st.par_map(|v| v.simplices.len()).unwrap().iter().sum()
 }
 
 fn bench(c: &mut Criterion) {
@@ -32,7 +32,7 @@ fn bench(c: &mut Criterion) {
     let t1 = Instant::now();
     let st = Stencils2::new(&grid, &pts, &vals, &Franke, 3).unwrap();
     let t2 = Instant::now();
-    let tris = st.par_map(|v| v.triangles.len()).unwrap();
+    let tris = st.par_map(|v| v.simplices.len()).unwrap();
     let t3 = Instant::now();
     eprintln!(
         "{N} uniform points: quadtree {} nodes depth {}; {}; triangles total {}, per stencil mean {:.1} max {}; \
@@ -62,13 +62,13 @@ fn bench(c: &mut Criterion) {
     g.bench_function("stencils (fillers + triangulations)", |b| {
         b.iter(|| {
             let st = Stencils2::new(&grid, black_box(&pts), &vals, &Franke, 3).unwrap();
-            st.par_map(|v| v.triangles.len()).unwrap().len()
+            st.par_map(|v| v.simplices.len()).unwrap().len()
         })
     });
     g.bench_function("stencils width 4", |b| {
         b.iter(|| {
             let st = Stencils2::new(&grid, black_box(&pts), &vals, &Franke, 4).unwrap();
-            st.par_map(|v| v.triangles.len()).unwrap().len()
+            st.par_map(|v| v.simplices.len()).unwrap().len()
         })
     });
     g.bench_function("quadtree+grid+stencils", |b| {

@@ -39,7 +39,7 @@ fn report(c: &Case, width: usize) {
     let st = Stencils::new(&c.grid, &c.pts, &c.vals, &FIELD, width).unwrap();
     let t_reg = t0.elapsed();
     let t1 = Instant::now();
-    let tets = st.par_map(|v| v.tets.len()).unwrap();
+    let tets = st.par_map(|v| v.simplices.len()).unwrap();
     let t_tet = t1.elapsed();
     let total: usize = tets.iter().sum();
     let s = st.stats();
@@ -59,7 +59,7 @@ fn report(c: &Case, width: usize) {
         .map_init(StencilWorkspace::new, |ws, id| {
             st.build_if(id, ws, |w| straddles(&w.values, &[0.0]))
                 .unwrap()
-                .map_or(0, |v| v.tets.len())
+                .map_or(0, |v| v.simplices.len())
         })
         .collect::<Vec<usize>>();
     eprintln!(
@@ -103,7 +103,7 @@ fn bench(cr: &mut Criterion) {
                 |b, &w| {
                     b.iter(|| {
                         let st = Stencils::new(&c.grid, &c.pts, &c.vals, &FIELD, w).unwrap();
-                        let tets = st.par_map(|v| v.tets.len()).unwrap();
+                        let tets = st.par_map(|v| v.simplices.len()).unwrap();
                         black_box(tets.iter().sum::<usize>())
                     })
                 },

@@ -22,8 +22,8 @@ mod stencil;
 pub use delaunay::{Delaunay3, DelaunayError, DEFAULT_SPATIAL_SORT_THRESHOLD, MAX_POINTS};
 pub use error::MeshError;
 pub use stencil::{
-    Regularization, Stencil, StencilPlan, StencilStats, StencilView, StencilWorkspace, Stencils,
-    DEFAULT_MAX_POINTS_PER_CELL, DEFAULT_WIDTH, SYNTHETIC,
+    Meshing, Regularization, Simplex, Stencil, StencilPlan, StencilStats, StencilView,
+    StencilWorkspace, Stencils, DEFAULT_MAX_POINTS_PER_CELL, DEFAULT_WIDTH, SYNTHETIC,
 };
 
 /// What the other isoscatter crates and this crate's tests need and a user should not: the

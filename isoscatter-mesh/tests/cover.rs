@@ -96,7 +96,7 @@ impl Located {
 
 /// Every stencil of `st`, built and located.
 fn build_all<F: ScalarField>(st: &Stencils<'_, F>) -> Vec<Located> {
-    st.par_map(|v| Located::new(v.points.to_vec(), v.tets.to_vec()))
+    st.par_map(|v| Located::new(v.points.to_vec(), v.simplices.to_vec()))
         .expect("every stencil tetrahedrizes")
 }
 
@@ -471,7 +471,7 @@ fn stencils_are_deterministic_and_sane() {
             .unwrap();
         pool.install(|| {
             let st = Stencils::new(&grid, &pts, &vals, &FIELD, 3).unwrap();
-            st.par_map(|v| (v.points.to_vec(), v.tets.to_vec()))
+            st.par_map(|v| (v.points.to_vec(), v.simplices.to_vec()))
                 .unwrap()
         })
     };
@@ -516,7 +516,7 @@ fn stencils_are_deterministic_and_sane() {
     assert!(seq
         .iter()
         .zip(&a)
-        .all(|(s, (p, t))| &s.points == p && &s.tets == t));
+        .all(|(s, (p, t))| &s.points == p && &s.simplices == t));
 }
 
 /// `build_if` tetrahedrizes exactly the stencils its predicate keeps, as `build` would, and
@@ -546,7 +546,7 @@ fn build_if_skips_what_it_is_told_to() {
         {
             Some(v) => {
                 assert!(keep);
-                assert_eq!((v.points, v.tets), (full.points, full.tets));
+                assert_eq!((v.points, v.simplices), (full.points, full.simplices));
                 kept += 1;
             }
             None => assert!(!keep),

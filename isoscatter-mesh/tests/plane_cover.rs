@@ -93,7 +93,7 @@ impl Located {
 }
 
 fn build_all<F: ScalarField<2>>(st: &Stencils2<'_, F>) -> Vec<Located> {
-    st.par_map(|v| Located::new(v.points.to_vec(), v.triangles.to_vec()))
+    st.par_map(|v| Located::new(v.points.to_vec(), v.simplices.to_vec()))
         .expect("every stencil triangulates")
 }
 

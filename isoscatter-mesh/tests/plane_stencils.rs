@@ -185,8 +185,8 @@ fn degenerate_data_builds_every_stencil() {
         let mut ws = StencilWorkspace2::new();
         for id in 0..st.len() {
             let v = st.build(id, &mut ws).unwrap();
-            check_delaunay(v.points, v.triangles);
-            assert!(!v.triangles.is_empty(), "{name}: stencil {id}");
+            check_delaunay(v.points, v.simplices);
+            assert!(!v.simplices.is_empty(), "{name}: stencil {id}");
             assert_eq!(v.points.len(), st.point_count(id));
         }
         eprintln!("{name}: {}", st.stats());
@@ -233,7 +233,7 @@ fn bad_input_gives_typed_errors() {
     nan[7].x = f64::NAN;
     let grid = BinningGrid2::new(&Quadtree::new(&nan), &BinningRule::default()).unwrap();
     let st = stencils_of(&grid, &nan, &vals);
-    let e = st.par_map(|v| v.triangles.len()).unwrap_err();
+    let e = st.par_map(|v| v.simplices.len()).unwrap_err();
     assert!(matches!(e, MeshError2::Triangulation { .. }), "{e}");
 }
 
@@ -249,7 +249,7 @@ fn par_map_is_deterministic_and_matches_build() {
             .unwrap();
         pool.install(|| {
             stencils_of(&grid, &pts, &vals)
-                .par_map(|v| (v.points.to_vec(), v.values.to_vec(), v.triangles.to_vec()))
+                .par_map(|v| (v.points.to_vec(), v.values.to_vec(), v.simplices.to_vec()))
                 .unwrap()
         })
     };
@@ -261,10 +261,10 @@ fn par_map_is_deterministic_and_matches_build() {
     for (id, (p, v, t)) in a.iter().enumerate().step_by(5) {
         let view = st.build(id, &mut ws).unwrap();
         assert_eq!(
-            (view.points, view.values, view.triangles),
+            (view.points, view.values, view.simplices),
             (&p[..], &v[..], &t[..])
         );
-        check_delaunay(view.points, view.triangles);
+        check_delaunay(view.points, view.simplices);
         if view.synthetic.iter().all(|&s| s) {
             lattices += 1;
         }
@@ -323,7 +323,7 @@ fn stencil_points_are_data_fillers_and_corners() {
                 .iter()
                 .position(|p| *p == corner)
                 .expect("a corner");
-            assert!(v.triangles.iter().any(|t| t.contains(&(k as u32))));
+            assert!(v.simplices.iter().any(|t| t.contains(&(k as u32))));
         }
         assert_eq!(st.owned_box(id), v.owned);
     }
@@ -365,7 +365,7 @@ fn build_if_skips_what_it_is_told_to() {
         {
             Some(v) => {
                 assert!(keep);
-                assert_eq!((v.points, v.triangles), (full.points, full.triangles));
+                assert_eq!((v.points, v.simplices), (full.points, full.simplices));
                 kept += 1;
             }
             None => assert!(!keep),

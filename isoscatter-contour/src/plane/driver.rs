@@ -22,110 +22,19 @@ use super::report::IsolineReport;
 use super::sampling::OwnedBox2;
 use crate::driver::{Progress, ProgressFn};
 use crate::error::ContourError;
-use isoscatter_core::plane::{Aabb2, Normalization2, Point2};
+use crate::source::{covered_box, StencilSource};
+use isoscatter_core::plane::Normalization2;
 use isoscatter_core::ScalarField;
-use isoscatter_mesh::plane::{MeshError2, StencilWorkspace2, Stencils2};
+use isoscatter_mesh::plane::MeshError2;
 use rayon::prelude::*;
 use std::ops::ControlFlow;
 use std::sync::Mutex;
 use std::time::Instant;
 
-/// One stencil's local triangulation, as the 2D contouring sees it (borrowed from a
-/// workspace).
-#[derive(Clone, Copy, Debug)]
-pub struct LocalMesh2<'w> {
-    /// The stencil's id.
-    pub id: usize,
-    /// Its points (data and synthetic), unit-square coordinates.
-    pub points: &'w [Point2],
-    /// Their values.
-    pub values: &'w [f64],
-    /// The triangles, as indices into `points` (either orientation).
-    pub triangles: &'w [[u32; 3]],
-    /// The box this stencil owns (half-open: a point on a shared side belongs to one owner).
-    pub owned: Aabb2,
-    /// Synthetic points among `points` (fillers and owned-box corners).
-    pub synthetic: usize,
-}
-
-/// Anything that produces 2D stencils: the mesh crate's `Stencils2`, or a hand-made source
-/// (a test's own triangulation).
-pub trait StencilSource2: Sync {
-    /// The per-worker scratch a stencil is built in.
-    type Workspace: Send;
-    /// Number of stencils.
-    fn len(&self) -> usize;
-    /// Whether there is no stencil.
-    fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-    /// The box stencil `id` owns; the owned boxes tile the covered box.
-    fn owned_box(&self, id: usize) -> Aabb2;
-    /// A fresh workspace.
-    fn workspace(&self) -> Self::Workspace;
-    /// Builds stencil `id` in `ws`, or returns `None` when no isoline of `isovalues` can
-    /// cross it (none of its values `>= iso` or none `< iso`, for every isovalue).
-    ///
-    /// # Errors
-    /// [`MeshError2`] when the stencil cannot be built.
-    fn build<'w>(
-        &self,
-        id: usize,
-        ws: &'w mut Self::Workspace,
-        isovalues: &[f64],
-    ) -> Result<Option<LocalMesh2<'w>>, MeshError2>;
-}
-
-impl<F: ScalarField<2>> StencilSource2 for Stencils2<'_, F> {
-    type Workspace = StencilWorkspace2;
-    fn len(&self) -> usize {
-        Stencils2::len(self)
-    }
-    fn owned_box(&self, id: usize) -> Aabb2 {
-        Stencils2::owned_box(self, id)
-    }
-    fn workspace(&self) -> StencilWorkspace2 {
-        StencilWorkspace2::new()
-    }
-    fn build<'w>(
-        &self,
-        id: usize,
-        ws: &'w mut StencilWorkspace2,
-        isovalues: &[f64],
-    ) -> Result<Option<LocalMesh2<'w>>, MeshError2> {
-        let v = self.build_if(id, ws, |w| straddles2(&w.values, isovalues))?;
-        Ok(v.map(|v| LocalMesh2 {
-            id: v.id,
-            points: v.points,
-            values: v.values,
-            triangles: v.triangles,
-            owned: v.owned,
-            synthetic: v.synthetic.iter().filter(|&&s| s).count(),
-        }))
-    }
-}
-
-/// Whether some isovalue lies within `values` by the tie rule (some value `>= iso`, some
-/// `< iso`): the mesh crate's `straddles`, shared with 3D.
-pub fn straddles2(values: &[f64], isovalues: &[f64]) -> bool {
-    isoscatter_mesh::internals::straddles(values, isovalues)
-}
-
-/// The union of the owned boxes of `source`: the covered box T.
-pub fn covered_box2<S: StencilSource2 + ?Sized>(source: &S) -> Option<Aabb2> {
-    let mut b: Option<Aabb2> = None;
-    for id in 0..source.len() {
-        let o = source.owned_box(id);
-        match &mut b {
-            None => b = Some(o),
-            Some(b) => {
-                b.grow(&o.min);
-                b.grow(&o.max);
-            }
-        }
-    }
-    b
-}
+/// One stencil's local triangulation, as the 2D contouring sees it:
+/// [`LocalMesh`](crate::LocalMesh) in the plane (its `simplices` are triangles, either
+/// orientation).
+pub type LocalMesh2<'w> = crate::LocalMesh<'w, 2>;
 
 #[derive(Debug, Default)]
 struct StencilOutput2 {
@@ -182,7 +91,7 @@ pub fn run<S, F>(
     mut progress: Option<&mut ProgressFn<'_>>,
 ) -> Result<(Isolines, IsolineReport), IsolineError>
 where
-    S: StencilSource2 + ?Sized,
+    S: StencilSource<2> + ?Sized,
     F: ScalarField<2> + ?Sized,
 {
     let start = Instant::now();
@@ -200,7 +109,7 @@ where
         points_per_isovalue: vec![0; isovalues.len()],
         ..IsolineReport::default()
     };
-    let Some(covered) = covered_box2(source) else {
+    let Some(covered) = covered_box(source) else {
         report.wall_seconds = start.elapsed().as_secs_f64();
         return Ok((lines, report));
     };
@@ -243,11 +152,11 @@ where
                         rep.stencil_points = view.points.len() as u64;
                         rep.synthetic_points = view.synthetic as u64;
                         rep.max_stencil_points = view.points.len() as u64;
-                        rep.triangles = view.triangles.len() as u64;
+                        rep.triangles = view.simplices.len() as u64;
                         let ctx = PieceContext {
                             points: view.points,
                             values: view.values,
-                            triangles: view.triangles,
+                            triangles: view.simplices,
                             owned: OwnedBox2::new(view.owned, &covered),
                             covered,
                             field,

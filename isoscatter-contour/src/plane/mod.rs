@@ -11,7 +11,7 @@
 //! neighbouring stencils are joined into [polylines](Polyline), open or closed.
 //!
 //! ## Entry points
-//! - [`run`]: the marching stencil over any [`StencilSource2`] (the mesh crate's
+//! - [`run`]: the marching stencil over any [`StencilSource<2>`](crate::StencilSource) (the mesh crate's
 //!   [`Stencils2`](isoscatter_mesh::plane::Stencils2), or a hand-made source), into
 //!   [`Isolines`] and an [`IsolineReport`].
 //! - [`IsolineParams::for_cell_size`]: the defaults tied to the binning cell size.
@@ -35,7 +35,7 @@ mod pieces;
 mod report;
 pub(crate) mod sampling;
 
-pub use driver::{run, LocalMesh2, StencilSource2};
+pub use driver::{run, LocalMesh2};
 pub use error::IsolineError;
 pub use output::{IsoPoint, Isolines, Polyline};
 pub use params::IsolineParams;

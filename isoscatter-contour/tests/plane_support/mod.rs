@@ -1,7 +1,8 @@
 //! A hand-made 2D stencil source for the tests: overlapping, non-conforming spade
 //! triangulations of scattered points, owned boxes tiling the unit square.
 
-use isoscatter_contour::plane::{LocalMesh2, StencilSource2};
+use isoscatter_contour::plane::LocalMesh2;
+use isoscatter_contour::StencilSource;
 use isoscatter_core::plane::{Aabb2, Point2};
 use isoscatter_core::ScalarField;
 use isoscatter_mesh::plane::MeshError2;
@@ -64,7 +65,7 @@ impl<'f, F: ScalarField<2>> SpadeStencils<'f, F> {
     }
 }
 
-impl<F: ScalarField<2>> StencilSource2 for SpadeStencils<'_, F> {
+impl<F: ScalarField<2>> StencilSource<2> for SpadeStencils<'_, F> {
     type Workspace = Ws;
     fn len(&self) -> usize {
         self.blocks * self.blocks
@@ -126,7 +127,7 @@ impl<F: ScalarField<2>> StencilSource2 for SpadeStencils<'_, F> {
             id,
             points: &ws.points,
             values: &ws.values,
-            triangles: &ws.tris,
+            simplices: &ws.tris,
             owned: o,
             synthetic: 4,
         }))

@@ -5,18 +5,20 @@
 
 mod axis;
 mod corner;
+mod meshing;
 mod plan;
 mod regularize;
 mod stats;
 
+pub use meshing::{Meshing, Simplex};
 pub use plan::{axis_windows, StencilPlan, DEFAULT_WIDTH};
 pub use regularize::Regularization;
 pub use stats::StencilStats;
 
-use crate::delaunay::Delaunay3;
 use crate::error::MeshError;
-use isoscatter_core::{Aabb, BinningGrid, Point3, ScalarField};
+use isoscatter_core::{Aabb, BinningGrid, Dim, Point, ScalarField};
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// The default cap on data points per cell in a stencil (see
 /// [`Stencils::with_max_points_per_cell`]): 4 × the 64 points per typical cell that
@@ -29,27 +31,34 @@ pub const DEFAULT_MAX_POINTS_PER_CELL: usize = 256;
 /// The index in [`StencilWorkspace::indices`] of a synthetic point.
 pub const SYNTHETIC: u32 = u32::MAX;
 
-/// Per-thread scratch for building stencils: the Delaunay object and the point buffers.
+/// Per-thread scratch for building stencils: the local mesher and the point buffers.
 /// Reused across stencils so that the hot loop allocates nothing after warm-up.
 #[derive(Clone, Debug, Default)]
-pub struct StencilWorkspace {
-    /// The tetrahedrization of the current stencil.
-    pub delaunay: Delaunay3,
+pub struct StencilWorkspace<const D: usize = 3>
+where
+    Dim<D>: Meshing<D>,
+{
+    /// The local Delaunay mesher of the current stencil ([`Delaunay3`](crate::Delaunay3)(crate::Delaunay3) in
+    /// space, [`Triangulator2`](crate::plane::Triangulator2) in the plane).
+    pub mesher: <Dim<D> as Meshing<D>>::Mesher,
     /// The current stencil's points (unit-cube coordinates).
-    pub points: Vec<Point3>,
+    pub points: Vec<Point<D>>,
     /// Their values.
     pub values: Vec<f64>,
     /// Whether each point is synthetic (a filler or owned-box corner point) rather than data.
     pub synthetic: Vec<bool>,
     /// The caller's index of each data point ([`SYNTHETIC`] for a synthetic point).
     pub indices: Vec<u32>,
-    /// The tetrahedra of the current stencil when it holds no data point: its points are then
-    /// a cubic lattice of filler centres, tetrahedrized by the Kuhn template (see
-    /// [`Stencils::build`]) instead of by [`delaunay`](Self::delaunay).
-    pub lattice_tets: Vec<[u32; 4]>,
+    /// The simplices of the current stencil when it holds no data point: its points are then
+    /// a lattice of filler centres, split by the lattice template (see [`Stencils::build`])
+    /// instead of by the [`mesher`](Self::mesher).
+    pub lattice: Vec<Simplex<D>>,
 }
 
-impl StencilWorkspace {
+impl<const D: usize> StencilWorkspace<D>
+where
+    Dim<D>: Meshing<D>,
+{
     /// An empty workspace.
     pub fn new() -> Self {
         Self::default()
@@ -63,7 +72,7 @@ impl StencilWorkspace {
     }
 
     #[inline]
-    fn push(&mut self, p: Point3, v: f64, index: u32) {
+    fn push(&mut self, p: Point<D>, v: f64, index: u32) {
         self.points.push(p);
         self.values.push(v);
         self.synthetic.push(index == SYNTHETIC);
@@ -73,43 +82,50 @@ impl StencilWorkspace {
 
 /// One stencil, borrowed from a [`StencilWorkspace`]: valid until the workspace is reused.
 #[derive(Clone, Copy, Debug)]
-pub struct StencilView<'w> {
+pub struct StencilView<'w, const D: usize = 3>
+where
+    Dim<D>: Meshing<D>,
+{
     /// The stencil's id (its index in the [`StencilPlan`]).
     pub id: usize,
     /// Its points (data and synthetic), unit-cube coordinates.
-    pub points: &'w [Point3],
+    pub points: &'w [Point<D>],
     /// Their values (data values; interpolant values at synthetic points).
     pub values: &'w [f64],
     /// Whether each point is synthetic.
     pub synthetic: &'w [bool],
     /// The caller's index of each data point ([`SYNTHETIC`] for synthetic points).
     pub indices: &'w [u32],
-    /// The tetrahedra, as indices into `points`, positively oriented.
-    pub tets: &'w [[u32; 4]],
+    /// The simplices, as indices into `points`: tetrahedra positively oriented in space,
+    /// triangles counter-clockwise in the plane.
+    pub simplices: &'w [Simplex<D>],
     /// The box this stencil owns.
-    pub owned: Aabb,
+    pub owned: Aabb<D>,
     /// Per axis, whether `owned` is closed at its upper face (the far face of `T`) rather than
     /// half-open; see [`owns`](Self::owns).
-    pub owned_closed_max: [bool; 3],
+    pub owned_closed_max: [bool; D],
 }
 
-impl StencilView<'_> {
+impl<const D: usize> StencilView<'_, D>
+where
+    Dim<D>: Meshing<D>,
+{
     /// Whether this stencil owns `p` by the half-open rule: `lo <= x < hi` per axis, `x == hi`
     /// included only on the far face of `T`. Every point of `T` is owned by exactly one stencil.
     #[inline]
-    pub fn owns(&self, p: &Point3) -> bool {
+    pub fn owns(&self, p: &Point<D>) -> bool {
         owns(&self.owned, self.owned_closed_max, p)
     }
 
     /// A copy that owns its buffers.
-    pub fn to_owned(&self) -> Stencil {
+    pub fn to_owned(&self) -> Stencil<D> {
         Stencil {
             id: self.id,
             points: self.points.to_vec(),
             values: self.values.to_vec(),
             synthetic: self.synthetic.to_vec(),
             indices: self.indices.to_vec(),
-            tets: self.tets.to_vec(),
+            simplices: self.simplices.to_vec(),
             owned: self.owned,
             owned_closed_max: self.owned_closed_max,
         }
@@ -117,35 +133,41 @@ impl StencilView<'_> {
 }
 
 #[inline]
-fn owns(b: &Aabb, closed: [bool; 3], p: &Point3) -> bool {
-    (0..3).all(|a| b.min[a] <= p[a] && (p[a] < b.max[a] || (closed[a] && p[a] == b.max[a])))
+fn owns<const D: usize>(b: &Aabb<D>, closed: [bool; D], p: &Point<D>) -> bool {
+    (0..D).all(|a| b.min[a] <= p[a] && (p[a] < b.max[a] || (closed[a] && p[a] == b.max[a])))
 }
 
 /// One stencil with its own buffers (what [`Stencils::iter`] yields): the fields of a
 /// [`StencilView`].
 #[derive(Clone, Debug, PartialEq)]
-pub struct Stencil {
+pub struct Stencil<const D: usize = 3>
+where
+    Dim<D>: Meshing<D>,
+{
     /// The stencil's id.
     pub id: usize,
     /// Its points, unit-cube coordinates.
-    pub points: Vec<Point3>,
+    pub points: Vec<Point<D>>,
     /// Their values.
     pub values: Vec<f64>,
     /// Whether each point is synthetic.
     pub synthetic: Vec<bool>,
     /// The caller's index of each data point ([`SYNTHETIC`] for synthetic points).
     pub indices: Vec<u32>,
-    /// The tetrahedra, positively oriented.
-    pub tets: Vec<[u32; 4]>,
+    /// The simplices, oriented as [`StencilView::simplices`].
+    pub simplices: Vec<Simplex<D>>,
     /// The box this stencil owns.
-    pub owned: Aabb,
+    pub owned: Aabb<D>,
     /// Per axis, whether `owned` is closed at its upper face.
-    pub owned_closed_max: [bool; 3],
+    pub owned_closed_max: [bool; D],
 }
 
-impl Stencil {
+impl<const D: usize> Stencil<D>
+where
+    Dim<D>: Meshing<D>,
+{
     /// Whether this stencil owns `p`, as [`StencilView::owns`].
-    pub fn owns(&self, p: &Point3) -> bool {
+    pub fn owns(&self, p: &Point<D>) -> bool {
         owns(&self.owned, self.owned_closed_max, p)
     }
 }
@@ -200,7 +222,7 @@ impl Stencil {
 /// exact predicates (everything cospherical), and most stencils of strongly clustered data
 /// (65 % of them on 345,452 clustered points at width 3). [`Stencils::build`] gives it the
 /// precomputed Kuhn tetrahedrization ([`kuhn_lattice_tets`], Delaunay as well) instead of
-/// running [`Delaunay3`]. [`Stencils::build_if`] with [`straddles`] skips the tetrahedrization
+/// running [`Delaunay3`](crate::Delaunay3). [`Stencils::build_if`] with [`straddles`] skips the tetrahedrization
 /// of stencils that no isosurface crosses. Tight clusters that the binning level cannot
 /// resolve (the grid is bounded by `BinningRule::max_cells`) give stencils of thousands of
 /// points (15,542 on 345,452 clustered points); by default a stencil takes at most
@@ -253,26 +275,54 @@ impl Stencil {
 ///
 /// // Its local tetrahedrization (right-handed tetrahedra indexing `points`).
 /// let view = stencils.build(id, &mut ws)?;
-/// assert!(view.owns(&q) && !view.tets.is_empty());
+/// assert!(view.owns(&q) && !view.simplices.is_empty());
 ///
 /// // All stencils in parallel, results in stencil order whatever the thread count.
-/// let tets: Vec<usize> = stencils.par_map(|v| v.tets.len())?;
+/// let tets: Vec<usize> = stencils.par_map(|v| v.simplices.len())?;
 /// assert_eq!(tets.len(), stencils.len());
 /// let stats = stencils.stats();
 /// assert!(stats.max_points < 27 * 64 + 8);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub struct Stencils<'a, F: ScalarField> {
-    grid: &'a BinningGrid,
-    positions: &'a [Point3],
+pub struct Stencils<'a, F: ScalarField<D>, const D: usize = 3>
+where
+    Dim<D>: Meshing<D>,
+{
+    grid: &'a BinningGrid<D>,
+    positions: &'a [Point<D>],
     values: &'a [f64],
     field: &'a F,
-    plan: StencilPlan,
-    reg: Regularization,
+    plan: StencilPlan<D>,
+    reg: Regularization<D>,
     corner_points: bool,
     max_points_per_cell: Option<usize>,
-    /// Kuhn tetrahedrizations of the window shapes of the plan (cells per axis).
-    templates: Vec<([usize; 3], Vec<[u32; 4]>)>,
+    /// The lattice templates of the window shapes of the plan (cells per axis).
+    templates: Vec<([usize; D], Vec<Simplex<D>>)>,
+}
+
+/// Calls `f` with the first cell of each row (the cells along x) of `window`, rows in x-fastest
+/// order of their other coordinates.
+#[inline]
+fn for_each_row<const D: usize>(window: &[Range<usize>; D], mut f: impl FnMut([usize; D])) {
+    if window.iter().any(|r| r.is_empty()) {
+        return;
+    }
+    let mut c: [usize; D] = std::array::from_fn(|a| window[a].start);
+    loop {
+        f(c);
+        let mut a = 1;
+        loop {
+            if a >= D {
+                return;
+            }
+            c[a] += 1;
+            if c[a] < window[a].end {
+                break;
+            }
+            c[a] = window[a].start;
+            a += 1;
+        }
+    }
 }
 
 /// Whether marching tetrahedra can find any isosurface among points with these `values`: for
@@ -290,7 +340,7 @@ pub fn straddles(values: &[f64], isovalues: &[f64]) -> bool {
 
 /// The Kuhn (Freudenthal) tetrahedrization of an `n[0] × n[1] × n[2]` lattice of points
 /// numbered x fastest: 6 tetrahedra per unit cube around its main diagonal, consistent across
-/// cubes, each right-handed (positively oriented in the convention of [`Delaunay3`]). The 8
+/// cubes, each right-handed (positively oriented in the convention of [`Delaunay3`](crate::Delaunay3)). The 8
 /// corners of a lattice cube are cospherical and its circumsphere holds no other lattice
 /// point, so this is a Delaunay tetrahedrization of the lattice.
 pub fn kuhn_lattice_tets(n: [usize; 3]) -> Vec<[u32; 4]> {
@@ -327,7 +377,10 @@ pub fn kuhn_lattice_tets(n: [usize; 3]) -> Vec<[u32; 4]> {
     out
 }
 
-impl<'a, F: ScalarField> Stencils<'a, F> {
+impl<'a, F: ScalarField<D>, const D: usize> Stencils<'a, F, D>
+where
+    Dim<D>: Meshing<D>,
+{
     /// The stencils of `grid` over the data (`positions` in unit-cube coordinates, indexed as
     /// the grid's cell lists index them; `values` alike), with synthetic points valued by
     /// `field` (unit-cube coordinates), windows of `width` cells.
@@ -337,12 +390,12 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     /// lengths, a grid that names a point beyond `positions`, a width below 2, or a field that
     /// is not finite at some synthetic point.
     pub fn new(
-        grid: &'a BinningGrid,
-        positions: &'a [Point3],
+        grid: &'a BinningGrid<D>,
+        positions: &'a [Point<D>],
         values: &'a [f64],
         field: &'a F,
         width: usize,
-    ) -> Result<Self, MeshError> {
+    ) -> Result<Self, MeshError<D>> {
         if width < 2 {
             return Err(MeshError::InvalidWidth(width));
         }
@@ -361,12 +414,12 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     /// # Errors
     /// As [`new`](Self::new).
     pub fn with_plan(
-        grid: &'a BinningGrid,
-        positions: &'a [Point3],
+        grid: &'a BinningGrid<D>,
+        positions: &'a [Point<D>],
         values: &'a [f64],
         field: &'a F,
-        plan: StencilPlan,
-    ) -> Result<Self, MeshError> {
+        plan: StencilPlan<D>,
+    ) -> Result<Self, MeshError<D>> {
         if values.len() != positions.len() {
             return Err(MeshError::LengthMismatch {
                 what: "values (one per position)",
@@ -376,38 +429,33 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
         }
         if plan.dims() != grid.dims() {
             return Err(MeshError::InvalidWindows {
-                axis: (0..3)
+                axis: (0..D)
                     .find(|&a| plan.dims()[a] != grid.dims()[a])
                     .unwrap_or(0),
                 reason: "the plan was made for another grid",
             });
         }
-        let [nx, ny, nz] = grid.dims();
-        for k in 0..nz {
-            for j in 0..ny {
-                for i in 0..nx {
-                    if let Some(&bad) = grid
-                        .cell_points([i, j, k])
-                        .iter()
-                        .find(|&&p| p as usize >= positions.len())
-                    {
-                        return Err(MeshError::PointIndexOutOfRange {
-                            index: bad as usize,
-                            len: positions.len(),
-                        });
-                    }
-                }
+        for i in 0..grid.cell_count() {
+            if let Some(&bad) = grid
+                .cell_points(grid.coords(i))
+                .iter()
+                .find(|&&p| p as usize >= positions.len())
+            {
+                return Err(MeshError::PointIndexOutOfRange {
+                    index: bad as usize,
+                    len: positions.len(),
+                });
             }
         }
         let reg = Regularization::new(grid, &plan, field)?;
-        let mut shapes: Vec<[usize; 3]> = (0..plan.len())
+        let mut shapes: Vec<[usize; D]> = (0..plan.len())
             .map(|id| plan.window(id).map(|r| r.len()))
             .collect();
         shapes.sort_unstable();
         shapes.dedup();
         let templates = shapes
             .into_iter()
-            .map(|n| (n, kuhn_lattice_tets(n)))
+            .map(|n| (n, <Dim<D> as Meshing<D>>::lattice(n)))
             .collect();
         Ok(Self {
             grid,
@@ -465,15 +513,15 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     }
 
     /// The plan of windows.
-    pub fn plan(&self) -> &StencilPlan {
+    pub fn plan(&self) -> &StencilPlan<D> {
         &self.plan
     }
     /// The binning grid.
-    pub fn grid(&self) -> &'a BinningGrid {
+    pub fn grid(&self) -> &'a BinningGrid<D> {
         self.grid
     }
     /// The data points the grid bins (unit-cube coordinates).
-    pub fn positions(&self) -> &'a [Point3] {
+    pub fn positions(&self) -> &'a [Point<D>] {
         self.positions
     }
     /// The field that values the synthetic points.
@@ -481,7 +529,7 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
         self.field
     }
     /// The synthetic values (the regularization stage).
-    pub fn regularization(&self) -> &Regularization {
+    pub fn regularization(&self) -> &Regularization<D> {
         &self.reg
     }
     /// Number of stencils.
@@ -492,10 +540,17 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     pub fn is_empty(&self) -> bool {
         self.plan.is_empty()
     }
+    /// The box stencil `id` owns (see [`StencilPlan::owned_box`]).
+    ///
+    /// # Panics
+    /// If `id >= self.len()`.
+    pub fn owned_box(&self, id: usize) -> Aabb<D> {
+        self.plan.owned_box(id)
+    }
 
     /// Whether corner cell `c` (non-empty) needs its centre added: not when a data point sits
     /// on it exactly.
-    fn corner_needed(&self, c: [usize; 3]) -> Option<f64> {
+    fn corner_needed(&self, c: [usize; D]) -> Option<f64> {
         let pts = self.grid.cell_points(c);
         if pts.is_empty() {
             return None;
@@ -514,12 +569,12 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     ///
     /// # Errors
     /// [`MeshError::StencilOutOfRange`] for an id beyond the plan.
-    pub fn gather(&self, id: usize, ws: &mut StencilWorkspace) -> Result<(), MeshError> {
+    pub fn gather(&self, id: usize, ws: &mut StencilWorkspace<D>) -> Result<(), MeshError<D>> {
         self.gather_points(id, ws).map(|_| ())
     }
 
     /// [`gather`](Self::gather), returning whether the stencil holds a data point.
-    fn gather_points(&self, id: usize, ws: &mut StencilWorkspace) -> Result<bool, MeshError> {
+    fn gather_points(&self, id: usize, ws: &mut StencilWorkspace<D>) -> Result<bool, MeshError<D>> {
         if id >= self.plan.len() {
             return Err(MeshError::StencilOutOfRange {
                 id,
@@ -527,35 +582,34 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
             });
         }
         ws.clear();
-        let [rx, ry, rz] = self.plan.window(id);
+        let window = self.plan.window(id);
         let empty = self.grid.empty_cells();
         let filler = self.reg.filler_values();
         let mut has_data = false;
-        for k in rz {
-            for j in ry.clone() {
-                let row = self.grid.index([rx.start, j, k]);
-                let mut e = empty.partition_point(|&c| (c as usize) < row);
-                for i in rx.clone() {
-                    let c = [i, j, k];
-                    let pts = self.grid.cell_points(c);
-                    if pts.is_empty() {
-                        debug_assert_eq!(empty[e] as usize, self.grid.index(c));
-                        ws.push(self.grid.cell_center(c), filler[e], SYNTHETIC);
-                        e += 1;
-                    } else {
-                        has_data = true;
-                        let n = pts.len();
-                        let kept = self.kept(n);
-                        for t in 0..kept {
-                            let p = pts[if kept == n { t } else { t * n / kept }] as usize;
-                            ws.push(self.positions[p], self.values[p], p as u32);
-                        }
+        for_each_row(&window, |first| {
+            let row = self.grid.index(first);
+            let mut e = empty.partition_point(|&c| (c as usize) < row);
+            for i in window[0].clone() {
+                let mut c = first;
+                c[0] = i;
+                let pts = self.grid.cell_points(c);
+                if pts.is_empty() {
+                    debug_assert_eq!(empty[e] as usize, self.grid.index(c));
+                    ws.push(self.grid.cell_center(c), filler[e], SYNTHETIC);
+                    e += 1;
+                } else {
+                    has_data = true;
+                    let n = pts.len();
+                    let kept = self.kept(n);
+                    for t in 0..kept {
+                        let p = pts[if kept == n { t } else { t * n / kept }] as usize;
+                        ws.push(self.positions[p], self.values[p], p as u32);
                     }
                 }
             }
-        }
+        });
         if self.corner_points {
-            for c in self.plan.corner_cells(id) {
+            for c in self.plan.corner_iter(id) {
                 if let Some(v) = self.corner_needed(c) {
                     ws.push(self.grid.cell_center(c), v, SYNTHETIC);
                 }
@@ -575,24 +629,20 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
 
     /// (points, data points) of stencil `id`.
     fn sizes(&self, id: usize) -> (usize, usize) {
-        let [rx, ry, rz] = self.plan.window(id);
-        let mut n = 0;
-        let mut data = 0;
-        for k in rz {
-            for j in ry.clone() {
-                let row = self.grid.index([rx.start, j, k]);
-                for i in row..row + rx.len() {
-                    let kept = self.kept(self.grid.count(i));
-                    n += kept.max(1);
-                    data += kept;
-                }
+        let window = self.plan.window(id);
+        let (mut n, mut data) = (0, 0);
+        for_each_row(&window, |first| {
+            let row = self.grid.index(first);
+            for i in row..row + window[0].len() {
+                let kept = self.kept(self.grid.count(i));
+                n += kept.max(1);
+                data += kept;
             }
-        }
+        });
         if self.corner_points {
             n += self
                 .plan
-                .corner_cells(id)
-                .into_iter()
+                .corner_iter(id)
                 .filter(|&c| self.corner_needed(c).is_some())
                 .count();
         }
@@ -612,10 +662,10 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     pub fn build<'w>(
         &self,
         id: usize,
-        ws: &'w mut StencilWorkspace,
-    ) -> Result<StencilView<'w>, MeshError> {
+        ws: &'w mut StencilWorkspace<D>,
+    ) -> Result<StencilView<'w, D>, MeshError<D>> {
         let has_data = self.gather_points(id, ws)?;
-        self.tetrahedrize(id, has_data, ws)
+        self.mesh(id, has_data, ws)
     }
 
     /// Gathers stencil `id` and tetrahedrizes it only if `keep` accepts its points: the
@@ -641,7 +691,7 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     /// for id in 0..stencils.len() {
     ///     if let Some(view) = stencils.build_if(id, &mut ws, |w| straddles(&w.values, &[0.0]))? {
     ///         built += 1;
-    ///         assert!(!view.tets.is_empty());
+    ///         assert!(!view.simplices.is_empty());
     ///     }
     /// }
     /// assert!(0 < built && built < stencils.len());
@@ -650,30 +700,24 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     pub fn build_if<'w>(
         &self,
         id: usize,
-        ws: &'w mut StencilWorkspace,
-        keep: impl FnOnce(&StencilWorkspace) -> bool,
-    ) -> Result<Option<StencilView<'w>>, MeshError> {
+        ws: &'w mut StencilWorkspace<D>,
+        keep: impl FnOnce(&StencilWorkspace<D>) -> bool,
+    ) -> Result<Option<StencilView<'w, D>>, MeshError<D>> {
         let has_data = self.gather_points(id, ws)?;
         if !keep(ws) {
             return Ok(None);
         }
-        self.tetrahedrize(id, has_data, ws).map(Some)
+        self.mesh(id, has_data, ws).map(Some)
     }
 
-    fn tetrahedrize<'w>(
+    fn mesh<'w>(
         &self,
         id: usize,
         has_data: bool,
-        ws: &'w mut StencilWorkspace,
-    ) -> Result<StencilView<'w>, MeshError> {
-        let tets: &[[u32; 4]] = if has_data {
-            ws.delaunay
-                .triangulate(&ws.points)
-                .map_err(|source| MeshError::Delaunay {
-                    stencil: id,
-                    source,
-                })?;
-            ws.delaunay.tets()
+        ws: &'w mut StencilWorkspace<D>,
+    ) -> Result<StencilView<'w, D>, MeshError<D>> {
+        let simplices: &[Simplex<D>] = if has_data {
+            <Dim<D> as Meshing<D>>::mesh(&mut ws.mesher, id, &ws.points)?
         } else {
             let shape = self.plan.window(id).map(|r| r.len());
             let t = &self
@@ -682,9 +726,9 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
                 .find(|(n, _)| *n == shape)
                 .expect("a template per window shape")
                 .1;
-            ws.lattice_tets.clear();
-            ws.lattice_tets.extend_from_slice(t);
-            &ws.lattice_tets
+            ws.lattice.clear();
+            ws.lattice.extend_from_slice(t);
+            &ws.lattice
         };
         Ok(StencilView {
             id,
@@ -692,7 +736,7 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
             values: &ws.values,
             synthetic: &ws.synthetic,
             indices: &ws.indices,
-            tets,
+            simplices,
             owned: self.plan.owned_box(id),
             owned_closed_max: self.plan.owned_closed_max(id),
         })
@@ -701,14 +745,16 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     /// Every stencil in id order, each built in one workspace kept by the iterator and copied
     /// out (one allocation per stencil; use [`for_each`](Self::for_each) or
     /// [`par_map`](Self::par_map) to avoid it).
-    pub fn iter(&self) -> impl Iterator<Item = Result<Stencil, MeshError>> + '_ {
+    pub fn iter(&self) -> impl Iterator<Item = Result<Stencil<D>, MeshError<D>>> + '_ {
         let mut ws = StencilWorkspace::new();
         (0..self.len()).map(move |id| self.build(id, &mut ws).map(|v| v.to_owned()))
     }
 
     /// Every stencil as a rayon parallel iterator (one workspace per rayon job split), each
     /// copied out; indexed, so `collect` keeps stencil order.
-    pub fn par_iter(&self) -> impl IndexedParallelIterator<Item = Result<Stencil, MeshError>> + '_ {
+    pub fn par_iter(
+        &self,
+    ) -> impl IndexedParallelIterator<Item = Result<Stencil<D>, MeshError<D>>> + '_ {
         (0..self.len())
             .into_par_iter()
             .map_init(StencilWorkspace::new, move |ws, id| {
@@ -720,7 +766,7 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     ///
     /// # Errors
     /// The first stencil that fails to build; `f` has then seen every stencil before it.
-    pub fn for_each(&self, mut f: impl FnMut(StencilView<'_>)) -> Result<(), MeshError> {
+    pub fn for_each(&self, mut f: impl FnMut(StencilView<'_, D>)) -> Result<(), MeshError<D>> {
         let mut ws = StencilWorkspace::new();
         for id in 0..self.len() {
             f(self.build(id, &mut ws)?);
@@ -733,12 +779,12 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
     ///
     /// # Errors
     /// The failure of the lowest-numbered stencil that fails to build (also deterministic).
-    pub fn par_map<R, G>(&self, f: G) -> Result<Vec<R>, MeshError>
+    pub fn par_map<R, G>(&self, f: G) -> Result<Vec<R>, MeshError<D>>
     where
         R: Send,
-        G: Fn(StencilView<'_>) -> R + Sync + Send,
+        G: Fn(StencilView<'_, D>) -> R + Sync + Send,
     {
-        let out: Vec<Result<R, MeshError>> = (0..self.len())
+        let out: Vec<Result<R, MeshError<D>>> = (0..self.len())
             .into_par_iter()
             .map_init(StencilWorkspace::new, |ws, id| self.build(id, ws).map(&f))
             .collect();
@@ -747,7 +793,7 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
 
     /// Sizes of the stencils (points per stencil, from the cell counts, no tetrahedrization)
     /// and of the grid: what to check against the `l_b` collapse.
-    pub fn stats(&self) -> StencilStats {
+    pub fn stats(&self) -> StencilStats<D> {
         let sizes: Vec<(usize, usize)> = (0..self.len())
             .into_par_iter()
             .map(|id| self.sizes(id))
@@ -755,10 +801,9 @@ impl<'a, F: ScalarField> Stencils<'a, F> {
         let counts: Vec<usize> = sizes.iter().map(|s| s.0).collect();
         let lattice = sizes.iter().filter(|s| s.1 == 0).count();
         let dropped = if self.max_points_per_cell.is_some() {
-            let total: usize = (0..self.grid.cell_count())
+            (0..self.grid.cell_count())
                 .map(|i| self.grid.count(i) - self.kept(self.grid.count(i)))
-                .sum();
-            total
+                .sum()
         } else {
             0
         };

@@ -172,6 +172,19 @@ impl<const D: usize> StencilPlan<D> {
             })
         })
     }
+    /// The `2^D` corner cells of stencil `id`'s window, in the order of `corner_cells`.
+    pub(crate) fn corner_iter(&self, id: usize) -> impl Iterator<Item = [usize; D]> {
+        let w = self.window(id);
+        (0..1usize << D).map(move |b| {
+            std::array::from_fn(|a| {
+                if b >> a & 1 == 0 {
+                    w[a].start
+                } else {
+                    w[a].end - 1
+                }
+            })
+        })
+    }
     /// The box stencil `id` owns (unit-cube coordinates): from the centre of its first corner
     /// cell to the centre of its last. These boxes tile the covered box T.
     pub fn owned_box(&self, id: usize) -> Aabb<D> {
