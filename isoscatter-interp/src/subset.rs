@@ -177,13 +177,16 @@ mod tests {
         ) {
             let f = fixture();
             let hi = lo + width;
+            let d = *f.whole.domain();
+            // The claim's condition for points beyond the domain box: the region meets the
+            // box on every axis (a slab below the box extends from points outside it).
+            prop_assume!(hi >= d.min.z && lo <= d.max.z);
             let s = part(&slab(lo, hi, [lo, hi]));
             prop_assert!(s.stats().local_count <= f.whole.stats().local_count);
             if width < 0.2 {
                 prop_assert!(s.stats().local_count < f.whole.stats().local_count);
                 prop_assert!(s.memory().points < f.whole.memory().points);
             }
-            let d = *f.whole.domain();
             let mut r = Rng::new(seed);
             for k in 0..400 {
                 let z = match k % 8 { 0 => lo, 1 => hi, _ => r.range(lo, hi) };
