@@ -71,6 +71,12 @@ impl<'a> SoaRef<'a> {
     pub fn point(&self, k: usize) -> &'a [f64; 3] {
         &self.pts[self.idx[k] as usize]
     }
+    /// The modified Shepard interpolant of the terms (values in the coefficients) at `x`
+    /// with support radius `rho` ([`shepard`](crate::shepard::shepard)).
+    #[inline]
+    pub fn shepard(&self, x: &[f64; 3], rho: f64) -> Option<(f64, isoscatter_core::Vector3)> {
+        crate::shepard::shepard(x, self.len(), |k| (*self.point(k), self.l[k]), rho)
+    }
     /// The coordinates of the terms `ks` (axis by axis) and their coefficients; past the end,
     /// coordinates 0 and coefficient 0 (which adds nothing).
     #[inline]

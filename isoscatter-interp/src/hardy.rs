@@ -6,7 +6,7 @@ use crate::dense::Workspace;
 use crate::error::InterpError;
 use crate::kernel::nullspace_solve;
 use crate::kernel::Kernel;
-use crate::shepard::shepard;
+use crate::placement::dist2;
 use crate::solve::{solve_checked, Factorization, SolveStatus};
 use faer::Mat;
 use isoscatter_core::{HardyConstant, Point3, ScalarField, Vector3};
@@ -111,16 +111,6 @@ pub(crate) fn mean_nearest_neighbour<const D: usize>(pts: &[[f64; D]]) -> f64 {
         sum += b.sqrt();
     }
     sum / n as f64
-}
-
-#[inline]
-fn dist2<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
-    let mut s = 0.0;
-    for k in 0..D {
-        let d = a[k] - b[k];
-        s += d * d;
-    }
-    s
 }
 
 /// The most candidates a rule can give ([`HardyConstant::CrossValidated`] allows 16 steps).
@@ -640,7 +630,8 @@ impl ScalarField for HardyRbf {
     fn value_and_gradient(&self, p: &Point3) -> (f64, Vector3) {
         let x = [p.x, p.y, p.z];
         if self.status == SolveStatus::Fallback {
-            return shepard(&x, self.points.get(0..self.points.len()), f64::INFINITY)
+            return (self.points.get(0..self.points.len()))
+                .shepard(&x, f64::INFINITY)
                 .unwrap_or((self.offset, Vector3::zeros()));
         }
         let (v, g) = Kernel::Portable.multiquadric(

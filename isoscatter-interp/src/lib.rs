@@ -105,6 +105,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+mod blend;
 mod block;
 mod bspline;
 mod check;

@@ -1,6 +1,7 @@
 //! [`MpuField`]: local interpolants at octree interpolation nodes, blended by a partition of
 //! unity (the paper's §5, after MPU implicits).
 
+use crate::blend::{box_d2, for_each_candidate, nodes_meeting, walk, Blend, HNode, Leaf, NO_LEAF};
 use crate::block::Soa;
 use crate::bspline::weight;
 use crate::error::InterpError;
@@ -11,7 +12,6 @@ use crate::locator::Locator;
 use crate::options::{LocalMethod, MpuOptions};
 use crate::placement::{dist2, place, CellKind, LeafSpec, PlaceParams, Placement};
 use crate::progress::{self, fit_batch, FitProgressFn};
-use crate::shepard::shepard;
 use crate::solve::SolveStatus;
 use crate::stats::{MpuMemory, MpuStats, Summary};
 use crate::subset::{OwnedCounts, Region};
@@ -21,37 +21,6 @@ use isoscatter_core::{
 };
 use rayon::prelude::*;
 use std::time::Instant;
-
-const NO_LEAF: u32 = u32::MAX;
-
-/// A node of the flat evaluation hierarchy (depth-first order).
-#[derive(Clone, Copy, Debug)]
-struct HNode {
-    center: [f64; 3],
-    /// Squared reach: the node's sphere (leaf) or a bound on its descendants' spheres.
-    r2: f64,
-    /// Index of the next node outside this node's subtree.
-    skip: u32,
-    leaf: u32,
-}
-
-/// One interpolation node's local interpolant.
-#[derive(Clone, Copy, Debug)]
-struct Leaf {
-    center: [f64; 3],
-    /// `radius²`, the membership bound (`|x - center|² < r2`).
-    r2: f64,
-    radius: f64,
-    c2: f64,
-    /// The local interpolant's constant at `center`.
-    offset: f64,
-    /// The gradient of its linear term `slope·(x - center)` (zero without one).
-    slope: [f64; 3],
-    /// Points `start..end` of the field's point arrays.
-    start: u32,
-    end: u32,
-    shepard: bool,
-}
 
 /// The blended interpolant of the paper: Hardy multiquadrics fitted at interpolation nodes
 /// placed with the octree, blended by the partition of unity
@@ -100,9 +69,9 @@ struct Leaf {
 /// nothing, and costs O(k n) for the k nodes whose sphere holds `x`.
 #[derive(Debug)]
 pub struct MpuField {
-    hier: Vec<HNode>,
+    hier: Vec<HNode<3>>,
     locator: Locator,
-    leaves: Vec<Leaf>,
+    leaves: Vec<Leaf<3>>,
     points: Soa,
     kernel: Kernel,
     domain: Aabb,
@@ -457,7 +426,7 @@ impl MpuField {
         placement.leaves = Vec::new();
         let locator = Locator::build(
             &placement,
-            |lo, hi, out| field.nodes_meeting(lo, hi, out),
+            |lo, hi, out| nodes_meeting(&field.hier, lo, hi, out),
             |l, lo, hi| {
                 let leaf = &field.leaves[l as usize];
                 box_d2(lo, hi, &leaf.center) <= leaf.r2 * (1.0 + 1e-9)
@@ -571,8 +540,8 @@ impl MpuField {
         MpuMemory {
             points: self.points.pts.capacity() * 24,
             terms: self.points.idx.capacity() * 4 + self.points.l.capacity() * 8,
-            nodes: self.leaves.capacity() * std::mem::size_of::<Leaf>(),
-            hierarchy: self.hier.capacity() * std::mem::size_of::<HNode>(),
+            nodes: self.leaves.capacity() * std::mem::size_of::<Leaf<3>>(),
+            hierarchy: self.hier.capacity() * std::mem::size_of::<HNode<3>>(),
             locator: self.locator.heap_bytes(),
         }
     }
@@ -596,7 +565,7 @@ impl MpuField {
     pub fn evaluation_cost(&self, x: &Point3) -> (usize, usize) {
         let x = [x.x, x.y, x.z];
         let (mut nodes, mut terms) = (0, 0);
-        self.for_each_node(&x, |leaf, _, _, _| {
+        self.for_each_node(&x, |leaf, _, _| {
             nodes += 1;
             terms += (leaf.end - leaf.start) as usize;
         });
@@ -608,151 +577,51 @@ impl MpuField {
     pub fn weight_sum(&self, x: &Point3) -> f64 {
         let x = [x.x, x.y, x.z];
         let mut sw = 0.0;
-        self.for_each_node(&x, |_, d, d2, r| sw += weight(d, d2, r).0);
+        self.for_each_node(&x, |leaf, d, d2| sw += weight(d, d2, leaf.radius).0);
         sw
     }
+}
 
-    /// Calls `f(leaf, x - c, |x - c|², radius)` for every node whose open ball holds `x`, in
-    /// a fixed order (the hierarchy's depth-first order, whichever path finds them).
+impl Blend<3> for MpuField {
+    fn nodes(&self) -> (&[HNode<3>], &[Leaf<3>]) {
+        (&self.hier, &self.leaves)
+    }
+
+    fn covered(&self) -> &Aabb {
+        &self.domain
+    }
+
+    /// The locator's list for `x`, or the hierarchy walk for points outside every cell of
+    /// the locator; both in the hierarchy's depth-first order.
     #[inline]
-    fn for_each_node(&self, x: &[f64; 3], mut f: impl FnMut(&Leaf, &Vector3, f64, f64)) {
-        let Some(list) = self.locator.candidates(x) else {
-            return self.for_each_node_walk(x, f);
-        };
-        for &l in list {
-            let leaf = &self.leaves[l as usize];
-            let d2 = dist2(x, &leaf.center);
-            if d2 < leaf.r2 {
-                let d = Vector3::new(
-                    x[0] - leaf.center[0],
-                    x[1] - leaf.center[1],
-                    x[2] - leaf.center[2],
-                );
-                f(leaf, &d, d2, leaf.radius);
-            }
-        }
-    }
-
-    /// [`for_each_node`](Self::for_each_node) by the pruned walk of the whole hierarchy (for
-    /// points outside every cell of the locator).
-    fn for_each_node_walk(&self, x: &[f64; 3], mut f: impl FnMut(&Leaf, &Vector3, f64, f64)) {
-        let n = self.hier.len();
-        let mut i = 0usize;
-        while i < n {
-            let node = &self.hier[i];
-            let d2 = dist2(x, &node.center);
-            if d2 < node.r2 {
-                if node.leaf != NO_LEAF {
-                    let leaf = &self.leaves[node.leaf as usize];
-                    let d = Vector3::new(
-                        x[0] - node.center[0],
-                        x[1] - node.center[1],
-                        x[2] - node.center[2],
-                    );
-                    f(leaf, &d, d2, leaf.radius);
-                }
-                i += 1;
-            } else {
-                i = node.skip as usize;
-            }
-        }
-    }
-
-    /// Appends, in increasing order, the nodes whose sphere meets the closed box `[lo, hi]`
-    /// (with a relative slack of 1e-9 on the squared radius: a superset).
-    fn nodes_meeting(&self, lo: &[f64; 3], hi: &[f64; 3], out: &mut Vec<u32>) {
-        let n = self.hier.len();
-        let mut i = 0usize;
-        while i < n {
-            let node = &self.hier[i];
-            if box_d2(lo, hi, &node.center) <= node.r2 * (1.0 + 1e-9) {
-                if node.leaf != NO_LEAF {
-                    out.push(node.leaf);
-                }
-                i += 1;
-            } else {
-                i = node.skip as usize;
-            }
+    fn for_each_node(&self, x: &[f64; 3], f: impl FnMut(&Leaf<3>, &Vector3, f64)) {
+        match self.locator.candidates(x) {
+            Some(list) => for_each_candidate(&self.leaves, list, x, f),
+            None => walk(&self.hier, &self.leaves, x, f),
         }
     }
 
     #[inline]
-    fn local(&self, leaf: &Leaf, x: &[f64; 3]) -> (f64, Vector3) {
+    fn local(&self, leaf: &Leaf<3>, x: &[f64; 3]) -> (f64, Vector3) {
         let pts = self.points.get(leaf.start as usize..leaf.end as usize);
         if leaf.shepard {
-            shepard(x, pts, 2.0 * leaf.radius).unwrap_or((leaf.offset, Vector3::zeros()))
+            pts.shepard(x, 2.0 * leaf.radius)
+                .unwrap_or((leaf.offset, Vector3::zeros()))
         } else {
             let (v, g) = self.kernel.multiquadric(x, pts, leaf.c2);
             let s = Vector3::from(leaf.slope);
-            (leaf.offset + linear(leaf, x) + v, Vector3::from(g) + s)
+            (leaf.offset + leaf.linear(x) + v, Vector3::from(g) + s)
         }
     }
 
     #[inline]
-    fn local_value(&self, leaf: &Leaf, x: &[f64; 3]) -> f64 {
+    fn local_value(&self, leaf: &Leaf<3>, x: &[f64; 3]) -> f64 {
         if leaf.shepard {
             self.local(leaf, x).0
         } else {
             let pts = self.points.get(leaf.start as usize..leaf.end as usize);
-            leaf.offset + linear(leaf, x) + self.kernel.multiquadric_value(x, pts, leaf.c2)
+            leaf.offset + leaf.linear(x) + self.kernel.multiquadric_value(x, pts, leaf.c2)
         }
-    }
-
-    /// The blended value alone, or `None` where no node's sphere holds `x`.
-    #[inline]
-    fn blend_value(&self, x: &[f64; 3]) -> Option<f64> {
-        let (mut sw, mut swh) = (0.0, 0.0);
-        self.for_each_node(x, |leaf, d, d2, r| {
-            let (w, _) = weight(d, d2, r);
-            if w > 0.0 {
-                sw += w;
-                swh += w * self.local_value(leaf, x);
-            }
-        });
-        (sw > 0.0).then(|| swh / sw)
-    }
-
-    /// The blend at `x`, or `None` where no node's sphere holds `x`.
-    #[inline]
-    fn blend(&self, x: &[f64; 3]) -> Option<(f64, Vector3)> {
-        let (mut sw, mut swh) = (0.0, 0.0);
-        let (mut sgw, mut sg) = (Vector3::zeros(), Vector3::zeros());
-        self.for_each_node(x, |leaf, d, d2, r| {
-            let (w, gw) = weight(d, d2, r);
-            if w > 0.0 {
-                let (h, gh) = self.local(leaf, x);
-                sw += w;
-                swh += w * h;
-                sgw += gw;
-                sg += gw * h + gh * w;
-            }
-        });
-        if sw > 0.0 {
-            let v = swh / sw;
-            Some((v, (sg - sgw * v) / sw))
-        } else {
-            None
-        }
-    }
-
-    /// The local interpolant of the node whose sphere is nearest to `x` (outside all spheres:
-    /// never in the domain box; here so that the field answers regardless).
-    fn nearest_node(&self, x: &[f64; 3]) -> (f64, Vector3) {
-        let mut best = (f64::INFINITY, 0usize);
-        for node in &self.hier {
-            if node.leaf != NO_LEAF {
-                let leaf = &self.leaves[node.leaf as usize];
-                let gap = dist2(x, &node.center).sqrt() - leaf.radius;
-                if gap < best.0 {
-                    best = (gap, node.leaf as usize);
-                }
-            }
-        }
-        self.local(&self.leaves[best.1], x)
-    }
-
-    fn inside(&self, x: &[f64; 3]) -> (f64, Vector3) {
-        self.blend(x).unwrap_or_else(|| self.nearest_node(x))
     }
 }
 
@@ -770,24 +639,6 @@ fn default_domain(tree: &Octree, params: &Params) -> Aabb {
 }
 
 /// The linear term of a node's interpolant at `x`, `slope·(x - center)`.
-/// The squared distance from `c` to the closed box `[lo, hi]`.
-#[inline]
-fn box_d2(lo: &[f64; 3], hi: &[f64; 3], c: &[f64; 3]) -> f64 {
-    (0..3)
-        .map(|a| {
-            let d = (lo[a] - c[a]).max(0.0).max(c[a] - hi[a]);
-            d * d
-        })
-        .sum::<f64>()
-}
-
-#[inline]
-fn linear(leaf: &Leaf, x: &[f64; 3]) -> f64 {
-    leaf.slope[0] * (x[0] - leaf.center[0])
-        + leaf.slope[1] * (x[1] - leaf.center[1])
-        + leaf.slope[2] * (x[2] - leaf.center[2])
-}
-
 /// One node's fit: coefficients (`λ`, or the values for Shepard nodes), offset and slope at
 /// the node's centre, `c`, status (`None` for the Shepard method), and whether it needed the
 /// Hardy retry (passed: rescued; failed: a fallback).
@@ -849,7 +700,7 @@ fn fit_node(
 
 fn stats(
     pl: &Placement,
-    leaves: &[Leaf],
+    leaves: &[Leaf<3>],
     fits: &[NodeFit],
     points: usize,
     terms: usize,
@@ -894,25 +745,11 @@ fn stats(
 
 impl ScalarField for MpuField {
     fn value_and_gradient(&self, p: &Point3) -> (f64, Vector3) {
-        let x = [p.x, p.y, p.z];
-        if self.domain.contains(p) {
-            return self.inside(&x);
-        }
-        // First-order extension from the nearest point of the covered box.
-        let q = [0, 1, 2].map(|a| p[a].clamp(self.domain.min[a], self.domain.max[a]));
-        let (v, g) = self.inside(&q);
-        let d = Vector3::new(x[0] - q[0], x[1] - q[1], x[2] - q[2]);
-        (v + g.dot(&d), g)
+        self.field_value_and_gradient(p)
     }
 
     fn value(&self, p: &Point3) -> f64 {
-        let x = [p.x, p.y, p.z];
-        if self.domain.contains(p) {
-            return self
-                .blend_value(&x)
-                .unwrap_or_else(|| self.nearest_node(&x).0);
-        }
-        self.value_and_gradient(p).0
+        self.field_value(p)
     }
 }
 
@@ -921,11 +758,11 @@ mod tests {
     use super::*;
     use isoscatter_core::datasets::{clustered_cube, Rng};
 
-    fn nodes(m: &MpuField, x: &[f64; 3], walk: bool) -> Vec<*const Leaf> {
+    fn nodes(m: &MpuField, x: &[f64; 3], by_walk: bool) -> Vec<*const Leaf<3>> {
         let mut out = Vec::new();
-        let f = |leaf: &Leaf, _: &Vector3, _: f64, _: f64| out.push(leaf as *const Leaf);
-        if walk {
-            m.for_each_node_walk(x, f);
+        let f = |leaf: &Leaf<3>, _: &Vector3, _: f64| out.push(leaf as *const Leaf<3>);
+        if by_walk {
+            walk(&m.hier, &m.leaves, x, f);
         } else {
             m.for_each_node(x, f);
         }

@@ -15,7 +15,7 @@
 //! `alpha` × diagonal for `alpha > 1/2`): the weights sum to a positive number everywhere in
 //! the box.
 
-use isoscatter_core::{Aabb, Octree, Point3, MAX_DEPTH};
+use isoscatter_core::{Aabb, Octree, Point, Point3, MAX_DEPTH};
 use rayon::prelude::*;
 
 /// One cell of the placement tree.
@@ -62,41 +62,56 @@ pub(crate) struct PlaceParams {
     pub max_level: u8,
 }
 
+/// A cell of the placement's tree: level and integer coordinates (which may lie outside the
+/// unit cube), in any dimension (the plane's placement uses `Cell<2>`).
 #[derive(Clone, Copy, Debug)]
-struct Cell {
-    level: u8,
-    ijk: [i64; 3],
+pub(crate) struct Cell<const D: usize = 3> {
+    pub level: u8,
+    pub ijk: [i64; D],
 }
 
-impl Cell {
-    fn side(&self) -> f64 {
+impl<const D: usize> Cell<D> {
+    pub fn side(&self) -> f64 {
         (-(self.level as f64)).exp2()
     }
-    fn center(&self) -> [f64; 3] {
+    pub fn center(&self) -> [f64; D] {
         let s = self.side();
         self.ijk.map(|k| (k as f64 + 0.5) * s)
     }
-    fn aabb(&self) -> Aabb {
+    pub fn aabb(&self) -> Aabb<D> {
         let s = self.side();
         let min = self.ijk.map(|k| k as f64 * s);
-        Aabb::new(Point3::from(min), Point3::from(min.map(|m| m + s)))
+        Aabb::new(Point::from(min), Point::from(min.map(|m| m + s)))
     }
-    fn interior(&self) -> bool {
+    pub fn interior(&self) -> bool {
         let n = 1i64 << self.level.min(62);
         self.ijk.iter().all(|&k| (0..n).contains(&k))
     }
+    /// Child `slot` (bit `a` set: the upper half along axis `a`).
+    pub fn child(&self, slot: i64) -> Self {
+        Cell {
+            level: self.level + 1,
+            ijk: std::array::from_fn(|a| self.ijk[a] * 2 + ((slot >> a) & 1)),
+        }
+    }
 }
 
-/// Whether the closed cube `a` and the box `b` share a part of positive volume.
-fn overlaps(a: &Aabb, b: &Aabb) -> bool {
-    (0..3).all(|k| a.min[k] < b.max[k] && a.max[k] > b.min[k])
+/// Whether the closed cell `a` and the box `b` share a part of positive volume (area in the
+/// plane).
+pub(crate) fn overlaps<const D: usize>(a: &Aabb<D>, b: &Aabb<D>) -> bool {
+    (0..D).all(|k| a.min[k] < b.max[k] && a.max[k] > b.min[k])
 }
 
 /// `|p - c|²`, the one formula used for membership both here and in the evaluation.
 #[inline]
-pub(crate) fn dist2(p: &[f64; 3], c: &[f64; 3]) -> f64 {
-    let (x, y, z) = (p[0] - c[0], p[1] - c[1], p[2] - c[2]);
-    x * x + y * y + z * z
+pub(crate) fn dist2<const D: usize>(p: &[f64; D], c: &[f64; D]) -> f64 {
+    let d = p[0] - c[0];
+    let mut s = d * d;
+    for a in 1..D {
+        let d = p[a] - c[a];
+        s += d * d;
+    }
+    s
 }
 
 /// Appends the octree positions of the points with `dist2(p, c) <= r²`.
@@ -415,10 +430,7 @@ pub(crate) fn place(
                 Decision::Split => {
                     let first = cells.len() as u32;
                     for slot in 0..8i64 {
-                        let child = Cell {
-                            level: cell.level + 1,
-                            ijk: [0, 1, 2].map(|a| cell.ijk[a] * 2 + ((slot >> a) & 1)),
-                        };
+                        let child = cell.child(slot);
                         let reaches = || {
                             region.is_none_or(|r| {
                                 crate::subset::subtree_may_reach(

@@ -6,23 +6,27 @@
 //! fallback of a node whose multiquadric system cannot be solved. Its gradient vanishes at the
 //! data points (the classic flat spots of Shepard's method).
 
-use crate::block::SoaRef;
-use isoscatter_core::Vector3;
+use isoscatter_core::Vector;
 
-/// Evaluates the modified Shepard interpolant of the points of `s` (values in the
-/// coefficients) at `x`, with support radius `rho` (`f64::INFINITY` for the global
-/// method). Returns `None` when no point lies within `rho` of `x`.
+/// Evaluates the modified Shepard interpolant of `n` points (`term(k)` = the point and its
+/// value) at `x`, with support radius `rho` (`f64::INFINITY` for the global method), in any
+/// dimension. Returns `None` when no point lies within `rho` of `x`.
 #[inline]
-pub(crate) fn shepard(x: &[f64; 3], s: SoaRef<'_>, rho: f64) -> Option<(f64, Vector3)> {
+pub(crate) fn shepard<const D: usize>(
+    x: &[f64; D],
+    n: usize,
+    term: impl Fn(usize) -> ([f64; D], f64),
+    rho: f64,
+) -> Option<(f64, Vector<D>)> {
     let inv_rho = 1.0 / rho;
     let (mut sw, mut swf) = (0.0, 0.0);
-    let (mut gw, mut gwf) = (Vector3::zeros(), Vector3::zeros());
-    for k in 0..s.len() {
-        let (p, fk) = (s.point(k), s.l[k]);
-        let d = Vector3::new(x[0] - p[0], x[1] - p[1], x[2] - p[2]);
+    let (mut gw, mut gwf) = (Vector::<D>::zeros(), Vector::<D>::zeros());
+    for k in 0..n {
+        let (p, fk) = term(k);
+        let d = Vector::<D>::from_fn(|a, _| x[a] - p[a]);
         let d2 = d.norm_squared();
         if d2 == 0.0 {
-            return Some((fk, Vector3::zeros()));
+            return Some((fk, Vector::<D>::zeros()));
         }
         let dist = d2.sqrt();
         let u = 1.0 / dist - inv_rho;
@@ -58,7 +62,8 @@ mod tests {
         let pts: Vec<[f64; 3]> = (0..4).map(|k| [xs[k], ys[k], zs[k]]).collect();
         let mut b = crate::block::Soa::default();
         b.push(&pts, &fs);
-        let sh = |p: &[f64; 3]| shepard(p, b.get(0..4), 3.0);
+        let s = b.get(0..4);
+        let sh = |p: &[f64; 3]| shepard(p, 4, |k| (*s.point(k), s.l[k]), 3.0);
         for k in 0..4 {
             let (v, _) = sh(&[xs[k], ys[k], zs[k]]).unwrap();
             assert_eq!(v, fs[k]);

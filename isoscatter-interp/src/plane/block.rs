@@ -1,7 +1,8 @@
 //! The points of the local interpolants in the plane as a structure of arrays (`x`, `y`,
 //! coefficient), and the sums over them: the multiquadric (over fixed blocks of four points,
-//! so that the square roots and divisions vectorize) and the modified Shepard fallback. The 2D
-//! twins of the volume's `block` and `shepard` modules.
+//! so that the square roots and divisions vectorize) and the modified Shepard fallback (the
+//! volume's generic [`shepard`](crate::shepard::shepard)). The 2D twin of the volume's
+//! `block` module.
 
 use isoscatter_core::plane::Vector2;
 use std::ops::Range;
@@ -47,6 +48,20 @@ impl Soa2 {
             y: &self.y[r.clone()],
             l: &self.l[r],
         }
+    }
+}
+
+impl Soa2Ref<'_> {
+    /// The modified Shepard interpolant of the points (values in the coefficients) at `x`
+    /// with support radius `rho` ([`shepard`](crate::shepard::shepard)).
+    #[inline]
+    pub fn shepard(&self, x: &[f64; 2], rho: f64) -> Option<(f64, Vector2)> {
+        crate::shepard::shepard(
+            x,
+            self.x.len(),
+            |k| ([self.x[k], self.y[k]], self.l[k]),
+            rho,
+        )
     }
 }
 
@@ -129,41 +144,6 @@ pub(crate) fn multiquadric_value(x: &[f64; 2], s: Soa2Ref<'_>, c2: f64) -> f64 {
     (v[0] + v[1]) + (v[2] + v[3])
 }
 
-/// The modified Shepard interpolant (Franke & Nielson 1980) of the points of `s` (values in
-/// the coefficients) at `x` with support radius `rho`: weights `(1/d_k - 1/ρ)²`. It
-/// interpolates; `None` when no point lies within `rho` of `x`.
-#[inline]
-pub(crate) fn shepard(x: &[f64; 2], s: Soa2Ref<'_>, rho: f64) -> Option<(f64, Vector2)> {
-    let inv_rho = 1.0 / rho;
-    let (mut sw, mut swf) = (0.0, 0.0);
-    let (mut gw, mut gwf) = (Vector2::zeros(), Vector2::zeros());
-    for k in 0..s.x.len() {
-        let fk = s.l[k];
-        let d = Vector2::new(x[0] - s.x[k], x[1] - s.y[k]);
-        let d2 = d.norm_squared();
-        if d2 == 0.0 {
-            return Some((fk, Vector2::zeros()));
-        }
-        let dist = d2.sqrt();
-        let u = 1.0 / dist - inv_rho;
-        if u <= 0.0 {
-            continue;
-        }
-        let w = u * u;
-        // ∇w = 2u ∇(1/d) = -2u d / |d|³.
-        let g = d * (-2.0 * u / (d2 * dist));
-        sw += w;
-        swf += w * fk;
-        gw += g;
-        gwf += g * fk;
-    }
-    if sw <= 0.0 {
-        return None;
-    }
-    let v = swf / sw;
-    Some((v, (gwf - gw * v) / sw))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -209,7 +189,7 @@ mod tests {
         let pts = [[0.0, 0.0], [1.0, 0.2], [0.1, 1.0], [0.3, 0.4]];
         let fs = [1.0, -2.0, 0.5, 3.0];
         let s = soa(&pts, &fs);
-        let sh = |p: &[f64; 2]| shepard(p, s.get(0..4), 3.0);
+        let sh = |p: &[f64; 2]| s.get(0..4).shepard(p, 3.0);
         for k in 0..4 {
             assert_eq!(sh(&pts[k]).unwrap().0, fs[k]);
         }

@@ -1,13 +1,15 @@
 //! [`MpuField2`]: local 2D interpolants at quadtree interpolation nodes, blended by a
 //! partition of unity; the plane's twin of [`MpuField`](crate::MpuField).
 
-use super::block::{multiquadric, multiquadric_value, shepard, Soa2};
+use super::block::{multiquadric, multiquadric_value, Soa2};
 use super::locator::Locator;
-use super::placement::{dist2, place, LeafSpec, PlaceParams, Tree};
+use super::placement::{place, LeafSpec, PlaceParams, Tree};
+use crate::blend::{for_each_candidate, nodes_meeting, walk, Blend, HNode, Leaf, NO_LEAF};
 use crate::bspline::weight;
 use crate::error::InterpError;
 use crate::hardy::{fit_local_with_retry, hardy_c, HardyOptions};
 use crate::options::{LocalMethod, MpuOptions};
+use crate::placement::dist2;
 use crate::solve::SolveStatus;
 use crate::stats::{MpuStats, Summary};
 use isoscatter_core::plane::{
@@ -17,37 +19,6 @@ use isoscatter_core::ScalarField;
 use isoscatter_core::{DataError, Params};
 use rayon::prelude::*;
 use std::time::Instant;
-
-const NO_LEAF: u32 = u32::MAX;
-
-/// A node of the flat evaluation hierarchy (depth-first order).
-#[derive(Clone, Copy, Debug)]
-struct HNode {
-    center: [f64; 2],
-    /// Squared reach: the node's disc (leaf) or a bound on its descendants' discs.
-    r2: f64,
-    /// Index of the next node outside this node's subtree.
-    skip: u32,
-    leaf: u32,
-}
-
-/// One interpolation node's local interpolant.
-#[derive(Clone, Copy, Debug)]
-struct Leaf {
-    center: [f64; 2],
-    /// `radius²`, the membership bound of the open disc (as in the hierarchy).
-    r2: f64,
-    radius: f64,
-    c2: f64,
-    /// The local interpolant's constant at `center`.
-    offset: f64,
-    /// The gradient of its linear term `slope·(x - center)` (zero without one).
-    slope: [f64; 2],
-    /// Points `start..end` of the field's point arrays.
-    start: u32,
-    end: u32,
-    shepard: bool,
-}
 
 /// One node's fit: coefficients (`λ`, or the values for Shepard nodes), offset and slope at
 /// the node's centre, `c`, status (`None` for the Shepard method), whether it was retried.
@@ -161,8 +132,8 @@ fn validate(points: &[Point2], values: &[f64]) -> Result<(), InterpError> {
 /// and 200–290 multiquadric terms on 10⁵–10⁶ points).
 #[derive(Debug)]
 pub struct MpuField2 {
-    hier: Vec<HNode>,
-    leaves: Vec<Leaf>,
+    hier: Vec<HNode<2>>,
+    leaves: Vec<Leaf<2>>,
     locator: Locator,
     points: Soa2,
     domain: Aabb2,
@@ -346,7 +317,7 @@ impl MpuField2 {
             field.lay_out(r, &fits, &pts, &mut next);
         }
         field.locator = Locator::build(&roots, &domain, |lo, hi, out| {
-            field.for_each_node_meeting(lo, hi, |l| out.push(l))
+            nodes_meeting(&field.hier, lo, hi, out)
         });
         let layout_time = t3.elapsed();
         field.stats = stats(&specs, &fits, pts.len(), cells, terms);
@@ -463,149 +434,49 @@ impl MpuField2 {
         });
         sw
     }
+}
 
-    /// Calls `f(leaf index)`, in increasing order, for every node whose open disc meets the
-    /// closed box `[lo, hi]` (the locator's lists).
-    fn for_each_node_meeting(&self, lo: &[f64; 2], hi: &[f64; 2], mut f: impl FnMut(u32)) {
-        let box_d2 = |c: &[f64; 2]| {
-            // Per axis the gap is at most |x - c| for every x of the box, rounding included
-            // (subtraction rounds monotonically): never larger than a point's `dist2`.
-            let dx = (lo[0] - c[0]).max(c[0] - hi[0]).max(0.0);
-            let dy = (lo[1] - c[1]).max(c[1] - hi[1]).max(0.0);
-            dx * dx + dy * dy
-        };
-        let n = self.hier.len();
-        let mut i = 0usize;
-        while i < n {
-            let node = &self.hier[i];
-            if box_d2(&node.center) < node.r2 {
-                if node.leaf != NO_LEAF {
-                    f(node.leaf);
-                }
-                i += 1;
-            } else {
-                i = node.skip as usize;
-            }
-        }
+impl Blend<2> for MpuField2 {
+    fn nodes(&self) -> (&[HNode<2>], &[Leaf<2>]) {
+        (&self.hier, &self.leaves)
     }
 
-    /// Calls `f(leaf, x - c, |x - c|²)` for every node whose open disc holds `x`, in a fixed
-    /// order (increasing leaf index): the locator's candidates for a point of the domain, the
-    /// hierarchy walk elsewhere.
+    fn covered(&self) -> &Aabb2 {
+        &self.domain
+    }
+
+    /// The locator's list for a point of the domain, the hierarchy walk elsewhere; both in
+    /// increasing leaf order.
     #[inline]
-    fn for_each_node(&self, x: &[f64; 2], mut f: impl FnMut(&Leaf, &Vector2, f64)) {
+    fn for_each_node(&self, x: &[f64; 2], f: impl FnMut(&Leaf<2>, &Vector2, f64)) {
         if self.domain.contains(&Point2::from(*x)) {
-            for &l in self.locator.candidates(x) {
-                let leaf = &self.leaves[l as usize];
-                let d2 = dist2(x, &leaf.center);
-                if d2 < leaf.r2 {
-                    let d = Vector2::new(x[0] - leaf.center[0], x[1] - leaf.center[1]);
-                    f(leaf, &d, d2);
-                }
-            }
-            return;
-        }
-        self.walk(x, f)
-    }
-
-    /// The hierarchy walk behind [`for_each_node`](Self::for_each_node).
-    #[inline]
-    fn walk(&self, x: &[f64; 2], mut f: impl FnMut(&Leaf, &Vector2, f64)) {
-        let n = self.hier.len();
-        let mut i = 0usize;
-        while i < n {
-            let node = &self.hier[i];
-            let d2 = dist2(x, &node.center);
-            if d2 < node.r2 {
-                if node.leaf != NO_LEAF {
-                    let leaf = &self.leaves[node.leaf as usize];
-                    let d = Vector2::new(x[0] - node.center[0], x[1] - node.center[1]);
-                    f(leaf, &d, d2);
-                }
-                i += 1;
-            } else {
-                i = node.skip as usize;
-            }
+            for_each_candidate(&self.leaves, self.locator.candidates(x), x, f)
+        } else {
+            walk(&self.hier, &self.leaves, x, f)
         }
     }
 
     #[inline]
-    fn local(&self, leaf: &Leaf, x: &[f64; 2]) -> (f64, Vector2) {
+    fn local(&self, leaf: &Leaf<2>, x: &[f64; 2]) -> (f64, Vector2) {
         let pts = self.points.get(leaf.start as usize..leaf.end as usize);
         if leaf.shepard {
-            shepard(x, pts, 2.0 * leaf.radius).unwrap_or((leaf.offset, Vector2::zeros()))
+            pts.shepard(x, 2.0 * leaf.radius)
+                .unwrap_or((leaf.offset, Vector2::zeros()))
         } else {
             let (v, g) = multiquadric(x, pts, leaf.c2);
             let s = Vector2::from(leaf.slope);
-            (leaf.offset + linear(leaf, x) + v, Vector2::from(g) + s)
+            (leaf.offset + leaf.linear(x) + v, Vector2::from(g) + s)
         }
     }
 
     #[inline]
-    fn local_value(&self, leaf: &Leaf, x: &[f64; 2]) -> f64 {
+    fn local_value(&self, leaf: &Leaf<2>, x: &[f64; 2]) -> f64 {
         if leaf.shepard {
             self.local(leaf, x).0
         } else {
             let pts = self.points.get(leaf.start as usize..leaf.end as usize);
-            leaf.offset + linear(leaf, x) + multiquadric_value(x, pts, leaf.c2)
+            leaf.offset + leaf.linear(x) + multiquadric_value(x, pts, leaf.c2)
         }
-    }
-
-    /// The blended value alone, or `None` where no node's disc holds `x`.
-    #[inline]
-    fn blend_value(&self, x: &[f64; 2]) -> Option<f64> {
-        let (mut sw, mut swh) = (0.0, 0.0);
-        self.for_each_node(x, |leaf, d, d2| {
-            let (w, _) = weight(d, d2, leaf.radius);
-            if w > 0.0 {
-                sw += w;
-                swh += w * self.local_value(leaf, x);
-            }
-        });
-        (sw > 0.0).then(|| swh / sw)
-    }
-
-    /// The blend at `x`, or `None` where no node's disc holds `x`.
-    #[inline]
-    fn blend(&self, x: &[f64; 2]) -> Option<(f64, Vector2)> {
-        let (mut sw, mut swh) = (0.0, 0.0);
-        let (mut sgw, mut sg) = (Vector2::zeros(), Vector2::zeros());
-        self.for_each_node(x, |leaf, d, d2| {
-            let (w, gw) = weight(d, d2, leaf.radius);
-            if w > 0.0 {
-                let (h, gh) = self.local(leaf, x);
-                sw += w;
-                swh += w * h;
-                sgw += gw;
-                sg += gw * h + gh * w;
-            }
-        });
-        if sw > 0.0 {
-            let v = swh / sw;
-            Some((v, (sg - sgw * v) / sw))
-        } else {
-            None
-        }
-    }
-
-    /// The local interpolant of the node whose disc is nearest to `x` (for points that no
-    /// disc reaches: never in the domain box when `alpha > 1/2`).
-    fn nearest_node(&self, x: &[f64; 2]) -> (f64, Vector2) {
-        let mut best = (f64::INFINITY, 0usize);
-        for node in &self.hier {
-            if node.leaf != NO_LEAF {
-                let leaf = &self.leaves[node.leaf as usize];
-                let gap = dist2(x, &node.center).sqrt() - leaf.radius;
-                if gap < best.0 {
-                    best = (gap, node.leaf as usize);
-                }
-            }
-        }
-        self.local(&self.leaves[best.1], x)
-    }
-
-    fn inside(&self, x: &[f64; 2]) -> (f64, Vector2) {
-        self.blend(x).unwrap_or_else(|| self.nearest_node(x))
     }
 }
 
@@ -661,10 +532,6 @@ fn fit_node(
 
 /// The linear term of a node's interpolant at `x`, `slope·(x - center)`.
 #[inline]
-fn linear(leaf: &Leaf, x: &[f64; 2]) -> f64 {
-    leaf.slope[0] * (x[0] - leaf.center[0]) + leaf.slope[1] * (x[1] - leaf.center[1])
-}
-
 fn count_cells(roots: &[Tree]) -> usize {
     fn count(t: &Tree) -> usize {
         match t {
@@ -722,25 +589,11 @@ fn stats(
 
 impl ScalarField<2> for MpuField2 {
     fn value_and_gradient(&self, p: &Point2) -> (f64, Vector2) {
-        let x = [p.x, p.y];
-        if self.domain.contains(p) {
-            return self.inside(&x);
-        }
-        // First-order extension from the nearest point of the covered box.
-        let q = [0, 1].map(|a| p[a].clamp(self.domain.min[a], self.domain.max[a]));
-        let (v, g) = self.inside(&q);
-        let d = Vector2::new(x[0] - q[0], x[1] - q[1]);
-        (v + g.dot(&d), g)
+        self.field_value_and_gradient(p)
     }
 
     fn value(&self, p: &Point2) -> f64 {
-        let x = [p.x, p.y];
-        if self.domain.contains(p) {
-            return self
-                .blend_value(&x)
-                .unwrap_or_else(|| self.nearest_node(&x).0);
-        }
-        self.value_and_gradient(p).0
+        self.field_value(p)
     }
 }
 
@@ -778,7 +631,9 @@ mod tests {
             }
             let (mut a, mut b) = (Vec::new(), Vec::new());
             m.for_each_node(x, |l, _, d2| a.push((l.start, d2.to_bits())));
-            m.walk(x, |l, _, d2| b.push((l.start, d2.to_bits())));
+            walk(&m.hier, &m.leaves, x, |l, _, d2| {
+                b.push((l.start, d2.to_bits()))
+            });
             assert_eq!(a, b, "at {x:?}");
             assert!(!a.is_empty(), "uncovered {x:?}");
             found += a.len();

@@ -21,7 +21,8 @@
 //! (exact: the `k`-th nearest point among a scope's list is the true one when the disc of
 //! that radius lies inside the scope).
 
-use isoscatter_core::plane::{Aabb2, Point2};
+use crate::placement::{dist2, overlaps, Cell};
+use isoscatter_core::plane::Aabb2;
 use rayon::prelude::*;
 
 /// An interpolation node: its disc and the indices of the data points in it.
@@ -76,43 +77,6 @@ pub(crate) struct PlaceParams {
     pub max_points: usize,
     pub min_points: usize,
     pub max_level: u8,
-}
-
-/// `|p - c|²`, the one formula used for membership both here and in the evaluation.
-#[inline]
-pub(crate) fn dist2(p: &[f64; 2], c: &[f64; 2]) -> f64 {
-    let (x, y) = (p[0] - c[0], p[1] - c[1]);
-    x * x + y * y
-}
-
-#[derive(Clone, Copy, Debug)]
-struct Cell {
-    level: u8,
-    ij: [i64; 2],
-}
-
-impl Cell {
-    fn side(&self) -> f64 {
-        (-(self.level as f64)).exp2()
-    }
-    fn center(&self) -> [f64; 2] {
-        let s = self.side();
-        self.ij.map(|k| (k as f64 + 0.5) * s)
-    }
-    fn aabb(&self) -> Aabb2 {
-        let s = self.side();
-        let min = self.ij.map(|k| k as f64 * s);
-        Aabb2::new(Point2::from(min), Point2::from(min.map(|m| m + s)))
-    }
-    fn interior(&self) -> bool {
-        let n = 1i64 << self.level.min(62);
-        self.ij.iter().all(|&k| (0..n).contains(&k))
-    }
-}
-
-/// Whether the closed square `a` and the box `b` share a part of positive area.
-fn overlaps(a: &Aabb2, b: &Aabb2) -> bool {
-    (0..2).all(|k| a.min[k] < b.max[k] && a.max[k] > b.min[k])
 }
 
 /// A point list complete for a disc (every point `p` with `dist2(p, center) <= r²` is in
@@ -183,7 +147,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn node(&self, cell: Cell, scope: &Scope<'_>) -> Tree {
+    fn node(&self, cell: Cell<2>, scope: &Scope<'_>) -> Tree {
         let c = cell.center();
         let r0 = self.p.alpha * cell.side() * std::f64::consts::SQRT_2;
         let positions = self.collect(scope, &c, r0);
@@ -194,11 +158,8 @@ impl Ctx<'_> {
                 radius: r0,
                 parent: Some(scope),
             };
-            let children: Vec<Cell> = (0..4i64)
-                .map(|slot| Cell {
-                    level: cell.level + 1,
-                    ij: [0, 1].map(|a| cell.ij[a] * 2 + ((slot >> a) & 1)),
-                })
+            let children: Vec<Cell<2>> = (0..4i64)
+                .map(|slot| cell.child(slot))
                 .filter(|ch| overlaps(&ch.aabb(), &self.domain))
                 .collect();
             let children = children
@@ -241,7 +202,7 @@ pub(crate) fn place(pts: &[[f64; 2]], domain: &Aabb2, p: &PlaceParams) -> Vec<Tr
         for i in lo[0]..hi[0].max(lo[0] + 1) {
             let cell = Cell {
                 level: 0,
-                ij: [i, j],
+                ijk: [i, j],
             };
             if overlaps(&cell.aabb(), domain) {
                 roots.push(cell);
