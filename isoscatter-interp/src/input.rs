@@ -2,10 +2,15 @@
 //! blended field.
 
 use crate::error::InterpError;
-use isoscatter_core::Point3;
+use isoscatter_core::{Normalization, Point, ScatteredData, Tree};
+use std::time::{Duration, Instant};
 
-/// Checks points and values at the boundary: same length, non-empty, finite.
-pub(crate) fn validate(points: &[Point3], values: &[f64]) -> Result<(), InterpError> {
+/// Checks points and values at the boundary: same length, non-empty, finite (in any
+/// dimension).
+pub(crate) fn validate<const D: usize>(
+    points: &[Point<D>],
+    values: &[f64],
+) -> Result<(), InterpError> {
     if points.len() != values.len() {
         return Err(InterpError::LengthMismatch {
             points: points.len(),
@@ -16,7 +21,7 @@ pub(crate) fn validate(points: &[Point3], values: &[f64]) -> Result<(), InterpEr
         return Err(InterpError::Empty);
     }
     for (index, (p, v)) in points.iter().zip(values).enumerate() {
-        if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+        if !p.iter().all(|c| c.is_finite()) {
             return Err(InterpError::NonFinite {
                 index,
                 what: "coordinate",
@@ -30,4 +35,17 @@ pub(crate) fn validate(points: &[Point3], values: &[f64]) -> Result<(), InterpEr
         }
     }
     Ok(())
+}
+
+/// The start of a field's `build_with` in either dimension: the map of `data` into the unit
+/// cube (square), the tree of its unit points by `tree`, and the time both took.
+pub(crate) fn unit_tree<const D: usize>(
+    data: &ScatteredData<D>,
+    tree: impl FnOnce(&[Point<D>]) -> Tree<D>,
+) -> (Normalization<D>, Tree<D>, Duration) {
+    let t0 = Instant::now();
+    let norm = Normalization::fit(&data.bounds());
+    let unit: Vec<Point<D>> = data.positions().iter().map(|p| norm.to_unit(p)).collect();
+    let tree = tree(&unit);
+    (norm, tree, t0.elapsed())
 }

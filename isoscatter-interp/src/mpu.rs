@@ -6,7 +6,7 @@ use crate::block::Soa;
 use crate::bspline::weight;
 use crate::error::InterpError;
 use crate::hardy::{fit_local_with_retry, HardyOptions};
-use crate::input::validate;
+use crate::input::{unit_tree, validate};
 use crate::kernel::Kernel;
 use crate::locator::Locator;
 use crate::options::{LocalMethod, MpuOptions};
@@ -99,11 +99,8 @@ impl MpuField {
         params: &Params,
         options: &MpuOptions,
     ) -> Result<Self, InterpError> {
-        let t0 = Instant::now();
-        let norm = Normalization::fit(&data.bounds());
-        let unit: Vec<Point3> = data.positions().iter().map(|p| norm.to_unit(p)).collect();
-        let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
-        let octree_time = t0.elapsed();
+        let (norm, tree, octree_time) =
+            unit_tree(data, |unit| Octree::with_leaf_size(unit, QUERY_LEAF_SIZE));
         let mut field = Self::from_octree(&tree, data.values(), params, options)?;
         field.normalization = norm;
         field.stats.octree_time = octree_time;

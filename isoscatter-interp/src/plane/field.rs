@@ -8,6 +8,7 @@ use crate::blend::{for_each_candidate, nodes_meeting, walk, Blend, HNode, Leaf, 
 use crate::bspline::weight;
 use crate::error::InterpError;
 use crate::hardy::{fit_local_with_retry, hardy_c, HardyOptions};
+use crate::input::{unit_tree, validate};
 use crate::options::{LocalMethod, MpuOptions};
 use crate::placement::dist2;
 use crate::solve::SolveStatus;
@@ -30,34 +31,6 @@ struct NodeFit {
     status: Option<SolveStatus>,
     residual: f64,
     retried: bool,
-}
-
-/// Checks points and values at the boundary: same length, non-empty, finite.
-fn validate(points: &[Point2], values: &[f64]) -> Result<(), InterpError> {
-    if points.len() != values.len() {
-        return Err(InterpError::LengthMismatch {
-            points: points.len(),
-            values: values.len(),
-        });
-    }
-    if points.is_empty() {
-        return Err(InterpError::Empty);
-    }
-    for (index, (p, v)) in points.iter().zip(values).enumerate() {
-        if !(p.x.is_finite() && p.y.is_finite()) {
-            return Err(InterpError::NonFinite {
-                index,
-                what: "coordinate",
-            });
-        }
-        if !v.is_finite() {
-            return Err(InterpError::NonFinite {
-                index,
-                what: "value",
-            });
-        }
-    }
-    Ok(())
 }
 
 /// The blended interpolant of the paper in the plane: Hardy multiquadrics
@@ -142,8 +115,8 @@ pub struct MpuField2 {
 }
 
 impl MpuField2 {
-    /// Normalizes `data` into the unit square, builds its quadtree and the field with the
-    /// default [`MpuOptions`], covering the box of the binning grid (`Params::binning`).
+    /// [`MpuField::build`](crate::MpuField::build) in the plane: normalizes `data` into the
+    /// unit square, builds its quadtree and the field with the default [`MpuOptions`].
     ///
     /// # Errors
     /// [`InterpError::Data`] for parameters out of range.
@@ -160,14 +133,9 @@ impl MpuField2 {
         params: &Params,
         options: &MpuOptions,
     ) -> Result<Self, InterpError> {
-        let t0 = Instant::now();
-        let norm = Normalization2::fit(&data.bounds());
-        let unit: Vec<Point2> = data.positions().iter().map(|p| norm.to_unit(p)).collect();
-        let tree = Quadtree::new(&unit);
-        let tree_time = t0.elapsed();
+        let (norm, tree, tree_time) = unit_tree(data, Quadtree::new);
         let mut field = Self::from_quadtree(&tree, data.values(), params, options)?;
-        field.normalization = norm;
-        field.stats.octree_time = tree_time;
+        (field.normalization, field.stats.octree_time) = (norm, tree_time);
         Ok(field)
     }
 

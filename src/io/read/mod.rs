@@ -23,7 +23,7 @@ mod xyz;
 
 use std::path::Path;
 
-use isoscatter_core::Point3;
+use isoscatter_core::Point;
 
 pub(crate) use self::delimited::separator_hint;
 pub use self::error::{InputError, Location};
@@ -36,7 +36,6 @@ pub use self::source::{Source, MAX_LINE};
 pub use self::surface::SurfaceCloud;
 pub(crate) use self::text::{check_finite, parse_finite};
 pub use self::vtk_xml::{read_vtk_xml, read_vtp_faces, VtkXml};
-pub(crate) use self::xyz::field_hint;
 
 /// Options of the readers.
 #[derive(Clone, Debug, Default)]
@@ -51,11 +50,12 @@ pub struct ReadOptions {
     pub value: Option<String>,
 }
 
-/// Points and values as read from a file, before validation.
+/// Points and values as read from a file, before validation (`PointTable2`, in the plane, is
+/// `PointTable<2>`).
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct PointTable {
+pub struct PointTable<const D: usize = 3> {
     /// Positions, in the file's coordinates.
-    pub positions: Vec<Point3>,
+    pub positions: Vec<Point<D>>,
     /// One value per position.
     pub values: Vec<f64>,
     /// The name of the value column, property or array.

@@ -1,24 +1,12 @@
 //! Reading 2D scattered data: CSV/TSV with `x,y,value` columns and whitespace `.xyz` files
 //! with three numbers a line; and telling 2D files from 3D ones.
 
-use std::io::BufRead;
-
 use isoscatter_core::plane::Point2;
 
-use super::{
-    field_hint, fix_line_error, parse_finite, separator_hint, Format, InputError, Location, Source,
-};
+use super::{fix_line_error, parse_finite, separator_hint, Format, InputError, Location, Source};
 
 /// Points and values of a 2D file, before validation.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct PointTable2 {
-    /// Positions, in the file's coordinates.
-    pub positions: Vec<Point2>,
-    /// One value per position.
-    pub values: Vec<f64>,
-    /// The name of the value column.
-    pub value_name: String,
-}
+pub type PointTable2 = super::PointTable<2>;
 
 /// Whether `src` (of `format`) holds 2D data: a CSV/TSV header with `x` and `y` columns and
 /// no `z` column, or an `.xyz` file whose first line has three fields. `columns` given with
@@ -157,57 +145,9 @@ pub fn read_delimited_2d(
 /// # Errors
 /// [`InputError`] naming the line and field where the file broke.
 pub fn read_xyz_2d(src: &mut Source<'_>) -> Result<PointTable2, InputError> {
-    let path = &src.name().to_path_buf();
     if src.is_empty()? {
-        return Err(InputError::unsupported(path, "the file is empty"));
+        let path = src.name().to_path_buf();
+        return Err(InputError::unsupported(&path, "the file is empty"));
     }
-    let r = src;
-    let mut t = PointTable2 {
-        value_name: "value".into(),
-        ..Default::default()
-    };
-    let (mut line, mut n, mut seen) = (String::new(), 0u64, false);
-    loop {
-        line.clear();
-        let got = r.read_line(&mut line).map_err(|e| match e.kind() {
-            std::io::ErrorKind::InvalidData => {
-                InputError::malformed(path, Location::Line(n + 1), "not UTF-8 text")
-            }
-            _ => fix_line_error(InputError::io(path, e), path),
-        })?;
-        if got == 0 {
-            break;
-        }
-        n += 1;
-        let s = line.trim();
-        if s.is_empty() || s.starts_with('#') {
-            continue;
-        }
-        let f: Vec<&str> = s.split_whitespace().collect();
-        if !seen && f.len() == 3 && f.iter().all(|x| x.parse::<f64>().is_err()) {
-            t.value_name = f[2].to_string();
-            seen = true;
-            continue;
-        }
-        seen = true;
-        if f.len() != 3 {
-            return Err(InputError::malformed(
-                path,
-                Location::Line(n),
-                format!(
-                    "{} fields where 3 (x y value) are expected{}",
-                    f.len(),
-                    field_hint(s)
-                ),
-            ));
-        }
-        let mut v = [0.0; 3];
-        for k in 0..3 {
-            v[k] = parse_finite(f[k])
-                .map_err(|what| InputError::malformed(path, Location::Field(n, k + 1), what))?;
-        }
-        t.positions.push(Point2::new(v[0], v[1]));
-        t.values.push(v[2]);
-    }
-    Ok(t)
+    super::xyz::read(src)
 }

@@ -1,15 +1,15 @@
-//! Whitespace-separated `x y z value` text (`.xyz`).
+//! Whitespace-separated `x y z value` text (`.xyz`), and `x y value` in the plane.
 
 use std::io::BufRead;
 
-use isoscatter_core::Point3;
+use isoscatter_core::Point;
 
 use super::{fix_line_error, parse_finite, InputError, Location, PointTable, Source};
 
-/// Reads lines of four numbers separated by spaces or tabs. Blank lines and lines starting
-/// with `#` are skipped; a first line that is not numeric (a header such as `x y z rho`) names
-/// the value column.
-pub(super) fn read(src: &mut Source<'_>) -> Result<PointTable, InputError> {
+/// Reads lines of `D + 1` numbers (four in space, three in the plane) separated by spaces or
+/// tabs. Blank lines and lines starting with `#` are skipped; a first line that is not numeric
+/// (a header such as `x y z rho`) names the value column.
+pub(super) fn read<const D: usize>(src: &mut Source<'_>) -> Result<PointTable<D>, InputError> {
     let path = &src.name().to_path_buf();
     let r = src;
     let mut table = PointTable {
@@ -36,30 +36,36 @@ pub(super) fn read(src: &mut Source<'_>) -> Result<PointTable, InputError> {
             continue;
         }
         let fields: Vec<&str> = t.split_whitespace().collect();
-        if !seen_data && fields.len() == 4 && fields.iter().all(|f| f.parse::<f64>().is_err()) {
-            table.value_name = fields[3].to_string();
+        if !seen_data && fields.len() == D + 1 && fields.iter().all(|f| f.parse::<f64>().is_err()) {
+            table.value_name = fields[D].to_string();
             seen_data = true;
             continue;
         }
         seen_data = true;
-        if fields.len() != 4 {
+        if fields.len() != D + 1 {
+            let names = if D == 2 { "x y value" } else { "x y z value" };
             return Err(InputError::malformed(
                 path,
                 Location::Line(n),
                 format!(
-                    "{} fields where 4 (x y z value) are expected{}",
+                    "{} fields where {} ({names}) are expected{}",
                     fields.len(),
+                    D + 1,
                     field_hint(t)
                 ),
             ));
         }
-        let mut v = [0.0; 4];
-        for k in 0..4 {
-            v[k] = parse_finite(fields[k])
+        let mut p = Point::<D>::origin();
+        for (k, f) in fields.iter().enumerate() {
+            let v = parse_finite(f)
                 .map_err(|what| InputError::malformed(path, Location::Field(n, k + 1), what))?;
+            if k < D {
+                p[k] = v;
+            } else {
+                table.values.push(v);
+            }
         }
-        table.positions.push(Point3::new(v[0], v[1], v[2]));
-        table.values.push(v[3]);
+        table.positions.push(p);
     }
     Ok(table)
 }
@@ -72,5 +78,50 @@ pub(crate) fn field_hint(line: &str) -> &'static str {
         "; fields are separated by spaces or tabs, not `;`"
     } else {
         ""
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn table<const D: usize>(text: &'static str) -> Result<PointTable<D>, InputError> {
+        let mut src = Source::from_reader(Path::new("t.xyz"), Box::new(text.as_bytes()), None)?;
+        read::<D>(&mut src)
+    }
+
+    #[test]
+    fn both_dimensions_read_headers_comments_and_rows() {
+        let t = table::<3>("x y z rho\n# comment\n\n1 2 3 4\n5\t6 7 8\n").unwrap();
+        assert_eq!(t.value_name, "rho");
+        assert_eq!(
+            t.positions,
+            vec![Point::from([1.0, 2.0, 3.0]), Point::from([5.0, 6.0, 7.0])]
+        );
+        assert_eq!(t.values, vec![4.0, 8.0]);
+        let t = table::<2>("x y h\n1 2 3\n# c\n4 5 6\n").unwrap();
+        assert_eq!(t.value_name, "h");
+        assert_eq!(
+            t.positions,
+            vec![Point::from([1.0, 2.0]), Point::from([4.0, 5.0])]
+        );
+        assert_eq!(t.values, vec![3.0, 6.0]);
+    }
+
+    #[test]
+    fn errors_name_the_line_and_field_in_both_dimensions() {
+        let e = table::<3>("1 2 3 4\n1 2 3\n").unwrap_err().to_string();
+        assert!(
+            e.contains("line 2") && e.contains("3 fields where 4 (x y z value)"),
+            "{e}"
+        );
+        let e = table::<2>("1 2 3\n1 2 3 4\n").unwrap_err().to_string();
+        assert!(
+            e.contains("line 2") && e.contains("4 fields where 3 (x y value)"),
+            "{e}"
+        );
+        let e = table::<2>("1 2 3\n1 nan 3\n").unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("field 2"), "{e}");
     }
 }
