@@ -10,212 +10,17 @@
 
 use isoscatter_core::analytic::Gyroid;
 use isoscatter_core::datasets::{self, Rng};
-use isoscatter_core::{Aabb, BinningGrid, BinningRule, Octree, Point3, ScalarField};
+use isoscatter_core::{BinningGrid, BinningRule, Dim, Octree, Point3, ScalarField};
 use isoscatter_mesh::internals::axis_windows;
 use isoscatter_mesh::{StencilPlan, Stencils};
-use rayon::prelude::*;
-use robust::{orient3d, Coord3D};
+
+mod support {
+    pub mod cover;
+}
+use support::cover::{boundary_queries, build_all, check_cover, queries, Exact, Failures};
 
 const FIELD: Gyroid = Gyroid { period: 0.41 };
 const QUERIES: usize = 100_000;
-
-fn c3(p: &Point3) -> Coord3D<f64> {
-    Coord3D {
-        x: p.x,
-        y: p.y,
-        z: p.z,
-    }
-}
-
-/// Whether `q` lies in the closed tetrahedron `t` (exact; orientation-independent).
-fn in_tet(pts: &[Point3], t: &[u32; 4], q: &Point3) -> bool {
-    let v = t.map(|i| c3(&pts[i as usize]));
-    let o = orient3d(v[0], v[1], v[2], v[3]);
-    assert!(o != 0.0, "a flat tetrahedron");
-    let q = c3(q);
-    (0..4).all(|i| {
-        let mut w = v;
-        w[i] = q;
-        let s = orient3d(w[0], w[1], w[2], w[3]);
-        s == 0.0 || (s > 0.0) == (o > 0.0)
-    })
-}
-
-/// One built stencil, with a bucket grid over its tetrahedra for fast point location.
-struct Located {
-    points: Vec<Point3>,
-    tets: Vec<[u32; 4]>,
-    bounds: Aabb,
-    buckets: Vec<Vec<u32>>,
-}
-
-const B: usize = 5;
-
-impl Located {
-    fn new(points: Vec<Point3>, tets: Vec<[u32; 4]>) -> Self {
-        let bounds = Aabb::from_points(&points).unwrap();
-        let mut buckets = vec![Vec::new(); B * B * B];
-        for (ti, t) in tets.iter().enumerate() {
-            let tb = Aabb::from_points(t.iter().map(|&i| &points[i as usize])).unwrap();
-            let lo = Self::bucket(&bounds, &tb.min);
-            let hi = Self::bucket(&bounds, &tb.max);
-            for k in lo[2]..=hi[2] {
-                for j in lo[1]..=hi[1] {
-                    for i in lo[0]..=hi[0] {
-                        buckets[i + B * (j + B * k)].push(ti as u32);
-                    }
-                }
-            }
-        }
-        Self {
-            points,
-            tets,
-            bounds,
-            buckets,
-        }
-    }
-    fn bucket(b: &Aabb, p: &Point3) -> [usize; 3] {
-        [0, 1, 2].map(|a| {
-            let f = (p[a] - b.min[a]) / (b.max[a] - b.min[a]) * B as f64;
-            (f.floor().max(0.0) as usize).min(B - 1)
-        })
-    }
-    /// Whether some tetrahedron holds `q` (the bucket of `q` lists every tetrahedron whose
-    /// bounding box meets it; a point on a bucket boundary goes to one side, and every
-    /// tetrahedron holding it touches that side too).
-    fn contains(&self, q: &Point3) -> bool {
-        if !self.bounds.contains(q) {
-            return false;
-        }
-        let c = Self::bucket(&self.bounds, q);
-        self.buckets[c[0] + B * (c[1] + B * c[2])]
-            .iter()
-            .any(|&t| in_tet(&self.points, &self.tets[t as usize], q))
-    }
-}
-
-/// Every stencil of `st`, built and located.
-fn build_all<F: ScalarField>(st: &Stencils<'_, F>) -> Vec<Located> {
-    st.par_map(|v| Located::new(v.points.to_vec(), v.simplices.to_vec()))
-        .expect("every stencil tetrahedrizes")
-}
-
-/// The stencils whose window holds a cell whose closed box holds `q`: every stencil whose
-/// hull can hold `q` (a hull lies in its window's cells).
-fn candidates(grid: &BinningGrid, plan: &StencilPlan, q: &Point3, out: &mut Vec<usize>) {
-    let s = grid.cell_size();
-    let o = grid.origin();
-    let mut per_axis = [[usize::MAX; 2]; 3];
-    for a in 0..3 {
-        let u = q[a] / s - o[a] as f64;
-        let k = u.floor() as usize;
-        per_axis[a][0] = k.min(grid.dims()[a] - 1);
-        if u == u.floor() && k > 0 {
-            per_axis[a][1] = k - 1;
-        }
-    }
-    out.clear();
-    let mut tmp = Vec::new();
-    for &i in &per_axis[0] {
-        for &j in &per_axis[1] {
-            for &k in &per_axis[2] {
-                if i == usize::MAX || j == usize::MAX || k == usize::MAX {
-                    continue;
-                }
-                plan.stencils_containing([i, j, k], &mut tmp);
-                out.extend_from_slice(&tmp);
-            }
-        }
-    }
-    out.sort_unstable();
-    out.dedup();
-}
-
-fn queries(t: &Aabb, n: usize, seed: u64) -> Vec<Point3> {
-    let mut r = Rng::new(seed);
-    (0..n)
-        .map(|_| Point3::from([0, 1, 2].map(|a| r.range(t.min[a], t.max[a]))))
-        .collect()
-}
-
-/// Queries on the owned boxes' shared faces, edges and corners, and on ∂T.
-fn boundary_queries(plan: &StencilPlan, t: &Aabb, n: usize, seed: u64) -> Vec<Point3> {
-    let mut r = Rng::new(seed);
-    let planes: [Vec<f64>; 3] = [0, 1, 2].map(|a| {
-        let mut v: Vec<f64> = (0..plan.counts()[a])
-            .map(|w| {
-                let mut c = [0usize; 3];
-                c[a] = w;
-                plan.owned_box(plan.id_of(c)).min[a]
-            })
-            .collect();
-        v.push(t.max[a]);
-        v
-    });
-    (0..n)
-        .map(|_| {
-            Point3::from([0, 1, 2].map(|a| {
-                if r.uniform() < 0.6 {
-                    planes[a][r.below(planes[a].len())]
-                } else {
-                    r.range(t.min[a], t.max[a])
-                }
-            }))
-        })
-        .collect()
-}
-
-/// Counts of the query points not covered by the cover stencils, and of those failing the
-/// ownership rule (with the indices of the uncovered queries, ascending).
-#[derive(Debug, Default, PartialEq)]
-struct Failures {
-    uncovered: usize,
-    no_single_owner: usize,
-    owner_misses: usize,
-}
-
-fn check_cover<F: ScalarField>(
-    grid: &BinningGrid,
-    cover: &Stencils<'_, F>,
-    owned: Option<&Stencils<'_, F>>,
-    qs: &[Point3],
-) -> (Failures, Vec<usize>) {
-    let bare = build_all(cover);
-    let with_corners = owned.map(build_all);
-    let plan = cover.plan();
-    let per_query: Vec<Failures> = qs
-        .par_iter()
-        .map_init(Vec::new, |cand, q| {
-            let mut f = Failures::default();
-            candidates(grid, plan, q, cand);
-            if !cand.iter().any(|&id| bare[id].contains(q)) {
-                f.uncovered = 1;
-            }
-            if let (Some(st), Some(built)) = (owned, &with_corners) {
-                let owners: Vec<usize> = cand
-                    .iter()
-                    .copied()
-                    .filter(|&id| st.plan().owns(id, q))
-                    .collect();
-                if owners.len() != 1 || st.plan().owner_of(q) != Some(owners[0]) {
-                    f.no_single_owner = 1;
-                } else if !built[owners[0]].contains(q) {
-                    f.owner_misses = 1;
-                }
-            }
-            f
-        })
-        .collect();
-    let total = per_query.iter().fold(Failures::default(), |a, b| Failures {
-        uncovered: a.uncovered + b.uncovered,
-        no_single_owner: a.no_single_owner + b.no_single_owner,
-        owner_misses: a.owner_misses + b.owner_misses,
-    });
-    let uncovered = (0..qs.len())
-        .filter(|&i| per_query[i].uncovered > 0)
-        .collect();
-    (total, uncovered)
-}
 
 fn run(name: &str, pts: &[Point3], rule: &BinningRule, width: usize, seed: u64) {
     run_capped(name, pts, rule, width, None, seed)
@@ -420,8 +225,11 @@ fn negative_control_is_detected_as_uncovered() {
         // buckets) agrees with `check_cover` on a sample of each side.
         let all = build_all(&st);
         let covered_by_brute_force = |q: &Point3| {
-            all.iter()
-                .any(|s| s.tets.iter().any(|t| in_tet(&s.points, t, q)))
+            all.iter().any(|s| {
+                s.simplices
+                    .iter()
+                    .any(|t| Dim::<3>::in_simplex(&s.points, t, q))
+            })
         };
         let step = |n: usize| (n / 200).max(1);
         for &i in uncovered.iter().step_by(step(uncovered.len())) {

@@ -22,7 +22,7 @@ use std::fmt::Debug;
 /// triangulations of the lattice, numbered x fastest.
 pub trait Meshing<const D: usize> {
     /// A simplex: `D + 1` indices into the stencil's points.
-    type Simplex: Copy + Debug + PartialEq + Send + Sync + 'static;
+    type Simplex: Copy + Debug + PartialEq + Send + Sync + AsRef<[u32]> + 'static;
     /// The reusable local Delaunay mesher (one per thread, kept in a
     /// [`StencilWorkspace`](super::StencilWorkspace)).
     type Mesher: Clone + Debug + Default + Send;
