@@ -10,6 +10,8 @@ use isoscatter_core::{
 use isoscatter_interp::{InterpError, Kernel, LocalMethod, MpuField, MpuOptions, Polynomial};
 use proptest::prelude::*;
 
+mod support;
+
 fn smooth(p: &Point3) -> f64 {
     (6.0 * p.x).sin() * (4.0 * p.y).cos() + p.z * p.z
 }
@@ -31,16 +33,13 @@ fn lattice(k: usize) -> Vec<Point3> {
 fn interpolation_error(pts: &[Point3], vals: &[f64], options: &MpuOptions, params: &Params) -> f64 {
     let m = MpuField::from_unit_points(pts, vals, params, options).unwrap();
     assert_eq!(m.sanity_check(), Ok(()));
-    let (lo, hi) = vals
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
-            (l.min(v), h.max(v))
-        });
-    let range = (hi - lo).max(f64::MIN_POSITIVE);
-    pts.iter()
-        .zip(vals)
-        .map(|(p, v)| (m.value(p) - v).abs() / range)
-        .fold(0.0, f64::max)
+    support::max_relative_error(&m, pts, vals)
+}
+
+/// [`interpolation_error`] of the `smooth` function's values.
+fn smooth_error(pts: &[Point3], options: &MpuOptions, params: &Params) -> f64 {
+    let vals: Vec<f64> = pts.iter().map(smooth).collect();
+    interpolation_error(pts, &vals, options, params)
 }
 
 fn params_with(c: HardyConstant) -> Params {
@@ -60,38 +59,34 @@ proptest! {
         portable in any::<bool>(),
     ) {
         let pts = uniform_cube(n, seed);
-        let vals: Vec<f64> = pts.iter().map(smooth).collect();
         let c = if nn { HardyConstant::NearestNeighbour(0.815) } else { HardyConstant::Fixed(0.025) };
         let kernel = if portable { Kernel::Portable } else { Kernel::Auto };
         let o = MpuOptions { kernel, ..MpuOptions::default() };
-        let e = interpolation_error(&pts, &vals, &o, &params_with(c));
+        let e = smooth_error(&pts, &o, &params_with(c));
         prop_assert!(e < 1e-6, "error {e}");
     }
 
     #[test]
     fn interpolates_clustered_points(n in 100usize..1500, seed in 0u64..1000) {
         let pts = clustered_cube(n, seed);
-        let vals: Vec<f64> = pts.iter().map(smooth).collect();
-        let e = interpolation_error(&pts, &vals, &MpuOptions::default(), &Params::default());
+        let e = smooth_error(&pts, &MpuOptions::default(), &Params::default());
         prop_assert!(e < 1e-6, "error {e}");
     }
 
     #[test]
     fn interpolates_lattices(k in 3usize..10, poly in 0usize..3) {
         let pts = lattice(k);
-        let vals: Vec<f64> = pts.iter().map(smooth).collect();
         let polynomial = [Polynomial::None, Polynomial::Constant, Polynomial::Linear][poly];
         let o = MpuOptions { polynomial, ..MpuOptions::default() };
-        let e = interpolation_error(&pts, &vals, &o, &Params::default());
+        let e = smooth_error(&pts, &o, &Params::default());
         prop_assert!(e < 1e-6, "error {e}");
     }
 
     #[test]
     fn shepard_variant_interpolates(n in 20usize..500, seed in 0u64..1000) {
         let pts = uniform_cube(n, seed);
-        let vals: Vec<f64> = pts.iter().map(smooth).collect();
         let o = MpuOptions { local: LocalMethod::ModifiedShepard, ..MpuOptions::default() };
-        let e = interpolation_error(&pts, &vals, &o, &Params::default());
+        let e = smooth_error(&pts, &o, &Params::default());
         prop_assert!(e < 1e-12, "error {e}");
     }
 }

@@ -14,6 +14,8 @@ use isoscatter_interp::plane::MpuField2;
 use isoscatter_interp::{InterpError, LocalMethod, MpuOptions, Polynomial};
 use proptest::prelude::*;
 
+mod support;
+
 fn smooth(p: &Point2) -> f64 {
     (6.0 * p.x).sin() * (4.0 * p.y).cos() + p.y * p.y
 }
@@ -28,16 +30,14 @@ fn lattice(k: usize) -> Vec<Point2> {
 /// Max |F(p) - f| / (value range) over the data points.
 fn interpolation_error(pts: &[Point2], vals: &[f64], options: &MpuOptions, params: &Params) -> f64 {
     let m = MpuField2::from_unit_points(pts, vals, params, options).unwrap();
-    let (lo, hi) = vals
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
-            (l.min(v), h.max(v))
-        });
-    let range = (hi - lo).max(f64::MIN_POSITIVE);
-    pts.iter()
-        .zip(vals)
-        .map(|(p, v)| (m.value(p) - v).abs() / range)
-        .fold(0.0, f64::max)
+    assert_eq!(m.sanity_check(), Ok(()));
+    support::max_relative_error(&m, pts, vals)
+}
+
+/// [`interpolation_error`] of the `smooth` function's values.
+fn smooth_error(pts: &[Point2], options: &MpuOptions, params: &Params) -> f64 {
+    let vals: Vec<f64> = pts.iter().map(smooth).collect();
+    interpolation_error(pts, &vals, options, params)
 }
 
 fn params_with(c: HardyConstant) -> Params {
@@ -52,31 +52,28 @@ proptest! {
     #[test]
     fn interpolates_random_points(n in 5usize..1500, seed in 0u64..1000, rule in 0usize..3) {
         let pts = uniform_square(n, seed);
-        let vals: Vec<f64> = pts.iter().map(smooth).collect();
         let c = [
             HardyConstant::NearestNeighbour(3.0),
             HardyConstant::NearestNeighbour(0.815),
             HardyConstant::Fixed(0.025),
         ][rule];
-        let e = interpolation_error(&pts, &vals, &MpuOptions::default(), &params_with(c));
+        let e = smooth_error(&pts, &MpuOptions::default(), &params_with(c));
         prop_assert!(e < 1e-6, "error {e}");
     }
 
     #[test]
     fn interpolates_clustered_points(n in 100usize..3000, seed in 0u64..1000) {
         let pts = clustered_square(n, seed);
-        let vals: Vec<f64> = pts.iter().map(smooth).collect();
-        let e = interpolation_error(&pts, &vals, &MpuOptions::default(), &Params::default());
+        let e = smooth_error(&pts, &MpuOptions::default(), &Params::default());
         prop_assert!(e < 1e-6, "error {e}");
     }
 
     #[test]
     fn interpolates_lattices(k in 3usize..40, poly in 0usize..3) {
         let pts = lattice(k);
-        let vals: Vec<f64> = pts.iter().map(smooth).collect();
         let polynomial = [Polynomial::None, Polynomial::Constant, Polynomial::Linear][poly];
         let o = MpuOptions { polynomial, ..MpuOptions::default() };
-        let e = interpolation_error(&pts, &vals, &o, &Params::default());
+        let e = smooth_error(&pts, &o, &Params::default());
         prop_assert!(e < 1e-6, "error {e}");
     }
 
@@ -84,17 +81,15 @@ proptest! {
     fn interpolates_lattice_subsets(k in 5usize..60, keep in 0.2f64..1.0, seed in 0u64..100) {
         let pts = lattice_subset(k, keep, seed);
         prop_assume!(pts.len() >= 2);
-        let vals: Vec<f64> = pts.iter().map(smooth).collect();
-        let e = interpolation_error(&pts, &vals, &MpuOptions::default(), &Params::default());
+        let e = smooth_error(&pts, &MpuOptions::default(), &Params::default());
         prop_assert!(e < 1e-6, "error {e}");
     }
 
     #[test]
     fn shepard_variant_interpolates(n in 20usize..800, seed in 0u64..1000) {
         let pts = uniform_square(n, seed);
-        let vals: Vec<f64> = pts.iter().map(smooth).collect();
         let o = MpuOptions { local: LocalMethod::ModifiedShepard, ..MpuOptions::default() };
-        let e = interpolation_error(&pts, &vals, &o, &Params::default());
+        let e = smooth_error(&pts, &o, &Params::default());
         prop_assert!(e < 1e-12, "error {e}");
     }
 }
