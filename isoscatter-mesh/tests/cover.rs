@@ -17,7 +17,10 @@ use isoscatter_mesh::{StencilPlan, Stencils};
 mod support {
     pub mod cover;
 }
-use support::cover::{boundary_queries, build_all, check_cover, queries, Exact, Failures};
+use support::cover::{
+    assert_covered, assert_gap_uncovered, assert_width_3_covers, boundary_queries, build_all,
+    check_cover, queries, Exact, Failures,
+};
 
 const FIELD: Gyroid = Gyroid { period: 0.41 };
 const QUERIES: usize = 100_000;
@@ -34,28 +37,7 @@ fn run_capped(
     cap: Option<usize>,
     seed: u64,
 ) {
-    let tree = Octree::new(pts);
-    let grid = BinningGrid::new(&tree, rule).unwrap();
-    let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
-    let mut owned = Stencils::new(&grid, pts, &vals, &FIELD, width).unwrap();
-    let mut bare = Stencils::new(&grid, pts, &vals, &FIELD, width)
-        .unwrap()
-        .without_corner_points();
-    if let Some(k) = cap {
-        owned = owned.with_max_points_per_cell(k);
-        bare = bare.with_max_points_per_cell(k);
-    }
-    assert_eq!(owned.plan().uncovered_block(), None);
-    let t = grid.covered_box();
-    let mut qs = queries(&t, QUERIES, seed);
-    qs.extend(boundary_queries(owned.plan(), &t, QUERIES / 10, seed + 1));
-    let (f, _) = check_cover(&grid, &bare, Some(&owned), &qs);
-    eprintln!(
-        "{name} (w {width}): {}, {} queries: {f:?}",
-        owned.stats(),
-        qs.len()
-    );
-    assert_eq!(f, Failures::default(), "{name} w {width}");
+    assert_covered(name, pts, &FIELD, rule, width, cap, QUERIES, seed);
 }
 
 #[test]
@@ -243,10 +225,7 @@ fn negative_control_is_detected_as_uncovered() {
             assert!(covered_by_brute_force(&qs[i]), "query {i} is uncovered");
         }
         // Every query in the slabs is reported uncovered; and far more than those.
-        assert!(qs
-            .iter()
-            .enumerate()
-            .all(|(i, q)| !in_slab(q) || uncovered.binary_search(&i).is_ok()));
+        assert_gap_uncovered(&qs, &uncovered, in_slab);
         assert!(f.uncovered > qs.len() / 4, "{f:?}");
     }
     // The owned boxes of the broken plan leave gaps.
@@ -254,14 +233,7 @@ fn negative_control_is_detected_as_uncovered() {
 
     // The real plan on the same grid and data: covered, also in the slabs.
     assert_eq!(axis_windows(4, 3), vec![0..3, 2..4]);
-    let good = Stencils::new(&grid, &pts, &vals, &FIELD, 3).unwrap();
-    let bare = Stencils::new(&grid, &pts, &vals, &FIELD, 3)
-        .unwrap()
-        .without_corner_points();
-    assert_eq!(
-        check_cover(&grid, &bare, Some(&good), &qs).0,
-        Failures::default()
-    );
+    assert_width_3_covers(&grid, &pts, &vals, &FIELD, &qs);
 }
 
 /// `par_map` gives the same tetrahedra whatever the thread count, every local

@@ -22,7 +22,10 @@ use isoscatter_mesh::plane::{StencilPlan2, Stencils2};
 mod support {
     pub mod cover;
 }
-use support::cover::{boundary_queries, check_cover, queries, Failures};
+use support::cover::{
+    assert_covered, assert_gap_uncovered, assert_width_3_covers, boundary_queries, check_cover,
+    queries, Failures,
+};
 
 const FIELD: Franke = Franke;
 const QUERIES: usize = 60_000;
@@ -35,29 +38,7 @@ fn run(
     cap: Option<usize>,
     seed: u64,
 ) {
-    let tree = Quadtree::new(pts);
-    let grid = BinningGrid2::new(&tree, rule).unwrap();
-    let vals: Vec<f64> = pts.iter().map(|p| FIELD.value(p)).collect();
-    let mut owned = Stencils2::new(&grid, pts, &vals, &FIELD, width).unwrap();
-    let mut bare = Stencils2::new(&grid, pts, &vals, &FIELD, width)
-        .unwrap()
-        .without_corner_points();
-    if let Some(k) = cap {
-        owned = owned.with_max_points_per_cell(k);
-        bare = bare.with_max_points_per_cell(k);
-    }
-    assert_eq!(owned.plan().uncovered_block(), None);
-    let t = grid.covered_box();
-    let mut qs = queries(&t, QUERIES, seed);
-    qs.extend(boundary_queries(owned.plan(), &t, QUERIES / 10, seed + 1));
-    qs.extend(pts.iter().copied().filter(|p| t.contains(p)).take(5000));
-    let (f, _) = check_cover(&grid, &bare, Some(&owned), &qs);
-    eprintln!(
-        "{name} (w {width}): {}, {} queries: {f:?}",
-        owned.stats(),
-        qs.len()
-    );
-    assert_eq!(f, Failures::default(), "{name} w {width}");
+    assert_covered(name, pts, &FIELD, rule, width, cap, QUERIES, seed);
 }
 
 #[test]
@@ -179,24 +160,14 @@ fn negative_control_without_overlap_is_detected() {
             f.uncovered,
             qs.len()
         );
-        assert!(qs
-            .iter()
-            .enumerate()
-            .all(|(i, q)| !in_strip(q) || uncovered.binary_search(&i).is_ok()));
+        assert_gap_uncovered(&qs, &uncovered, in_strip);
         assert!(f.uncovered > qs.len() / 10, "{f:?}");
     }
     assert!(qs.iter().any(|q| broken.owner_of(q).is_none()));
 
     // The real plan on the same grid and data: covered, also in the strips.
     assert_eq!(axis_windows(4, 3), vec![0..3, 2..4]);
-    let good = Stencils2::new(&grid, &pts, &vals, &FIELD, 3).unwrap();
-    let bare = Stencils2::new(&grid, &pts, &vals, &FIELD, 3)
-        .unwrap()
-        .without_corner_points();
-    assert_eq!(
-        check_cover(&grid, &bare, Some(&good), &qs).0,
-        Failures::default()
-    );
+    assert_width_3_covers(&grid, &pts, &vals, &FIELD, &qs);
 }
 
 /// The second negative control: the plain "3×3 windows centred at odd cells" loop, which on

@@ -270,3 +270,78 @@ where
         .collect();
     (total, uncovered)
 }
+
+/// The paper's plan (windows of width 3) on `grid` and the data covers every query, and
+/// every query has one owner whose stencil holds it (the negative controls' positive twin).
+pub fn assert_width_3_covers<F: ScalarField<D>, const D: usize>(
+    grid: &BinningGrid<D>,
+    pts: &[Point<D>],
+    vals: &[f64],
+    field: &F,
+    qs: &[Point<D>],
+) where
+    Dim<D>: Exact<D>,
+{
+    let good = Stencils::new(grid, pts, vals, field, 3).unwrap();
+    let bare = Stencils::new(grid, pts, vals, field, 3)
+        .unwrap()
+        .without_corner_points();
+    assert_eq!(
+        check_cover(grid, &bare, Some(&good), qs).0,
+        Failures::default()
+    );
+}
+
+/// Every query for which `in_gap` holds is among the `uncovered` (ascending indices into
+/// `qs`).
+pub fn assert_gap_uncovered<const D: usize>(
+    qs: &[Point<D>],
+    uncovered: &[usize],
+    in_gap: impl Fn(&Point<D>) -> bool,
+) {
+    assert!(qs
+        .iter()
+        .enumerate()
+        .all(|(i, q)| !in_gap(q) || uncovered.binary_search(&i).is_ok()));
+}
+
+/// The cover theorem and the ownership rule on `pts` valued by `field`: `n` random queries of
+/// T, a tenth as many on the owned boxes' shared faces, and up to 5,000 of the data points
+/// themselves, all covered by the stencils without corner points and each owned once by a
+/// stencil whose mesh holds it.
+#[allow(clippy::too_many_arguments)]
+pub fn assert_covered<F: ScalarField<D>, const D: usize>(
+    name: &str,
+    pts: &[Point<D>],
+    field: &F,
+    rule: &isoscatter_core::BinningRule,
+    width: usize,
+    cap: Option<usize>,
+    n: usize,
+    seed: u64,
+) where
+    Dim<D>: Exact<D>,
+{
+    let grid = BinningGrid::new(&isoscatter_core::Tree::new(pts), rule).unwrap();
+    let vals: Vec<f64> = pts.iter().map(|p| field.value(p)).collect();
+    let mut owned = Stencils::new(&grid, pts, &vals, field, width).unwrap();
+    let mut bare = Stencils::new(&grid, pts, &vals, field, width)
+        .unwrap()
+        .without_corner_points();
+    if let Some(k) = cap {
+        owned = owned.with_max_points_per_cell(k);
+        bare = bare.with_max_points_per_cell(k);
+    }
+    assert_eq!(owned.plan().uncovered_block(), None);
+    let t = grid.covered_box();
+    let mut qs = queries(&t, n, seed);
+    qs.extend(boundary_queries(owned.plan(), &t, n / 10, seed + 1));
+    qs.extend(pts.iter().copied().filter(|p| t.contains(p)).take(5000));
+    let (f, _) = check_cover(&grid, &bare, Some(&owned), &qs);
+    eprintln!(
+        "{name} (w {width}): {}, {} queries: {f:?}",
+        owned.stats(),
+        qs.len()
+    );
+    assert_eq!(f, Failures::default(), "{name} w {width}");
+}
