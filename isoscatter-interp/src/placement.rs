@@ -419,7 +419,9 @@ pub(crate) fn place(
         for ((cell, id), d) in frontier.iter().zip(&ids).zip(decisions) {
             match d {
                 Decision::Leaf(spec)
-                    if region.is_some_and(|r| !crate::subset::sphere_meets(r, &spec)) =>
+                    if region.is_some_and(|r| {
+                        !crate::subset::sphere_meets(r, &spec.center, spec.radius)
+                    }) =>
                 {
                     cells[*id as usize].kind = CellKind::Internal { first: 0, count: 0 };
                 }

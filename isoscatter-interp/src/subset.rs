@@ -44,7 +44,6 @@
 //! Tested: the value and gradient bits of `S` and `W` at random points of random regions
 //! (`tests` below, with proptest).
 
-use crate::placement::LeafSpec;
 use isoscatter_core::{Aabb, Point3};
 
 /// The relative margin of the tests below (a superset is harmless: the blend tests each
@@ -70,10 +69,11 @@ impl Region {
     }
 }
 
-/// Whether the node's open sphere may meet the closed box `r` (with a margin).
-pub(crate) fn sphere_meets(r: &Region, spec: &LeafSpec) -> bool {
-    let d2 = r.reach.distance_squared(&Point3::from(spec.center));
-    d2 <= spec.radius * spec.radius * (1.0 + MARGIN)
+/// Whether a node's open sphere (`center`, `radius`) may meet the closed box `r` (with a
+/// margin).
+pub(crate) fn sphere_meets(r: &Region, center: &[f64; 3], radius: f64) -> bool {
+    let d2 = r.reach.distance_squared(&Point3::from(*center));
+    d2 <= radius * radius * (1.0 + MARGIN)
 }
 
 /// Whether some node of the subtree of the child (centre `cc`, side `sc`) of a split cell of
