@@ -11,6 +11,9 @@
 //!   stencil its points and tetrahedrization ([`Stencils::build`], [`Stencils::par_map`]). The
 //!   cover theorem and the ownership rule are stated on [`Stencils`].
 //! - [`Delaunay3`]: the local tetrahedrizations.
+//! - In the plane: the same [`Stencils`] with `D = 2` ([`plane::Stencils2`]); what differs
+//!   per dimension is the [`Meshing`] trait (the simplex, the local mesher, the lattice
+//!   template).
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
