@@ -21,8 +21,8 @@ pub(crate) const DEAD: u32 = u32::MAX - 1;
 /// tetrahedron records address `2^30` tetrahedra, about 6.5 per point).
 pub const MAX_POINTS: usize = 1 << 26;
 
-/// Sets of at least this many points are inserted in BRIO/Morton order by default (measured on
-/// random sets: 0–5 % faster than input order at 100–300 points, 3–7 % slower at 30–50).
+/// Sets of at least this many points are inserted in BRIO/Morton order by default (faster than
+/// input order above it, slower below: the measurements are in docs/MEASUREMENTS.md).
 pub const DEFAULT_SPATIAL_SORT_THRESHOLD: usize = 100;
 
 /// Why a point set could not be tetrahedrized.
@@ -151,13 +151,9 @@ pub(crate) struct Slot {
 /// for point sets no larger than before.
 ///
 /// # Performance
-/// Thread CPU time on the shared 2-core build machine (criterion, `benches/delaunay.rs`,
-/// medians): sets of 50 random points 91 µs (11,000 sets/s, 2.4 M tets/s), of 50 voxel centres
-/// 126 µs (7,900 sets/s); 300 random points 0.92 ms, 300 voxel centres 1.19 ms; 100,000 random
-/// points 0.49 s, 1,000,000 random points 4.9 s. Voxel-centre sets are 1.3–1.4× slower than
-/// random ones: their nearly cospherical `insphere` calls and nearly coplanar `orient3d` calls
-/// take the exact integer paths (with `robust`'s adaptive expansions instead, about 80 % of the
-/// time went to those expansions and to zeroing their scratch arrays).
+/// Voxel-centre sets (lattices) are slower than random ones: their nearly cospherical
+/// `insphere` and nearly coplanar `orient3d` calls take the exact integer paths. The timings
+/// (`benches/delaunay.rs`) are in docs/MEASUREMENTS.md.
 ///
 /// # Example
 /// ```

@@ -23,9 +23,9 @@ use std::ops::Range;
 /// The default cap on data points per cell in a stencil (see
 /// [`Stencils::with_max_points_per_cell`]): 4 × the 64 points per typical cell that
 /// [`BinningRule`](isoscatter_core::BinningRule)'s collapse guard aims for, so a 3×3×3 stencil
-/// holds at most 27 × 256 + 8 = 6,920 points. On 345,452 clustered points it halves the
-/// tetrahedrization time of the 367 stencils above 500 points (5.0 s to 2.5 s, one core) and
-/// takes 3.2 M of their 6.3 M tetrahedra away; data with fewer points per cell is unaffected.
+/// holds at most 27 × 256 + 8 = 6,920 points. It shortens the tetrahedrization of the largest
+/// stencils of clustered data (docs/MEASUREMENTS.md); data with fewer points per cell is
+/// unaffected.
 pub const DEFAULT_MAX_POINTS_PER_CELL: usize = 256;
 
 /// The index in [`StencilWorkspace::indices`] of a synthetic point.
@@ -220,12 +220,12 @@ where
 /// # Lattice stencils and crowded cells
 /// A stencil with no data point is a cubic lattice of filler centres: the slowest input for
 /// exact predicates (everything cospherical), and most stencils of strongly clustered data
-/// (65 % of them on 345,452 clustered points at width 3). [`Stencils::build`] gives it the
+/// (65 % of them on the head analog at width 3, docs/MEASUREMENTS.md). [`Stencils::build`] gives it the
 /// precomputed Kuhn tetrahedrization ([`kuhn_lattice_tets`], Delaunay as well) instead of
 /// running [`Delaunay3`](crate::Delaunay3). [`Stencils::build_if`] with [`straddles`] skips the tetrahedrization
 /// of stencils that no isosurface crosses. Tight clusters that the binning level cannot
 /// resolve (the grid is bounded by `BinningRule::max_cells`) give stencils of thousands of
-/// points (15,542 on 345,452 clustered points); by default a stencil takes at most
+/// points (15,542 on the head analog); by default a stencil takes at most
 /// [`DEFAULT_MAX_POINTS_PER_CELL`] points of a cell, a stratified subset
 /// ([`Stencils::with_max_points_per_cell`]; the cover theorem needs only one point per cell).
 /// [`Stencils::stats`] reports the sizes and the points left out.
@@ -244,7 +244,7 @@ where
 /// # Memory and parallelism
 /// The synthetic values are evaluated once each, in parallel and deterministically, when
 /// [`Stencils::new`] runs (one `f64` per empty cell and per corner-lattice cell, see
-/// [`Regularization`]: 19 MB for the 2.15 M empty cells of 345,452 clustered points, bounded
+/// [`Regularization`]: 19 MB for the 2.15 M empty cells of the head analog, bounded
 /// through `BinningRule::max_cells` like the grid itself). A stencil's points and tetrahedra live in a per-thread
 /// [`StencilWorkspace`], reused from one stencil to the next; nothing of a stencil outlives its
 /// processing. [`Stencils::par_map`] runs a closure on every stencil with rayon and returns the
