@@ -98,6 +98,11 @@ impl std::fmt::Debug for Options<'_> {
 /// Extracts the isosurfaces `F = iso` for every `iso` of `isovalues` from `data` by the
 /// paper's method, into memory.
 ///
+/// # Runtime
+/// `O(N log N)` for `N` data points to build the octree, the binning grid and the
+/// interpolant; then the contouring's `O(S + C · E)` ([`isoscatter_contour::run`]): about
+/// linear in the data and in the surface's area over the spacing squared.
+///
 /// # Errors
 /// [`Error`] from the stage that failed: parameters out of range, the interpolant, the domain
 /// cover, or the contouring. An isovalue outside the data's range is not an error: its

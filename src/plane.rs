@@ -153,6 +153,10 @@ pub struct Report2 {
 /// Extracts the isolines `F = iso` for every `iso` of `isovalues` from `data` by the
 /// paper's method in the plane.
 ///
+/// # Runtime
+/// `O(N log N)` for `N` data points (quadtree, binning grid, interpolant), then one
+/// triangulation per stencil and a Newton projection per sample along the isolines.
+///
 /// # Errors
 /// [`PlaneError`] from the stage that failed.
 pub fn extract_isolines(

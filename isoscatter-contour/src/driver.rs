@@ -139,6 +139,12 @@ fn block_cells(owned: &OwnedBox, lattice: &Lattice, reach: f64) -> (CellRange, C
 /// [`ContourError::Mesh`] for the first stencil (in id order) that could not be built;
 /// [`ContourError::Sink`] when the sink fails; [`ContourError::Cancelled`] when `progress`
 /// breaks. The sink's output up to the error is complete blocks only.
+///
+/// # Runtime
+/// `O(S + C · E)` for `S` stencils (each gathered, and meshed only where its values straddle
+/// an isovalue), `C` lattice cells tracked along the surface (about its area over the
+/// spacing squared, per isovalue) and `E` the cost of a field evaluation; memory one batch of
+/// blocks and the weld's index, not the surface.
 pub fn run<S, F, K>(
     source: &S,
     field: &F,
@@ -243,6 +249,9 @@ pub type ExchangeFn<'a> = dyn FnMut(&mut Vec<(u32, u64)>) + 'a;
 /// # Errors
 /// As [`run`] (the sink's errors are `emit`'s); [`ContourError::OtherPart`] when `agree`
 /// says another part failed.
+///
+/// # Runtime
+/// As [`run`], for the blocks of the range and the stencils within `neighbour_span` of it.
 #[allow(clippy::too_many_arguments)]
 pub fn mesh_range<S, F>(
     source: &S,
