@@ -6,7 +6,7 @@ use isoscatter::core::analytic::{MarschnerLobb, TorusDistance};
 use isoscatter::core::datasets::{self, Rng};
 use isoscatter::{
     extract, extract_into, extract_with_field, Error, InWorld, MpuField, Options, Params, Point3,
-    ScalarField, ScatteredData, Surface, SurfacePoint, Vector3,
+    ScalarField, ScatteredData, Surface, Vector3,
 };
 use std::ops::ControlFlow;
 
@@ -116,10 +116,6 @@ fn marschner_lobb_from_scattered_samples() {
     assert!(rms < 0.05 && p99 < 0.2, "rms {rms}, p99 {p99}");
 }
 
-fn bits(s: &Surface) -> Vec<u64> {
-    s.points.iter().flat_map(SurfacePoint::to_bits).collect()
-}
-
 #[test]
 fn one_and_two_threads_give_identical_output() {
     let data = sphere_data(8_000, 9);
@@ -133,7 +129,7 @@ fn one_and_two_threads_give_identical_output() {
     let (a, ra) = pool(1).install(run);
     let (b, rb) = pool(2).install(run);
     assert!(!a.is_empty());
-    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(a.to_bits(), b.to_bits());
     assert_eq!(ra.contour.samples, rb.contour.samples);
     assert_eq!(ra.contour.dropped, rb.contour.dropped);
 }

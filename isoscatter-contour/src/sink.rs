@@ -160,6 +160,12 @@ impl Surface {
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
     }
+    /// The bits of every point in order ([`SurfacePoint::to_bits`], 8 words a point): two
+    /// surfaces are the same output exactly when these are equal (and, with a mesh, their
+    /// faces).
+    pub fn to_bits(&self) -> Vec<u64> {
+        self.points.iter().flat_map(SurfacePoint::to_bits).collect()
+    }
     /// The indexed mesh of isovalue number `iso`.
     pub fn mesh(&self, iso: u32) -> Mesh {
         Mesh {

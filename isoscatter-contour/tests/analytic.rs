@@ -375,10 +375,6 @@ fn several_isovalues_in_one_pass() {
     assert!((ratio / 4.0 - 1.0).abs() < 0.15, "{ratio}");
 }
 
-fn bits(s: &Surface) -> Vec<u64> {
-    s.points.iter().flat_map(SurfacePoint::to_bits).collect()
-}
-
 #[test]
 fn output_does_not_depend_on_threads_or_batches() {
     let t = torus();
@@ -393,8 +389,8 @@ fn output_does_not_depend_on_threads_or_batches() {
     let (b, rb) = pool(2).install(|| extract(&t, &[0.0, 0.02], &p));
     p.batch_size = 7;
     let (c, _) = pool(2).install(|| extract(&t, &[0.0, 0.02], &p));
-    assert_eq!(bits(&a), bits(&b));
-    assert_eq!(bits(&a), bits(&c));
+    assert_eq!(a.to_bits(), b.to_bits());
+    assert_eq!(a.to_bits(), c.to_bits());
     assert_eq!(a.faces, b.faces);
     assert_eq!(a.faces, c.faces);
     assert_eq!(
@@ -527,6 +523,6 @@ fn nonlinear_seeds_are_checked_and_change_nothing_on_a_connected_surface() {
     assert_eq!(ra.nonlinear_checks, 0);
     assert!(rb.nonlinear_checks > 0);
     assert!(rb.seeds >= ra.seeds);
-    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(a.to_bits(), b.to_bits());
     assert_eq!(a.faces, b.faces);
 }

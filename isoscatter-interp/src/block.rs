@@ -72,8 +72,9 @@ impl<'a> SoaRef<'a> {
         &self.pts[self.idx[k] as usize]
     }
     /// The modified Shepard interpolant of the terms (values in the coefficients) at `x`
-    /// with support radius `rho` ([`shepard`](crate::shepard::shepard)).
-    #[inline]
+    /// with support radius `rho` ([`shepard`](crate::shepard::shepard)). Out of line: the
+    /// fallback is rare, and inlined it made the multiquadric path around it slower.
+    #[inline(never)]
     pub fn shepard(&self, x: &[f64; 3], rho: f64) -> Option<(f64, isoscatter_core::Vector3)> {
         crate::shepard::shepard(x, self.len(), |k| (*self.point(k), self.l[k]), rho)
     }

@@ -673,8 +673,7 @@ mod tests {
     use isoscatter_core::{datasets, Aabb, BinningGrid, Normalization, Octree, Point3};
 
     fn bits(s: &Surface) -> (Vec<u64>, Vec<Face>) {
-        let points = s.points.iter().flat_map(SurfacePoint::to_bits).collect();
-        (points, s.faces.clone())
+        (s.to_bits(), s.faces.clone())
     }
 
     /// What [`extract_into`] does without MPI: each part meshes its range with the whole
