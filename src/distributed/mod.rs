@@ -668,7 +668,7 @@ fn agree<T>(
 mod tests {
     use super::*;
     use crate::distributed::partition::even_ranges;
-    use isoscatter_contour::{run, ContourParams, Face, SurfacePoint};
+    use isoscatter_contour::{run, ContourParams, Face};
     use isoscatter_core::analytic::SphereDistance;
     use isoscatter_core::{datasets, Aabb, BinningGrid, Normalization, Octree, Point3};
 
