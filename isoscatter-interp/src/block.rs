@@ -14,7 +14,7 @@ use std::ops::Range;
 /// The point table and the terms (point index, coefficient: multiquadric `λ`, or the values
 /// of a Shepard node).
 #[derive(Clone, Debug, Default, PartialEq)]
-pub(crate) struct Soa {
+pub struct Soa {
     /// The points, each once.
     pub pts: Vec<[f64; 3]>,
     /// Per term: the index of its point in `pts`.
@@ -36,13 +36,13 @@ pub(crate) struct SoaRef<'a> {
 
 impl Soa {
     /// Number of terms.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.idx.len()
     }
     /// Appends the points `pts` to the table and one term per point, with coefficients
     /// `coef` (tests and stand-alone interpolants: no point is shared).
     #[cfg_attr(not(test), allow(dead_code))]
-    pub fn push(&mut self, pts: &[[f64; 3]], coef: &[f64]) {
+    pub(crate) fn push(&mut self, pts: &[[f64; 3]], coef: &[f64]) {
         for (p, c) in pts.iter().zip(coef) {
             self.idx.push(self.pts.len() as u32);
             self.pts.push(*p);
@@ -51,7 +51,7 @@ impl Soa {
     }
     /// The terms of `r`.
     #[inline]
-    pub fn get(&self, r: Range<usize>) -> SoaRef<'_> {
+    pub(crate) fn get(&self, r: Range<usize>) -> SoaRef<'_> {
         SoaRef {
             pts: &self.pts,
             idx: &self.idx[r.clone()],
@@ -63,25 +63,29 @@ impl Soa {
 impl<'a> SoaRef<'a> {
     /// Number of terms.
     #[inline]
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.idx.len().min(self.l.len())
     }
     /// The point of term `k`.
     #[inline]
-    pub fn point(&self, k: usize) -> &'a [f64; 3] {
+    pub(crate) fn point(&self, k: usize) -> &'a [f64; 3] {
         &self.pts[self.idx[k] as usize]
     }
     /// The modified Shepard interpolant of the terms (values in the coefficients) at `x`
     /// with support radius `rho` ([`shepard`](crate::shepard::shepard)). Out of line: the
     /// fallback is rare, and inlined it made the multiquadric path around it slower.
     #[inline(never)]
-    pub fn shepard(&self, x: &[f64; 3], rho: f64) -> Option<(f64, isoscatter_core::Vector3)> {
+    pub(crate) fn shepard(
+        &self,
+        x: &[f64; 3],
+        rho: f64,
+    ) -> Option<(f64, isoscatter_core::Vector3)> {
         crate::shepard::shepard(x, self.len(), |k| (*self.point(k), self.l[k]), rho)
     }
     /// The coordinates of the terms `ks` (axis by axis) and their coefficients; past the end,
     /// coordinates 0 and coefficient 0 (which adds nothing).
     #[inline]
-    pub fn gather<const N: usize>(&self, first: usize) -> ([[f64; N]; 3], [f64; N]) {
+    pub(crate) fn gather<const N: usize>(&self, first: usize) -> ([[f64; N]; 3], [f64; N]) {
         let n = self.len();
         let mut p = [[0.0; N]; 3];
         let mut l = [0.0; N];
@@ -98,7 +102,7 @@ impl<'a> SoaRef<'a> {
     }
     /// The coordinates of the `N` terms from `first` (all in range) and their coefficients.
     #[inline]
-    pub fn gather_full<const N: usize>(&self, first: usize) -> ([[f64; N]; 3], [f64; N]) {
+    pub(crate) fn gather_full<const N: usize>(&self, first: usize) -> ([[f64; N]; 3], [f64; N]) {
         let idx: &[u32; N] = self.idx[first..first + N].try_into().expect("N terms");
         let l: [f64; N] = self.l[first..first + N].try_into().expect("N terms");
         let mut p = [[0.0; N]; 3];

@@ -122,6 +122,7 @@ pub mod plane;
 mod progress;
 mod shepard;
 mod solve;
+mod space;
 mod stats;
 mod subset;
 
@@ -133,5 +134,6 @@ pub use mpu::MpuField;
 pub use options::{LocalMethod, MpuOptions, MAX_LEVEL};
 pub use progress::{FitProgress, FitProgressFn};
 pub use solve::{Factorization, SolveStatus};
+pub use space::FieldSpace;
 pub use stats::{MpuMemory, MpuStats, Summary};
 pub use subset::Region;

@@ -37,7 +37,7 @@ struct Inner {
 
 /// The cell-to-nodes index of an [`MpuField`](crate::MpuField).
 #[derive(Clone, Debug, Default)]
-pub(crate) struct Locator {
+pub struct Locator {
     /// Integer coordinates of the first root cell (level 0, side 1).
     lo: [i64; 3],
     dims: [usize; 3],
@@ -57,7 +57,7 @@ impl Locator {
     /// The leaf children of one internal cell share one query over the parent's box (which
     /// holds theirs, so its list holds each child's), filtered by `keep` per child: the same
     /// lists as one query per leaf cell, for about an eighth of the hierarchy walks.
-    pub fn build(
+    pub(crate) fn build(
         pl: &Placement,
         meets: impl Fn(&[f64; 3], &[f64; 3], &mut Vec<u32>) + Sync,
         keep: impl Fn(u32, &[f64; 3], &[f64; 3]) -> bool + Sync,
@@ -193,7 +193,7 @@ impl Locator {
     }
 
     /// The bytes this index holds on the heap, by capacity.
-    pub fn heap_bytes(&self) -> usize {
+    pub(crate) fn heap_bytes(&self) -> usize {
         self.roots.capacity() * 4
             + self.cells.capacity() * std::mem::size_of::<LCell>()
             + self.inner.capacity() * std::mem::size_of::<Inner>()
@@ -203,7 +203,7 @@ impl Locator {
     /// The nodes whose sphere may hold `x` (a superset, in increasing order), or `None` when
     /// `x` lies in no leaf cell (outside the cells that meet the domain box).
     #[inline]
-    pub fn candidates(&self, x: &[f64; 3]) -> Option<&[u32]> {
+    pub(crate) fn candidates(&self, x: &[f64; 3]) -> Option<&[u32]> {
         let mut idx = 0usize;
         let mut stride = 1usize;
         for a in 0..3 {

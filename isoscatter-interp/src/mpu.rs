@@ -13,11 +13,12 @@ use crate::options::{LocalMethod, MpuOptions};
 use crate::placement::{dist2, place, CellKind, LeafSpec, PlaceParams, Placement};
 use crate::progress::{self, fit_batch, FitProgressFn};
 use crate::solve::SolveStatus;
+use crate::space::FieldSpace;
 use crate::stats::{MpuMemory, MpuStats, Summary};
 use crate::subset::{OwnedCounts, Region};
 use isoscatter_core::{
-    Aabb, BinningGrid, Normalization, Octree, Params, Point3, ScalarField, ScatteredData, Vector3,
-    QUERY_LEAF_SIZE,
+    Aabb, BinningGrid, Dim, Normalization, Octree, Params, Point, Point3, ScalarField,
+    ScatteredData, Vector3, QUERY_LEAF_SIZE,
 };
 use rayon::prelude::*;
 use std::time::Instant;
@@ -67,26 +68,58 @@ use std::time::Instant;
 /// at most `max_rbf_points` points per node. Evaluation descends the node hierarchy, pruning
 /// every subtree whose reach misses `x` (O(log m) nodes visited for m nodes), allocates
 /// nothing, and costs O(k n) for the k nodes whose sphere holds `x`.
+///
+/// # In the plane
+/// `MpuField<2>` ([`MpuField2`](crate::plane::MpuField2)) is the same field over a quadtree:
+/// the same blend, hierarchy, extension beyond the box and statistics, with the plane's
+/// placement, locator and multiquadric blocks ([`FieldSpace`]).
 #[derive(Debug)]
-pub struct MpuField {
-    hier: Vec<HNode<3>>,
-    locator: Locator,
-    leaves: Vec<Leaf<3>>,
-    points: Soa,
-    kernel: Kernel,
-    domain: Aabb,
-    normalization: Normalization,
-    stats: MpuStats,
-    owned: OwnedCounts,
+pub struct MpuField<const D: usize = 3>
+where
+    Dim<D>: FieldSpace<D>,
+{
+    pub(crate) hier: Vec<HNode<D>>,
+    pub(crate) locator: <Dim<D> as FieldSpace<D>>::Locator,
+    pub(crate) leaves: Vec<Leaf<D>>,
+    pub(crate) points: <Dim<D> as FieldSpace<D>>::Terms,
+    /// The multiquadric kernel (space only; the plane sums in blocks of its own).
+    pub(crate) kernel: Kernel,
+    pub(crate) domain: Aabb<D>,
+    pub(crate) normalization: Normalization<D>,
+    pub(crate) stats: MpuStats,
+    pub(crate) owned: OwnedCounts,
 }
 
-impl MpuField {
-    /// Normalizes `data` into the unit cube, builds its octree and the field with the default
-    /// [`MpuOptions`].
+impl<const D: usize> MpuField<D>
+where
+    Dim<D>: FieldSpace<D>,
+{
+    /// The world-to-unit map of the data (the identity for a field built from unit points).
+    pub fn normalization(&self) -> &Normalization<D> {
+        &self.normalization
+    }
+
+    /// What the build did: node counts, sizes, growths, solves, fallbacks, times.
+    pub fn stats(&self) -> &MpuStats {
+        &self.stats
+    }
+
+    /// The box (unit coordinates) the nodes cover; outside it `F` is extended to first order.
+    pub fn domain(&self) -> &Aabb<D> {
+        &self.domain
+    }
+}
+
+impl<const D: usize> MpuField<D>
+where
+    Dim<D>: FieldSpace<D>,
+{
+    /// Normalizes `data` into the unit cube (square), builds its octree (quadtree) and the
+    /// field with the default [`MpuOptions`].
     ///
     /// # Errors
     /// [`InterpError::Data`] for parameters out of range.
-    pub fn build(data: &ScatteredData, params: &Params) -> Result<Self, InterpError> {
+    pub fn build(data: &ScatteredData<D>, params: &Params) -> Result<Self, InterpError> {
         Self::build_with(data, params, &MpuOptions::default())
     }
 
@@ -95,6 +128,33 @@ impl MpuField {
     /// # Errors
     /// [`InterpError::Data`] for parameters out of range, [`InterpError::BadDomain`].
     pub fn build_with(
+        data: &ScatteredData<D>,
+        params: &Params,
+        options: &MpuOptions,
+    ) -> Result<Self, InterpError> {
+        <Dim<D> as FieldSpace<D>>::build_with(data, params, options)
+    }
+
+    /// Builds the field over points already in unit coordinates (`[0, 1]^D`), values in
+    /// the same order. [`normalization`](Self::normalization) is the identity.
+    ///
+    /// # Errors
+    /// [`InterpError::LengthMismatch`], [`InterpError::Empty`], [`InterpError::NonFinite`],
+    /// [`InterpError::Data`] for a point outside the unit cube (square) or parameters out of
+    /// range.
+    pub fn from_unit_points(
+        points: &[Point<D>],
+        values: &[f64],
+        params: &Params,
+        options: &MpuOptions,
+    ) -> Result<Self, InterpError> {
+        <Dim<D> as FieldSpace<D>>::from_unit_points(points, values, params, options)
+    }
+}
+
+impl MpuField {
+    /// [`build_with`](Self::build_with) in space.
+    pub(crate) fn build_with_in_space(
         data: &ScatteredData,
         params: &Params,
         options: &MpuOptions,
@@ -107,13 +167,8 @@ impl MpuField {
         Ok(field)
     }
 
-    /// Builds the field over points already in unit-cube coordinates (`[0, 1]³`), values in
-    /// the same order. [`normalization`](Self::normalization) is the identity.
-    ///
-    /// # Errors
-    /// [`InterpError::LengthMismatch`], [`InterpError::Empty`], [`InterpError::NonFinite`],
-    /// [`InterpError::Data`] for a point outside the unit cube or parameters out of range.
-    pub fn from_unit_points(
+    /// [`from_unit_points`](Self::from_unit_points) in space.
+    pub(crate) fn from_unit_points_in_space(
         points: &[Point3],
         values: &[f64],
         params: &Params,
@@ -521,17 +576,6 @@ impl MpuField {
         reach
     }
 
-    /// The world-to-unit map of the data ([`Normalization::identity`] for
-    /// [`from_unit_points`](Self::from_unit_points) and [`from_octree`](Self::from_octree)).
-    pub fn normalization(&self) -> &Normalization {
-        &self.normalization
-    }
-
-    /// What the build did: node counts, sizes, growths, solves, fallbacks, times.
-    pub fn stats(&self) -> &MpuStats {
-        &self.stats
-    }
-
     /// The bytes the field holds on the heap, by structure.
     pub fn memory(&self) -> MpuMemory {
         MpuMemory {
@@ -541,11 +585,6 @@ impl MpuField {
             hierarchy: self.hier.capacity() * std::mem::size_of::<HNode<3>>(),
             locator: self.locator.heap_bytes(),
         }
-    }
-
-    /// The box (unit-cube coordinates) the nodes cover; outside it `F` is extended linearly.
-    pub fn domain(&self) -> &Aabb {
-        &self.domain
     }
 
     /// The spheres of influence of the interpolation nodes, `(centre, radius)` in unit-cube

@@ -281,7 +281,7 @@ fn bad_input_gets_typed_errors() {
     bad.alpha = -1.0;
     assert!(MpuField::from_unit_points(&pts, &[0.0; 10], &bad, &o).is_err());
     assert!(matches!(
-        MpuField::from_unit_points(&[], &[], &p, &o),
+        MpuField::from_unit_points(&[] as &[Point3], &[], &p, &o),
         Err(InterpError::Empty)
     ));
 }

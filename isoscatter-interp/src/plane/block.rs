@@ -9,7 +9,7 @@ use std::ops::Range;
 
 /// Points and coefficients (multiquadric `λ`, or the values of a Shepard node).
 #[derive(Clone, Debug, Default, PartialEq)]
-pub(crate) struct Soa2 {
+pub struct Soa2 {
     pub x: Vec<f64>,
     pub y: Vec<f64>,
     pub l: Vec<f64>,
@@ -25,24 +25,24 @@ pub(crate) struct Soa2Ref<'a> {
 
 impl Soa2 {
     /// Reserves room for `n` more points.
-    pub fn reserve_exact(&mut self, n: usize) {
+    pub(crate) fn reserve_exact(&mut self, n: usize) {
         self.x.reserve_exact(n);
         self.y.reserve_exact(n);
         self.l.reserve_exact(n);
     }
     /// Number of points.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.x.len()
     }
     /// Appends the point `p` with coefficient `coef`.
-    pub fn push(&mut self, p: &[f64; 2], coef: f64) {
+    pub(crate) fn push(&mut self, p: &[f64; 2], coef: f64) {
         self.x.push(p[0]);
         self.y.push(p[1]);
         self.l.push(coef);
     }
     /// The points of `r`.
     #[inline]
-    pub fn get(&self, r: Range<usize>) -> Soa2Ref<'_> {
+    pub(crate) fn get(&self, r: Range<usize>) -> Soa2Ref<'_> {
         Soa2Ref {
             x: &self.x[r.clone()],
             y: &self.y[r.clone()],
@@ -55,7 +55,7 @@ impl Soa2Ref<'_> {
     /// The modified Shepard interpolant of the points (values in the coefficients) at `x`
     /// with support radius `rho` ([`shepard`](crate::shepard::shepard)).
     #[inline]
-    pub fn shepard(&self, x: &[f64; 2], rho: f64) -> Option<(f64, Vector2)> {
+    pub(crate) fn shepard(&self, x: &[f64; 2], rho: f64) -> Option<(f64, Vector2)> {
         crate::shepard::shepard(
             x,
             self.x.len(),

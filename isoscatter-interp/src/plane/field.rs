@@ -103,32 +103,15 @@ struct NodeFit {
 /// the placement tree to the leaf cell of `x` (O(depth)), tests that cell's short list,
 /// allocates nothing, and costs O(k n) for the k nodes whose disc holds `x` (about 3.6 nodes
 /// and 200–290 multiquadric terms on 10⁵–10⁶ points).
-#[derive(Debug)]
-pub struct MpuField2 {
-    hier: Vec<HNode<2>>,
-    leaves: Vec<Leaf<2>>,
-    locator: Locator,
-    points: Soa2,
-    domain: Aabb2,
-    normalization: Normalization2,
-    stats: MpuStats,
-}
+///
+/// It is [`MpuField`](crate::MpuField) in two dimensions: this file holds what the plane
+/// does its own way (the construction over a quadtree, its placement and locator, the
+/// multiquadric blocks), `MpuField` the rest.
+pub type MpuField2 = crate::MpuField<2>;
 
 impl MpuField2 {
-    /// [`MpuField::build`](crate::MpuField::build) in the plane: normalizes `data` into the
-    /// unit square, builds its quadtree and the field with the default [`MpuOptions`].
-    ///
-    /// # Errors
-    /// [`InterpError::Data`] for parameters out of range.
-    pub fn build(data: &ScatteredData2, params: &Params) -> Result<Self, InterpError> {
-        Self::build_with(data, params, &MpuOptions::default())
-    }
-
-    /// As [`build`](Self::build), with `options`.
-    ///
-    /// # Errors
-    /// As [`build`](Self::build).
-    pub fn build_with(
+    /// [`build_with`](Self::build_with) in the plane.
+    pub(crate) fn build_with_in_plane(
         data: &ScatteredData2,
         params: &Params,
         options: &MpuOptions,
@@ -139,13 +122,8 @@ impl MpuField2 {
         Ok(field)
     }
 
-    /// Builds the field over points already in unit-square coordinates (`[0, 1]²`), values in
-    /// the same order. [`normalization`](Self::normalization) is the identity.
-    ///
-    /// # Errors
-    /// [`InterpError::LengthMismatch`], [`InterpError::Empty`], [`InterpError::NonFinite`],
-    /// [`InterpError::Data`] for a point outside the unit square or parameters out of range.
-    pub fn from_unit_points(
+    /// [`from_unit_points`](Self::from_unit_points) in the plane.
+    pub(crate) fn from_unit_points_in_plane(
         points: &[Point2],
         values: &[f64],
         params: &Params,
@@ -275,9 +253,11 @@ impl MpuField2 {
             leaves: Vec::with_capacity(specs.len()),
             locator: Locator::default(),
             points: Soa2::default(),
+            kernel: crate::Kernel::Portable,
             domain,
             normalization: Normalization2::identity(),
             stats: MpuStats::default(),
+            owned: crate::subset::OwnedCounts::default(),
         };
         field.points.reserve_exact(terms);
         let mut next = 0usize;
@@ -353,24 +333,6 @@ impl MpuField2 {
                 reach
             }
         }
-    }
-
-    /// The world-to-unit map of the data ([`Normalization2::identity`] for
-    /// [`from_unit_points`](Self::from_unit_points)).
-    pub fn normalization(&self) -> &Normalization2 {
-        &self.normalization
-    }
-
-    /// What the build did: node counts, sizes, growths, solves, fallbacks, times (the same
-    /// [`MpuStats`] as the volume's; "sphere" reads "disc").
-    pub fn stats(&self) -> &MpuStats {
-        &self.stats
-    }
-
-    /// The box (unit-square coordinates) the nodes cover; outside it `F` is extended
-    /// linearly.
-    pub fn domain(&self) -> &Aabb2 {
-        &self.domain
     }
 
     /// The discs of influence of the interpolation nodes, `(centre, radius)` in unit-square

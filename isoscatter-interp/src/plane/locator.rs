@@ -26,7 +26,7 @@ enum LCell {
 
 /// The cell-to-nodes index of an [`MpuField2`](super::MpuField2).
 #[derive(Clone, Debug, Default)]
-pub(crate) struct Locator {
+pub struct Locator {
     /// Integer coordinates of the first root cell (level 0, side 1).
     lo: [i64; 2],
     dims: [usize; 2],
@@ -40,7 +40,7 @@ impl Locator {
     /// Builds the index over the placement trees `roots` (level-0 cells) of the domain box;
     /// `meets(lo, hi, out)` appends to `out`, in increasing order, the evaluation indices of
     /// the nodes whose disc meets the closed box `[lo, hi]` (a superset is fine).
-    pub fn build(
+    pub(crate) fn build(
         roots: &[Tree],
         domain: &Aabb2,
         meets: impl Fn(&[f64; 2], &[f64; 2], &mut Vec<u32>) + Sync,
@@ -113,7 +113,7 @@ impl Locator {
     /// The candidate nodes of `x` (a point of the domain box): a superset, in increasing
     /// order, of the nodes whose disc holds `x`; empty where no cell holds `x`.
     #[inline]
-    pub fn candidates(&self, x: &[f64; 2]) -> &[u32] {
+    pub(crate) fn candidates(&self, x: &[f64; 2]) -> &[u32] {
         let ij = [0, 1].map(|a| {
             let k = x[a].floor() as i64 - self.lo[a];
             k.clamp(0, self.dims[a] as i64 - 1) as usize

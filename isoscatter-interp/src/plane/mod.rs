@@ -40,9 +40,9 @@
 //! Construction: O(n log n) (the quadtree, the placement's disc queries, a fit of O(m³) per
 //! node of m points). Evaluation: one descent of the placement tree and the terms of the
 //! nodes whose disc holds the point.
-mod block;
+pub(crate) mod block;
 mod field;
-mod locator;
+pub(crate) mod locator;
 mod placement;
 
 pub use field::MpuField2;
