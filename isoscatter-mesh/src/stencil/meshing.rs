@@ -17,9 +17,11 @@ use std::fmt::Debug;
 /// | [`Mesher`](Self::Mesher) | [`Delaunay3`] (ours, exact predicates) | [`Triangulator2`] (spade) |
 /// | [`lattice`](Self::lattice) | Kuhn split, 6 per cube ([`kuhn_lattice_tets`]) | diagonal split, 2 per square ([`lattice_triangles`]) |
 ///
-/// Both meshers are Delaunay with exact predicates, keep the first of duplicate points, and
-/// give no simplex and no error on flat input; both lattice templates are Delaunay
-/// triangulations of the lattice, numbered x fastest.
+/// Both meshers are Delaunay with exact predicates and keep the first of duplicate points. On
+/// flat input (not spanning `D` dimensions) [`Delaunay3`] returns an error and spade no
+/// triangle; a stencil's points span its cells, one point in each, so neither happens to a
+/// stencil of a valid grid. Both lattice templates are Delaunay triangulations of the
+/// lattice, numbered x fastest.
 pub trait Meshing<const D: usize> {
     /// A simplex: `D + 1` indices into the stencil's points.
     type Simplex: Copy + Debug + PartialEq + Send + Sync + AsRef<[u32]> + 'static;
