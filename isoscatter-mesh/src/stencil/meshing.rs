@@ -18,10 +18,9 @@ use std::fmt::Debug;
 /// | [`lattice`](Self::lattice) | Kuhn split, 6 per cube ([`kuhn_lattice_tets`]) | diagonal split, 2 per square ([`lattice_triangles`]) |
 ///
 /// Both meshers are Delaunay with exact predicates and keep the first of duplicate points. On
-/// flat input (not spanning `D` dimensions) [`Delaunay3`] returns an error and spade no
-/// triangle; a stencil's points span its cells, one point in each, so neither happens to a
-/// stencil of a valid grid. Both lattice templates are Delaunay triangulations of the
-/// lattice, numbered x fastest.
+/// flat input (not spanning `D` dimensions) [`Delaunay3`] returns an error (a stencil's
+/// [`MeshError::Delaunay`]) and spade no triangle. Both lattice templates are Delaunay
+/// triangulations of the lattice, numbered x fastest.
 pub trait Meshing<const D: usize> {
     /// A simplex: `D + 1` indices into the stencil's points.
     type Simplex: Copy + Debug + PartialEq + Send + Sync + AsRef<[u32]> + 'static;
