@@ -483,11 +483,6 @@ fn run_detached<R: Send>(
                     set_stop(Stop::Python(e));
                 }
             }
-            // A Ctrl-C that came after the last check (the worker can finish within one
-            // interval of it, on a loaded machine) is the run's too.
-            if let Err(e) = Python::attach(|py| py.check_signals()) {
-                set_stop(Stop::Python(e));
-            }
             worker.join()
         })
     });

@@ -257,8 +257,14 @@ def test_ctrl_c_cancels(data):
         os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C would
         time.sleep(0.3)  # the calling thread notices within 50 ms
 
-    with pytest.raises(KeyboardInterrupt):
-        isoscatter.extract(pts, vals, 0.3, progress=progress)
+    # Python's own handler, whatever the runner inherited: a process started as a background
+    # job of a non-interactive shell ignores SIGINT, and Python keeps that.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            isoscatter.extract(pts, vals, 0.3, progress=progress)
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def test_gil_is_released(data):
