@@ -4,6 +4,7 @@
 //! the queries that are uncovered or fail the ownership rule.
 
 use isoscatter_core::datasets::Rng;
+use isoscatter_core::internals::grid_coords;
 use isoscatter_core::{Aabb, BinningGrid, Dim, Point, ScalarField};
 use isoscatter_mesh::{Meshing, Simplex, StencilPlan, Stencils};
 use rayon::prelude::*;
@@ -59,12 +60,9 @@ impl Exact<2> for Dim<2> {
 /// The cells of the box `lo..=hi` (x fastest).
 fn cells_in<const D: usize>(lo: [usize; D], hi: [usize; D]) -> impl Iterator<Item = [usize; D]> {
     let shape: [usize; D] = std::array::from_fn(|a| hi[a] + 1 - lo[a]);
-    (0..shape.iter().product::<usize>()).map(move |mut t| {
-        std::array::from_fn(|a| {
-            let c = lo[a] + t % shape[a];
-            t /= shape[a];
-            c
-        })
+    (0..shape.iter().product::<usize>()).map(move |t| {
+        let o = grid_coords(&shape, t);
+        std::array::from_fn(|a| lo[a] + o[a])
     })
 }
 
