@@ -290,8 +290,7 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
 fn print_ranks(out: &DistributedReport, rss: &[f64]) {
     println!(
         "rank  stencils          cost  preproc s  preproc cpu s  contour s  contour cpu s  \
-         cpu/stencil ms  gather s  gather cpu s  peak MiB  sent B  received B  held points  \
-         held refused"
+         cpu/stencil ms  gather s  gather cpu s  peak MiB  sent B  received B"
     );
     for (s, mib) in out.ranks.iter().zip(rss) {
         let c = &s.contour;
@@ -302,7 +301,7 @@ fn print_ranks(out: &DistributedReport, rss: &[f64]) {
         };
         println!(
             "{:>4}  {:>16}  {:>12}  {:>9.2}  {:>13.2}  {:>9.2}  {:>13.2}  {:>14.4}  {:>8.3}  \
-             {:>12.2}  {:>8.0}  {:>6}  {:>10}  {:>11}  {:>12}",
+             {:>12.2}  {:>8.0}  {:>6}  {:>10}",
             s.rank,
             format!("{}..{}", s.stencils.start, s.stencils.end),
             s.estimated_cost,
@@ -315,9 +314,7 @@ fn print_ranks(out: &DistributedReport, rss: &[f64]) {
             s.gather_cpu_seconds,
             mib,
             s.bytes_sent,
-            s.bytes_received,
-            s.held_points,
-            s.held_refusals
+            s.bytes_received
         );
     }
 }

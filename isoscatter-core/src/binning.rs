@@ -364,7 +364,6 @@ pub struct BinningGrid<const D: usize = 3> {
     cell_points: Vec<u32>,
     empty: Vec<u32>,
     max_cell_count: usize,
-    data_bounds: Aabb<D>,
 }
 
 impl<const D: usize> BinningGrid<D> {
@@ -447,7 +446,6 @@ impl<const D: usize> BinningGrid<D> {
             cell_points,
             empty,
             max_cell_count,
-            data_bounds: b,
         })
     }
 
@@ -602,16 +600,6 @@ impl<const D: usize> BinningGrid<D> {
     /// The number of data points in the cell of linear index `i`.
     pub fn count(&self, i: usize) -> usize {
         (self.cell_start[i + 1] - self.cell_start[i]) as usize
-    }
-    /// The bounding box of the points binned (unit-cube coordinates; points outside the unit
-    /// cube are binned into the lattice's border cells, so a border cell's points lie
-    /// within this box rather than within the cell).
-    pub fn data_bounds(&self) -> Aabb<D> {
-        self.data_bounds
-    }
-    /// The number of points binned (every point of the octree it was built from).
-    pub fn point_count(&self) -> usize {
-        self.cell_points.len()
     }
     /// The most points any cell holds.
     pub fn max_cell_count(&self) -> usize {

@@ -35,18 +35,6 @@ pub enum InterpError {
     /// The evaluation domain box has no volume or is not finite.
     #[error("the evaluation domain box is empty or not finite")]
     BadDomain,
-    /// A part of a field built from an octree of part of the data
-    /// ([`MpuField::from_held_octree`](crate::MpuField::from_held_octree)) needed the data
-    /// points of balls the octree may not all hold. Add every data point of those balls to
-    /// the octree, list the balls as held ([`Held::balls`](crate::Held::balls)) and build
-    /// again; nothing was fitted.
-    #[error("{} placement queries need data points beyond the octree's held part", needed.len())]
-    HeldTooSmall {
-        /// The balls (centre, radius; a point `p` is in one when `|p - c|² <= r²`) of the
-        /// queries that reached beyond the held part, on the first level of the placement
-        /// that had any; a radius may be infinite.
-        needed: Vec<(isoscatter_core::Point3, f64)>,
-    },
     /// The fit progress callback returned `ControlFlow::Break` (see
     /// [`MpuField::from_octree_with_progress`](crate::MpuField::from_octree_with_progress)).
     #[error("cancelled after {done} of {total} local fits")]

@@ -108,7 +108,6 @@
 mod blend;
 mod block;
 mod bspline;
-mod cell_sums;
 mod check;
 mod dense;
 mod error;
@@ -137,4 +136,4 @@ pub use progress::{FitProgress, FitProgressFn};
 pub use solve::{Factorization, SolveStatus};
 pub use space::FieldSpace;
 pub use stats::{MpuMemory, MpuStats, Summary};
-pub use subset::{Held, Region};
+pub use subset::Region;

@@ -4,19 +4,18 @@
 use crate::blend::{box_d2, for_each_candidate, nodes_meeting, walk, Blend, HNode, Leaf, NO_LEAF};
 use crate::block::Soa;
 use crate::bspline::weight;
-use crate::cell_sums::CellSums;
 use crate::error::InterpError;
 use crate::hardy::{fit_local_with_retry, HardyOptions};
 use crate::input::{unit_tree, validate};
 use crate::kernel::Kernel;
 use crate::locator::Locator;
 use crate::options::{LocalMethod, MpuOptions};
-use crate::placement::{dist2, place, CellKind, Check, LeafSpec, PlaceParams, Placement};
+use crate::placement::{dist2, place, CellKind, LeafSpec, PlaceParams, Placement};
 use crate::progress::{self, fit_batch, FitProgressFn};
 use crate::solve::SolveStatus;
 use crate::space::FieldSpace;
 use crate::stats::{MpuMemory, MpuStats, Summary};
-use crate::subset::{Held, OwnedCounts, Region};
+use crate::subset::{OwnedCounts, Region};
 use isoscatter_core::{
     Aabb, BinningGrid, Dim, Normalization, Octree, Params, Point, Point3, ScalarField,
     ScatteredData, Vector3, QUERY_LEAF_SIZE,
@@ -245,17 +244,15 @@ impl MpuField {
         options: &MpuOptions,
         progress: Option<&mut FitProgressFn<'_>>,
     ) -> Result<Self, InterpError> {
-        Self::build_placed(tree, values, params, options, progress, None, None)
+        Self::build_placed(tree, values, params, options, progress, None)
     }
 
     /// The part of the field [`from_octree_with_progress`](Self::from_octree_with_progress)
     /// builds that `region` needs: the nodes whose sphere of influence may meet
     /// `region.reach` (and their local fits), placed by the same queries on the same octree
-    /// of all the points ([`from_held_octree`](Self::from_held_octree): on an octree of
-    /// part of them). Inside `region.reach` it
-    /// evaluates as the whole field does, bit for bit, once given the whole field's kernel
-    /// ([`set_kernel`](Self::set_kernel)): the argument is in the source,
-    /// `isoscatter-interp/src/subset.rs`. Its [`stats`](Self::stats) are the part's;
+    /// of all the points. Inside `region.reach` it evaluates as the whole field does, bit for
+    /// bit, once given the whole field's kernel ([`set_kernel`](Self::set_kernel)): the
+    /// argument is in the source, `isoscatter-interp/src/subset.rs`. Its [`stats`](Self::stats) are the part's;
     /// [`owned`](Self::owned) counts the nodes centred in `region.own`. Its point table holds
     /// only the points its fits use.
     ///
@@ -269,43 +266,9 @@ impl MpuField {
         progress: Option<&mut FitProgressFn<'_>>,
         region: &Region,
     ) -> Result<Self, InterpError> {
-        Self::build_placed(tree, values, params, options, progress, Some(region), None)
+        Self::build_placed(tree, values, params, options, progress, Some(region))
     }
 
-    /// [`from_octree_in_region`](Self::from_octree_in_region) from an octree of only the
-    /// data points in `held.held` (in the whole data's order; `values` theirs, in the same
-    /// order): the same part, bit for bit, as from the octree of all the points, or
-    /// [`InterpError::HeldTooSmall`] before any fit when a placement query needs points
-    /// beyond the held box (grow it by the box the error gives and build again). The splits
-    /// of cells whose balls leave the held box are decided from `held.grid`'s cell counts;
-    /// the default domain is `held.grid`'s bounds (the whole field's default when the grid
-    /// is the whole data's, by `params.binning`).
-    ///
-    /// # Errors
-    /// As [`from_octree_in_region`](Self::from_octree_in_region), and
-    /// [`InterpError::HeldTooSmall`].
-    #[allow(clippy::too_many_arguments)]
-    pub fn from_held_octree(
-        tree: &Octree,
-        values: &[f64],
-        params: &Params,
-        options: &MpuOptions,
-        progress: Option<&mut FitProgressFn<'_>>,
-        region: &Region,
-        held: &Held<'_>,
-    ) -> Result<Self, InterpError> {
-        Self::build_placed(
-            tree,
-            values,
-            params,
-            options,
-            progress,
-            Some(region),
-            Some(held),
-        )
-    }
-
-    #[allow(clippy::too_many_arguments)]
     fn build_placed(
         tree: &Octree,
         values: &[f64],
@@ -313,7 +276,6 @@ impl MpuField {
         options: &MpuOptions,
         mut progress: Option<&mut FitProgressFn<'_>>,
         region: Option<&Region>,
-        held: Option<&Held<'_>>,
     ) -> Result<Self, InterpError> {
         params.validate()?;
         options.validate()?;
@@ -332,11 +294,9 @@ impl MpuField {
                 what: "value",
             });
         }
-        let domain = match (options.domain, held) {
-            (Some(d), _) => d,
-            (None, None) => default_domain(tree, params),
-            // the whole data's default: its binning grid's bounds
-            (None, Some(h)) => h.grid.bounds(),
+        let domain = match options.domain {
+            Some(d) => d,
+            None => default_domain(tree, params),
         };
         let ok = (0..3).all(|a| {
             domain.min[a].is_finite()
@@ -362,16 +322,8 @@ impl MpuField {
             max_points: params.max_rbf_points,
             min_points: params.min_rbf_points,
             max_level: options.max_level,
-            data_points: held.map_or(tree.len(), |h| h.grid.point_count()),
         };
-        let sums = held.map(|h| CellSums::new(h.grid));
-        let check = match (held, &sums) {
-            (Some(h), Some(s)) => Check::held(&h.held, h.balls, s),
-            _ => Check::ALL,
-        };
-        let mut placement = place(tree, &domain, &pp, region, check)
-            .map_err(|needed| InterpError::HeldTooSmall { needed })?;
-        drop(sums);
+        let mut placement = place(tree, &domain, &pp, region);
         let placement_time = t1.elapsed();
 
         // Lay out the hierarchy (depth-first) and every node's range of terms first, so that
@@ -490,7 +442,7 @@ impl MpuField {
             leaf.slope = fit.slope;
             leaf.shepard = fit.status.is_none_or(|s| s == SolveStatus::Fallback);
         }
-        let build_stats = stats(&placement, &field.leaves, &fits, pp.data_points, terms);
+        let build_stats = stats(&placement, &field.leaves, &fits, tree.len(), terms);
         let owned = match region {
             None => OwnedCounts {
                 local: build_stats.local_count,

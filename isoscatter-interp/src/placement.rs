@@ -15,7 +15,6 @@
 //! `alpha` × diagonal for `alpha > 1/2`): the weights sum to a positive number everywhere in
 //! the box.
 
-use crate::cell_sums::CellSums;
 use isoscatter_core::{Aabb, Octree, Point, Point3, MAX_DEPTH};
 use rayon::prelude::*;
 
@@ -61,81 +60,6 @@ pub(crate) struct PlaceParams {
     pub max_points: usize,
     pub min_points: usize,
     pub max_level: u8,
-    /// The number of points of the whole data (the octree's own when it holds them all).
-    pub data_points: usize,
-}
-
-/// For a placement over an octree of part of the data ([`crate::subset::Held`]): the box
-/// in which it holds every data point, and the whole data's cell counts. Each query whose
-/// answer decides something must lie inside the box.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Check<'a> {
-    /// `None`: the octree holds all the data.
-    held: Option<HeldPart<'a>>,
-}
-
-/// The held box, the held balls and the whole data's cell sums.
-type HeldPart<'a> = (&'a Aabb, &'a [(Point3, f64)], &'a CellSums);
-
-/// The balls a placement level needed beyond the held part.
-pub(crate) type Needed = Vec<(Point3, f64)>;
-
-impl<'a> Check<'a> {
-    /// No check: the octree of all the data.
-    pub(crate) const ALL: Check<'static> = Check { held: None };
-
-    /// The check of an octree holding the points of `held` and of `balls`, with the whole
-    /// data's `sums`.
-    pub(crate) fn held(held: &'a Aabb, balls: &'a [(Point3, f64)], sums: &'a CellSums) -> Self {
-        Self {
-            held: Some((held, balls, sums)),
-        }
-    }
-
-    /// Whether the whole data's ball (`c`, `r`) surely holds more than `cap` points (by its
-    /// binning cells; `false` for the octree of all the data, whose own count decides).
-    fn surely_more(self, c: &[f64; 3], r: f64, cap: usize) -> bool {
-        self.held
-            .is_some_and(|(_, _, sums)| sums.at_least(c, r) > cap as u64)
-    }
-
-    /// Whether the ball (`c`, `r`), as the queries visit it (with their slack `1 + 1e-9`),
-    /// lies in the held box or in a held ball.
-    fn holds(h: &Aabb, balls: &[(Point3, f64)], c: &[f64; 3], r: f64) -> bool {
-        let rs = r * (1.0 + 1e-9);
-        let lo = Point3::new(c[0] - rs, c[1] - rs, c[2] - rs);
-        let hi = Point3::new(c[0] + rs, c[1] + rs, c[2] + rs);
-        (h.contains(&lo) && h.contains(&hi))
-            || balls.iter().any(|(bc, br)| {
-                let d = dist2(&[bc.x, bc.y, bc.z], c).sqrt();
-                // a margin for the rounding of `d`
-                d + rs <= br * (1.0 - 1e-12)
-            })
-    }
-
-    /// Adds the ball (`c`, `r`) to `need` unless it is held (with room for the queries'
-    /// slack: the same query is held once the ball is).
-    fn require(self, c: &[f64; 3], r: f64, need: &mut Needed) {
-        if let Some((h, balls, _)) = self.held {
-            if !Self::holds(h, balls, c, r) {
-                need.push((Point3::from(*c), r * (1.0 + 4e-9)));
-            }
-        }
-    }
-
-    /// For a sphere grown to `radius` (infinite: the part holds fewer than `want` points)
-    /// around `c`: adds to `need` a ball that holds the whole data's `want` nearest points,
-    /// unless the ball of `radius` is held: the smaller of `radius` and the whole data's
-    /// cells' bound.
-    fn require_grown(self, c: &[f64; 3], radius: f64, want: usize, need: &mut Needed) {
-        if let Some((h, balls, sums)) = self.held {
-            if radius.is_finite() && Self::holds(h, balls, c, radius) {
-                return;
-            }
-            let r = sums.radius_holding(c, want, radius).min(radius);
-            need.push((Point3::from(*c), r * (1.0 + 4e-9)));
-        }
-    }
 }
 
 /// A cell of the placement's tree: level and integer coordinates (which may lie outside the
@@ -260,48 +184,6 @@ fn kth_nearest_d2(tree: &Octree, c: &[f64; 3], k: usize) -> f64 {
 enum Decision {
     Split,
     Leaf(LeafSpec),
-    /// Over an octree of part of the data: a cell whose decision the part cannot know but
-    /// need not, because neither a leaf there nor any node below it can reach the region.
-    Drop,
-}
-
-/// Whether, for a placement over an octree of part of the data with a region, `cell`
-/// cannot matter to the region whatever the whole data decides: it splits only if the
-/// whole data's cells meeting its ball hold more than `max_points` points, and then no
-/// child's subtree may reach the region ([`crate::subset::subtree_may_reach`]); as a leaf,
-/// its sphere (`r0`, or grown to the `want`-th nearest point, within the cells' bound)
-/// misses the region.
-fn cannot_matter(
-    cell: Cell,
-    p: &PlaceParams,
-    domain: &Aabb,
-    region: Option<&crate::subset::Region>,
-    held: Check<'_>,
-) -> bool {
-    let (Some(r), Some((_, _, sums))) = (region, held.held) else {
-        return false;
-    };
-    let c = cell.center();
-    let r0 = p.alpha * cell.side() * 3f64.sqrt();
-    let may_split = cell.level < p.max_level && sums.at_most(&c, r0) > p.max_points as u64;
-    if may_split
-        && (0..8).any(|slot| {
-            let child = cell.child(slot);
-            overlaps(&child.aabb(), domain)
-                && crate::subset::subtree_may_reach(
-                    r,
-                    cell.side(),
-                    p.alpha,
-                    &child.center(),
-                    child.side(),
-                )
-        })
-    {
-        return false;
-    }
-    let want = p.min_points.min(p.data_points).max(1);
-    let grown = sums.radius_holding(&c, want, r0) * (1.0 + 1e-9);
-    !crate::subset::sphere_meets(r, &c, r0.max(grown))
 }
 
 /// [`collect`] that stops as soon as more than `cap` positions are collected (then `out`
@@ -430,41 +312,10 @@ fn kth_nearest_d2_balls(
     (kth_nearest_d2(tree, c, k), 0.0)
 }
 
-/// Decides `cell` from sphere queries on `tree`. With an octree of part of the data
-/// (`held`), the balls of the queries the decision rests on are added to `need` where the
-/// held box does not hold them (then the decision may not be the whole data's): a split is
-/// certain as soon as the part's ball holds more than `max_points` points, or the whole
-/// data's cells inside it do (the whole data's ball holds at least those); a grown sphere
-/// rests on the ball of its radius; anything else on every point of its ball.
-#[allow(clippy::too_many_arguments)]
 fn classify(
     tree: &Octree,
     cell: Cell,
     p: &PlaceParams,
-    domain: &Aabb,
-    region: Option<&crate::subset::Region>,
-    held: Check<'_>,
-    need: &mut Needed,
-    buf: &mut (Vec<u32>, Vec<f64>),
-) -> Decision {
-    let mut mine = Vec::new();
-    let d = decide(tree, cell, p, held, &mut mine, buf);
-    if !mine.is_empty() {
-        if cannot_matter(cell, p, domain, region, held) {
-            return Decision::Drop;
-        }
-        need.extend(mine);
-    }
-    d
-}
-
-/// [`classify`]'s decision, and the balls it rests on that are not held.
-fn decide(
-    tree: &Octree,
-    cell: Cell,
-    p: &PlaceParams,
-    held: Check<'_>,
-    need: &mut Needed,
     (buf, d2): &mut (Vec<u32>, Vec<f64>),
 ) -> Decision {
     let c = cell.center();
@@ -473,29 +324,18 @@ fn decide(
     // a leaf's points without a second query.
     collect_capped(tree, &c, r0, p.max_points, buf);
     let count = buf.len();
-    if cell.level < p.max_level && (count > p.max_points || held.surely_more(&c, r0, p.max_points))
-    {
+    if count > p.max_points && cell.level < p.max_level {
         return Decision::Split;
     }
-    held.require(&c, r0, need);
-    let want = p.min_points.min(p.data_points).max(1);
+    let want = p.min_points.min(tree.len()).max(1);
     let mut radius = r0;
     let mut grown = false;
     let mut ball = 0.0;
     if count < want {
         grown = true;
         let kth;
-        (kth, ball) = kth_nearest_d2_balls(tree, &c, want.min(tree.len()), r0, buf, d2);
+        (kth, ball) = kth_nearest_d2_balls(tree, &c, want, r0, buf, d2);
         radius = (kth.sqrt() * (1.0 + 4.0 * f64::EPSILON)).max(r0);
-        // The part's `want`-th nearest is the whole data's when the ball of its distance is
-        // held (the whole data's points in it are the part's: at least `want`); so are the
-        // sphere's points, found in the (larger) last ball or by `collect`, in octree order.
-        let r = if want <= tree.len() {
-            radius
-        } else {
-            f64::INFINITY
-        };
-        held.require_grown(&c, r, want, need);
     }
     let positions = if grown && radius <= ball {
         // The points of the grown sphere are those of the larger ball within it.
@@ -508,7 +348,6 @@ fn decide(
         }));
         positions
     } else if grown || count > p.max_points {
-        held.require(&c, radius, need);
         let mut positions = Vec::with_capacity(count.max(p.min_points));
         collect(tree, &c, radius, &mut positions);
         positions
@@ -535,18 +374,12 @@ fn decide(
 /// without children). Every cell that is classified is classified as in the whole placement
 /// (same tree, same queries), so the leaves kept are the whole placement's leaves whose
 /// sphere meets the region (and a few more), in the same relative order.
-///
-/// When the octree holds only the points of a box and of balls (`held`), the placement
-/// stops at the first level where a decision rested on a query beyond them, and returns the
-/// balls those queries needed (`Err`): every decision of an `Ok` placement is the whole
-/// data's.
 pub(crate) fn place(
     tree: &Octree,
     domain: &Aabb,
     p: &PlaceParams,
     region: Option<&crate::subset::Region>,
-    held: Check<'_>,
-) -> Result<Placement, Needed> {
+) -> Placement {
     let lo = [0, 1, 2].map(|a| domain.min[a].floor() as i64);
     let hi = [0, 1, 2].map(|a| domain.max[a].ceil() as i64);
     let mut frontier = Vec::new();
@@ -574,36 +407,22 @@ pub(crate) fn place(
     let mut ids: Vec<u32> = (0..root_count as u32).collect();
     let mut leaves = Vec::new();
     while !frontier.is_empty() {
-        let decisions: Vec<(Decision, Needed)> = frontier
+        let decisions: Vec<Decision> = frontier
             .par_iter()
             .map_init(
                 || (Vec::new(), Vec::new()),
-                |buf, &c| {
-                    let mut need = Vec::new();
-                    let d = classify(tree, c, p, domain, region, held, &mut need, buf);
-                    (d, need)
-                },
+                |buf, &c| classify(tree, c, p, buf),
             )
             .collect();
-        let need: Needed = decisions
-            .iter()
-            .flat_map(|(_, n)| n.iter().copied())
-            .collect();
-        if !need.is_empty() {
-            return Err(need);
-        }
         let mut next = Vec::new();
         let mut next_ids = Vec::new();
-        for ((cell, id), (d, _)) in frontier.iter().zip(&ids).zip(decisions) {
+        for ((cell, id), d) in frontier.iter().zip(&ids).zip(decisions) {
             match d {
                 Decision::Leaf(spec)
                     if region.is_some_and(|r| {
                         !crate::subset::sphere_meets(r, &spec.center, spec.radius)
                     }) =>
                 {
-                    cells[*id as usize].kind = CellKind::Internal { first: 0, count: 0 };
-                }
-                Decision::Drop => {
                     cells[*id as usize].kind = CellKind::Internal { first: 0, count: 0 };
                 }
                 Decision::Leaf(spec) => {
@@ -642,9 +461,9 @@ pub(crate) fn place(
         frontier = next;
         ids = next_ids;
     }
-    Ok(Placement {
+    Placement {
         cells,
         root_count,
         leaves,
-    })
+    }
 }

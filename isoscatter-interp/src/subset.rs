@@ -11,29 +11,11 @@
 //!
 //! # Why
 //! 1. *Every cell `S` classifies is classified as in `W`.* The placement
-//!    ([`crate::placement`]) decides a cell from sphere queries on the octree: the same
+//!    ([`crate::placement`]) decides a cell from sphere queries on the octree of **all** the
+//!    points (the octree is replicated; only the placement below it is partitioned): the same
 //!    queries give the same points in the same order, so the same decision, centre, radius
 //!    and point list. The cells `S` classifies are the roots and children of split cells, as
 //!    in `W`; `S` only leaves some out.
-//!
-//!    The octree may hold only the points of a box ([`Held`]: built from those points, in
-//!    the whole data's order, with the values in the same order). A query whose ball lies
-//!    inside the held box finds the same points as on the octree of all the data, in the
-//!    same order: an octree lists a ball's points depth-first in child order, which is the
-//!    order of their Morton codes (ties in input order) whatever its nodes; a subset in
-//!    input order keeps that order. A query ball is held when it lies in the held box or in
-//!    one of the held balls. A split needs less: it is decided when the ball holds more
-//!    than `N_max` points, and the whole data's ball holds at least the part's, and at least
-//!    the points of the whole data's binning cells inside it ([`Held::grid`]). A grown
-//!    sphere rests on the ball of its radius: if it is held, the whole data's points in it
-//!    are the part's, at least `N_min` of them, so the `N_min`-th nearest is the same. The
-//!    placement checks every other decision: one whose balls are not held stops it with
-//!    [`InterpError::HeldTooSmall`](crate::InterpError::HeldTooSmall) and the balls it
-//!    needed, before any fit (a grown sphere's ball no larger than the whole data's cells
-//!    bound: the smallest ball whose inner cells hold `N_min` points holds the `N_min`
-//!    nearest); the caller adds their points and builds again. The ball of a query that
-//!    asked for a ball is in that ball when the query comes again (same cell, same centre,
-//!    a radius no larger), so each round decides at least one more level.
 //! 2. *No node left out reaches `R`.* A leaf is left out only when its sphere misses `R`
 //!    ([`sphere_meets`], with a margin). A child `C` of a split cell `P` is not made when no
 //!    node of its subtree can have a sphere meeting `R` ([`subtree_may_reach`]): a node `D`
@@ -62,7 +44,7 @@
 //! Tested: the value and gradient bits of `S` and `W` at random points of random regions
 //! (`tests` below, with proptest).
 
-use isoscatter_core::{Aabb, BinningGrid, Point3};
+use isoscatter_core::{Aabb, Point3};
 
 /// The relative margin of the tests below (a superset is harmless: the blend tests each
 /// node it finds).
@@ -78,25 +60,6 @@ pub struct Region {
     /// [`MpuField::owned`](crate::MpuField::owned) (infinite bounds allowed): parts whose
     /// boxes partition space count every node once.
     pub own: Aabb,
-}
-
-/// An octree of part of the data, for
-/// [`MpuField::from_held_octree`](crate::MpuField::from_held_octree): it holds every data
-/// point in the closed box `held`, in the whole data's order (and the values come in the
-/// same order).
-#[derive(Clone, Copy, Debug)]
-pub struct Held<'a> {
-    /// The closed box in which the octree holds every data point.
-    pub held: Aabb,
-    /// Balls (centre, radius) in which the octree holds every data point too (`p` with
-    /// `|p - c|² <= r²`): those [`InterpError::HeldTooSmall`](crate::InterpError::HeldTooSmall)
-    /// asked for.
-    pub balls: &'a [(Point3, f64)],
-    /// The binning grid of all the data points (by the parameters' binning rule): its cell
-    /// counts bound the whole data's count in a ball from below, which decides the splits
-    /// of cells whose balls leave the held box; its bounds are the whole field's default
-    /// domain; its point count is the whole data's.
-    pub grid: &'a BinningGrid,
 }
 
 impl Region {
@@ -147,21 +110,18 @@ mod tests {
 
     const INF: f64 = f64::INFINITY;
 
-    fn z_slab(lo: f64, hi: f64) -> Aabb {
-        Aabb::new(Point3::new(-INF, -INF, lo), Point3::new(INF, INF, hi))
-    }
-
     fn slab(lo: f64, hi: f64, own: [f64; 2]) -> Region {
         Region {
-            reach: z_slab(lo, hi),
-            own: z_slab(own[0], own[1]),
+            reach: Aabb::new(Point3::new(-INF, -INF, lo), Point3::new(INF, INF, hi)),
+            own: Aabb::new(
+                Point3::new(-INF, -INF, own[0]),
+                Point3::new(INF, INF, own[1]),
+            ),
         }
     }
 
     struct Fixture {
-        pts: Vec<Point3>,
         tree: Octree,
-        grid: BinningGrid,
         vals: Vec<f64>,
         whole: MpuField,
     }
@@ -179,14 +139,7 @@ mod tests {
             let whole =
                 MpuField::from_octree(&tree, &vals, &Params::default(), &MpuOptions::default())
                     .unwrap();
-            let grid = BinningGrid::new(&tree, &Params::default().binning).unwrap();
-            Fixture {
-                pts,
-                tree,
-                grid,
-                vals,
-                whole,
-            }
+            Fixture { tree, vals, whole }
         })
     }
 
@@ -246,98 +199,6 @@ mod tests {
                 same_bits(&s, &f.whole, &p);
             }
         }
-    }
-
-    /// The octree and values of the fixture's points in `held` or in one of `balls`, in
-    /// their order.
-    fn held_octree(held: &Aabb, balls: &[(Point3, f64)]) -> (Octree, Vec<f64>) {
-        let f = fixture();
-        let inside = |p: &Point3| {
-            held.contains(p)
-                || balls
-                    .iter()
-                    .any(|(c, r)| (p - c).norm_squared() <= r * r * 1.01)
-        };
-        let keep: Vec<usize> = (0..f.pts.len()).filter(|&i| inside(&f.pts[i])).collect();
-        let pts: Vec<Point3> = keep.iter().map(|&i| f.pts[i]).collect();
-        let vals = keep.iter().map(|&i| f.vals[i]).collect();
-        (Octree::with_leaf_size(&pts, QUERY_LEAF_SIZE), vals)
-    }
-
-    /// [`MpuField::from_held_octree`] on the octree of the points of `held`, adding the
-    /// balls each [`InterpError::HeldTooSmall`] asks for; the number of refusals and the
-    /// points of the last octree.
-    fn part_from_held(region: &Region, held: Aabb) -> (MpuField, usize, usize) {
-        let f = fixture();
-        let o = MpuOptions::default();
-        let mut balls = Vec::new();
-        for refused in 0..40 {
-            let (tree, vals) = held_octree(&held, &balls);
-            let h = Held {
-                held,
-                balls: &balls,
-                grid: &f.grid,
-            };
-            match MpuField::from_held_octree(&tree, &vals, &Params::default(), &o, None, region, &h)
-            {
-                Err(crate::InterpError::HeldTooSmall { needed }) => {
-                    assert!(!needed.is_empty());
-                    balls.extend(needed);
-                }
-                Ok(mut s) => {
-                    s.set_kernel(o.kernel, f.whole.smallest_c2());
-                    return (s, refused, tree.len());
-                }
-                Err(e) => panic!("{e}"),
-            }
-        }
-        panic!("the held box never sufficed");
-    }
-
-    proptest! {
-        #![proptest_config(ProptestConfig::with_cases(10))]
-        /// A part built from the octree of the points of a held slab only (grown where the
-        /// placement asks) is the part built from the octree of all the points: the same
-        /// nodes, terms and counts, and the whole field's bits in its region.
-        #[test]
-        fn a_part_from_the_points_of_a_held_box_is_the_part_from_all_of_them(
-            lo in 0.0f64..0.8, width in 0.02f64..0.3, halo in 0.0f64..0.3, seed in 0u64..1000,
-        ) {
-            let f = fixture();
-            let hi = lo + width;
-            let region = slab(lo, hi, [lo, hi]);
-            let (s, _, _) = part_from_held(&region, z_slab(lo - halo, hi + halo));
-            let full = part(&slab(lo, hi, [lo, hi]));
-            prop_assert_eq!(s.stats().local_count, full.stats().local_count);
-            prop_assert_eq!(s.stats().stored_terms, full.stats().stored_terms);
-            prop_assert_eq!(s.owned(), full.owned());
-            prop_assert_eq!(s.memory().points, full.memory().points);
-            let mut r = Rng::new(seed);
-            let d = *f.whole.domain();
-            for k in 0..300 {
-                let z = match k % 8 { 0 => lo, 1 => hi, _ => r.range(lo, hi) };
-                let p = Point3::new(r.range(d.min.x, d.max.x), r.range(d.min.y, d.max.y), z);
-                same_bits(&s, &f.whole, &p);
-            }
-        }
-    }
-
-    /// A held box as thin as the region is refused first (the spheres near its faces need
-    /// the points beyond), and the part built once it is grown is the one from all the
-    /// points, from an octree of fewer points than all.
-    #[test]
-    fn a_thin_held_box_is_refused_then_grown() {
-        let f = fixture();
-        let region = slab(0.4, 0.5, [0.4, 0.5]);
-        let (s, refused, held) = part_from_held(&region, z_slab(0.4, 0.5));
-        assert!(refused >= 1);
-        // the octree held fewer points than all, and at least those the fits use
-        assert!(held < f.pts.len(), "{held} of {}", f.pts.len());
-        assert!(held * 24 >= s.memory().points);
-        let full = part(&region);
-        assert_eq!(s.stats().local_count, full.stats().local_count);
-        assert_eq!(s.memory().terms, full.memory().terms);
-        assert!(f.whole.stats().local_count > s.stats().local_count);
     }
 
     /// Parts whose own boxes partition space and whose regions cover the domain count every

@@ -70,7 +70,6 @@ pub mod cpu;
 mod error;
 pub mod guard;
 mod hash;
-pub mod held;
 pub mod launcher;
 pub mod partition;
 pub mod region;
@@ -207,36 +206,16 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     drop(all_costs);
     stats.estimate_seconds = t_part.elapsed().as_secs_f64();
 
-    // 4. this rank's part of the interpolant, with the whole field's kernel: from the octree
-    //    of all the points on one rank, else from the octree of its held slab (the octree
-    //    of all the points freed first)
+    // 4. this rank's part of the interpolant, with the whole field's kernel
     let t = Instant::now();
-    let field = if size == 1 {
-        MpuField::from_octree_in_region(
-            &tree,
-            data.values(),
-            params,
-            &options.interpolant,
-            options.fit_progress.take(),
-            &mine,
-        )
-    } else {
-        drop(tree);
-        held::build_part(
-            &unit,
-            data.values(),
-            params,
-            &options.interpolant,
-            options.fit_progress.take(),
-            &mine,
-            &grid,
-        )
-        .map(|(f, h)| {
-            stats.held_points = h.points as u64;
-            stats.held_refusals = h.refusals as u64;
-            f
-        })
-    }
+    let field = MpuField::from_octree_in_region(
+        &tree,
+        data.values(),
+        params,
+        &options.interpolant,
+        options.fit_progress.take(),
+        &mine,
+    )
     .map_err(Error::from);
     let mut field = agree(&comm, "preprocessing", field.map_err(pipeline))?;
     let mut smallest = [0f64];
@@ -256,6 +235,8 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.bytes_sent += 40 * (size as u64 - 1);
     stats.bytes_received += 40 * (size as u64 - 1);
     stats.timings.local_rbf = t.elapsed().as_secs_f64();
+    // The octree has served the binning grid and the interpolant: free it before contouring.
+    drop(tree);
     let [local_rbfs, local_fallbacks, local_rescued, local_retried] = counts.map(|c| c as usize);
     let kernel = format!("{:?}", field.stats().kernel);
     let guarded = guard::Guarded::new(&field, &mine);

@@ -37,11 +37,6 @@ pub struct RankStats {
     pub bytes_sent: u64,
     /// Bytes this rank received from other ranks.
     pub bytes_received: u64,
-    /// Data points in the octree it built its part of the interpolant from (its held slab:
-    /// [`held`](super::held); all of them on one rank).
-    pub held_points: u64,
-    /// Builds of its part refused because the held slab was too thin (then grown).
-    pub held_refusals: u64,
     /// Its own contouring counts: its range's stencils, its seeding (`seeds` counts the
     /// distinct seed cells of the stencils it seeded, so that cells near a range's border
     /// count on both ranks), its blocks' cells, evaluations and faces; CPU seconds in
@@ -259,9 +254,7 @@ pub fn encode(s: &RankStats, status: WriteStatus, weld: Option<&WeldCounts>) -> 
         .f(s.contour_cpu_seconds)
         .f(s.gather_cpu_seconds)
         .u(s.bytes_sent)
-        .u(s.bytes_received)
-        .u(s.held_points)
-        .u(s.held_refusals);
+        .u(s.bytes_received);
     w.u(c.stencils)
         .u(c.stencils_skipped)
         .u(c.stencil_points)
@@ -345,8 +338,6 @@ pub fn decode(v: &[u64]) -> Option<(RankStats, WriteStatus, Option<WeldCounts>)>
         gather_cpu_seconds: r.f()?,
         bytes_sent: r.u()?,
         bytes_received: r.u()?,
-        held_points: r.u()?,
-        held_refusals: r.u()?,
         contour: ContourReport::default(),
     };
     s.contour = ContourReport {
@@ -435,8 +426,6 @@ mod tests {
             gather_cpu_seconds: 0.125,
             bytes_sent: 1 << 40,
             bytes_received: 9,
-            held_points: 12_345,
-            held_refusals: 2,
             contour: ContourReport {
                 stencils: 10,
                 stencils_skipped: 4,
