@@ -58,6 +58,16 @@ pub enum DistributedError {
         /// How many.
         evaluations: u64,
     },
+    /// This rank could not read back the output it had spooled to a temporary file
+    /// ([`spool`](super::spool)) while sending it to the root (the root then fails too).
+    #[error("rank {rank}: could not read back its spooled output: {source}")]
+    Spool {
+        /// This rank.
+        rank: usize,
+        /// The read's error.
+        #[source]
+        source: std::io::Error,
+    },
     /// A message between ranks could not be decoded (a bug or a corrupted transfer).
     #[error("rank {from}: malformed message to rank {to}: {reason}")]
     Protocol {

@@ -74,6 +74,7 @@ pub mod launcher;
 pub mod partition;
 pub mod region;
 mod report;
+pub mod spool;
 pub mod wire;
 
 pub use error::DistributedError;
@@ -347,6 +348,22 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     if rank == 0 && contour.is_ok() {
         root.end_rank();
     }
+    // A rank other than the root rewinds its spooled output before the agreement: a spool
+    // that cannot be read back is this rank's contouring error.
+    let mut spooled = None;
+    let contour = match contour {
+        Ok(c) if rank > 0 => match std::mem::take(&mut encoded).into_chunks() {
+            Ok(chunks) => {
+                spooled = Some(chunks);
+                Ok(c)
+            }
+            Err(e) => Err(ContourError::Sink {
+                stencils_done: c.stencils as usize,
+                source: Box::new(e),
+            }),
+        },
+        c => c,
+    };
     stats.contour = match contour {
         // Stopped because another rank's seeding failed: that rank reports why.
         Err(ContourError::OtherPart) => {
@@ -416,12 +433,16 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
             write = sink.finish().map_err(|s| sink_error(rank, total, s));
         }
         weld = Some(root.counts());
-    } else {
-        let chunks = encoded.into_chunks();
+    } else if let Some(chunks) = spooled {
         let to = comm.process_at_rank(0);
         to.send(&(chunks.len() as u64));
         stats.bytes_sent += 8;
-        for c in &chunks {
+        for c in chunks {
+            let c = c.unwrap_or_else(|e| {
+                // the root fails on this record; this rank says why (below)
+                write = Err(DistributedError::Spool { rank, source: e });
+                vec![wire::SENDER_FAILED]
+            });
             to.send(&c[..]);
             stats.bytes_sent += c.len() as u64;
         }
@@ -750,7 +771,8 @@ mod tests {
                 }
                 .unwrap();
                 let mut dec = wire::BlockDecoder::new(iso.len());
-                for c in enc.into_chunks() {
+                for c in enc.into_chunks().unwrap() {
+                    let c = c.unwrap();
                     wire_bytes += c.len();
                     dec.chunk(&c, &mut |got| root.push_from(range, got, &mut joined))
                         .unwrap();

@@ -14,6 +14,9 @@
 //! - `F`, a `u32` count, then that many faces: three vertex indices and `iso` (`u32` each)
 //!   and `boundary_edges` (`u8`): [`FACE_BYTES`] each.
 //!
+//! - `E` in place of a chunk: the sender could not read it back from its [`Spool`]
+//!   ([`DecodeError::SenderFailed`]).
+//!
 //! A block's vertices come first, then its faces, in records of at most 2^18 items, so that
 //! a large block may span chunks; the block is complete once its announced counts have
 //! come. When the run asks for no mesh, the faces are not sent (the sink gets none): the
@@ -21,6 +24,7 @@
 //! theirs the weld counts ([`BlockEncoder::new`]). A block with neither vertex nor face is not sent: welding it changes nothing, and
 //! its forget value is implied by the next block's (the layers of a layered run only grow).
 
+use super::spool::{Chunks, Spool};
 use isoscatter_contour::SurfacePoint;
 use isoscatter_contour::{BlockFace, BlockOutput, BlockVertex};
 use isoscatter_core::{Point3, Vector3};
@@ -31,16 +35,23 @@ pub const BLOCK_HEADER_BYTES: usize = 1 + 8 + 1 + 4 + 4 + 4 + 4 * 8 + 8 + 8;
 pub const VERTEX_BYTES: usize = 8 + 7 * 8 + 4 + 1;
 /// Bytes of one encoded face.
 pub const FACE_BYTES: usize = 4 * 4 + 1;
-/// A chunk is closed once it holds this many bytes (one MPI message each).
-pub const CHUNK_BYTES: usize = 32 << 20;
+/// A chunk is closed once it holds this many bytes (one MPI message each; the encoder holds
+/// one open chunk in memory, the closed ones in its [`Spool`]).
+pub const CHUNK_BYTES: usize = 4 << 20;
+/// The one-byte record a sender sends in place of a chunk it could not read back from its
+/// spool (the root then fails, and the sender reports why).
+pub const SENDER_FAILED: u8 = b'E';
 /// The most items in one `V` or `F` record (keeps a record, hence a chunk, far below MPI's
 /// 2^31 limit).
 const MAX_RECORD_ITEMS: usize = 1 << 18;
 
-/// Encodes blocks into chunks (see the [module docs](self)).
+/// Encodes blocks into chunks (see the [module docs](self)): the open chunk in memory, the
+/// closed ones in a [`Spool`] (a temporary file), so that its memory does not grow with the
+/// output.
 #[derive(Debug, Default)]
 pub struct BlockEncoder {
-    chunks: Vec<Vec<u8>>,
+    open: Vec<u8>,
+    closed: Spool,
     blocks: u64,
     vertices: u64,
     faces: u64,
@@ -58,8 +69,14 @@ impl BlockEncoder {
     }
 
     /// The chunks, in order.
-    pub fn into_chunks(self) -> Vec<Vec<u8>> {
-        self.chunks
+    ///
+    /// # Errors
+    /// When the spool's file cannot be rewound.
+    pub fn into_chunks(mut self) -> std::io::Result<Chunks> {
+        if !self.open.is_empty() {
+            self.closed.push(std::mem::take(&mut self.open));
+        }
+        self.closed.into_chunks()
     }
 
     /// Blocks encoded (those with a vertex or a face).
@@ -79,18 +96,22 @@ impl BlockEncoder {
 
     /// Bytes encoded so far.
     pub fn bytes(&self) -> usize {
-        self.chunks.iter().map(Vec::len).sum()
+        self.closed.bytes() + self.open.len()
+    }
+
+    /// Bytes it holds in memory: the open chunk's, and the closed chunks' that its spool
+    /// could not write to a file.
+    pub fn bytes_in_memory(&self) -> usize {
+        self.closed.bytes_in_memory() + self.open.capacity()
     }
 
     fn chunk_for(&mut self, bytes: usize) -> &mut Vec<u8> {
-        let full = self.chunks.last().is_none_or(|c| c.len() >= CHUNK_BYTES);
-        if full {
-            self.chunks
-                .push(Vec::with_capacity(bytes.min(CHUNK_BYTES) + 64));
+        if self.open.len() >= CHUNK_BYTES {
+            let next = Vec::with_capacity(bytes.min(CHUNK_BYTES) + 64);
+            self.closed.push(std::mem::replace(&mut self.open, next));
         }
-        let c = self.chunks.last_mut().expect("a chunk was just pushed");
-        c.reserve(bytes);
-        c
+        self.open.reserve(bytes);
+        &mut self.open
     }
 
     /// Encodes `out` with its forget value (nothing when it has neither vertex nor face).
@@ -171,6 +192,8 @@ impl BlockEncoder {
 pub enum DecodeError {
     /// A record's tag is not `B`, `V` or `F`.
     UnknownTag,
+    /// The sender could not read back its spooled output ([`SENDER_FAILED`]).
+    SenderFailed,
     /// The chunk ends inside a record.
     Truncated,
     /// A `V` or `F` record outside a block, more items than the block announced, or a block
@@ -188,6 +211,7 @@ impl DecodeError {
     pub fn reason(self) -> &'static str {
         match self {
             DecodeError::UnknownTag => "unknown record tag",
+            DecodeError::SenderFailed => "the sender could not read back its spooled output",
             DecodeError::Truncated => "chunk ends inside a record",
             DecodeError::Framing => "record out of place in its block",
             DecodeError::Unfinished => "the stream ends inside a block",
@@ -388,6 +412,7 @@ impl BlockDecoder {
                     self.expect = Some((0, nf - n));
                 }
             }
+            SENDER_FAILED => return Err(DecodeError::SenderFailed),
             _ => return Err(DecodeError::UnknownTag),
         }
         Ok(())
@@ -516,6 +541,34 @@ mod tests {
         got
     }
 
+    /// The encoder's chunks, read back.
+    fn chunks(enc: BlockEncoder) -> Vec<Vec<u8>> {
+        enc.into_chunks().unwrap().map(Result::unwrap).collect()
+    }
+
+    /// An output of many chunks is spooled: the encoder holds about one chunk in memory,
+    /// and the chunks read back decode bit for bit.
+    #[test]
+    fn a_large_output_is_spooled_and_comes_back() {
+        let xs: Vec<f64> = (0..30_000).map(|i| i as f64 * 0.5).collect();
+        let mut enc = BlockEncoder::new(true);
+        let mut sent = Vec::new();
+        for k in 0..40 {
+            let b = block(k, &xs, 3, 2);
+            enc.block(&b, Some(k as u32));
+            sent.push((bits(&b), Some(k as u32), 0));
+            assert!(
+                enc.bytes_in_memory() <= 2 * CHUNK_BYTES,
+                "{}",
+                enc.bytes_in_memory()
+            );
+        }
+        assert!(enc.bytes() > 8 * CHUNK_BYTES);
+        let back = chunks(enc);
+        assert!(back.len() > 8);
+        assert_eq!(decode_all(&back, 2), sent);
+    }
+
     proptest! {
         #[test]
         fn blocks_come_back_bit_for_bit(
@@ -549,7 +602,7 @@ mod tests {
                 .sum();
             prop_assert_eq!(bytes, nb * BLOCK_HEADER_BYTES + nv * VERTEX_BYTES
                 + nf * FACE_BYTES + 5 * records);
-            prop_assert_eq!(decode_all(&enc.into_chunks(), 2), sent);
+            prop_assert_eq!(decode_all(&chunks(enc), 2), sent);
         }
     }
 
@@ -559,7 +612,7 @@ mod tests {
         let b = block(5, &xs, MAX_RECORD_ITEMS + 1, 3);
         let mut enc = BlockEncoder::new(true);
         enc.block(&b, Some(9));
-        let chunks = enc.into_chunks();
+        let chunks = chunks(enc);
         assert_eq!(decode_all(&chunks, 3), vec![(bits(&b), Some(9), 0)]);
         // split the stream anywhere between records: the decoder keeps the open block
         let all = chunks.concat();
@@ -573,7 +626,7 @@ mod tests {
         let b = block(2, &[1.0, 2.0, 3.0], 2, 2);
         let mut enc = BlockEncoder::new(true);
         enc.block(&b, None);
-        let chunk = enc.into_chunks().remove(0);
+        let chunk = chunks(enc).remove(0);
         let run = |c: &[u8], n_iso: usize| -> Result<usize, DecodeError> {
             let mut dec = BlockDecoder::new(n_iso);
             let mut n = 0;
