@@ -44,8 +44,9 @@
 //! set at 2 ranks, about 60 % of the whole field's bytes each: `docs/DISTRIBUTED.md`); the
 //! whole run's seed cells; and its own blocks' output until it is sent
 //! ([`wire::VERTEX_BYTES`] a block vertex, [`wire::FACE_BYTES`] a face when the run asks for
-//! a mesh). Rank 0 holds the weld's index (about one layer of blocks) and one chunk of
-//! another rank's output at a time ([`wire::CHUNK_BYTES`]): never the whole surface.
+//! a mesh): one open chunk ([`wire::CHUNK_BYTES`]) in memory, the closed ones in an unnamed
+//! temporary file ([`spool`]). Rank 0 holds the weld's index (about one layer of blocks) and
+//! one chunk of another rank's output at a time: never the whole surface.
 //!
 //! # Threads
 //! MPI is called only from the calling thread; rayon's workers never call it. Initialize MPI
