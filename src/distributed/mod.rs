@@ -8,8 +8,9 @@
 //!    ([`launcher::check_launcher_size`]) and that every rank was given the same input
 //!    (fingerprints of the data, isovalues and parameters, compared in one all-gather);
 //! 2. replicates the cheap preprocessing: normalization, octree, binning grid;
-//! 3. cuts the stencil ids into `P` contiguous ranges of equal point counts, from the grid
-//!    alone ([`partition::point_costs`], [`partition::balanced_ranges`]), and takes its
+//! 3. cuts the stencil ids into `P` contiguous ranges of equal cost, from the grid and the
+//!    data's values alone (points, and the cells the isosurface may cross:
+//!    [`partition::costs`], [`partition::balanced_ranges`]), and takes its
 //!    range's slab of the domain ([`region::regions`]: the `z` extent of its stencils'
 //!    windows and [`region::MARGIN_CELLS`] on each side);
 //! 4. builds only its slab's part of the MPU interpolant
@@ -199,7 +200,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     //    counts, and each rank's slab
     let t_part = Instant::now();
     let plan = StencilPlan::new(&grid, params.stencil_width);
-    let all_costs = partition::point_costs(&grid, &plan);
+    let all_costs = partition::costs(&grid, &plan, data.values(), isovalues);
     let ranges = partition::balanced_ranges(&all_costs, size);
     let regions = region::regions(&grid, &plan, &ranges);
     let mine = regions[rank];

@@ -1,11 +1,15 @@
 //! The static partition of the stencils: contiguous ranges of ids (slabs of the binning grid,
-//! the plan numbering windows x fastest), balanced by each stencil's data points.
+//! the plan numbering windows x fastest), balanced by each stencil's estimated cost.
 //!
 //! A distributed run partitions before the interpolant exists (each rank builds only its
-//! slab's part of it), so it cannot tell the stencils an isovalue crosses (tetrahedrized,
-//! seeded and meshed) from those it skips: it balances [`point_costs`], the points of each
-//! window, which the interpolant's build follows. The costs are integers, so every rank,
-//! summing the same costs in the same order, draws the same boundaries.
+//! slab's part of it), so it estimates from the data alone ([`costs`]): the points of each
+//! window, which the interpolant's build follows, and the cells of the window the
+//! isosurface may cross ([`surface_cells`]: an isovalue between the data values around
+//! them), which the contouring follows. On 1 M uniform points of Marschner–Lobb, whose
+//! isosurface lies in the middle slabs, equal point counts left two of 4 ranks with 0.4 and
+//! 1.0 contouring CPU-s against 12.5 and 13.2; with the surface cells, 9.3 to 12.8
+//! (docs/DISTRIBUTED.md). The costs are integers, so every rank, summing the same costs in
+//! the same order, draws the same boundaries.
 
 use isoscatter_core::BinningGrid;
 use isoscatter_mesh::StencilPlan;
@@ -31,6 +35,79 @@ pub fn point_costs(grid: &BinningGrid, plan: &StencilPlan) -> Vec<u64> {
             n
         })
         .collect()
+}
+
+/// Whether the isosurface may cross each binning cell (in the grid's linear order), from the
+/// data alone: some isovalue lies between the smallest and the largest data value of the
+/// cell's 3 × 3 × 3 block (a surface crossing a cell lies between data values on its two
+/// sides, which lie in the cell or next to it where the data are as dense as the cells).
+pub fn surface_cells(grid: &BinningGrid, values: &[f64], isovalues: &[f64]) -> Vec<bool> {
+    let dims = grid.dims();
+    let n = grid.cell_count();
+    let mut lo = vec![f64::INFINITY; n];
+    let mut hi = vec![f64::NEG_INFINITY; n];
+    for (c, (l, h)) in lo.iter_mut().zip(hi.iter_mut()).enumerate() {
+        let [i, j, k] = [c % dims[0], c / dims[0] % dims[1], c / (dims[0] * dims[1])];
+        for &q in grid.cell_points([i, j, k]) {
+            let v = values[q as usize];
+            *l = l.min(v);
+            *h = h.max(v);
+        }
+    }
+    // the block's extremes, one axis at a time
+    let stride = [1, dims[0], dims[0] * dims[1]];
+    for a in 0..3 {
+        let (l0, h0) = (lo.clone(), hi.clone());
+        for c in 0..n {
+            let at = c / stride[a] % dims[a];
+            let mut take = |o: usize| {
+                lo[c] = lo[c].min(l0[o]);
+                hi[c] = hi[c].max(h0[o]);
+            };
+            if at > 0 {
+                take(c - stride[a]);
+            }
+            if at + 1 < dims[a] {
+                take(c + stride[a]);
+            }
+        }
+    }
+    (0..n)
+        .map(|c| isovalues.iter().any(|&v| lo[c] <= v && v <= hi[c]))
+        .collect()
+}
+
+/// Data points a binning cell the isosurface may cross weighs in [`costs`]: the contouring
+/// of such a cell (seeding, tracking, meshing, Newton steps: 150–190 CPU-µs) against the
+/// build and contouring of one point (3–6 CPU-µs), measured on the ranges of 1 M uniform
+/// points of Marschner–Lobb and of the head set at 4 ranks (2026-12-22, docs/DISTRIBUTED.md).
+pub const SURFACE_CELL_POINTS: u64 = 40;
+
+/// The cost of each stencil of `plan` known before the interpolant: [`point_costs`], plus
+/// [`SURFACE_CELL_POINTS`] for each cell of its window the isosurface of `isovalues` may
+/// cross ([`surface_cells`], from `values`, the data's). The interpolant's build follows the
+/// points, the contouring the surface; a distributed run balances the sum.
+pub fn costs(
+    grid: &BinningGrid,
+    plan: &StencilPlan,
+    values: &[f64],
+    isovalues: &[f64],
+) -> Vec<u64> {
+    let surface = surface_cells(grid, values, isovalues);
+    let mut costs = point_costs(grid, plan);
+    for (id, cost) in costs.iter_mut().enumerate() {
+        let [x, y, z] = plan.window(id);
+        for k in z.clone() {
+            for j in y.clone() {
+                for i in x.clone() {
+                    if surface[grid.index([i, j, k])] {
+                        *cost += SURFACE_CELL_POINTS;
+                    }
+                }
+            }
+        }
+    }
+    costs
 }
 
 /// `parts` contiguous ranges tiling `0..costs.len()` in order, each of cost at most
@@ -122,6 +199,49 @@ mod tests {
             let lens: Vec<usize> = ranges.iter().map(|r| r.len()).collect();
             prop_assert!(lens.iter().max().unwrap() - lens.iter().min().unwrap() <= 1);
         }
+    }
+
+    /// The cells marked are those near the isosurface of the data's values: around a
+    /// sphere of a distance field, every cell the sphere crosses and none two cells away.
+    #[test]
+    fn surface_cells_follow_the_isosurface() {
+        use isoscatter_core::{datasets, Octree, Params};
+        let pts = datasets::uniform_cube(40_000, 7);
+        let d =
+            |p: &isoscatter_core::Point3| (p - isoscatter_core::Point3::new(0.5, 0.5, 0.5)).norm();
+        let values: Vec<f64> = pts.iter().map(d).collect();
+        let grid = BinningGrid::new(&Octree::new(&pts), &Params::default().binning).unwrap();
+        let marked = surface_cells(&grid, &values, &[0.3]);
+        let s = grid.cell_size();
+        let dims = grid.dims();
+        let (mut crossed, mut far) = (0, 0);
+        for c in 0..grid.cell_count() {
+            let [i, j, k] = [c % dims[0], c / dims[0] % dims[1], c / (dims[0] * dims[1])];
+            let centre = grid.cell_center([i, j, k]);
+            let r = d(&centre);
+            if (r - 0.3).abs() < 0.25 * s {
+                crossed += 1;
+                assert!(marked[c], "cell {c} at {r} not marked");
+            }
+            if (r - 0.3).abs() > 3.0 * s {
+                far += 1;
+                assert!(!marked[c], "cell {c} at {r} marked");
+            }
+        }
+        assert!(crossed > 50 && far > 1000, "{crossed} {far}");
+        // no isovalue in the range: nothing
+        assert!(!surface_cells(&grid, &values, &[5.0]).contains(&true));
+        // the costs add the marked cells of each window
+        let plan = StencilPlan::new(&grid, 3);
+        let (p, c) = (
+            point_costs(&grid, &plan),
+            costs(&grid, &plan, &values, &[0.3]),
+        );
+        assert!(p
+            .iter()
+            .zip(&c)
+            .all(|(p, c)| c >= p && (c - p) % SURFACE_CELL_POINTS == 0));
+        assert!(c.iter().sum::<u64>() > p.iter().sum::<u64>());
     }
 
     #[test]
