@@ -196,8 +196,8 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     } = agree(&comm, "preprocessing", pre.map_err(pipeline))?;
     stats.timings.octree = t.elapsed().as_secs_f64();
 
-    // 3. the partition, from the grid alone: contiguous ranges of stencils of equal point
-    //    counts, and each rank's slab
+    // 3. the partition, from the grid and the data's values: contiguous ranges of stencils
+    //    of equal cost (points, and cells the isosurface may cross), and each rank's slab
     let t_part = Instant::now();
     let plan = StencilPlan::new(&grid, params.stencil_width);
     let all_costs = partition::costs(&grid, &plan, data.values(), isovalues);
