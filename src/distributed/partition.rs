@@ -11,6 +11,7 @@
 //! (docs/DISTRIBUTED.md). The costs are integers, so every rank, summing the same costs in
 //! the same order, draws the same boundaries.
 
+use isoscatter_core::internals::grid_coords;
 use isoscatter_core::BinningGrid;
 use isoscatter_mesh::StencilPlan;
 use std::ops::Range;
@@ -21,14 +22,21 @@ use std::ops::Range;
 /// balances the interpolant's build (its nodes and fits follow the points) and the stencils'
 /// gathering, not the contouring (it follows the surface, unknown before the interpolant).
 pub fn point_costs(grid: &BinningGrid, plan: &StencilPlan) -> Vec<u64> {
+    let mut costs = window_sums(grid, plan, |c| grid.count(c) as u64);
+    costs.iter_mut().for_each(|c| *c += 1);
+    costs
+}
+
+/// Per stencil of `plan`, the sum of `weight` over its window's cells (linear indices).
+fn window_sums(grid: &BinningGrid, plan: &StencilPlan, weight: impl Fn(usize) -> u64) -> Vec<u64> {
     (0..plan.len())
         .map(|id| {
             let [x, y, z] = plan.window(id);
-            let mut n = 1u64;
+            let mut n = 0u64;
             for k in z.clone() {
                 for j in y.clone() {
                     for i in x.clone() {
-                        n += grid.count(grid.index([i, j, k])) as u64;
+                        n += weight(grid.index([i, j, k]));
                     }
                 }
             }
@@ -47,8 +55,7 @@ pub fn surface_cells(grid: &BinningGrid, values: &[f64], isovalues: &[f64]) -> V
     let mut lo = vec![f64::INFINITY; n];
     let mut hi = vec![f64::NEG_INFINITY; n];
     for (c, (l, h)) in lo.iter_mut().zip(hi.iter_mut()).enumerate() {
-        let [i, j, k] = [c % dims[0], c / dims[0] % dims[1], c / (dims[0] * dims[1])];
-        for &q in grid.cell_points([i, j, k]) {
+        for &q in grid.cell_points(grid_coords(&dims, c)) {
             let v = values[q as usize];
             *l = l.min(v);
             *h = h.max(v);
@@ -94,19 +101,9 @@ pub fn costs(
     isovalues: &[f64],
 ) -> Vec<u64> {
     let surface = surface_cells(grid, values, isovalues);
+    let crossed = window_sums(grid, plan, |c| u64::from(surface[c]) * SURFACE_CELL_POINTS);
     let mut costs = point_costs(grid, plan);
-    for (id, cost) in costs.iter_mut().enumerate() {
-        let [x, y, z] = plan.window(id);
-        for k in z.clone() {
-            for j in y.clone() {
-                for i in x.clone() {
-                    if surface[grid.index([i, j, k])] {
-                        *cost += SURFACE_CELL_POINTS;
-                    }
-                }
-            }
-        }
-    }
+    costs.iter_mut().zip(crossed).for_each(|(c, s)| *c += s);
     costs
 }
 
@@ -216,8 +213,7 @@ mod tests {
         let dims = grid.dims();
         let (mut crossed, mut far) = (0, 0);
         for c in 0..grid.cell_count() {
-            let [i, j, k] = [c % dims[0], c / dims[0] % dims[1], c / (dims[0] * dims[1])];
-            let centre = grid.cell_center([i, j, k]);
+            let centre = grid.cell_center(grid_coords(&dims, c));
             let r = d(&centre);
             if (r - 0.3).abs() < 0.25 * s {
                 crossed += 1;
