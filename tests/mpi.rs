@@ -105,7 +105,8 @@ impl isoscatter::Sink for Failing {
 
 /// Failures on one rank become errors on every rank, never a hang: a cancellation on rank
 /// 1, rank 0's sink failing while it replays rank 1's output (rank 1's messages are
-/// drained), rank 0's sink failing in `finish`; then a clean run on the same communicator
+/// drained), rank 0's sink failing in `finish`; a rank that waits for a slower one sleeps
+/// instead of polling on a core; then a clean run on the same communicator
 /// gives the first run's surface (no message was left in flight). Exit 0 when every
 /// outcome is the expected one.
 fn child_faults() {
@@ -143,6 +144,35 @@ fn child_faults() {
                 c.projected
             ));
         }
+    }
+
+    // a rank waiting for a slower one does not spin: rank 1's fits pause 1.5 s, and rank 0
+    // waits for them in the agreement after its own, with its clock running but not its CPU
+    let pause = 1.5;
+    let mut paused = false;
+    let mut slow = |_: &isoscatter::FitProgress| {
+        if rank == 1 && !paused {
+            paused = true;
+            std::thread::sleep(std::time::Duration::from_secs_f64(pause));
+        }
+        ControlFlow::Continue(())
+    };
+    let mut opts = Options::default();
+    opts.fit_progress = Some(&mut slow);
+    let mut surface = Surface::new();
+    match distributed::extract_into(&world, &data, &iso, &p, &mut surface, opts) {
+        Ok(rep) => {
+            let r0 = &rep.ranks[0];
+            let waited = r0.timings.preprocess - r0.preprocess_cpu_seconds;
+            if waited < 0.7 * pause {
+                bad.push(format!(
+                    "rank 0 waited {:.2} s of its {:.2} s of preprocessing without CPU, \
+                     not about {pause} s: a wait that polls",
+                    waited, r0.timings.preprocess
+                ));
+            }
+        }
+        Err(e) => bad.push(format!("a run with slow fits on rank 1: {e:?}")),
     }
 
     // cancellation on rank 1 (its range holds more than one batch of stencils)

@@ -91,8 +91,8 @@ use isoscatter_contour::{Sink, SinkError, Surface, SurfaceInfo, Welder};
 use isoscatter_core::{Params, ScatteredData};
 use isoscatter_interp::MpuField;
 use isoscatter_mesh::{StencilPlan, Stencils};
+use mpi::collective::SystemOperation;
 use mpi::topology::{Communicator, SimpleCommunicator};
-use mpi::traits::*;
 use report::{WeldCounts, WeldShare};
 use std::ops::Range;
 use std::time::Instant;
@@ -221,20 +221,16 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     )
     .map_err(Error::from);
     let mut field = agree(&comm, "preprocessing", field.map_err(pipeline))?;
-    let mut smallest = [0f64];
-    comm.all_reduce_into(
-        &[field.smallest_c2()][..],
-        &mut smallest[..],
-        mpi::collective::SystemOperation::min(),
-    );
+    let smallest = comm::all_reduce(&comm, &[field.smallest_c2()], SystemOperation::min());
     field.set_kernel(options.interpolant.kernel, smallest[0]);
     let owned = field.owned();
-    let mut counts = [0u64; 4];
-    comm.all_reduce_into(
-        &[owned.local, owned.fallbacks, owned.rescued, owned.retried].map(|c| c as u64)[..],
-        &mut counts[..],
-        mpi::collective::SystemOperation::sum(),
-    );
+    let counts: [u64; 4] = comm::all_reduce(
+        &comm,
+        &[owned.local, owned.fallbacks, owned.rescued, owned.retried].map(|c| c as u64),
+        SystemOperation::sum(),
+    )
+    .try_into()
+    .expect("four counts");
     stats.bytes_sent += 40 * (size as u64 - 1);
     stats.bytes_received += 40 * (size as u64 - 1);
     stats.timings.local_rbf = t.elapsed().as_secs_f64();
@@ -270,12 +266,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     let mut agree_counts = |counts: &mut [u64], failed: bool| -> bool {
         let mut mine = counts.to_vec();
         mine.push(failed as u64);
-        let mut sum = vec![0u64; mine.len()];
-        comm.all_reduce_into(
-            &mine[..],
-            &mut sum[..],
-            mpi::collective::SystemOperation::sum(),
-        );
+        let sum = comm::all_reduce(&comm, &mine, SystemOperation::sum());
         counts.copy_from_slice(&sum[..counts.len()]);
         sum[counts.len()] > failed as u64
     };
@@ -400,16 +391,23 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     if rank == 0 {
         for (r, range) in ranges.iter().enumerate().skip(1) {
             let from = comm.process_at_rank(r as i32);
-            let (chunks, _) = from.receive::<u64>();
-            stats.bytes_received += 8;
+            let count = comm::receive_vec::<u64>(&from);
+            stats.bytes_received += 8 * count.len() as u64;
             let mut decoder = wire::BlockDecoder::new(isovalues.len());
             let protocol = |reason| DistributedError::Protocol {
                 from: r,
                 to: 0,
                 reason,
             };
+            let chunks = match count[..] {
+                [c] => c,
+                _ => {
+                    write = write.and(Err(protocol("no chunk count")));
+                    0
+                }
+            };
             for _ in 0..chunks {
-                let (chunk, _) = from.receive_vec::<u8>();
+                let chunk = comm::receive_vec::<u8>(&from);
                 stats.bytes_received += chunk.len() as u64;
                 if write.is_err() {
                     continue; // drain: the sender must not be left waiting
@@ -437,7 +435,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         weld = Some(root.counts());
     } else if let Some(chunks) = spooled {
         let to = comm.process_at_rank(0);
-        to.send(&(chunks.len() as u64));
+        comm::send(&to, &[chunks.len() as u64]);
         stats.bytes_sent += 8;
         for c in chunks {
             let c = c.unwrap_or_else(|e| {
@@ -445,7 +443,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
                 write = Err(DistributedError::Spool { rank, source: e });
                 vec![wire::SENDER_FAILED]
             });
-            to.send(&c[..]);
+            comm::send(&to, &c[..]);
             stats.bytes_sent += c.len() as u64;
         }
     }
