@@ -5,9 +5,9 @@
 //! Let `W` be the whole field of a data set and `S` the field built by
 //! [`MpuField::from_octree_in_region`](crate::MpuField::from_octree_in_region) from the same
 //! octree, values, parameters and options (and the whole field's kernel:
-//! [`MpuField::set_kernel`](crate::MpuField::set_kernel)) for a region `R` (a closed box).
-//! Then for every `x` in `R` (and in `W`'s domain box), `S(x)` and `W(x)` have the same bits,
-//! value and gradient.
+//! [`MpuField::set_kernel`](crate::MpuField::set_kernel)) for a region `R` (a union of closed
+//! boxes, each meeting `W`'s domain box on every axis). Then for every `x` in `R`, `S(x)` and
+//! `W(x)` have the same bits, value and gradient.
 //!
 //! # Why
 //! 1. *Every cell `S` classifies is classified as in `W`.* The placement
@@ -36,13 +36,16 @@
 //!    locator finds them from the leaf cell holding `x` (that cell's sphere holds `x`, so it
 //!    is in `S`), or, where `S` has no such cell, the pruned walk finds them; both list the
 //!    nodes of a box in increasing order. Outside the domain box the field extends from the
-//!    nearest point of the box, which lies in `R` when `R` meets the box on every axis.
+//!    nearest point of the box, which lies in the same box of `R` when that box meets the
+//!    domain box on every axis (per axis, clamping into an interval that meets the box's
+//!    interval stays in it).
 //! 5. The kernel is chosen from the smallest `c²` of the nodes: a part's may be larger than
 //!    the whole field's, so the caller gives the whole field's (the minimum over the parts,
 //!    which cover every node when their regions cover the domain box).
 //!
-//! Tested: the value and gradient bits of `S` and `W` at random points of random regions
-//! (`tests` below, with proptest).
+//! Tested: the value and gradient bits of `S` and `W` at random points of random slabs and
+//! staircases (`tests` below, with proptest); the node counts of parts that partition space
+//! by slabs and by a staircase.
 
 use isoscatter_core::{Aabb, Point3};
 
@@ -50,29 +53,60 @@ use isoscatter_core::{Aabb, Point3};
 /// node it finds).
 const MARGIN: f64 = 1e-6;
 
-/// The part of the field to build, and the part of it this process counts as its own.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The part of the field to build, and the part of it this process counts as its own: each
+/// a union of boxes (a rank's stencil range is a staircase of at most five boxes of windows).
+#[derive(Clone, Debug, PartialEq)]
 pub struct Region {
-    /// The closed box (unit-cube coordinates; infinite bounds allowed) in which the part
-    /// must evaluate as the whole field does.
-    pub reach: Aabb,
-    /// The half-open box `[min, max)` of node centres this part counts in
+    /// Closed boxes (unit-cube coordinates; infinite bounds allowed) in whose union the part
+    /// must evaluate as the whole field does. Each must meet the field's domain box on every
+    /// axis (the claim's point 4). None: the part is empty.
+    pub reach: Vec<Aabb>,
+    /// Half-open boxes `[min, max)` of node centres this part counts in
     /// [`MpuField::owned`](crate::MpuField::owned) (infinite bounds allowed): parts whose
-    /// boxes partition space count every node once.
-    pub own: Aabb,
+    /// own boxes together partition space count every node once. The own boxes must lie in
+    /// the union of `reach` (a node centred in them is then built).
+    pub own: Vec<Aabb>,
 }
 
 impl Region {
+    /// The slab `lo ≤ z ≤ hi` over all `x` and `y`, owning the node centres of
+    /// `own[0] ≤ z < own[1]`.
+    pub fn slab(lo: f64, hi: f64, own: [f64; 2]) -> Self {
+        let inf = f64::INFINITY;
+        let z = |a: f64, b: f64| Aabb::new(Point3::new(-inf, -inf, a), Point3::new(inf, inf, b));
+        Self {
+            reach: vec![z(lo, hi)],
+            own: vec![z(own[0], own[1])],
+        }
+    }
+
     /// Whether the node centre `c` is this part's own.
     pub fn owns(&self, c: &[f64; 3]) -> bool {
-        (0..3).all(|a| self.own.min[a] <= c[a] && c[a] < self.own.max[a])
+        self.own
+            .iter()
+            .any(|b| (0..3).all(|a| b.min[a] <= c[a] && c[a] < b.max[a]))
+    }
+
+    /// Whether `p` lies in the union of [`reach`](Self::reach) (closed boxes).
+    #[inline]
+    pub fn contains(&self, p: &Point3) -> bool {
+        self.reach.iter().any(|b| b.contains(p))
+    }
+
+    /// The squared distance from `p` to the union of [`reach`](Self::reach) (`+∞` when it is
+    /// empty).
+    fn distance_squared(&self, p: &Point3) -> f64 {
+        self.reach
+            .iter()
+            .map(|b| b.distance_squared(p))
+            .fold(f64::INFINITY, f64::min)
     }
 }
 
-/// Whether a node's open sphere (`center`, `radius`) may meet the closed box `r` (with a
+/// Whether a node's open sphere (`center`, `radius`) may meet the region's reach (with a
 /// margin).
 pub(crate) fn sphere_meets(r: &Region, center: &[f64; 3], radius: f64) -> bool {
-    let d2 = r.reach.distance_squared(&Point3::from(*center));
+    let d2 = r.distance_squared(&Point3::from(*center));
     d2 <= radius * radius * (1.0 + MARGIN)
 }
 
@@ -82,7 +116,7 @@ pub(crate) fn subtree_may_reach(r: &Region, sp: f64, alpha: f64, cc: &[f64; 3], 
     let half_diag = |s: f64| 0.5 * 3f64.sqrt() * s;
     let r0_parent = alpha * sp * 3f64.sqrt();
     let reach = (half_diag(sc) + r0_parent + half_diag(sp)) * (1.0 + MARGIN);
-    r.reach.distance_squared(&Point3::from(*cc)) <= reach * reach
+    r.distance_squared(&Point3::from(*cc)) <= reach * reach
 }
 
 /// The counts of a part's own nodes ([`Region::own`]): summed over parts whose own boxes
@@ -111,13 +145,40 @@ mod tests {
     const INF: f64 = f64::INFINITY;
 
     fn slab(lo: f64, hi: f64, own: [f64; 2]) -> Region {
-        Region {
-            reach: Aabb::new(Point3::new(-INF, -INF, lo), Point3::new(INF, INF, hi)),
-            own: Aabb::new(
-                Point3::new(-INF, -INF, own[0]),
-                Point3::new(INF, INF, own[1]),
-            ),
-        }
+        Region::slab(lo, hi, own)
+    }
+
+    fn boxed(min: [f64; 3], max: [f64; 3]) -> Aabb {
+        Aabb::new(Point3::from(min), Point3::from(max))
+    }
+
+    /// Two parts cut by a staircase at `z = a`, `z = b` and `y = c` (a rank's range ending
+    /// inside a layer of windows): the lower part owns `z < a` and the part of `a ≤ z < b`
+    /// with `y < c`; each reaches `margin` beyond what it owns.
+    fn staircase(a: f64, b: f64, c: f64, margin: f64) -> [Region; 2] {
+        let m = margin;
+        [
+            Region {
+                reach: vec![
+                    boxed([-INF, -INF, -INF], [INF, INF, a + m]),
+                    boxed([-INF, -INF, a - m], [INF, c + m, b + m]),
+                ],
+                own: vec![
+                    boxed([-INF, -INF, -INF], [INF, INF, a]),
+                    boxed([-INF, -INF, a], [INF, c, b]),
+                ],
+            },
+            Region {
+                reach: vec![
+                    boxed([-INF, c - m, a - m], [INF, INF, b + m]),
+                    boxed([-INF, -INF, b - m], [INF, INF, INF]),
+                ],
+                own: vec![
+                    boxed([-INF, c, a], [INF, INF, b]),
+                    boxed([-INF, -INF, b], [INF, INF, INF]),
+                ],
+            },
+        ]
     }
 
     struct Fixture {
@@ -201,6 +262,49 @@ mod tests {
         }
     }
 
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(8))]
+        /// A part cut by a staircase evaluates as the whole field at random points of each of
+        /// its boxes, and holds fewer nodes than the slab over the same `z` extent.
+        #[test]
+        fn a_staircase_part_evaluates_as_the_whole_field(
+            a in 0.2f64..0.6, h in 0.05f64..0.2, c in 0.2f64..0.8, seed in 0u64..1000,
+        ) {
+            let f = fixture();
+            let d = *f.whole.domain();
+            let b = a + h;
+            let m = 0.02;
+            for (k, r) in staircase(a, b, c, m).into_iter().enumerate() {
+                let s = part(&r);
+                let (lo, hi) = if k == 0 { (-INF, b + m) } else { (a - m, INF) };
+                let wide = part(&slab(lo, hi, [lo, hi]));
+                prop_assert!(s.stats().local_count < wide.stats().local_count);
+                let mut rng = Rng::new(seed + k as u64);
+                for bx in &r.reach {
+                    let lo = bx.min.coords.zip_map(&d.min.coords, |b, d| b.max(d - 0.1));
+                    let hi = bx.max.coords.zip_map(&d.max.coords, |b, d| b.min(d + 0.1));
+                    for j in 0..150 {
+                        let mut p = Point3::new(
+                            rng.range(lo.x, hi.x),
+                            rng.range(lo.y, hi.y),
+                            rng.range(lo.z, hi.z),
+                        );
+                        // on the box's faces too
+                        match j % 6 {
+                            0 => p.y = lo.y,
+                            1 => p.y = hi.y,
+                            2 => p.z = lo.z,
+                            3 => p.z = hi.z,
+                            _ => {}
+                        }
+                        prop_assert!(r.contains(&p));
+                        same_bits(&s, &f.whole, &p);
+                    }
+                }
+            }
+        }
+    }
+
     /// Parts whose own boxes partition space and whose regions cover the domain count every
     /// node once, and their smallest `c²` is the whole field's; a region holding everything
     /// builds the whole field.
@@ -226,6 +330,26 @@ mod tests {
         assert_eq!(sum.rescued, w.solved_rescued);
         assert_eq!(sum.retried, w.retried);
         assert_eq!(c2.to_bits(), f.whole.smallest_c2().to_bits());
+        // and parts cut by a staircase
+        let mut sum = OwnedCounts::default();
+        for r in staircase(0.35, 0.5, 0.6, 0.03) {
+            let o = part(&r).owned();
+            sum.local += o.local;
+            sum.fallbacks += o.fallbacks;
+            sum.rescued += o.rescued;
+            sum.retried += o.retried;
+        }
+        assert_eq!(sum.local, w.local_count);
+        assert_eq!(sum.fallbacks, w.fallbacks);
+        assert_eq!(sum.rescued, w.solved_rescued);
+        assert_eq!(sum.retried, w.retried);
+        // an empty region builds an empty part
+        let none = part(&Region {
+            reach: Vec::new(),
+            own: Vec::new(),
+        });
+        assert_eq!(none.stats().local_count, 0);
+        assert_eq!(none.owned(), OwnedCounts::default());
         let all = part(&slab(-INF, INF, [-INF, INF]));
         assert_eq!(all.stats().local_count, w.local_count);
         assert_eq!(all.owned(), f.whole.owned());

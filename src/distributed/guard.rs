@@ -5,25 +5,23 @@ use isoscatter_interp::{MpuField, Region};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A part of the interpolant ([`MpuField::from_octree_in_region`]) that evaluates inside its
-/// region (`z` within the region's reach: the regions are slabs) and, outside it, returns 0
+/// region (the union of its reach's boxes) and, outside it, returns 0
 /// without evaluating and counts the request. The regularization asks for every filler and
-/// corner cell of the grid, of which a rank's stencils use only those of its slab (the
+/// corner cell of the grid, of which a rank's stencils use only those of its region (the
 /// others' values are never read); the contouring must ask for none outside.
 #[derive(Debug)]
 pub struct Guarded<'a> {
     field: &'a MpuField,
-    lo: f64,
-    hi: f64,
+    region: &'a Region,
     outside: AtomicU64,
 }
 
 impl<'a> Guarded<'a> {
-    /// `field` inside the `z` extent of `region.reach`.
-    pub fn new(field: &'a MpuField, region: &Region) -> Self {
+    /// `field` inside `region.reach`.
+    pub fn new(field: &'a MpuField, region: &'a Region) -> Self {
         Self {
             field,
-            lo: region.reach.min.z,
-            hi: region.reach.max.z,
+            region,
             outside: AtomicU64::new(0),
         }
     }
@@ -35,7 +33,7 @@ impl<'a> Guarded<'a> {
 
     #[inline]
     fn inside(&self, p: &Point3) -> bool {
-        if self.lo <= p.z && p.z <= self.hi {
+        if self.region.contains(p) {
             true
         } else {
             self.outside.fetch_add(1, Ordering::Relaxed);

@@ -11,14 +11,14 @@
 //! 3. cuts the stencil ids into `P` contiguous ranges of equal cost, from the grid and the
 //!    data's values alone (points, and the cells the isosurface may cross:
 //!    [`partition::costs`], [`partition::balanced_ranges`]), and takes its
-//!    range's slab of the domain ([`region::regions`]: the `z` extent of its stencils'
-//!    windows and [`region::MARGIN_CELLS`] on each side);
-//! 4. builds only its slab's part of the MPU interpolant
-//!    ([`MpuField::from_octree_in_region`]: the nodes whose spheres may reach the slab,
-//!    placed by the same queries as the whole field's, so every value inside the slab is the
+//!    range's region of the domain ([`region::regions`]: the union of its stencils' windows,
+//!    a staircase of at most five boxes, and [`region::MARGIN_CELLS`] on each side);
+//! 4. builds only its region's part of the MPU interpolant
+//!    ([`MpuField::from_octree_in_region`]: the nodes whose spheres may reach the region,
+//!    placed by the same queries as the whole field's, so every value inside it is the
 //!    whole field's, bit for bit), with the whole field's kernel (the smallest Hardy constant
 //!    all-reduced) and the whole run's node counts (summed over the ranks' owned nodes); a
-//!    value asked outside the slab is never computed but counted ([`guard::Guarded`]), and a
+//!    value asked outside the region is never computed but counted ([`guard::Guarded`]), and a
 //!    run that asked for one is an error, never another surface;
 //! 5. contours its range with the one-machine driver's two passes, [`mesh_range`] with a
 //!    seed exchange (rayon inside): it seeds its own stencils, all-gathers the seeds
@@ -41,7 +41,7 @@
 //!
 //! # What each rank holds
 //! The whole data, its unit-cube copy, the octree (until its part of the interpolant is
-//! built) and the binning grid, replicated; its slab's part of the interpolant (on the head
+//! built) and the binning grid, replicated; its region's part of the interpolant (on the head
 //! set at 2 ranks, about 60 % of the whole field's bytes each: `docs/DISTRIBUTED.md`); the
 //! whole run's seed cells; and its own blocks' output until it is sent
 //! ([`wire::VERTEX_BYTES`] a block vertex, [`wire::FACE_BYTES`] a face when the run asks for
@@ -197,13 +197,14 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.timings.octree = t.elapsed().as_secs_f64();
 
     // 3. the partition, from the grid and the data's values: contiguous ranges of stencils
-    //    of equal cost (points, and cells the isosurface may cross), and each rank's slab
+    //    of equal cost (points, and cells the isosurface may cross), and each rank's region
     let t_part = Instant::now();
     let plan = StencilPlan::new(&grid, params.stencil_width);
     let all_costs = partition::costs(&grid, &plan, data.values(), isovalues);
     let ranges = partition::balanced_ranges(&all_costs, size);
     let regions = region::regions(&grid, &plan, &ranges);
-    let mine = regions[rank];
+    let mine = regions[rank].clone();
+    drop(regions);
     stats.stencils = ranges[rank].clone();
     stats.estimated_cost = all_costs[stats.stencils.clone()].iter().sum();
     drop(all_costs);
@@ -243,7 +244,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     let stencils =
         Stencils::with_plan(&grid, &unit, data.values(), &guarded, plan).map_err(Error::from);
     let stencils = agree(&comm, "preprocessing", stencils.map_err(pipeline))?;
-    // The regularization asks for the cells of the whole grid; those outside the slab are
+    // The regularization asks for the cells of the whole grid; those outside the region are
     // not this rank's (their values are never read).
     guarded.take_outside();
     stats.timings.regularization = t.elapsed().as_secs_f64();
@@ -369,7 +370,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         c => agree(&comm, "contouring", c.map_err(|e| pipeline(e.into())))?,
     };
 
-    // every value the contouring used came from inside the slab (else it is not the
+    // every value the contouring used came from inside the region (else it is not the
     // one-process surface)
     let outside = guarded.take_outside();
     let inside = if outside == 0 {

@@ -1,77 +1,233 @@
-//! The slab of the domain each rank builds its part of the interpolant for, decided before
+//! The region of the domain each rank builds its part of the interpolant for, decided before
 //! the interpolant from the binning grid alone.
 //!
 //! Rank `r` seeds and contours the stencils of its range only (the other ranks' seeds come
 //! by exchange: [`isoscatter_contour::mesh_range`]'s `exchange`); the field values it needs lie
 //! in the windows of those stencils (the regularization's fillers and corners are cell
 //! centres of the windows) and near its blocks (the lattice nodes its tracking reaches and
-//! the Newton projection), so its region is the `z` extent of those windows, grown by
-//! [`MARGIN_CELLS`] binning cells on each side, over all `x` and `y`; the first rank's
-//! reaches down to `-∞`, the last rank's up to `+∞`. A field value asked for outside the region is
-//! not computed but counted ([`super::guard::Guarded`]), and a contouring that asked for one
-//! is an error: the output is the one-process output or an error, never another surface.
+//! the Newton projection), so its region is the union of those windows, grown by
+//! [`MARGIN_CELLS`] binning cells on each side; a side on the grid's boundary reaches to
+//! infinity. A contiguous range of stencil ids (x fastest, then y, then z) is a staircase:
+//! at most five boxes of windows ([`index_boxes`]: a partial row, the rest of its layer, whole
+//! layers, the start of the last layer, a partial row), so where a range ends inside a layer
+//! of windows the two ranks meet along `y` (or `x`) there, not over the whole layer. A field
+//! value asked for outside the region is not computed but counted
+//! ([`super::guard::Guarded`]), and a contouring that asked for one is an error: the output
+//! is the one-process output or an error, never another surface.
 //!
-//! Each rank counts as its own the nodes centred in `[b_r, b_{r+1})` in `z`, `b_r` the lowest
-//! `z` of the first window of range `r` (`b_0 = -∞`, `b_P = +∞`): these intervals partition
-//! the line and each lies in its rank's region, so the ranks' counts sum to the whole
-//! field's.
+//! Each rank counts as its own the nodes centred in the stencils' owned boxes of its range
+//! ([`StencilPlan::owned_box`]), with the sides on the boundary of the covered box extended
+//! to infinity: these tile space, and each lies in its rank's region, so the ranks' counts sum
+//! to the whole field's.
 
 use isoscatter_core::{Aabb, BinningGrid, Point3};
 use isoscatter_interp::Region;
 use isoscatter_mesh::StencilPlan;
-use std::ops::Range;
+use std::ops::{Range, RangeInclusive};
 
-/// Binning cells added to each side of a rank's slab, beyond the windows of its own stencils
-/// (the lattice nodes and Newton steps next to its blocks).
+/// Binning cells added to each side of a rank's region, beyond the windows of its own
+/// stencils (the lattice nodes and Newton steps next to its blocks).
 pub const MARGIN_CELLS: f64 = 1.0;
 
-/// The lowest `z` (unit-cube coordinates) of stencil `id`'s window.
-fn window_z0(grid: &BinningGrid, plan: &StencilPlan, id: usize) -> f64 {
-    grid.bounds().min.z + plan.window(id)[2].start as f64 * grid.cell_size()
+/// The window indices of a contiguous range of stencil ids, as at most five boxes of window
+/// indices (per axis an inclusive range), for `counts` windows per axis numbered x fastest.
+/// Their union is exactly the range's windows, and they do not overlap.
+pub fn index_boxes(counts: [usize; 3], ids: Range<usize>) -> Vec<[RangeInclusive<usize>; 3]> {
+    let [nx, ny, _] = counts;
+    let mut out = Vec::new();
+    if ids.is_empty() {
+        return out;
+    }
+    // rows (y, z), numbered y fastest, and the x extent of the first and last
+    let (mut r0, x0) = (ids.start / nx, ids.start % nx);
+    let (mut r1, x1) = ((ids.end - 1) / nx, (ids.end - 1) % nx);
+    let row = |r: usize, xs: RangeInclusive<usize>| [xs, r % ny..=r % ny, r / ny..=r / ny];
+    if r0 == r1 {
+        out.push(row(r0, x0..=x1));
+        return out;
+    }
+    if x0 > 0 {
+        out.push(row(r0, x0..=nx - 1));
+        r0 += 1;
+    }
+    let tail = (x1 < nx - 1).then(|| row(r1, 0..=x1));
+    if tail.is_some() {
+        r1 -= 1;
+    }
+    // whole rows r0..=r1 (possibly none), split the same way into layers
+    if r0 <= r1 {
+        let (mut z0, y0) = (r0 / ny, r0 % ny);
+        let (mut z1, y1) = (r1 / ny, r1 % ny);
+        let all_x = 0..=nx - 1;
+        if z0 == z1 {
+            out.push([all_x.clone(), y0..=y1, z0..=z0]);
+        } else {
+            if y0 > 0 {
+                out.push([all_x.clone(), y0..=ny - 1, z0..=z0]);
+                z0 += 1;
+            }
+            let last = (y1 < ny - 1).then(|| [all_x.clone(), 0..=y1, z1..=z1]);
+            if last.is_some() {
+                z1 -= 1;
+            }
+            if z0 <= z1 {
+                out.push([all_x.clone(), 0..=ny - 1, z0..=z1]);
+            }
+            out.extend(last);
+        }
+    }
+    out.extend(tail);
+    out
 }
 
 /// The regions of the ranks of `ranges` (contiguous, tiling `0..plan.len()` in order).
 pub fn regions(grid: &BinningGrid, plan: &StencilPlan, ranges: &[Range<usize>]) -> Vec<Region> {
-    let n = plan.len();
+    let counts = plan.counts();
     let s = grid.cell_size();
-    let z_min = grid.bounds().min.z;
+    let g0 = grid.bounds().min;
     let inf = f64::INFINITY;
-    // b_r: the lowest z of range r's first window (+∞ for an empty range at the end)
-    let bound = |r: usize| -> f64 {
-        if r == 0 {
-            -inf
-        } else if r >= ranges.len() || ranges[r].start >= n {
-            inf
-        } else {
-            window_z0(grid, plan, ranges[r].start)
-        }
-    };
     ranges
         .iter()
-        .enumerate()
-        .map(|(r, range)| {
-            let (lo, hi) = if range.is_empty() {
-                let b = bound(r).clamp(z_min, grid.bounds().max.z);
-                (b, b)
-            } else {
-                let (first, last) = (range.start, range.end.min(n));
-                let (mut lo, mut hi) = (inf, -inf);
-                for id in [first, last - 1] {
-                    let w = &plan.window(id)[2];
-                    lo = f64::min(lo, z_min + w.start as f64 * s);
-                    hi = f64::max(hi, z_min + w.end as f64 * s);
-                }
-                (lo - MARGIN_CELLS * s, hi + MARGIN_CELLS * s)
+        .map(|range| {
+            let range = range.start.min(plan.len())..range.end.min(plan.len());
+            let mut region = Region {
+                reach: Vec::new(),
+                own: Vec::new(),
             };
-            let lo = if r == 0 { -inf } else { lo };
-            let hi = if r + 1 == ranges.len() { inf } else { hi };
-            Region {
-                reach: Aabb::new(Point3::new(-inf, -inf, lo), Point3::new(inf, inf, hi)),
-                own: Aabb::new(
-                    Point3::new(-inf, -inf, bound(r)),
-                    Point3::new(inf, inf, bound(r + 1)),
-                ),
+            for b in index_boxes(counts, range) {
+                let (lo, hi) = (b.clone().map(|r| *r.start()), b.map(|r| *r.end()));
+                let (own_lo, own_hi) = (
+                    plan.owned_box(plan.id_of(lo)).min,
+                    plan.owned_box(plan.id_of(hi)).max,
+                );
+                let (mut reach, mut own) = ([[0.0; 3]; 2], [[0.0; 3]; 2]);
+                for a in 0..3 {
+                    let first = lo[a] == 0;
+                    let last = hi[a] + 1 == counts[a];
+                    let cells = (plan.axis(a)[lo[a]].start, plan.axis(a)[hi[a]].end);
+                    reach[0][a] = if first {
+                        -inf
+                    } else {
+                        g0[a] + (cells.0 as f64 - MARGIN_CELLS) * s
+                    };
+                    reach[1][a] = if last {
+                        inf
+                    } else {
+                        g0[a] + (cells.1 as f64 + MARGIN_CELLS) * s
+                    };
+                    own[0][a] = if first { -inf } else { own_lo[a] };
+                    own[1][a] = if last { inf } else { own_hi[a] };
+                }
+                let aabb = |c: [[f64; 3]; 2]| Aabb::new(Point3::from(c[0]), Point3::from(c[1]));
+                region.reach.push(aabb(reach));
+                region.own.push(aabb(own));
             }
+            region
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::distributed::partition::even_ranges;
+    use isoscatter_core::datasets::{clustered_cube, Rng};
+    use isoscatter_core::{Octree, Params};
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The boxes of a range hold its windows exactly once each, and no other.
+        #[test]
+        fn index_boxes_hold_the_range_exactly(
+            nx in 1usize..6, ny in 1usize..6, nz in 1usize..6, a in 0usize..216, b in 0usize..216,
+        ) {
+            let n = nx * ny * nz;
+            let (a, b) = (a % (n + 1), b % (n + 1));
+            let ids = a.min(b)..a.max(b);
+            let boxes = index_boxes([nx, ny, nz], ids.clone());
+            prop_assert!(boxes.len() <= 5);
+            let mut seen = vec![0u32; n];
+            for bx in &boxes {
+                for z in bx[2].clone() {
+                    for y in bx[1].clone() {
+                        for x in bx[0].clone() {
+                            seen[x + nx * (y + ny * z)] += 1;
+                        }
+                    }
+                }
+            }
+            for (id, &k) in seen.iter().enumerate() {
+                prop_assert_eq!(k, u32::from(ids.contains(&id)), "stencil {}", id);
+            }
+        }
+    }
+
+    fn grid() -> BinningGrid {
+        let pts = clustered_cube(4_000, 7);
+        BinningGrid::new(&Octree::new(&pts), &Params::default().binning).unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        /// Every point of space is owned by exactly one rank; a rank owns only points of its
+        /// reach; every window of a rank's stencils lies in its reach, grown by the margin;
+        /// and the reach holds no window three windows away from its range.
+        #[test]
+        fn regions_own_space_once_and_reach_their_windows(
+            p in 1usize..6, cut in 0usize..1000, seed in 0u64..1000,
+        ) {
+            let g = grid();
+            let plan = StencilPlan::new(&g, 3);
+            let mut ranges = even_ranges(plan.len(), p);
+            if p > 1 {
+                // move one cut anywhere (ranks may be empty)
+                let at = cut % (plan.len() + 1);
+                let lo = ranges[0].start;
+                ranges[0] = lo..at.max(lo);
+                ranges[1] = at.max(lo)..ranges[1].end.max(at);
+                for r in 2..p {
+                    let s = ranges[r].start.max(ranges[r - 1].end);
+                    ranges[r] = s..ranges[r].end.max(s);
+                }
+                ranges[p - 1].end = plan.len();
+            }
+            let regs = regions(&g, &plan, &ranges);
+            let mut rng = Rng::new(seed);
+            for _ in 0..300 {
+                let q = Point3::new(rng.range(-0.2, 1.2), rng.range(-0.2, 1.2), rng.range(-0.2, 1.2));
+                let owners: Vec<usize> = (0..p).filter(|&r| regs[r].owns(&[q.x, q.y, q.z])).collect();
+                prop_assert_eq!(owners.len(), 1, "{:?} owned by {:?}", q, owners);
+                prop_assert!(regs[owners[0]].contains(&q));
+            }
+            let s = g.cell_size();
+            let m = MARGIN_CELLS * s * (1.0 - 1e-9);
+            for (r, range) in ranges.iter().enumerate() {
+                for id in range.clone() {
+                    let w = plan.window(id);
+                    let c = |a: usize, k: usize| g.bounds().min[a] + k as f64 * s;
+                    for corner in 0..8 {
+                        let q: [f64; 3] = std::array::from_fn(|a| {
+                            if corner >> a & 1 == 0 { c(a, w[a].start) - m } else { c(a, w[a].end) + m }
+                        });
+                        prop_assert!(regs[r].contains(&Point3::from(q)), "rank {} window {}", r, id);
+                    }
+                }
+                // a window far from the range (three layers of windows beyond it) is not reached
+                if let (Some(&first), Some(_)) = (range.clone().collect::<Vec<_>>().first(), range.clone().last()) {
+                    let [x, y, z] = plan.coords(first);
+                    if z >= 3 {
+                        let w = plan.window(plan.id_of([x, y, z - 3]));
+                        let q = Point3::new(
+                            c_mid(&g, 0, &w[0]), c_mid(&g, 1, &w[1]), c_mid(&g, 2, &w[2]),
+                        );
+                        prop_assert!(!regs[r].contains(&q), "rank {} reaches {:?}", r, q);
+                    }
+                }
+            }
+        }
+    }
+
+    fn c_mid(g: &BinningGrid, a: usize, w: &Range<usize>) -> f64 {
+        g.bounds().min[a] + 0.5 * (w.start + w.end) as f64 * g.cell_size()
+    }
 }
