@@ -12,7 +12,8 @@
 //!    data's values alone (points, and the cells the isosurface may cross:
 //!    [`partition::costs`], [`partition::balanced_ranges`]), and takes its
 //!    range's region of the domain ([`region::regions`]: the union of its stencils' windows,
-//!    a staircase of at most five boxes, and [`region::MARGIN_CELLS`] on each side);
+//!    a staircase of at most five boxes, grown on each side by [`region::margin`], as far as
+//!    its contouring may ask for values beyond its blocks);
 //! 4. builds only its region's part of the MPU interpolant
 //!    ([`MpuField::from_octree_in_region`]: the nodes whose spheres may reach the region,
 //!    placed by the same queries as the whole field's, so every value inside it is the
@@ -202,7 +203,10 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     let plan = StencilPlan::new(&grid, params.stencil_width);
     let all_costs = partition::costs(&grid, &plan, data.values(), isovalues);
     let ranges = partition::balanced_ranges(&all_costs, size);
-    let regions = region::regions(&grid, &plan, &ranges);
+    let cp = contour_params(&grid, data, params, options.contour, options.mesh, &unit);
+    let side = (params.stencil_width.max(2) - 1) as f64 * grid.cell_size();
+    let margin = region::margin(&cp, grid.cell_size(), side);
+    let regions = region::regions(&grid, &plan, &ranges, margin);
     let mine = regions[rank].clone();
     drop(regions);
     stats.stencils = ranges[rank].clone();
@@ -250,7 +254,6 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.timings.regularization = t.elapsed().as_secs_f64();
     stats.timings.preprocess =
         stats.timings.octree + stats.timings.local_rbf + stats.timings.regularization;
-    let cp = contour_params(&grid, data, params, options.contour, options.mesh, &unit);
     let mut messages = range_messages(data, isovalues);
     let cpu1 = cpu::process_cpu_seconds();
     stats.preprocess_cpu_seconds = cpu1 - cpu0;

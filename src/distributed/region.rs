@@ -5,9 +5,8 @@
 //! by exchange: [`isoscatter_contour::mesh_range`]'s `exchange`); the field values it needs lie
 //! in the windows of those stencils (the regularization's fillers and corners are cell
 //! centres of the windows) and near its blocks (the lattice nodes its tracking reaches and
-//! the Newton projection), so its region is the union of those windows, grown by
-//! [`MARGIN_CELLS`] binning cells on each side; a side on the grid's boundary reaches to
-//! infinity. A contiguous range of stencil ids (x fastest, then y, then z) is a staircase:
+//! the Newton projection: [`contour_reach`]), so its region is the union of those windows,
+//! grown by [`margin`] on each side; a side on the grid's boundary reaches to infinity. A contiguous range of stencil ids (x fastest, then y, then z) is a staircase:
 //! at most five boxes of windows ([`index_boxes`]: a partial row, the rest of its layer, whole
 //! layers, the start of the last layer, a partial row), so where a range ends inside a layer
 //! of windows the two ranks meet along `y` (or `x`) there, not over the whole layer. A field
@@ -20,14 +19,40 @@
 //! to infinity: these tile space, and each lies in its rank's region, so the ranks' counts sum
 //! to the whole field's.
 
+use isoscatter_contour::ContourParams;
 use isoscatter_core::{Aabb, BinningGrid, Point3};
 use isoscatter_interp::Region;
 use isoscatter_mesh::StencilPlan;
 use std::ops::{Range, RangeInclusive};
 
-/// Binning cells added to each side of a rank's region, beyond the windows of its own
-/// stencils (the lattice nodes and Newton steps next to its blocks).
+/// The least margin, in binning cells, added to each side of a rank's region beyond the
+/// windows of its own stencils.
 pub const MARGIN_CELLS: f64 = 1.0;
+
+/// How far beyond its stencils' owned boxes (of side at most `side`) a rank's contouring may
+/// ask for field values, unit-cube units:
+/// - a seed sample lies in its stencil's owned box; its Newton iterates travel at most
+///   `max_travel` from it (farther, the sample is dropped before the field is evaluated
+///   there), and the thin-surface test of a projected seed looks one lattice step `h ≤
+///   spacing` beyond that, along the normal: `max_travel + spacing`;
+/// - a block's tracking reads the lattice nodes of its reach, its owned cells (whose lower
+///   corners lie in the owned box: they end within one step beyond it) grown by
+///   `⌈reach · side / h⌉ ≥ 1` cells ([`ContourParams::reach`]), and its vertices stay on the
+///   edges of its owned cells: `reach · side + 2 spacing`.
+///
+/// The regularization reads cell centres of the windows.
+pub fn contour_reach(cp: &ContourParams, side: f64) -> f64 {
+    (cp.max_travel + cp.spacing).max(cp.reach * side + 2.0 * cp.spacing)
+}
+
+/// The margin of a rank's region beyond its stencils' windows (unit-cube units): the
+/// contouring's reach beyond the owned boxes ([`contour_reach`]) less the half cell by which
+/// a window exceeds its owned box (from the centre of its first cell to the centre of its
+/// last), and at least [`MARGIN_CELLS`] cells. With the default parameters (`max_travel` two
+/// cells, spacing a third of a cell): 1.83 cells.
+pub fn margin(cp: &ContourParams, cell: f64, side: f64) -> f64 {
+    (contour_reach(cp, side) - 0.5 * cell).max(MARGIN_CELLS * cell) * (1.0 + 1e-9)
+}
 
 /// The window indices of a contiguous range of stencil ids, as at most five boxes of window
 /// indices (per axis an inclusive range), for `counts` windows per axis numbered x fastest.
@@ -80,8 +105,14 @@ pub fn index_boxes(counts: [usize; 3], ids: Range<usize>) -> Vec<[RangeInclusive
     out
 }
 
-/// The regions of the ranks of `ranges` (contiguous, tiling `0..plan.len()` in order).
-pub fn regions(grid: &BinningGrid, plan: &StencilPlan, ranges: &[Range<usize>]) -> Vec<Region> {
+/// The regions of the ranks of `ranges` (contiguous, tiling `0..plan.len()` in order), each
+/// window grown by `margin` (unit-cube units: [`margin`]).
+pub fn regions(
+    grid: &BinningGrid,
+    plan: &StencilPlan,
+    ranges: &[Range<usize>],
+    margin: f64,
+) -> Vec<Region> {
     let counts = plan.counts();
     let s = grid.cell_size();
     let g0 = grid.bounds().min;
@@ -108,12 +139,12 @@ pub fn regions(grid: &BinningGrid, plan: &StencilPlan, ranges: &[Range<usize>]) 
                     reach[0][a] = if first {
                         -inf
                     } else {
-                        g0[a] + (cells.0 as f64 - MARGIN_CELLS) * s
+                        g0[a] + cells.0 as f64 * s - margin
                     };
                     reach[1][a] = if last {
                         inf
                     } else {
-                        g0[a] + (cells.1 as f64 + MARGIN_CELLS) * s
+                        g0[a] + cells.1 as f64 * s + margin
                     };
                     own[0][a] = if first { -inf } else { own_lo[a] };
                     own[1][a] = if last { inf } else { own_hi[a] };
@@ -170,8 +201,9 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(24))]
         /// Every point of space is owned by exactly one rank; a rank owns only points of its
-        /// reach; every window of a rank's stencils lies in its reach, grown by the margin;
-        /// and the reach holds no window three windows away from its range.
+        /// reach; every window of a rank's stencils lies in its reach, grown by the margin,
+        /// and so does every owned box grown by the contouring's reach; and the reach holds
+        /// no window three windows away from its range.
         #[test]
         fn regions_own_space_once_and_reach_their_windows(
             p in 1usize..6, cut in 0usize..1000, seed in 0u64..1000,
@@ -191,7 +223,10 @@ mod tests {
                 }
                 ranges[p - 1].end = plan.len();
             }
-            let regs = regions(&g, &plan, &ranges);
+            let s = g.cell_size();
+            let cp = ContourParams::for_cell_size(s);
+            let reach = contour_reach(&cp, 2.0 * s);
+            let regs = regions(&g, &plan, &ranges, margin(&cp, s, 2.0 * s));
             let mut rng = Rng::new(seed);
             for _ in 0..300 {
                 let q = Point3::new(rng.range(-0.2, 1.2), rng.range(-0.2, 1.2), rng.range(-0.2, 1.2));
@@ -199,7 +234,6 @@ mod tests {
                 prop_assert_eq!(owners.len(), 1, "{:?} owned by {:?}", q, owners);
                 prop_assert!(regs[owners[0]].contains(&q));
             }
-            let s = g.cell_size();
             let m = MARGIN_CELLS * s * (1.0 - 1e-9);
             for (r, range) in ranges.iter().enumerate() {
                 for id in range.clone() {
@@ -210,6 +244,12 @@ mod tests {
                             if corner >> a & 1 == 0 { c(a, w[a].start) - m } else { c(a, w[a].end) + m }
                         });
                         prop_assert!(regs[r].contains(&Point3::from(q)), "rank {} window {}", r, id);
+                        // and as far beyond the owned box as the contouring may ask
+                        let ob = plan.owned_box(id);
+                        let q: [f64; 3] = std::array::from_fn(|a| {
+                            if corner >> a & 1 == 0 { ob.min[a] - reach } else { ob.max[a] + reach }
+                        });
+                        prop_assert!(regs[r].contains(&Point3::from(q)), "rank {} owned box {}", r, id);
                     }
                 }
                 // a window far from the range (three layers of windows beyond it) is not reached
