@@ -49,7 +49,7 @@ pub fn contour_reach(cp: &ContourParams, side: f64) -> f64 {
 /// contouring's reach beyond the owned boxes ([`contour_reach`]) less the half cell by which
 /// a window exceeds its owned box (from the centre of its first cell to the centre of its
 /// last), and at least [`MARGIN_CELLS`] cells. With the default parameters (`max_travel` two
-/// cells, spacing a third of a cell): 1.83 cells.
+/// cells, spacing two thirds of a cell): 2.17 cells.
 pub fn margin(cp: &ContourParams, cell: f64, side: f64) -> f64 {
     (contour_reach(cp, side) - 0.5 * cell).max(MARGIN_CELLS * cell) * (1.0 + 1e-9)
 }
