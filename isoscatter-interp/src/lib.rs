@@ -130,7 +130,7 @@ pub use check::SANITY_LATTICE;
 pub use error::InterpError;
 pub use hardy::{HardyOptions, HardyRbf, Polynomial};
 pub use kernel::Kernel;
-pub use mpu::MpuField;
+pub use mpu::{FitHere, MpuField};
 pub use options::{LocalMethod, MpuOptions, MAX_LEVEL};
 pub use progress::{FitProgress, FitProgressFn};
 pub use solve::{Factorization, SolveStatus};

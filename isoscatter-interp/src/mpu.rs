@@ -88,6 +88,10 @@ where
     pub(crate) normalization: Normalization<D>,
     pub(crate) stats: MpuStats,
     pub(crate) owned: OwnedCounts,
+    /// Nodes whose fit another part computes ([`MpuField::import_fits`]).
+    pub(crate) pending: usize,
+    /// Per leaf, whether its fit is pending (empty when none ever was).
+    pub(crate) pending_mask: Vec<bool>,
 }
 
 impl<const D: usize> MpuField<D>
@@ -244,7 +248,7 @@ impl MpuField {
         options: &MpuOptions,
         progress: Option<&mut FitProgressFn<'_>>,
     ) -> Result<Self, InterpError> {
-        Self::build_placed(tree, values, params, options, progress, None)
+        Self::build_placed(tree, values, params, options, progress, None, None)
     }
 
     /// The part of the field [`from_octree_with_progress`](Self::from_octree_with_progress)
@@ -266,7 +270,124 @@ impl MpuField {
         progress: Option<&mut FitProgressFn<'_>>,
         region: &Region,
     ) -> Result<Self, InterpError> {
-        Self::build_placed(tree, values, params, options, progress, Some(region))
+        Self::build_placed(tree, values, params, options, progress, Some(region), None)
+    }
+
+    /// [`from_octree_in_region`](Self::from_octree_in_region), fitting only the nodes whose
+    /// centre `fit_here` selects (a partitioned run: the nodes this part owns). The others
+    /// are *pending* ([`pending_fits`](Self::pending_fits)) until their fits come from the
+    /// parts that computed them ([`export_fits`](Self::export_fits),
+    /// [`import_fits`](Self::import_fits)); the part must not be evaluated before. A fit
+    /// depends only on the node's points and values, so an imported fit has the bits of a
+    /// local one. The part's [`stats`](Self::stats) count the pending nodes as Shepard nodes;
+    /// [`owned`](Self::owned) is exact when `fit_here` selects at least the owned nodes.
+    ///
+    /// # Errors
+    /// As [`from_octree_with_progress`](Self::from_octree_with_progress).
+    pub fn from_octree_in_region_sharing(
+        tree: &Octree,
+        values: &[f64],
+        params: &Params,
+        options: &MpuOptions,
+        progress: Option<&mut FitProgressFn<'_>>,
+        region: &Region,
+        fit_here: &FitHere<'_>,
+    ) -> Result<Self, InterpError> {
+        Self::build_placed(
+            tree,
+            values,
+            params,
+            options,
+            progress,
+            Some(region),
+            Some(fit_here),
+        )
+    }
+
+    /// Nodes whose fit has not come yet ([`from_octree_in_region_sharing`](Self::from_octree_in_region_sharing)).
+    pub fn pending_fits(&self) -> usize {
+        self.pending
+    }
+
+    /// The fits of the nodes `select` picks (by centre and radius; pending nodes are never
+    /// picked), in the hierarchy's order, as the bits of `f64`s: per node its `c²`, offset,
+    /// slope (3), a Shepard flag (0 or 1) and its coefficients, one per point of the node.
+    pub fn export_fits(&self, select: impl Fn(&[f64; 3], f64) -> bool) -> Vec<u64> {
+        let mut out = Vec::new();
+        for (k, leaf) in self.leaves.iter().enumerate() {
+            if self.is_pending(k) || !select(&leaf.center, leaf.radius) {
+                continue;
+            }
+            out.push(leaf.c2.to_bits());
+            out.push(leaf.offset.to_bits());
+            out.extend(leaf.slope.iter().map(|x| x.to_bits()));
+            out.push(u64::from(leaf.shepard));
+            out.extend(
+                self.points.l[leaf.start as usize..leaf.end as usize]
+                    .iter()
+                    .map(|x| x.to_bits()),
+            );
+        }
+        out
+    }
+
+    /// Installs fits that another part exported ([`export_fits`](Self::export_fits)) for the
+    /// pending nodes `select` picks, in the hierarchy's order: the words must be exactly
+    /// theirs. Returns how many nodes it installed.
+    ///
+    /// # Errors
+    /// A message when the words do not match the nodes (too few, too many, a bad flag); the
+    /// part is then unchanged.
+    pub fn import_fits(
+        &mut self,
+        select: impl Fn(&[f64; 3], f64) -> bool,
+        words: &[u64],
+    ) -> Result<usize, &'static str> {
+        let picked: Vec<usize> = (0..self.leaves.len())
+            .filter(|&k| {
+                let leaf = &self.leaves[k];
+                self.is_pending(k) && select(&leaf.center, leaf.radius)
+            })
+            .collect();
+        // check the whole stream before installing any of it
+        let mut at = 0usize;
+        for &k in &picked {
+            let n = (self.leaves[k].end - self.leaves[k].start) as usize;
+            match words.get(at + 5) {
+                None => return Err("fewer fits than nodes"),
+                Some(0 | 1) => {}
+                Some(_) => return Err("a Shepard flag that is neither 0 nor 1"),
+            }
+            at += 6 + n;
+            if at > words.len() {
+                return Err("fewer fits than nodes");
+            }
+        }
+        if at != words.len() {
+            return Err("more fits than nodes");
+        }
+        let mut at = 0usize;
+        for &k in &picked {
+            let leaf = &mut self.leaves[k];
+            let (start, end) = (leaf.start as usize, leaf.end as usize);
+            let w = &words[at..at + 6 + (end - start)];
+            let f = |i: usize| f64::from_bits(w[i]);
+            leaf.c2 = f(0);
+            leaf.offset = f(1);
+            leaf.slope = [f(2), f(3), f(4)];
+            leaf.shepard = w[5] == 1;
+            for (l, &x) in self.points.l[start..end].iter_mut().zip(&w[6..]) {
+                *l = f64::from_bits(x);
+            }
+            self.pending_mask[k] = false;
+            at += w.len();
+        }
+        self.pending -= picked.len();
+        Ok(picked.len())
+    }
+
+    fn is_pending(&self, k: usize) -> bool {
+        self.pending > 0 && self.pending_mask[k]
     }
 
     fn build_placed(
@@ -276,6 +397,7 @@ impl MpuField {
         options: &MpuOptions,
         mut progress: Option<&mut FitProgressFn<'_>>,
         region: Option<&Region>,
+        fit_here: Option<&FitHere<'_>>,
     ) -> Result<Self, InterpError> {
         params.validate()?;
         options.validate()?;
@@ -340,6 +462,8 @@ impl MpuField {
             normalization: Normalization::identity(),
             stats: MpuStats::default(),
             owned: OwnedCounts::default(),
+            pending: 0,
+            pending_mask: Vec::new(),
         };
         // spec_of[k]: the placement leaf (BFS order) of the field's leaf k (DFS order).
         let mut spec_of: Vec<u32> = Vec::with_capacity(placement.leaves.len());
@@ -425,6 +549,9 @@ impl MpuField {
                     }
                     // the positions are in the field's terms now: free them
                     drop(std::mem::take(pos));
+                    if fit_here.is_some_and(|f| !f(&spec.center)) {
+                        return PENDING;
+                    }
                     let (fit, lambdas) = fit_node(spec, buf, vals, options.local, &hardy);
                     lx.copy_from_slice(lambdas.as_deref().unwrap_or(vals));
                     fit
@@ -491,6 +618,14 @@ impl MpuField {
         field.stats.fit_time = fit_time;
         field.stats.layout_time = layout_time;
         field.set_kernel(options.kernel, field.smallest_c2());
+        // Last, so that no allocation of the build's peak lands after it (a mask allocated
+        // before the locator's lists moved the one-rank peak of the head set by 9 MiB).
+        if let Some(f) = fit_here {
+            field.pending = field.leaves.iter().filter(|l| !f(&l.center)).count();
+            if field.pending > 0 {
+                field.pending_mask = field.leaves.iter().map(|l| !f(&l.center)).collect();
+            }
+        }
         Ok(field)
     }
 
@@ -687,6 +822,19 @@ struct NodeFit {
     residual: f64,
     retried: bool,
 }
+
+/// Which nodes a part fits itself, by centre ([`MpuField::from_octree_in_region_sharing`]).
+pub type FitHere<'a> = dyn Fn(&[f64; 3]) -> bool + Sync + 'a;
+
+/// The stand-in of a fit another part computes: a Shepard node with no coefficients yet.
+const PENDING: NodeFit = NodeFit {
+    offset: 0.0,
+    slope: [0.0; 3],
+    c: 0.0,
+    status: None,
+    residual: 0.0,
+    retried: false,
+};
 
 /// Fits the local interpolant of the node `spec` at the points `buf` with values `vals`: the
 /// fit and its coefficients, or `None` for a Shepard node, whose coefficients are `vals`.

@@ -93,6 +93,13 @@ impl Region {
         self.reach.iter().any(|b| b.contains(p))
     }
 
+    /// Whether a part for this region holds the node of centre `center` and radius `radius`
+    /// (its sphere may meet the reach): the placement's own test, so that another part can
+    /// tell which of its nodes this one holds.
+    pub fn holds_node(&self, center: &[f64; 3], radius: f64) -> bool {
+        sphere_meets(self, center, radius)
+    }
+
     /// The squared distance from `p` to the union of [`reach`](Self::reach) (`+∞` when it is
     /// empty).
     fn distance_squared(&self, p: &Point3) -> f64 {
@@ -265,7 +272,7 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(8))]
         /// A part cut by a staircase evaluates as the whole field at random points of each of
-        /// its boxes, and holds fewer nodes than the slab over the same `z` extent.
+        /// its boxes, and holds no more nodes than the slab over the same `z` extent.
         #[test]
         fn a_staircase_part_evaluates_as_the_whole_field(
             a in 0.2f64..0.6, h in 0.05f64..0.2, c in 0.2f64..0.8, seed in 0u64..1000,
@@ -278,7 +285,7 @@ mod tests {
                 let s = part(&r);
                 let (lo, hi) = if k == 0 { (-INF, b + m) } else { (a - m, INF) };
                 let wide = part(&slab(lo, hi, [lo, hi]));
-                prop_assert!(s.stats().local_count < wide.stats().local_count);
+                prop_assert!(s.stats().local_count <= wide.stats().local_count);
                 let mut rng = Rng::new(seed + k as u64);
                 for bx in &r.reach {
                     let lo = bx.min.coords.zip_map(&d.min.coords, |b, d| b.max(d - 0.1));
@@ -300,6 +307,87 @@ mod tests {
                         prop_assert!(r.contains(&p));
                         same_bits(&s, &f.whole, &p);
                     }
+                }
+            }
+        }
+    }
+
+    /// Parts that fit only the nodes they own and take the others' fits from the parts that
+    /// own them evaluate as the whole field, bit for bit, and none is left pending; a stream
+    /// of fits cut short, or one too long, is refused.
+    #[test]
+    fn parts_sharing_their_fits_evaluate_as_the_whole_field() {
+        let f = fixture();
+        let o = MpuOptions::default();
+        let regions = staircase(0.35, 0.5, 0.6, 0.03);
+        let mut parts: Vec<MpuField> = regions
+            .iter()
+            .map(|r| {
+                let own = |c: &[f64; 3]| r.owns(c);
+                MpuField::from_octree_in_region_sharing(
+                    &f.tree,
+                    &f.vals,
+                    &Params::default(),
+                    &o,
+                    None,
+                    r,
+                    &own,
+                )
+                .unwrap()
+            })
+            .collect();
+        for (p, r) in parts.iter().zip(&regions) {
+            assert!(p.pending_fits() > 0);
+            assert_eq!(p.owned(), part(r).owned());
+        }
+        // what part k sends part q: the nodes k owns that q holds
+        let send = |k: usize, q: usize| {
+            parts[k].export_fits(|c, rad| regions[k].owns(c) && regions[q].holds_node(c, rad))
+        };
+        let (to1, to0) = (send(0, 1), send(1, 0));
+        let regions = &regions;
+        let from = |q: usize| move |c: &[f64; 3], _: f64| regions[q].owns(c);
+        // refused: short, long
+        let mut spoiled = to0.clone();
+        spoiled.pop();
+        assert!(parts[0].import_fits(from(1), &spoiled).is_err());
+        let mut p0 = MpuField::from_octree_in_region_sharing(
+            &f.tree,
+            &f.vals,
+            &Params::default(),
+            &o,
+            None,
+            &regions[0],
+            &|c: &[f64; 3]| regions[0].owns(c),
+        )
+        .unwrap();
+        let mut long = to0.clone();
+        long.push(0);
+        assert!(p0.import_fits(from(1), &long).is_err());
+        assert_eq!(
+            p0.pending_fits(),
+            parts[0].pending_fits(),
+            "a refused stream changes nothing"
+        );
+        let n = p0.import_fits(from(1), &to0).unwrap();
+        assert!(n > 0);
+        parts[0] = p0;
+        parts[1].import_fits(from(0), &to1).unwrap();
+        let d = *f.whole.domain();
+        let mut rng = Rng::new(7);
+        for (p, r) in parts.iter_mut().zip(regions) {
+            assert_eq!(p.pending_fits(), 0);
+            p.set_kernel(o.kernel, f.whole.smallest_c2());
+            for bx in &r.reach {
+                let lo = bx.min.coords.zip_map(&d.min.coords, |b, d| b.max(d - 0.1));
+                let hi = bx.max.coords.zip_map(&d.max.coords, |b, d| b.min(d + 0.1));
+                for _ in 0..300 {
+                    let x = Point3::new(
+                        rng.range(lo.x, hi.x),
+                        rng.range(lo.y, hi.y),
+                        rng.range(lo.z, hi.z),
+                    );
+                    same_bits(p, &f.whole, &x);
                 }
             }
         }

@@ -117,3 +117,29 @@ pub fn all_gather_u64s(comm: &SimpleCommunicator, mine: &[u64]) -> Vec<Vec<u64>>
 pub fn send<T: Equivalence>(to: &Process<'_>, buf: &[T]) {
     mpi::request::scope(|scope| complete(to.immediate_send(scope, buf)));
 }
+
+/// Sends `outgoing[q]` to every other rank `q` and returns what each sent this rank
+/// (`incoming[q]`; empty for this rank): immediate sends, then the receives, in rank order.
+pub fn exchange_u64s(comm: &SimpleCommunicator, outgoing: &[Vec<u64>]) -> Vec<Vec<u64>> {
+    let rank = comm.rank() as usize;
+    let size = comm.size() as usize;
+    let mut incoming = vec![Vec::new(); size];
+    mpi::request::scope(|scope| {
+        let sends: Vec<_> = (0..size)
+            .filter(|&q| q != rank)
+            .map(|q| {
+                comm.process_at_rank(q as i32)
+                    .immediate_send(scope, &outgoing[q][..])
+            })
+            .collect();
+        for (q, slot) in incoming.iter_mut().enumerate() {
+            if q != rank {
+                *slot = receive_vec(&comm.process_at_rank(q as i32));
+            }
+        }
+        for s in sends {
+            complete(s);
+        }
+    });
+    incoming
+}

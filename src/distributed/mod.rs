@@ -208,7 +208,6 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     let margin = region::margin(&cp, grid.cell_size(), side);
     let regions = region::regions(&grid, &plan, &ranges, margin);
     let mine = regions[rank].clone();
-    drop(regions);
     stats.stencils = ranges[rank].clone();
     stats.estimated_cost = all_costs[stats.stencils.clone()].iter().sum();
     drop(all_costs);
@@ -216,16 +215,56 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
 
     // 4. this rank's part of the interpolant, with the whole field's kernel
     let t = Instant::now();
-    let field = MpuField::from_octree_in_region(
+    // Each rank fits only the nodes it owns, and takes the fits of the others it holds from
+    // their owners: a fit depends only on its node's points and values (same bits).
+    let own_here = |c: &[f64; 3]| mine.owns(c);
+    let field = MpuField::from_octree_in_region_sharing(
         &tree,
         data.values(),
         params,
         &options.interpolant,
         options.fit_progress.take(),
         &mine,
+        &own_here,
     )
     .map_err(Error::from);
     let mut field = agree(&comm, "preprocessing", field.map_err(pipeline))?;
+    // The octree has served the binning grid and the interpolant: free it before the fits
+    // travel and the contouring.
+    drop(tree);
+    let outgoing: Vec<Vec<u64>> = (0..size)
+        .map(|q| {
+            if q == rank {
+                Vec::new()
+            } else {
+                field.export_fits(|c, r| mine.owns(c) && regions[q].holds_node(c, r))
+            }
+        })
+        .collect();
+    let incoming = comm::exchange_u64s(&comm, &outgoing);
+    stats.bytes_sent += 8 * outgoing.iter().map(|w| w.len() as u64).sum::<u64>();
+    stats.bytes_received += 8 * incoming.iter().map(|w| w.len() as u64).sum::<u64>();
+    drop(outgoing);
+    let mut imported = Ok(());
+    for (q, words) in incoming.iter().enumerate().filter(|&(q, _)| q != rank) {
+        if let Err(reason) = field.import_fits(|c, _| regions[q].owns(c), words) {
+            imported = Err(DistributedError::Protocol {
+                from: q,
+                to: rank,
+                reason,
+            });
+            break;
+        }
+    }
+    drop(incoming);
+    if imported.is_ok() && field.pending_fits() > 0 {
+        imported = Err(DistributedError::Protocol {
+            from: rank,
+            to: rank,
+            reason: "local RBFs whose fit no rank sent",
+        });
+    }
+    agree(&comm, "preprocessing", imported)?;
     let smallest = comm::all_reduce(&comm, &[field.smallest_c2()], SystemOperation::min());
     field.set_kernel(options.interpolant.kernel, smallest[0]);
     let owned = field.owned();
@@ -239,8 +278,6 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.bytes_sent += 40 * (size as u64 - 1);
     stats.bytes_received += 40 * (size as u64 - 1);
     stats.timings.local_rbf = t.elapsed().as_secs_f64();
-    // The octree has served the binning grid and the interpolant: free it before contouring.
-    drop(tree);
     let [local_rbfs, local_fallbacks, local_rescued, local_retried] = counts.map(|c| c as usize);
     let kernel = format!("{:?}", field.stats().kernel);
     let guarded = guard::Guarded::new(&field, &mine);

@@ -258,6 +258,8 @@ impl MpuField2 {
             normalization: Normalization2::identity(),
             stats: MpuStats::default(),
             owned: crate::subset::OwnedCounts::default(),
+            pending: 0,
+            pending_mask: Vec::new(),
         };
         field.points.reserve_exact(terms);
         let mut next = 0usize;
