@@ -43,7 +43,8 @@
 //! # What each rank holds
 //! The whole data, its unit-cube copy, the octree (until its part of the interpolant is
 //! built) and the binning grid, replicated; its region's part of the interpolant (on the head
-//! set at 2 ranks, about 60 % of the whole field's bytes each: `docs/DISTRIBUTED.md`); the
+//! set at 2 ranks, about 65 % of the whole field's nodes each: `docs/DISTRIBUTED.md`), whose
+//! fits it computes for the nodes it owns and receives for the others; the
 //! whole run's seed cells; and its own blocks' output until it is sent
 //! ([`wire::VERTEX_BYTES`] a block vertex, [`wire::FACE_BYTES`] a face when the run asks for
 //! a mesh): one open chunk ([`wire::CHUNK_BYTES`]) in memory, the closed ones in an unnamed
