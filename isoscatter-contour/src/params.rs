@@ -107,8 +107,7 @@ pub struct ContourParams {
 
 impl ContourParams {
     /// The defaults for a binning grid of cell side `cell` (unit-cube units):
-    /// `spacing = 2 cell / 3` ([`DEFAULT_SPACING_PER_CELL`]), `tolerance = 1e-5`, 20
-    /// iterations, `max_travel = 2 cell`.
+    /// `spacing = 2 cell / 3`, `tolerance = 1e-5`, 20 iterations, `max_travel = 2 cell`.
     pub fn for_cell_size(cell: f64) -> Self {
         Self {
             spacing: cell * DEFAULT_SPACING_PER_CELL,
