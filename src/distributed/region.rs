@@ -6,8 +6,9 @@
 //! in the windows of those stencils (the regularization's fillers and corners are cell
 //! centres of the windows) and near its blocks (the lattice nodes its tracking reaches and
 //! the Newton projection: [`contour_reach`]), so its region is the union of those windows,
-//! grown by [`margin`] on each side; a side on the grid's boundary reaches to infinity. A contiguous range of stencil ids (x fastest, then y, then z) is a staircase:
-//! at most five boxes of windows ([`index_boxes`]: a partial row, the rest of its layer, whole
+//! grown by [`margin`] on each side; a side on the grid's boundary reaches to infinity. A
+//! contiguous range of stencil ids (x fastest, then y, then z) is a staircase: at most five
+//! boxes of windows ([`index_boxes`]: a partial row, the rest of its layer, whole
 //! layers, the start of the last layer, a partial row), so where a range ends inside a layer
 //! of windows the two ranks meet along `y` (or `x`) there, not over the whole layer. A field
 //! value asked for outside the region is not computed but counted
@@ -59,49 +60,40 @@ pub fn margin(cp: &ContourParams, cell: f64, side: f64) -> f64 {
 /// Their union is exactly the range's windows, and they do not overlap.
 pub fn index_boxes(counts: [usize; 3], ids: Range<usize>) -> Vec<[RangeInclusive<usize>; 3]> {
     let [nx, ny, _] = counts;
-    let mut out = Vec::new();
     if ids.is_empty() {
-        return out;
+        return Vec::new();
     }
-    // rows (y, z), numbered y fastest, and the x extent of the first and last
-    let (mut r0, x0) = (ids.start / nx, ids.start % nx);
-    let (mut r1, x1) = ((ids.end - 1) / nx, (ids.end - 1) % nx);
-    let row = |r: usize, xs: RangeInclusive<usize>| [xs, r % ny..=r % ny, r / ny..=r / ny];
-    if r0 == r1 {
-        out.push(row(r0, x0..=x1));
-        return out;
-    }
-    if x0 > 0 {
-        out.push(row(r0, x0..=nx - 1));
-        r0 += 1;
-    }
-    let tail = (x1 < nx - 1).then(|| row(r1, 0..=x1));
-    if tail.is_some() {
-        r1 -= 1;
-    }
-    // whole rows r0..=r1 (possibly none), split the same way into layers
-    if r0 <= r1 {
-        let (mut z0, y0) = (r0 / ny, r0 % ny);
-        let (mut z1, y1) = (r1 / ny, r1 % ny);
-        let all_x = 0..=nx - 1;
-        if z0 == z1 {
-            out.push([all_x.clone(), y0..=y1, z0..=z0]);
-        } else {
-            if y0 > 0 {
-                out.push([all_x.clone(), y0..=ny - 1, z0..=z0]);
-                z0 += 1;
-            }
-            let last = (y1 < ny - 1).then(|| [all_x.clone(), 0..=y1, z1..=z1]);
-            if last.is_some() {
-                z1 -= 1;
-            }
-            if z0 <= z1 {
-                out.push([all_x.clone(), 0..=ny - 1, z0..=z1]);
-            }
-            out.extend(last);
+    // rows (y, z) numbered y fastest: a partial first row, whole rows, a partial last row;
+    // the same split of the rows into layers
+    let mut out = Vec::new();
+    for (rows, xs) in split_rows(ids.start, ids.end - 1, nx) {
+        for (zs, ys) in split_rows(*rows.start(), *rows.end(), ny) {
+            out.push([xs.clone(), ys, zs]);
         }
     }
-    out.extend(tail);
+    out
+}
+
+/// The ids `a..=b` (id = column + `n` × row, `a ≤ b`) as at most three pieces of (rows,
+/// columns): the partial first row, the whole rows, the partial last row. Only the piece of
+/// whole rows spans more than one row.
+fn split_rows(a: usize, b: usize, n: usize) -> Vec<(RangeInclusive<usize>, RangeInclusive<usize>)> {
+    let (mut r0, c0, mut r1, c1) = (a / n, a % n, b / n, b % n);
+    if r0 == r1 {
+        return vec![(r0..=r0, c0..=c1)];
+    }
+    let mut out = Vec::new();
+    if c0 > 0 {
+        out.push((r0..=r0, c0..=n - 1));
+        r0 += 1;
+    }
+    if c1 < n - 1 {
+        out.push((r1..=r1, 0..=c1));
+        r1 -= 1;
+    }
+    if r0 <= r1 {
+        out.push((r0..=r1, 0..=n - 1));
+    }
     out
 }
 
