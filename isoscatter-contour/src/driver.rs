@@ -18,13 +18,15 @@
 //! # Memory
 //! A worker holds one stencil's tetrahedrization or one block's node values (in reused
 //! workspaces); the driver holds one batch's output, the seed cells (8 bytes each, about
-//! two per lattice cell the surface crosses), the node values and vertices the blocks share
+//! two per cell of the seeding lattice the surface crosses: cells of the lattice before
+//! its refinement, which the blocks expand inside their reaches), the node values and
+//! vertices the blocks share
 //! ([`crate::shared`], about one layer of blocks' reaches) and the weld's index of one layer
 //! of blocks.
 //! The surface itself is not held unless the sink keeps it.
 
 use crate::error::{ContourError, SinkError};
-use crate::lattice::{self, Lattice};
+use crate::lattice::Lattice;
 use crate::params::{ContourParams, THIN_SHARE};
 use crate::report::ContourReport;
 use crate::sampling::OwnedBox;
@@ -389,29 +391,20 @@ where
     report.refinement = r;
     report.lattice_cells = lattice.cells;
     report.lattice_step = lattice.max_step();
+    // The seed cells stay cells of the seeding lattice: each stands for its `k³` refined
+    // cells, which the blocks expand inside their reaches (held expanded, they were 64 times
+    // as many keys at `r = 2`: 67 MB for 1 M uniform points).
     let mut per_iso: Vec<Vec<u64>> = vec![Vec::new(); isovalues.len()];
     let k = 1u32 << r;
     for (ii, c) in seeds.drain(..) {
-        let s = &mut per_iso[ii as usize];
-        if r == 0 {
-            s.push(c);
-            continue;
-        }
-        // The refined cells of a seed cell: one of them holds its point.
-        let c = lattice::unkey(c);
-        for dz in 0..k {
-            for dy in 0..k {
-                for dx in 0..k {
-                    s.push(lattice::key([c[0] * k + dx, c[1] * k + dy, c[2] * k + dz]));
-                }
-            }
-        }
+        per_iso[ii as usize].push(c);
     }
     drop(seeds);
     for s in &mut per_iso {
         s.par_sort_unstable();
         s.dedup();
-        report.seeds += s.len() as u64;
+        s.shrink_to_fit();
+        report.seeds += s.len() as u64 * u64::from(k).pow(3);
     }
     report.seed_seconds = t_seed.elapsed().as_secs_f64();
 
@@ -467,6 +460,7 @@ where
             lattice: &lattice,
             isovalues,
             seeds: &per_iso,
+            seed_step: k,
             tolerance: params.tolerance,
             to_world,
             trusted: trust

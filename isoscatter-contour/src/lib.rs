@@ -88,7 +88,7 @@ pub use driver::{
 };
 pub use error::{ContourError, SinkError};
 pub use kuhn::{KuhnStencils, KuhnWorkspace};
-pub use params::ContourParams;
+pub use params::{default_batch_size, ContourParams};
 pub use projection::DropReason;
 pub use report::{ContourReport, DropCounts};
 pub use sink::{Face, Mesh, Sink, Surface, SurfaceInfo, SurfacePoint};

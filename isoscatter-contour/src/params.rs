@@ -101,8 +101,19 @@ pub struct ContourParams {
     /// and projection); on a surface the tracking finds whole they change nothing (tested).
     pub nonlinear_seeds: bool,
     /// Stencils processed per batch (the order of output never depends on it; it bounds the
-    /// memory held between the workers and the sink).
+    /// memory held between the workers and the sink: the batch's output and the node values
+    /// and vertices the blocks share). Default [`default_batch_size`].
     pub batch_size: usize,
+}
+
+/// The default [`ContourParams::batch_size`]: 16 stencils a worker thread of the current
+/// rayon pool, at least 64 and at most 1,024. A batch holds its blocks' output until the sink
+/// takes it: on 1 M uniform points on 2 threads, 256 stencils a batch peaked at 595–601 MB
+/// and 64 at 468–492 MB, with the same output and the same field evaluations
+/// (docs/PERFORMANCE.md); fewer stencils than about 16 a thread leave threads idle at the
+/// batches' ends.
+pub fn default_batch_size() -> usize {
+    (16 * rayon::current_num_threads()).clamp(64, 1024)
 }
 
 impl ContourParams {
@@ -121,7 +132,7 @@ impl ContourParams {
             max_refinement: DEFAULT_MAX_REFINEMENT,
             reach: DEFAULT_REACH,
             nonlinear_seeds: false,
-            batch_size: 256,
+            batch_size: default_batch_size(),
         }
     }
 

@@ -206,8 +206,11 @@ pub struct TrackJob<'a, F: ?Sized> {
     pub lattice: &'a Lattice,
     /// The isovalues.
     pub isovalues: &'a [f64],
-    /// Per isovalue, the sorted keys of the seed cells.
+    /// Per isovalue, the sorted keys of the seed cells, cells of the lattice `lattice` was
+    /// refined from: each stands for its `seed_step³` cells of `lattice`.
     pub seeds: &'a [Vec<u64>],
+    /// The refinement factor from the seeds' lattice to `lattice` (1: the same lattice).
+    pub seed_step: u32,
     /// The projection tolerance (unit-cube units).
     pub tolerance: f64,
     /// To the caller's coordinates.
@@ -261,19 +264,11 @@ pub fn track_block<F: ScalarField + ?Sized>(
         scratch.visited.clear();
         scratch.stack.clear();
         scratch.owned.clear();
-        // The seeds inside the reach: one binary search per row of the reach.
-        for k in reach[2].clone() {
-            for j in reach[1].clone() {
-                let lo = lattice::key([reach[0].start, j, k]);
-                let hi = lattice::key([reach[0].end, j, k]);
-                let from = seeds.partition_point(|&s| s < lo);
-                for &s in seeds[from..].iter().take_while(|&&s| s < hi) {
-                    if scratch.visited.insert(s) {
-                        scratch.stack.push(lattice::unkey(s));
-                    }
-                }
+        seeds_in_reach(seeds, job.seed_step, reach, |c| {
+            if scratch.visited.insert(lattice::key(c)) {
+                scratch.stack.push(c);
             }
-        }
+        });
         while let Some(c) = scratch.stack.pop() {
             let v = corner_values(job, c, &mut scratch.nodes, &mut out.node_evaluations);
             let inside = v.map(|x| x >= iso);
@@ -338,6 +333,34 @@ pub fn track_block<F: ScalarField + ?Sized>(
                         iso: ii as u32,
                         boundary_edges: boundary,
                     });
+                }
+            }
+        }
+    }
+}
+
+/// Calls `visit` with each cell of `reach` whose seed cell is in `seeds` (sorted keys of cells
+/// of a lattice `k` times coarser on each axis: a seed cell stands for its `k³` cells): one
+/// binary search per row of seed cells over the reach.
+fn seeds_in_reach(seeds: &[u64], k: u32, reach: &CellRange, mut visit: impl FnMut([u32; 3])) {
+    let k = k.max(1);
+    let coarse = |r: &std::ops::Range<u32>| r.start / k..r.end.div_ceil(k);
+    let (cx, cy, cz) = (coarse(&reach[0]), coarse(&reach[1]), coarse(&reach[2]));
+    for z in cz {
+        for y in cy.clone() {
+            let lo = lattice::key([cx.start, y, z]);
+            let hi = lattice::key([cx.end, y, z]);
+            let from = seeds.partition_point(|&s| s < lo);
+            for &s in seeds[from..].iter().take_while(|&&s| s < hi) {
+                let c = lattice::unkey(s);
+                let fine =
+                    |a: usize| (c[a] * k).max(reach[a].start)..(c[a] * k + k).min(reach[a].end);
+                for fz in fine(2) {
+                    for fy in fine(1) {
+                        for fx in fine(0) {
+                            visit([fx, fy, fz]);
+                        }
+                    }
                 }
             }
         }
@@ -447,4 +470,48 @@ fn boundary_edges(
         n += on as u8;
     }
     n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use std::collections::BTreeSet;
+
+    proptest! {
+        /// The cells visited are exactly the reach's cells whose seed cell is a seed, each
+        /// once: what the seeds expanded to the refined lattice gave.
+        #[test]
+        fn seeds_in_reach_are_the_refined_seed_cells_in_the_reach(
+            r in 0u32..3,
+            cells in proptest::collection::vec((0u32..6, 0u32..6, 0u32..6), 0..40),
+            lo in (0u32..20, 0u32..20, 0u32..20),
+            len in (0u32..12, 0u32..12, 0u32..12),
+        ) {
+            let k = 1u32 << r;
+            let mut seeds: Vec<u64> = cells.iter().map(|&(x, y, z)| lattice::key([x, y, z])).collect();
+            seeds.sort_unstable();
+            seeds.dedup();
+            let reach: CellRange = [lo.0..lo.0 + len.0, lo.1..lo.1 + len.1, lo.2..lo.2 + len.2];
+            let mut got = Vec::new();
+            seeds_in_reach(&seeds, k, &reach, |c| got.push(c));
+            let mut expected = BTreeSet::new();
+            for &s in &seeds {
+                let c = lattice::unkey(s);
+                for dz in 0..k {
+                    for dy in 0..k {
+                        for dx in 0..k {
+                            let f = [c[0] * k + dx, c[1] * k + dy, c[2] * k + dz];
+                            if (0..3).all(|a| reach[a].contains(&f[a])) {
+                                expected.insert(f);
+                            }
+                        }
+                    }
+                }
+            }
+            let set: BTreeSet<[u32; 3]> = got.iter().copied().collect();
+            prop_assert_eq!(set.len(), got.len());
+            prop_assert_eq!(set, expected);
+        }
+    }
 }
