@@ -166,15 +166,15 @@ pub fn extract_into<S: Sink + ?Sized>(
     let mut pre = Prepared::new(data, params)?;
     options.announce(Stage::LocalFits);
     let t1 = Instant::now();
+    // The octree has served the binning grid: the interpolant takes it, and frees it as soon
+    // as its fits need it no more.
     let field = MpuField::from_octree_with_progress(
-        &pre.tree,
+        pre.take_tree(),
         data.values(),
         params,
         &options.interpolant,
         options.fit_progress.take(),
     )?;
-    // The octree has served the binning grid and the interpolant: free it before contouring.
-    pre.release_tree();
     let rbf = t1.elapsed().as_secs_f64();
     let stats = field.stats().clone();
     let kernel = format!("{:?}", stats.kernel);
@@ -246,27 +246,31 @@ pub fn extract_with_field<F: ScalarField, S: Sink + ?Sized>(
 }
 
 /// The data normalized, its octree and binning grid (shared with the distributed driver).
+/// The unit-cube positions in the caller's order are not kept while the interpolant is
+/// built (the octree holds them in its order): [`Prepared::unit`] makes them again, the same
+/// bits, for the stencils.
 pub(crate) struct Prepared {
     pub(crate) norm: Normalization,
-    pub(crate) unit: Vec<Point3>,
+    /// The bounding box of the unit-cube positions.
+    pub(crate) data_box: Option<Aabb>,
     pub(crate) tree: Octree,
     pub(crate) grid: BinningGrid,
     pub(crate) octree_seconds: f64,
-    /// The octree's heap bytes when built (for the report, after [`Prepared::release_tree`]).
+    /// The octree's heap bytes when built (for the report, after [`Prepared::take_tree`]).
     pub(crate) octree_bytes: usize,
 }
 
 /// The contour parameters of a run: `options` if given, else derived from the binning cell and
 /// `params` (spacing, Newton tolerance and iterations, a gradient floor a trillionth of the
-/// data's range per unit length), the domain from `params.domain` (`unit`: the data's
-/// unit-cube positions); `mesh` added.
+/// data's range per unit length), the domain from `params.domain` (`data_box`: the box of
+/// the data's unit-cube positions); `mesh` added.
 pub(crate) fn contour_params(
     grid: &BinningGrid,
     data: &ScatteredData,
     params: &Params,
     contour: Option<ContourParams>,
     mesh: bool,
-    unit: &[Point3],
+    data_box: Option<Aabb>,
 ) -> ContourParams {
     let (lo, hi) = data.value_range();
     let contour_given = contour.as_ref().map(|_| ());
@@ -283,7 +287,7 @@ pub(crate) fn contour_params(
     });
     cp.mesh |= mesh;
     if cp.domain.is_none() && params.domain == Domain::DataBox {
-        cp.domain = data_box(unit);
+        cp.domain = data_box;
     }
     if cp.trust.is_none() {
         cp.trust = params.trust;
@@ -292,6 +296,14 @@ pub(crate) fn contour_params(
         cp.max_refinement = params.max_refinement;
     }
     cp
+}
+
+/// The data's positions mapped into the unit cube by `norm`, in the caller's order.
+fn unit_positions(data: &ScatteredData, norm: &Normalization) -> Vec<Point3> {
+    data.positions()
+        .par_iter()
+        .map(|p| norm.to_unit(p))
+        .collect()
 }
 
 /// The bounding box of `unit` (exact: the same coordinates as the points).
@@ -341,16 +353,12 @@ impl Prepared {
     pub(crate) fn new(data: &ScatteredData, params: &Params) -> Result<Self, Error> {
         let t = Instant::now();
         let norm = Normalization::fit(&data.bounds());
-        let unit: Vec<Point3> = data
-            .positions()
-            .par_iter()
-            .map(|p| norm.to_unit(p))
-            .collect();
+        let unit = unit_positions(data, &norm);
         let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
         let grid = BinningGrid::new(&tree, &params.binning)?;
         Ok(Self {
             norm,
-            unit,
+            data_box: data_box(&unit),
             octree_bytes: tree.heap_bytes(),
             tree,
             grid,
@@ -358,9 +366,15 @@ impl Prepared {
         })
     }
 
-    /// Replaces the octree by an empty one (its memory freed) once nothing needs it.
-    pub(crate) fn release_tree(&mut self) {
-        self.tree = Octree::new(&[]);
+    /// The data's unit-cube positions in the caller's order (made again: the same bits as
+    /// the octree's).
+    pub(crate) fn unit(&self, data: &ScatteredData) -> Vec<Point3> {
+        unit_positions(data, &self.norm)
+    }
+
+    /// Takes the octree, leaving an empty one: the interpolant frees it once built.
+    pub(crate) fn take_tree(&mut self) -> Octree {
+        std::mem::replace(&mut self.tree, Octree::new(&[]))
     }
 
     /// Regularization and the marching stencil with `field` (unit-cube coordinates).
@@ -376,7 +390,8 @@ impl Prepared {
         let grid = &self.grid;
         options.announce(Stage::Regularization);
         let t = Instant::now();
-        let stencils = Stencils::new(grid, &self.unit, data.values(), field, params.stencil_width)?;
+        let unit = self.unit(data);
+        let stencils = Stencils::new(grid, &unit, data.values(), field, params.stencil_width)?;
         let regularization = t.elapsed().as_secs_f64();
         options.announce(Stage::Contouring);
         let cp = contour_params(
@@ -385,7 +400,7 @@ impl Prepared {
             params,
             options.contour,
             options.mesh,
-            &self.unit,
+            self.data_box,
         );
         let mut messages = range_messages(data, isovalues);
         let t = Instant::now();
@@ -427,7 +442,7 @@ impl Prepared {
             messages,
             build: BuildReport {
                 data_bytes: data.heap_bytes(),
-                unit_bytes: self.unit.capacity() * std::mem::size_of::<Point3>(),
+                unit_bytes: unit.capacity() * std::mem::size_of::<Point3>(),
                 octree_bytes: self.octree_bytes,
                 binning_bytes: grid.heap_bytes(),
                 ..BuildReport::default()

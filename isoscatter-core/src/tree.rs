@@ -362,6 +362,12 @@ impl<const D: usize> Tree<D> {
         &self.points
     }
 
+    /// Gives the tree up for its points (tree order) and [`order`](Self::order), freeing
+    /// its nodes and Morton codes: for a caller that reads the points after its last query.
+    pub fn into_points_and_order(self) -> (Vec<Point<D>>, Vec<u32>) {
+        (self.points, self.order)
+    }
+
     /// The Morton codes of the points, in tree order (sorted).
     pub fn codes(&self) -> &[u64] {
         &self.codes

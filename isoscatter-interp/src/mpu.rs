@@ -9,6 +9,7 @@ use crate::hardy::{fit_local_with_retry, HardyOptions};
 use crate::input::{unit_tree, validate};
 use crate::kernel::Kernel;
 use crate::locator::Locator;
+use crate::octree_input::OctreeInput;
 use crate::options::{LocalMethod, MpuOptions};
 use crate::placement::{dist2, place, CellKind, LeafSpec, PlaceParams, Placement};
 use crate::progress::{self, fit_batch, FitProgressFn};
@@ -202,8 +203,8 @@ impl MpuField {
     ///
     /// # Errors
     /// As [`from_unit_points`](Self::from_unit_points).
-    pub fn from_octree(
-        tree: &Octree,
+    pub fn from_octree<'t>(
+        tree: impl Into<OctreeInput<'t>>,
         values: &[f64],
         params: &Params,
         options: &MpuOptions,
@@ -241,14 +242,14 @@ impl MpuField {
     /// assert!(matches!(r, Err(InterpError::Cancelled { done: 0, .. })));
     /// # Ok::<(), InterpError>(())
     /// ```
-    pub fn from_octree_with_progress(
-        tree: &Octree,
+    pub fn from_octree_with_progress<'t>(
+        tree: impl Into<OctreeInput<'t>>,
         values: &[f64],
         params: &Params,
         options: &MpuOptions,
         progress: Option<&mut FitProgressFn<'_>>,
     ) -> Result<Self, InterpError> {
-        Self::build_placed(tree, values, params, options, progress, None, None)
+        Self::build_placed(tree.into(), values, params, options, progress, None, None)
     }
 
     /// The part of the field [`from_octree_with_progress`](Self::from_octree_with_progress)
@@ -262,15 +263,23 @@ impl MpuField {
     ///
     /// # Errors
     /// As [`from_octree_with_progress`](Self::from_octree_with_progress).
-    pub fn from_octree_in_region(
-        tree: &Octree,
+    pub fn from_octree_in_region<'t>(
+        tree: impl Into<OctreeInput<'t>>,
         values: &[f64],
         params: &Params,
         options: &MpuOptions,
         progress: Option<&mut FitProgressFn<'_>>,
         region: &Region,
     ) -> Result<Self, InterpError> {
-        Self::build_placed(tree, values, params, options, progress, Some(region), None)
+        Self::build_placed(
+            tree.into(),
+            values,
+            params,
+            options,
+            progress,
+            Some(region),
+            None,
+        )
     }
 
     /// [`from_octree_in_region`](Self::from_octree_in_region), fitting only the nodes whose
@@ -284,8 +293,8 @@ impl MpuField {
     ///
     /// # Errors
     /// As [`from_octree_with_progress`](Self::from_octree_with_progress).
-    pub fn from_octree_in_region_sharing(
-        tree: &Octree,
+    pub fn from_octree_in_region_sharing<'t>(
+        tree: impl Into<OctreeInput<'t>>,
         values: &[f64],
         params: &Params,
         options: &MpuOptions,
@@ -294,7 +303,7 @@ impl MpuField {
         fit_here: &FitHere<'_>,
     ) -> Result<Self, InterpError> {
         Self::build_placed(
-            tree,
+            tree.into(),
             values,
             params,
             options,
@@ -391,7 +400,7 @@ impl MpuField {
     }
 
     fn build_placed(
-        tree: &Octree,
+        input: OctreeInput<'_>,
         values: &[f64],
         params: &Params,
         options: &MpuOptions,
@@ -401,6 +410,7 @@ impl MpuField {
     ) -> Result<Self, InterpError> {
         params.validate()?;
         options.validate()?;
+        let tree = input.tree();
         if tree.len() != values.len() {
             return Err(InterpError::LengthMismatch {
                 points: tree.len(),
@@ -471,13 +481,23 @@ impl MpuField {
         for root in 0..placement.root_count {
             field.lay_out(&placement, root as u32, &mut terms, &mut spec_of);
         }
-        let pts = tree.points();
-        let order = tree.order();
+        let n_points = tree.len();
+        // A given octree is needed no more than its points and order from here on: free its
+        // nodes and codes now, and its points once the table is made (below).
+        let (given_pts, given_order, lent) = match input {
+            OctreeInput::Borrowed(t) => (Vec::new(), Vec::new(), Some(t)),
+            OctreeInput::Owned(t) => {
+                let (p, o) = t.into_points_and_order();
+                (p, o, None)
+            }
+        };
+        let (pts, order): (&[Point3], &[u32]) = match lent {
+            Some(t) => (t.points(), t.order()),
+            None => (&given_pts, &given_order),
+        };
         if region.is_none() {
             field.points.pts = pts.iter().map(|p| [p.x, p.y, p.z]).collect();
         }
-        field.points.idx = vec![0u32; terms];
-        field.points.l = vec![0.0f64; terms];
         let mut layout_time = t3.elapsed();
 
         let t2 = Instant::now();
@@ -509,6 +529,11 @@ impl MpuField {
             remap
         });
         let remap = remap.as_deref();
+        // The fits read the table: a given octree's points go before the terms are written.
+        drop(given_pts);
+        field.points.idx = vec![0u32; terms];
+        field.points.l = vec![0.0f64; terms];
+        let table = &field.points.pts;
         let mut slots: Vec<(&mut [u32], &mut [f64])> = Vec::with_capacity(work.len());
         {
             let (mut ri, mut rl) = (&mut field.points.idx[..], &mut field.points.l[..]);
@@ -532,13 +557,6 @@ impl MpuField {
                 || (Vec::new(), Vec::new()),
                 |(buf, vals): &mut (Vec<[f64; 3]>, Vec<f64>), ((ix, lx), (pos, s))| {
                     let spec = &specs[*s as usize];
-                    buf.clear();
-                    buf.extend(pos.iter().map(|&i| {
-                        let p = &pts[i as usize];
-                        [p.x, p.y, p.z]
-                    }));
-                    vals.clear();
-                    vals.extend(pos.iter().map(|&i| values[order[i as usize] as usize]));
                     match remap {
                         None => ix.copy_from_slice(pos),
                         Some(m) => {
@@ -547,6 +565,10 @@ impl MpuField {
                             }
                         }
                     }
+                    buf.clear();
+                    buf.extend(ix.iter().map(|&row| table[row as usize]));
+                    vals.clear();
+                    vals.extend(pos.iter().map(|&i| values[order[i as usize] as usize]));
                     // the positions are in the field's terms now: free them
                     drop(std::mem::take(pos));
                     if fit_here.is_some_and(|f| !f(&spec.center)) {
@@ -569,7 +591,7 @@ impl MpuField {
             leaf.slope = fit.slope;
             leaf.shepard = fit.status.is_none_or(|s| s == SolveStatus::Fallback);
         }
-        let build_stats = stats(&placement, &field.leaves, &fits, tree.len(), terms);
+        let build_stats = stats(&placement, &field.leaves, &fits, n_points, terms);
         let owned = match region {
             None => OwnedCounts {
                 local: build_stats.local_count,

@@ -461,6 +461,10 @@ pub(crate) fn place(
         frontier = next;
         ids = next_ids;
     }
+    // The arrays live through the fits: no doubling slack (at 10 M points it was half of
+    // the leaves' 268 MB).
+    cells.shrink_to_fit();
+    leaves.shrink_to_fit();
     Placement {
         cells,
         root_count,

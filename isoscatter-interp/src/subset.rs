@@ -393,6 +393,49 @@ mod tests {
         }
     }
 
+    /// An octree given to the build (which frees it as it goes) builds the field a lent one
+    /// builds, bit for bit: the whole field, a part and a part that shares its fits.
+    #[test]
+    fn a_given_octree_builds_the_field_a_lent_one_builds() {
+        let f = fixture();
+        let o = MpuOptions::default();
+        let p = Params::default();
+        let given = MpuField::from_octree(f.tree.clone(), &f.vals, &p, &o).unwrap();
+        assert_eq!(given.memory(), f.whole.memory());
+        assert_eq!(given.stats().local_count, f.whole.stats().local_count);
+        let regions = staircase(0.35, 0.5, 0.6, 0.03);
+        let r = &regions[1];
+        let own = |c: &[f64; 3]| r.owns(c);
+        let lent_part = part(r);
+        let mut given_part =
+            MpuField::from_octree_in_region(f.tree.clone(), &f.vals, &p, &o, None, r).unwrap();
+        given_part.set_kernel(o.kernel, f.whole.smallest_c2());
+        let lent_sharing =
+            MpuField::from_octree_in_region_sharing(&f.tree, &f.vals, &p, &o, None, r, &own)
+                .unwrap();
+        let given_sharing =
+            MpuField::from_octree_in_region_sharing(f.tree.clone(), &f.vals, &p, &o, None, r, &own)
+                .unwrap();
+        assert_eq!(given_part.memory(), lent_part.memory());
+        assert_eq!(
+            given_sharing.export_fits(|c, _| r.owns(c)),
+            lent_sharing.export_fits(|c, _| r.owns(c))
+        );
+        let d = *f.whole.domain();
+        let mut rng = Rng::new(11);
+        for _ in 0..400 {
+            let x = Point3::new(
+                rng.range(d.min.x, d.max.x),
+                rng.range(d.min.y, d.max.y),
+                rng.range(d.min.z, d.max.z),
+            );
+            same_bits(&given, &f.whole, &x);
+            if r.contains(&x) {
+                same_bits(&given_part, &lent_part, &x);
+            }
+        }
+    }
+
     /// Parts whose own boxes partition space and whose regions cover the domain count every
     /// node once, and their smallest `c²` is the whole field's; a region holding everything
     /// builds the whole field.

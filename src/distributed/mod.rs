@@ -189,25 +189,28 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         .validate()
         .map_err(Error::from)
         .and_then(|()| Prepared::new(data, params));
-    let Prepared {
-        norm,
-        unit,
-        tree,
-        grid,
-        ..
-    } = agree(&comm, "preprocessing", pre.map_err(pipeline))?;
+    let mut pre = agree(&comm, "preprocessing", pre.map_err(pipeline))?;
+    let tree = pre.take_tree();
+    let (grid, norm) = (&pre.grid, pre.norm);
     stats.timings.octree = t.elapsed().as_secs_f64();
 
     // 3. the partition, from the grid and the data's values: contiguous ranges of stencils
     //    of equal cost (points, and cells the isosurface may cross), and each rank's region
     let t_part = Instant::now();
-    let plan = StencilPlan::new(&grid, params.stencil_width);
-    let all_costs = partition::costs(&grid, &plan, data.values(), isovalues);
+    let plan = StencilPlan::new(grid, params.stencil_width);
+    let all_costs = partition::costs(grid, &plan, data.values(), isovalues);
     let ranges = partition::balanced_ranges(&all_costs, size);
-    let cp = contour_params(&grid, data, params, options.contour, options.mesh, &unit);
+    let cp = contour_params(
+        grid,
+        data,
+        params,
+        options.contour,
+        options.mesh,
+        pre.data_box,
+    );
     let side = (params.stencil_width.max(2) - 1) as f64 * grid.cell_size();
     let margin = region::margin(&cp, grid.cell_size(), side);
-    let regions = region::regions(&grid, &plan, &ranges, margin);
+    let regions = region::regions(grid, &plan, &ranges, margin);
     let mine = regions[rank].clone();
     stats.stencils = ranges[rank].clone();
     stats.estimated_cost = all_costs[stats.stencils.clone()].iter().sum();
@@ -220,7 +223,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     // their owners: a fit depends only on its node's points and values (same bits).
     let own_here = |c: &[f64; 3]| mine.owns(c);
     let field = MpuField::from_octree_in_region_sharing(
-        &tree,
+        tree,
         data.values(),
         params,
         &options.interpolant,
@@ -230,9 +233,6 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     )
     .map_err(Error::from);
     let mut field = agree(&comm, "preprocessing", field.map_err(pipeline))?;
-    // The octree has served the binning grid and the interpolant: free it before the fits
-    // travel and the contouring.
-    drop(tree);
     let outgoing: Vec<Vec<u64>> = (0..size)
         .map(|q| {
             if q == rank {
@@ -283,8 +283,9 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     let kernel = format!("{:?}", field.stats().kernel);
     let guarded = guard::Guarded::new(&field, &mine);
     let t = Instant::now();
+    let unit = pre.unit(data);
     let stencils =
-        Stencils::with_plan(&grid, &unit, data.values(), &guarded, plan).map_err(Error::from);
+        Stencils::with_plan(grid, &unit, data.values(), &guarded, plan).map_err(Error::from);
     let stencils = agree(&comm, "preprocessing", stencils.map_err(pipeline))?;
     // The regularization asks for the cells of the whole grid; those outside the region are
     // not this rank's (their values are never read).
