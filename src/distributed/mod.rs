@@ -41,8 +41,9 @@
 //! panic on any rank aborts the job ([`launcher::AbortOnPanic`], installed for the call).
 //!
 //! # What each rank holds
-//! The whole data, its unit-cube copy, the octree (until its part of the interpolant is
-//! built) and the binning grid, replicated; its region's part of the interpolant (on the head
+//! The whole data and the binning grid, replicated, and the octree until its part of the
+//! interpolant is placed (the part's build frees it, and the unit-cube copy of the positions
+//! is made again only for the stencils); its region's part of the interpolant (on the head
 //! set at 2 ranks, about 65 % of the whole field's nodes each: `docs/DISTRIBUTED.md`), whose
 //! fits it computes for the nodes it owns and receives for the others; the
 //! whole run's seed cells; and its own blocks' output until it is sent

@@ -35,9 +35,11 @@ pub const BLOCK_HEADER_BYTES: usize = 1 + 8 + 1 + 4 + 4 + 4 + 4 * 8 + 8 + 8;
 pub const VERTEX_BYTES: usize = 8 + 7 * 8 + 4 + 1;
 /// Bytes of one encoded face.
 pub const FACE_BYTES: usize = 4 * 4 + 1;
-/// A chunk is closed once it holds this many bytes (one MPI message each; the encoder holds
-/// one open chunk in memory, the closed ones in its [`Spool`]).
-pub const CHUNK_BYTES: usize = 4 << 20;
+/// A chunk's capacity: it is closed when the next record would not fit (one MPI message
+/// each; the encoder holds one open chunk in memory, the closed ones in its [`Spool`]). A
+/// mebibyte is far past the size where a message's cost is its bytes; 4 MiB chunks grown by
+/// doubling held 5.5 MB on a sending rank of the head set.
+pub const CHUNK_BYTES: usize = 1 << 20;
 /// The one-byte record a sender sends in place of a chunk it could not read back from its
 /// spool (the root then fails, and the sender reports why).
 pub const SENDER_FAILED: u8 = b'E';
@@ -105,12 +107,16 @@ impl BlockEncoder {
         self.closed.bytes_in_memory() + self.open.capacity()
     }
 
+    /// The open chunk, with room for a record of `bytes`: a chunk is closed when the record
+    /// would not fit in it, so that it never grows past [`CHUNK_BYTES`] (or one larger
+    /// record) by doubling.
     fn chunk_for(&mut self, bytes: usize) -> &mut Vec<u8> {
-        if self.open.len() >= CHUNK_BYTES {
-            let next = Vec::with_capacity(bytes.min(CHUNK_BYTES) + 64);
-            self.closed.push(std::mem::replace(&mut self.open, next));
+        if !self.open.is_empty() && self.open.len() + bytes > self.open.capacity() {
+            self.closed.push(std::mem::take(&mut self.open));
         }
-        self.open.reserve(bytes);
+        if self.open.capacity() == 0 {
+            self.open.reserve_exact(bytes.max(CHUNK_BYTES));
+        }
         &mut self.open
     }
 
@@ -546,11 +552,11 @@ mod tests {
         enc.into_chunks().unwrap().map(Result::unwrap).collect()
     }
 
-    /// An output of many chunks is spooled: the encoder holds about one chunk in memory,
-    /// and the chunks read back decode bit for bit.
+    /// An output of many chunks is spooled: the encoder holds at most one chunk in memory
+    /// (never grown past its capacity), and the chunks read back decode bit for bit.
     #[test]
     fn a_large_output_is_spooled_and_comes_back() {
-        let xs: Vec<f64> = (0..30_000).map(|i| i as f64 * 0.5).collect();
+        let xs: Vec<f64> = (0..10_000).map(|i| i as f64 * 0.5).collect();
         let mut enc = BlockEncoder::new(true);
         let mut sent = Vec::new();
         for k in 0..40 {
@@ -558,7 +564,7 @@ mod tests {
             enc.block(&b, Some(k as u32));
             sent.push((bits(&b), Some(k as u32), 0));
             assert!(
-                enc.bytes_in_memory() <= 2 * CHUNK_BYTES,
+                enc.bytes_in_memory() <= CHUNK_BYTES,
                 "{}",
                 enc.bytes_in_memory()
             );
