@@ -108,9 +108,9 @@ pub struct ContourParams {
 
 /// The default [`ContourParams::batch_size`]: 16 stencils a worker thread of the current
 /// rayon pool, at least 64 and at most 1,024. A batch holds its blocks' output until the sink
-/// takes it: on 1 M uniform points on 2 threads, 256 stencils a batch peaked at 595–601 MB
-/// and 64 at 468–492 MB, with the same output and the same field evaluations
-/// (docs/PERFORMANCE.md); fewer stencils than about 16 a thread leave threads idle at the
+/// takes it: on 1 M uniform points on 2 threads, 256 stencils a batch peaked at
+/// 594,436–601,008 kB and 64 at 468,508–492,004 kB, with the same output and the same field
+/// evaluations (docs/PERFORMANCE.md); fewer stencils than about 16 a thread leave threads idle at the
 /// batches' ends.
 pub fn default_batch_size() -> usize {
     (16 * rayon::current_num_threads()).clamp(64, 1024)
