@@ -264,7 +264,7 @@ pub(crate) struct Prepared {
 /// `params` (spacing, Newton tolerance and iterations, a gradient floor a trillionth of the
 /// data's range per unit length), the domain from `params.domain` (`data_box`: the box of
 /// the data's unit-cube positions); `mesh` added.
-pub(crate) fn contour_params(
+fn contour_params(
     grid: &BinningGrid,
     data: &ScatteredData,
     params: &Params,
@@ -372,6 +372,17 @@ impl Prepared {
         unit_positions(data, &self.norm)
     }
 
+    /// [`contour_params`] over this run's grid and data box.
+    pub(crate) fn contour_params(
+        &self,
+        data: &ScatteredData,
+        params: &Params,
+        contour: Option<ContourParams>,
+        mesh: bool,
+    ) -> ContourParams {
+        contour_params(&self.grid, data, params, contour, mesh, self.data_box)
+    }
+
     /// Takes the octree, leaving an empty one: the interpolant frees it once built.
     pub(crate) fn take_tree(&mut self) -> Octree {
         std::mem::replace(&mut self.tree, Octree::new(&[]))
@@ -394,14 +405,7 @@ impl Prepared {
         let stencils = Stencils::new(grid, &unit, data.values(), field, params.stencil_width)?;
         let regularization = t.elapsed().as_secs_f64();
         options.announce(Stage::Contouring);
-        let cp = contour_params(
-            grid,
-            data,
-            params,
-            options.contour,
-            options.mesh,
-            self.data_box,
-        );
+        let cp = self.contour_params(data, params, options.contour, options.mesh);
         let mut messages = range_messages(data, isovalues);
         let t = Instant::now();
         let contour = run(

@@ -85,7 +85,7 @@ pub mod wire;
 pub use error::DistributedError;
 pub use report::{DistributedReport, RankStats};
 
-use crate::pipeline::{contour_params, range_messages, resolution_message, Options, Prepared};
+use crate::pipeline::{range_messages, resolution_message, Options, Prepared};
 use crate::report::{Report, Timings};
 use crate::Error;
 use isoscatter_contour::BlockOutput;
@@ -201,14 +201,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     let plan = StencilPlan::new(grid, params.stencil_width);
     let all_costs = partition::costs(grid, &plan, data.values(), isovalues);
     let ranges = partition::balanced_ranges(&all_costs, size);
-    let cp = contour_params(
-        grid,
-        data,
-        params,
-        options.contour,
-        options.mesh,
-        pre.data_box,
-    );
+    let cp = pre.contour_params(data, params, options.contour, options.mesh);
     let side = (params.stencil_width.max(2) - 1) as f64 * grid.cell_size();
     let margin = region::margin(&cp, grid.cell_size(), side);
     let regions = region::regions(grid, &plan, &ranges, margin);
