@@ -166,7 +166,7 @@ impl MpuField {
     ) -> Result<Self, InterpError> {
         let (norm, tree, octree_time) =
             unit_tree(data, |unit| Octree::with_leaf_size(unit, QUERY_LEAF_SIZE));
-        let mut field = Self::from_octree(&tree, data.values(), params, options)?;
+        let mut field = Self::from_octree(tree, data.values(), params, options)?;
         field.normalization = norm;
         field.stats.octree_time = octree_time;
         Ok(field)
@@ -194,12 +194,14 @@ impl MpuField {
             }
         }
         let tree = Octree::with_leaf_size(points, isoscatter_core::QUERY_LEAF_SIZE);
-        Self::from_octree(&tree, values, params, options)
+        Self::from_octree(tree, values, params, options)
     }
 
     /// Builds the field over the points of an existing octree (unit-cube coordinates), with
     /// `values` in the caller's order (the order the octree was built from), so that a
-    /// pipeline builds the octree once for the binning grid and the interpolant.
+    /// pipeline builds the octree once for the binning grid and the interpolant. `tree` is
+    /// lent (`&tree`) or given (`tree`: the build frees it as it goes, [`OctreeInput`]); the
+    /// field is the same.
     ///
     /// # Errors
     /// As [`from_unit_points`](Self::from_unit_points).
