@@ -279,10 +279,15 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
         println!("{line}");
     }
     println!(
-        "done in {:.2} s on {} ranks (imbalance {:.2})",
+        "done in {:.2} s on {} ranks (imbalance {:.2}{})",
         out.report.timings.total,
         out.ranks.len(),
-        out.imbalance()
+        out.imbalance(),
+        if out.restarted {
+            "; the parts were built twice: a seed reached beyond the first margin"
+        } else {
+            ""
+        }
     );
     Ok(())
 }
@@ -290,7 +295,7 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
 fn print_ranks(out: &DistributedReport, rss: &[f64]) {
     println!(
         "rank  stencils          cost  preproc s  preproc cpu s  contour s  contour cpu s  \
-         cpu/stencil ms  gather s  gather cpu s  peak MiB  sent B  received B"
+         cpu/stencil ms  gather s  gather cpu s  peak MiB  sent B  received B  local RBFs"
     );
     for (s, mib) in out.ranks.iter().zip(rss) {
         let c = &s.contour;
@@ -301,7 +306,7 @@ fn print_ranks(out: &DistributedReport, rss: &[f64]) {
         };
         println!(
             "{:>4}  {:>16}  {:>12}  {:>9.2}  {:>13.2}  {:>9.2}  {:>13.2}  {:>14.4}  {:>8.3}  \
-             {:>12.2}  {:>8.0}  {:>6}  {:>10}",
+             {:>12.2}  {:>8.0}  {:>6}  {:>10}  {:>10}",
             s.rank,
             format!("{}..{}", s.stencils.start, s.stencils.end),
             s.estimated_cost,
@@ -314,7 +319,8 @@ fn print_ranks(out: &DistributedReport, rss: &[f64]) {
             s.gather_cpu_seconds,
             mib,
             s.bytes_sent,
-            s.bytes_received
+            s.bytes_received,
+            s.local_rbfs
         );
     }
 }

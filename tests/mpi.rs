@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use isoscatter::core::datasets;
-use isoscatter::distributed::{self, DistributedError};
+use isoscatter::distributed::{self, DistributedError, DistributedOptions, FirstMargin};
 use isoscatter::{Params, Point3};
 use mpi::traits::*;
 
@@ -107,7 +107,8 @@ impl isoscatter::Sink for Failing {
 /// 1, rank 0's sink failing while it replays rank 1's output (rank 1's messages are
 /// drained), rank 0's sink failing in `finish`; a rank that waits for a slower one sleeps
 /// instead of polling on a core; then a clean run on the same communicator
-/// gives the first run's surface (no message was left in flight). Exit 0 when every
+/// gives the first run's surface (no message was left in flight), and so do a run whose first
+/// margin is too thin (it starts again) and one with the safe margin. Exit 0 when every
 /// outcome is the expected one.
 fn child_faults() {
     use isoscatter::contour::ContourError;
@@ -216,6 +217,34 @@ fn child_faults() {
             bad.push(format!(
                 "sink failure (limit {limit}, finish {fail_finish}): {r:?}"
             ));
+        }
+    }
+
+    // the first margin: with none at all a seed asks outside its rank's region, and the run
+    // starts again with the safe margin; the surface is the first run's either way
+    for (margin, restart) in [(FirstMargin::Cells(0.0), true), (FirstMargin::Safe, false)] {
+        let mut d = DistributedOptions::default();
+        d.first_margin = margin;
+        let mut surface = Surface::new();
+        let r = distributed::extract_into_with(
+            &world,
+            &data,
+            &iso,
+            &p,
+            &mut surface,
+            Options::default(),
+            d,
+        );
+        match r {
+            Ok(rep) if rep.restarted != restart => bad.push(format!(
+                "{margin:?}: restarted {}, not {restart}",
+                rep.restarted
+            )),
+            Ok(_) if rank == 0 && Some(&surface.points) != first.as_ref().map(|s| &s.points) => {
+                bad.push(format!("{margin:?}: another surface than the first run's"))
+            }
+            Ok(_) => {}
+            Err(e) => bad.push(format!("{margin:?}: {e:?}")),
         }
     }
 

@@ -148,7 +148,64 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     isovalues: &[f64],
     params: &Params,
     sink: &mut S,
+    options: Options<'_>,
+) -> Result<DistributedReport, DistributedError> {
+    extract_into_with(
+        comm,
+        data,
+        isovalues,
+        params,
+        sink,
+        options,
+        DistributedOptions::default(),
+    )
+}
+
+/// The margin by which a distributed run's first attempt grows each rank's region beyond the
+/// windows of its stencils (the region a rank builds its part of the interpolant for).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub enum FirstMargin {
+    /// As far as a block's tracking and meshing reach ([`region::tracking_margin`]: 1.08
+    /// binning cells with the default parameters). A seed's Newton iterates may go farther;
+    /// where one did on any rank, the ranks see it between the contouring's two passes,
+    /// before any block reaches the sink, and build their parts again with
+    /// [`FirstMargin::Safe`] ([`DistributedReport::restarted`]). On the head set the parts
+    /// hold 1.233 times the whole field's local RBFs at 2 ranks and 1.622 at 4, against
+    /// 1.298 and 1.800 with `Safe`.
+    #[default]
+    Tracking,
+    /// As far as any value of the contouring reaches ([`region::margin`]: 2.17 binning cells
+    /// with the default parameters): larger parts, never a second build.
+    Safe,
+    /// This many binning cells, for tests and experiments. A seed beyond it restarts the run
+    /// as with `Tracking`; below the tracking margin a block may ask for a value outside its
+    /// region, and the run fails with [`DistributedError::OutsideRegion`] (never another
+    /// surface).
+    Cells(f64),
+}
+
+/// Options of a distributed run beyond the one-process [`Options`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct DistributedOptions {
+    /// The margin of the first attempt at the ranks' parts of the interpolant.
+    pub first_margin: FirstMargin,
+}
+
+/// As [`extract_into`], with the options of the distribution.
+///
+/// # Errors
+/// As [`extract_into`].
+#[allow(clippy::too_many_arguments)]
+pub fn extract_into_with<C: Communicator, S: Sink + ?Sized>(
+    comm: &C,
+    data: &ScatteredData,
+    isovalues: &[f64],
+    params: &Params,
+    sink: &mut S,
     mut options: Options<'_>,
+    distributed: DistributedOptions,
 ) -> Result<DistributedReport, DistributedError> {
     let t_start = Instant::now();
     let _abort = launcher::AbortOnPanic::install();
@@ -160,14 +217,13 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         rank,
         ..RankStats::default()
     };
-    let pipeline = |e: Error| DistributedError::Pipeline { rank, source: e };
 
     // 1. the same input everywhere
     let prints = [
         hash::data_fingerprint(data),
         hash::f64s_fingerprint(isovalues),
         hash::text_fingerprint(&format!(
-            "{params:?} {:?} {}",
+            "{params:?} {:?} {} {distributed:?}",
             options.contour, options.mesh
         )),
     ];
@@ -183,14 +239,74 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         }
     }
 
-    // 2. the replicated preprocessing: normalization, octree, binning grid
+    // 2.-7., with the first margin, and once more with the safe one where a seed of the
+    // first asked beyond it
+    let mut began = false;
     let cpu0 = cpu::process_cpu_seconds();
+    let mut margin = match distributed.first_margin {
+        FirstMargin::Safe => None,
+        m => Some(m),
+    };
+    loop {
+        let done = attempt(
+            &comm,
+            data,
+            isovalues,
+            params,
+            sink,
+            &mut options,
+            &mut stats,
+            (t_start, cpu0),
+            margin,
+            &mut began,
+        )?;
+        match done {
+            Some(mut out) => {
+                out.restarted = margin.is_none() && distributed.first_margin != FirstMargin::Safe;
+                if out.restarted {
+                    out.report.messages.push(
+                        "a seed of the first pass asked for a value beyond a rank's first \
+                         margin: the ranks built their parts of the interpolant again with the \
+                         margin every value of the contouring needs"
+                            .into(),
+                    );
+                }
+                return Ok(out);
+            }
+            None => margin = None,
+        }
+    }
+}
+
+/// Steps 2-7 of [`extract_into_with`] with the regions grown by `first` (`None`: the margin
+/// every value of the contouring needs): `Ok(None)` when a seed of the first pass asked for a
+/// value outside a rank's region (every rank then returns `None`, before any block reaches
+/// the sink), to be run again with `None`. `began`: whether the root's sink has begun;
+/// `t_start` and `cpu0`: the run's start (wall clock and process CPU), so that a second
+/// attempt's times include the first's.
+#[allow(clippy::too_many_arguments)]
+fn attempt<S: Sink + ?Sized>(
+    comm: &SimpleCommunicator,
+    data: &ScatteredData,
+    isovalues: &[f64],
+    params: &Params,
+    sink: &mut S,
+    options: &mut Options<'_>,
+    stats: &mut RankStats,
+    (t_start, cpu0): (Instant, f64),
+    first: Option<FirstMargin>,
+    began: &mut bool,
+) -> Result<Option<DistributedReport>, DistributedError> {
+    let rank = comm.rank() as usize;
+    let size = comm.size() as usize;
+    let pipeline = |e: Error| DistributedError::Pipeline { rank, source: e };
+    // 2. the replicated preprocessing: normalization, octree, binning grid
     let t = Instant::now();
     let pre = params
         .validate()
         .map_err(Error::from)
         .and_then(|()| Prepared::new(data, params));
-    let mut pre = agree(&comm, "preprocessing", pre.map_err(pipeline))?;
+    let mut pre = agree(comm, "preprocessing", pre.map_err(pipeline))?;
     let tree = pre.take_tree();
     let (grid, norm) = (&pre.grid, pre.norm);
     stats.timings.octree = t.elapsed().as_secs_f64();
@@ -201,9 +317,14 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     let plan = StencilPlan::new(grid, params.stencil_width);
     let all_costs = partition::costs(grid, &plan, data.values(), isovalues);
     let ranges = partition::balanced_ranges(&all_costs, size);
-    let cp = pre.contour_params(data, params, options.contour, options.mesh);
+    let cp = pre.contour_params(data, params, options.contour.clone(), options.mesh);
     let side = (params.stencil_width.max(2) - 1) as f64 * grid.cell_size();
-    let margin = region::margin(&cp, grid.cell_size(), side);
+    let cell = grid.cell_size();
+    let margin = match first {
+        None | Some(FirstMargin::Safe) => region::margin(&cp, cell, side),
+        Some(FirstMargin::Tracking) => region::tracking_margin(&cp, cell, side),
+        Some(FirstMargin::Cells(k)) => k.max(0.0) * cell,
+    };
     let regions = region::regions(grid, &plan, &ranges, margin);
     let mine = regions[rank].clone();
     stats.stencils = ranges[rank].clone();
@@ -221,12 +342,12 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         data.values(),
         params,
         &options.interpolant,
-        options.fit_progress.take(),
+        options.fit_progress.as_deref_mut(),
         &mine,
         &own_here,
     )
     .map_err(Error::from);
-    let mut field = agree(&comm, "preprocessing", field.map_err(pipeline))?;
+    let mut field = agree(comm, "preprocessing", field.map_err(pipeline))?;
     let outgoing: Vec<Vec<u64>> = (0..size)
         .map(|q| {
             if q == rank {
@@ -236,7 +357,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
             }
         })
         .collect();
-    let incoming = comm::exchange_u64s(&comm, &outgoing);
+    let incoming = comm::exchange_u64s(comm, &outgoing);
     stats.bytes_sent += 8 * outgoing.iter().map(|w| w.len() as u64).sum::<u64>();
     stats.bytes_received += 8 * incoming.iter().map(|w| w.len() as u64).sum::<u64>();
     drop(outgoing);
@@ -259,12 +380,12 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
             reason: "local RBFs whose fit no rank sent",
         });
     }
-    agree(&comm, "preprocessing", imported)?;
-    let smallest = comm::all_reduce(&comm, &[field.smallest_c2()], SystemOperation::min());
+    agree(comm, "preprocessing", imported)?;
+    let smallest = comm::all_reduce(comm, &[field.smallest_c2()], SystemOperation::min());
     field.set_kernel(options.interpolant.kernel, smallest[0]);
     let owned = field.owned();
     let counts: [u64; 4] = comm::all_reduce(
-        &comm,
+        comm,
         &[owned.local, owned.fallbacks, owned.rescued, owned.retried].map(|c| c as u64),
         SystemOperation::sum(),
     )
@@ -275,12 +396,13 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     stats.timings.local_rbf = t.elapsed().as_secs_f64();
     let [local_rbfs, local_fallbacks, local_rescued, local_retried] = counts.map(|c| c as usize);
     let kernel = format!("{:?}", field.stats().kernel);
+    stats.local_rbfs = field.stats().local_count as u64;
     let guarded = guard::Guarded::new(&field, &mine);
     let t = Instant::now();
     let unit = pre.unit(data);
     let stencils =
         Stencils::with_plan(grid, &unit, data.values(), &guarded, plan).map_err(Error::from);
-    let stencils = agree(&comm, "preprocessing", stencils.map_err(pipeline))?;
+    let stencils = agree(comm, "preprocessing", stencils.map_err(pipeline))?;
     // The regularization asks for the cells of the whole grid; those outside the region are
     // not this rank's (their values are never read).
     guarded.take_outside();
@@ -300,12 +422,21 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     let mut encoded = wire::BlockEncoder::new(cp.mesh);
     // Between the two passes: the whole run's thin-sample counts (the lattice's refinement)
     // and whether any rank's seeding failed.
+    // With a first margin, also whether any rank's seeds asked outside its region: then every
+    // rank stops, to build its part again with the safe margin.
+    let restart = std::cell::Cell::new(false);
     let mut agree_counts = |counts: &mut [u64], failed: bool| -> bool {
         let mut mine = counts.to_vec();
         mine.push(failed as u64);
-        let sum = comm::all_reduce(&comm, &mine, SystemOperation::sum());
+        mine.push(if first.is_some() {
+            guarded.take_outside()
+        } else {
+            0
+        });
+        let sum = comm::all_reduce(comm, &mine, SystemOperation::sum());
         counts.copy_from_slice(&sum[..counts.len()]);
-        sum[counts.len()] > failed as u64
+        restart.set(sum[counts.len() + 1] > 0);
+        sum[counts.len()] > failed as u64 || restart.get()
     };
     // Between the two passes, after the agreement: every rank's seeds to every rank (12 bytes
     // a seed), so that each tracks from the whole run's seeds without seeding its
@@ -313,7 +444,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     let mut seeds_moved = (0u64, 0u64);
     let mut exchange = |seeds: &mut Vec<(u32, u64)>| {
         let mine: Vec<u64> = seeds.iter().flat_map(|&(i, c)| [u64::from(i), c]).collect();
-        let all = comm::all_gather_u64s(&comm, &mine);
+        let all = comm::all_gather_u64s(comm, &mine);
         seeds_moved.0 += 12 * seeds.len() as u64 * (size as u64 - 1);
         seeds.clear();
         for (r, words) in all.iter().enumerate() {
@@ -324,7 +455,13 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         }
     };
     let contour = if rank == 0 {
-        match begin(sink, isovalues, total, &cp) {
+        let begun = if *began {
+            Ok(())
+        } else {
+            begin(sink, isovalues, total, &cp)
+        };
+        *began |= begun.is_ok();
+        match begun {
             Ok(()) => mesh_range(
                 &stencils,
                 stats.stencils.clone(),
@@ -333,7 +470,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
                 &cp,
                 &norm,
                 &mut |out: &BlockOutput, forget: Option<u32>| root.push(out, forget, sink),
-                options.progress,
+                options.progress.as_deref_mut(),
                 Some(&mut agree_counts),
                 Some(&mut exchange),
             ),
@@ -364,7 +501,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
                 encoded.block(out, forget);
                 Ok(())
             },
-            options.progress,
+            options.progress.as_deref_mut(),
             Some(&mut agree_counts),
             Some(&mut exchange),
         )
@@ -394,16 +531,20 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         },
         c => c,
     };
+    if restart.get() {
+        // every rank saw the same sum: all build again (the root's sink has only begun)
+        return Ok(None);
+    }
     stats.contour = match contour {
         // Stopped because another rank's seeding failed: that rank reports why.
         Err(ContourError::OtherPart) => {
-            let rank = comm::first_failure(&comm, false).unwrap_or(0);
+            let rank = comm::first_failure(comm, false).unwrap_or(0);
             return Err(DistributedError::OtherRank {
                 rank,
                 phase: "contouring",
             });
         }
-        c => agree(&comm, "contouring", c.map_err(|e| pipeline(e.into())))?,
+        c => agree(comm, "contouring", c.map_err(|e| pipeline(e.into())))?,
     };
 
     // every value the contouring used came from inside the region (else it is not the
@@ -417,7 +558,7 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
             evaluations: outside,
         })
     };
-    agree(&comm, "contouring", inside)?;
+    agree(comm, "contouring", inside)?;
 
     // 6. the gather to rank 0, in rank order
     let cpu2 = cpu::process_cpu_seconds();
@@ -495,8 +636,8 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
     } else {
         WRITE_FAILED
     };
-    let words = report::encode(&stats, status, weld.as_ref());
-    let all = comm::all_gather_u64s(&comm, &words);
+    let words = report::encode(stats, status, weld.as_ref());
+    let all = comm::all_gather_u64s(comm, &words);
     let mut ranks = Vec::with_capacity(size);
     let mut root_status = WRITE_OK;
     let mut weld = WeldCounts::default();
@@ -563,7 +704,11 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
         contour,
         build: Default::default(),
     };
-    Ok(DistributedReport { report, ranks })
+    Ok(Some(DistributedReport {
+        report,
+        ranks,
+        restarted: false,
+    }))
 }
 
 /// The sink's `begin` for the whole run, after the checks the one-process driver makes

@@ -31,28 +31,47 @@ use std::ops::{Range, RangeInclusive};
 pub const MARGIN_CELLS: f64 = 1.0;
 
 /// How far beyond its stencils' owned boxes (of side at most `side`) a rank's contouring may
-/// ask for field values, unit-cube units:
-/// - a seed sample lies in its stencil's owned box; its Newton iterates travel at most
-///   `max_travel` from it (farther, the sample is dropped before the field is evaluated
-///   there), and the thin-surface test of a projected seed looks one lattice step `h ≤
-///   spacing` beyond that, along the normal: `max_travel + spacing`;
-/// - a block's tracking reads the lattice nodes of its reach, its owned cells (whose lower
-///   corners lie in the owned box: they end within one step beyond it) grown by
-///   `⌈reach · side / h⌉ ≥ 1` cells ([`ContourParams::reach`]), and its vertices stay on the
-///   edges of its owned cells: `reach · side + 2 spacing`.
+/// ask for field values, unit-cube units: the larger of the seeds' reach, `max_travel +
+/// spacing` (a seed sample lies in its stencil's owned box; its Newton iterates travel at most
+/// `max_travel` from it, farther the sample is dropped before the field is evaluated there,
+/// and the thin-surface test of a projected seed looks one lattice step `h ≤ spacing` beyond
+/// that, along the normal), and the blocks' [`tracking_reach`].
 ///
 /// The regularization reads cell centres of the windows.
 pub fn contour_reach(cp: &ContourParams, side: f64) -> f64 {
-    (cp.max_travel + cp.spacing).max(cp.reach * side + 2.0 * cp.spacing)
+    (cp.max_travel + cp.spacing).max(tracking_reach(cp, side))
 }
 
-/// The margin of a rank's region beyond its stencils' windows (unit-cube units): the
-/// contouring's reach beyond the owned boxes ([`contour_reach`]) less the half cell by which
+/// How far beyond its owned box (of side at most `side`) a block's tracking and meshing, the
+/// contouring's second pass, may ask for field values, unit-cube units: the tracking reads
+/// the lattice nodes of its reach, its owned cells (whose lower corners lie in the owned box:
+/// they end within one step beyond it) grown by `⌈reach · side / h⌉ ≥ 1` cells
+/// ([`ContourParams::reach`]), and its vertices stay on the edges of its owned cells:
+/// `reach · side + 2 spacing`. Only the seeds, all computed in the first pass, go farther.
+pub fn tracking_reach(cp: &ContourParams, side: f64) -> f64 {
+    cp.reach * side + 2.0 * cp.spacing
+}
+
+/// The margin of a rank's region beyond its stencils' windows (unit-cube units) in which
+/// every value the contouring may ask for lies: [`contour_reach`] less the half cell by which
 /// a window exceeds its owned box (from the centre of its first cell to the centre of its
 /// last), and at least [`MARGIN_CELLS`] cells. With the default parameters (`max_travel` two
 /// cells, spacing two thirds of a cell): 2.17 cells.
 pub fn margin(cp: &ContourParams, cell: f64, side: f64) -> f64 {
-    (contour_reach(cp, side) - 0.5 * cell).max(MARGIN_CELLS * cell) * (1.0 + 1e-9)
+    beyond_windows(contour_reach(cp, side), cell)
+}
+
+/// The margin beyond the windows that holds the second pass's values ([`tracking_reach`]),
+/// at least [`MARGIN_CELLS`] cells: with the default parameters 1.08 cells. A seed of the first
+/// pass may ask beyond it (on the head set 7 of 8,828 seed evaluations lie farther than 1.5
+/// cells from their sample), which the ranks see before any block is emitted.
+pub fn tracking_margin(cp: &ContourParams, cell: f64, side: f64) -> f64 {
+    beyond_windows(tracking_reach(cp, side), cell)
+}
+
+/// A reach beyond the owned boxes as a margin beyond the windows, at least [`MARGIN_CELLS`].
+fn beyond_windows(reach: f64, cell: f64) -> f64 {
+    (reach - 0.5 * cell).max(MARGIN_CELLS * cell) * (1.0 + 1e-9)
 }
 
 /// The window indices of a contiguous range of stencil ids, as at most five boxes of window
@@ -219,6 +238,8 @@ mod tests {
             let cp = ContourParams::for_cell_size(s);
             let reach = contour_reach(&cp, 2.0 * s);
             let regs = regions(&g, &plan, &ranges, margin(&cp, s, 2.0 * s));
+            let tracking = tracking_reach(&cp, 2.0 * s);
+            let thin = regions(&g, &plan, &ranges, tracking_margin(&cp, s, 2.0 * s));
             let mut rng = Rng::new(seed);
             for _ in 0..300 {
                 let q = Point3::new(rng.range(-0.2, 1.2), rng.range(-0.2, 1.2), rng.range(-0.2, 1.2));
@@ -242,6 +263,11 @@ mod tests {
                             if corner >> a & 1 == 0 { ob.min[a] - reach } else { ob.max[a] + reach }
                         });
                         prop_assert!(regs[r].contains(&Point3::from(q)), "rank {} owned box {}", r, id);
+                        // the second pass's reach, in the regions of the tracking margin
+                        let q: [f64; 3] = std::array::from_fn(|a| {
+                            if corner >> a & 1 == 0 { ob.min[a] - tracking } else { ob.max[a] + tracking }
+                        });
+                        prop_assert!(thin[r].contains(&Point3::from(q)), "rank {} tracking {}", r, id);
                     }
                 }
                 // a window far from the range (three layers of windows beyond it) is not reached

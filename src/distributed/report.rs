@@ -15,6 +15,9 @@ pub struct RankStats {
     pub stencils: Range<usize>,
     /// Their estimated cost (see [`partition`](super::partition)).
     pub estimated_cost: u64,
+    /// The local RBFs of its part of the interpolant: those it owns and its halo (all ranks'
+    /// together over [`Report::local_rbfs`] is what the halo costs).
+    pub local_rbfs: u64,
     /// Its own timings (wall-clock seconds): the replicated preprocessing (`octree`,
     /// `local_rbf`, `regularization`), its share of the contouring and the gather
     /// (`isosurface`), and `total`.
@@ -64,6 +67,11 @@ pub struct DistributedReport {
     pub report: Report,
     /// Each rank's share, in rank order.
     pub ranks: Vec<RankStats>,
+    /// Whether the ranks built their parts of the interpolant twice: a seed of the first
+    /// attempt ([`FirstMargin::Tracking`](super::FirstMargin)) asked for a value beyond its
+    /// rank's region, and the run started again with the safe margin (the surface is the
+    /// same; the report's messages say so too).
+    pub restarted: bool,
 }
 
 impl DistributedReport {
@@ -241,7 +249,8 @@ pub fn encode(s: &RankStats, status: WriteStatus, weld: Option<&WeldCounts>) -> 
         .u(s.rank as u64)
         .u(s.stencils.start as u64)
         .u(s.stencils.end as u64)
-        .u(s.estimated_cost);
+        .u(s.estimated_cost)
+        .u(s.local_rbfs);
     w.f(t.octree)
         .f(t.local_rbf)
         .f(t.regularization)
@@ -318,6 +327,7 @@ pub fn decode(v: &[u64]) -> Option<(RankStats, WriteStatus, Option<WeldCounts>)>
     let rank = r.z()?;
     let stencils = r.z()?..r.z()?;
     let estimated_cost = r.u()?;
+    let local_rbfs = r.u()?;
     let timings = Timings {
         octree: r.f()?,
         local_rbf: r.f()?,
@@ -330,6 +340,7 @@ pub fn decode(v: &[u64]) -> Option<(RankStats, WriteStatus, Option<WeldCounts>)>
         rank,
         stencils,
         estimated_cost,
+        local_rbfs,
         timings,
         estimate_seconds: r.f()?,
         gather_seconds: r.f()?,
@@ -411,6 +422,7 @@ mod tests {
             rank: 3,
             stencils: 10..20,
             estimated_cost: 77,
+            local_rbfs: 55,
             timings: Timings {
                 octree: 0.5,
                 local_rbf: 1.25,
