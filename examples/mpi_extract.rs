@@ -16,7 +16,9 @@ use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
 use isoscatter::core::{datasets, Normalization, Params};
-use isoscatter::distributed::{self, DistributedError, DistributedReport};
+use isoscatter::distributed::{
+    self, DistributedError, DistributedOptions, DistributedReport, FirstMargin,
+};
 use isoscatter::interp::Kernel;
 use isoscatter::io::read_points;
 use isoscatter::io::Precision;
@@ -34,6 +36,11 @@ struct Cli {
     /// Print each rank's share (on rank 0).
     #[arg(short, long, global = true)]
     verbose: bool,
+    /// The margin of the ranks' first parts of the interpolant: `safe` (every value the
+    /// contouring may ask for), `tracking` (the blocks' reach: smaller parts; a seed beyond it
+    /// builds them again with `safe`), or a number of binning cells.
+    #[arg(long, global = true, default_value = "safe", value_parser = first_margin)]
+    first_margin: FirstMargin,
     #[command(subcommand)]
     command: Command,
 }
@@ -86,7 +93,7 @@ pub fn main() {
     };
     let code = match global_pool(threads)
         .and_then(|()| job(cli.command))
-        .and_then(|j| run(&world, &j, cli.verbose))
+        .and_then(|j| run(&world, &j, cli.verbose, cli.first_margin))
     {
         Ok(()) => 0,
         Err(Failure::Usage(m)) => {
@@ -208,7 +215,25 @@ fn global_pool(threads: Option<usize>) -> Result<(), Failure> {
         .map_err(|e| Failure::Other(format!("{n} threads: {e}")))
 }
 
-fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failure> {
+fn first_margin(s: &str) -> Result<FirstMargin, String> {
+    match s {
+        "tracking" => Ok(FirstMargin::Tracking),
+        "safe" => Ok(FirstMargin::Safe),
+        _ => match s.parse::<f64>() {
+            Ok(k) if k.is_finite() && k >= 0.0 => Ok(FirstMargin::Cells(k)),
+            _ => Err(format!(
+                "{s}: `tracking`, `safe` or a number of cells (at least 0)"
+            )),
+        },
+    }
+}
+
+fn run(
+    world: &impl Communicator,
+    job: &Job,
+    verbose: bool,
+    first_margin: FirstMargin,
+) -> Result<(), Failure> {
     // the CLI's own sink (same header, same precision rule): byte-identical files
     let mut sink = cli::sink(&cli::Job {
         data: &job.data,
@@ -225,13 +250,16 @@ fn run(world: &impl Communicator, job: &Job, verbose: bool) -> Result<(), Failur
     opts.mesh = job.meshes.is_some();
     opts.interpolant.kernel = job.kernel;
     let cpu0 = distributed::cpu::process_cpu_seconds();
-    let out = distributed::extract_into(
+    let mut dist = DistributedOptions::default();
+    dist.first_margin = first_margin;
+    let out = distributed::extract_into_with(
         world,
         &job.data,
         &job.isovalues,
         &job.params,
         &mut sink,
         opts,
+        dist,
     )
     .map_err(Failure::Run)?;
     let cpus = gather_f64(world, distributed::cpu::process_cpu_seconds() - cpu0);

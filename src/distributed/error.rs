@@ -48,10 +48,11 @@ pub enum DistributedError {
         /// Which input: "data", "isovalues" or "parameters".
         what: &'static str,
     },
-    /// The contouring on this rank asked for field values outside the slab its part of the
-    /// interpolant was built for (a bug in the slab's bounds: the output would not be the
-    /// one-process output, so there is none).
-    #[error("rank {rank}: {evaluations} field evaluations outside its slab")]
+    /// The contouring on this rank asked for field values outside the region its part of the
+    /// interpolant was built for (a margin thinner than the contouring's reach,
+    /// [`FirstMargin::Cells`](super::FirstMargin), or a bug in the region's bounds: the
+    /// output would not be the one-process output, so there is none).
+    #[error("rank {rank}: {evaluations} field evaluations outside its region")]
     OutsideRegion {
         /// This rank.
         rank: usize,

@@ -12,8 +12,8 @@
 //!    data's values alone (points, and the cells the isosurface may cross:
 //!    [`partition::costs`], [`partition::balanced_ranges`]), and takes its
 //!    range's region of the domain ([`region::regions`]: the union of its stencils' windows,
-//!    a staircase of at most five boxes, grown on each side by [`region::tracking_margin`],
-//!    as far as its blocks' tracking asks for values beyond them: [`FirstMargin`]);
+//!    a staircase of at most five boxes, grown on each side by [`region::margin`], as far as
+//!    its contouring may ask for values beyond its blocks, or by less: [`FirstMargin`]);
 //! 4. builds only its region's part of the MPU interpolant
 //!    ([`MpuField::from_octree_in_region`]: the nodes whose spheres may reach the region,
 //!    placed by the same queries as the whole field's, so every value inside it is the
@@ -25,9 +25,9 @@
 //!    seed exchange (rayon inside): it seeds its own stencils, all-gathers the seeds
 //!    (12 bytes a seed) so that it tracks from the whole run's, and meshes its own
 //!    blocks on the one global lattice, each block's vertices and faces bit for bit those of
-//!    a one-process run. Where a seed of the first pass asked for a value beyond its rank's
-//!    region (the agreement between the passes says so, before any block is emitted), every
-//!    rank goes back to 3. with the margin every value needs, [`region::margin`]
+//!    a one-process run. With a thinner first margin, where a seed of the first pass asked
+//!    for a value beyond its rank's region (the agreement between the passes says so, before
+//!    any block is emitted), every rank goes back to 3. with the margin every value needs
 //!    ([`DistributedReport::restarted`]);
 //! 6. hands its blocks to rank 0, in block order: rank 0 welds its own straight into the
 //!    caller's sink while it computes them, then receives every other rank's ([`wire`]:
@@ -47,7 +47,7 @@
 //! The whole data and the binning grid, replicated, and the octree until its part of the
 //! interpolant is placed (the part's build frees it, and the unit-cube copy of the positions
 //! is made again only for the stencils); its region's part of the interpolant (on the head
-//! set at 2 ranks, about 62 % of the whole field's nodes each: `docs/DISTRIBUTED.md`), whose
+//! set at 2 ranks, about 65 % of the whole field's nodes each: `docs/DISTRIBUTED.md`), whose
 //! fits it computes for the nodes it owns and receives for the others; the
 //! whole run's seed cells; and its own blocks' output until it is sent
 //! ([`wire::VERTEX_BYTES`] a block vertex, [`wire::FACE_BYTES`] a face when the run asks for
@@ -169,19 +169,22 @@ pub fn extract_into<C: Communicator, S: Sink + ?Sized>(
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[non_exhaustive]
 pub enum FirstMargin {
-    /// As far as a block's tracking and meshing reach ([`region::tracking_margin`]: 1.08
-    /// binning cells with the default parameters). A seed's Newton iterates may go farther;
-    /// where one did on any rank, the ranks see it between the contouring's two passes,
-    /// before any block reaches the sink, and build their parts again with
-    /// [`FirstMargin::Safe`] ([`DistributedReport::restarted`]; the progress callbacks then
-    /// see the first attempt's seeding, then the whole run again). On the head set the parts
-    /// hold 1.233 times the whole field's local RBFs at 2 ranks and 1.622 at 4, against
-    /// 1.298 and 1.800 with `Safe`.
-    #[default]
-    Tracking,
     /// As far as any value of the contouring reaches ([`region::margin`]: 2.17 binning cells
-    /// with the default parameters): larger parts, never a second build.
+    /// with the default parameters): never a second build.
+    #[default]
     Safe,
+    /// As far as a block's tracking and meshing reach ([`region::tracking_margin`]: 1.08
+    /// binning cells with the default parameters): smaller parts, for runs whose memory is
+    /// tight at a few ranks. A seed's Newton iterates may go farther; where one did on any
+    /// rank, the ranks see it between the contouring's two passes, before any block reaches
+    /// the sink, and build their parts again with `Safe` ([`DistributedReport::restarted`];
+    /// the progress callbacks then see the first attempt's seeding, then the whole run
+    /// again). On the head set the parts hold 1.233 times the whole field's local RBFs at 2
+    /// ranks and 1.622 at 4, against 1.298 and 1.800 with `Safe`, and no run restarted; 1 M
+    /// uniform points restart at 4 ranks (even with 1.75 cells), where two ranges are two
+    /// layers of windows thin. The more cuts and the more surface near them, the likelier a
+    /// restart: at many ranks expect one, and its second build.
+    Tracking,
     /// This many binning cells, for tests and experiments. A seed beyond it restarts the run
     /// as with `Tracking`; below the tracking margin a block may ask for a value outside its
     /// region, and the run fails with [`DistributedError::OutsideRegion`] (never another

@@ -68,7 +68,7 @@ pub struct DistributedReport {
     /// Each rank's share, in rank order.
     pub ranks: Vec<RankStats>,
     /// Whether the ranks built their parts of the interpolant twice: a seed of the first
-    /// attempt ([`FirstMargin::Tracking`](super::FirstMargin)) asked for a value beyond its
+    /// attempt ([`FirstMargin::Tracking`](super::FirstMargin::Tracking)) asked for a value beyond its
     /// rank's region, and the run started again with the safe margin (the surface is the
     /// same; the report's messages say so too).
     pub restarted: bool,
