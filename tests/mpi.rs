@@ -30,6 +30,7 @@ fn main() {
         Ok("panic") => child_panic(),
         Ok("mismatch") => child_mismatch(),
         Ok("faults") => child_faults(),
+        Ok("shares") => child_shares(),
         _ => driver(),
     }
 }
@@ -78,6 +79,141 @@ fn child_mismatch() {
     }
     drop(universe);
     std::process::exit(if ok { 0 } else { 1 });
+}
+
+/// Each rank passes only its share of raw points (rank 0 none, the others uneven slices;
+/// duplicate positions with other values on two ranks): rank 0's welded mesh is bit for bit
+/// the one-process mesh of the concatenated points; a share whose lengths differ is an
+/// error on its rank and on the others. Exit 0 when every outcome is the expected one.
+fn child_shares() {
+    use distributed::Share;
+    use isoscatter::{Error, Options, ScatteredData, Surface};
+    let universe = mpi::initialize_with_threading(mpi::Threading::Funneled)
+        .expect("MPI initializes")
+        .0;
+    distributed::launcher::abort_on_panic();
+    let world = universe.world();
+    let (rank, size) = (world.rank() as usize, world.size() as usize);
+    let mut pts = datasets::uniform_cube(3000, 11);
+    let c = Point3::new(0.5, 0.5, 0.5);
+    let mut vals: Vec<f64> = pts.iter().map(|p| (p - c).norm()).collect();
+    // the first 40 points again at the end, with other values: merged (averaged) across ranks
+    for i in 0..40 {
+        pts.push(pts[i]);
+        vals.push(vals[i] + 0.01);
+    }
+    let iso = [0.3, 0.15];
+    let p = Params::default();
+    let mut opts = Options::default();
+    opts.mesh = true;
+    let whole = ScatteredData::new(pts.clone(), vals.clone()).expect("valid data");
+    let mut reference = Surface::new();
+    isoscatter::extract_into(&whole, &iso, &p, &mut reference, opts).expect("one process");
+    // rank 0 nothing, then slices growing with the rank
+    let weights: Vec<usize> = (0..size).collect();
+    let total: usize = weights.iter().sum::<usize>().max(1);
+    let cut = |r: usize| pts.len() * weights[..r].iter().sum::<usize>() / total;
+    let (lo, hi) = if size == 1 {
+        (0, pts.len())
+    } else {
+        (
+            cut(rank),
+            if rank + 1 == size {
+                pts.len()
+            } else {
+                cut(rank + 1)
+            },
+        )
+    };
+    let mut bad = Vec::new();
+    let mut surface = Surface::new();
+    let mut opts = Options::default();
+    opts.mesh = true;
+    let share = Share::new(&pts[lo..hi], &vals[lo..hi]);
+    match distributed::extract_share_into(
+        &world,
+        share,
+        &iso,
+        &p,
+        &mut surface,
+        opts,
+        Default::default(),
+    ) {
+        Ok(out) => {
+            if out.report.data_points != whole.len()
+                || out.report.duplicates_merged != whole.duplicates().merged
+            {
+                bad.push(format!(
+                    "{} points, {} merged; one process: {}, {}",
+                    out.report.data_points,
+                    out.report.duplicates_merged,
+                    whole.len(),
+                    whole.duplicates().merged
+                ));
+            }
+            if rank == 0 {
+                let bits = |s: &Surface| -> Vec<u64> {
+                    s.points
+                        .iter()
+                        .flat_map(|q| {
+                            [
+                                q.position.x,
+                                q.position.y,
+                                q.position.z,
+                                q.normal.x,
+                                q.radius,
+                            ]
+                            .map(f64::to_bits)
+                            .into_iter()
+                            .chain([u64::from(q.iso)])
+                        })
+                        .collect()
+                };
+                if bits(&surface) != bits(&reference) || surface.faces != reference.faces {
+                    bad.push(format!(
+                        "{} points, {} faces; one process: {}, {}",
+                        surface.points.len(),
+                        surface.faces.len(),
+                        reference.points.len(),
+                        reference.faces.len()
+                    ));
+                }
+            }
+        }
+        Err(e) => bad.push(format!("shares: {e:?}")),
+    }
+    // rank 1 passes one value too few
+    if size > 1 {
+        let cut = if rank == 1 { hi - 1 } else { hi };
+        let share = Share::new(&pts[lo..hi], &vals[lo..cut.max(lo)]);
+        let r = distributed::extract_share_into(
+            &world,
+            share,
+            &iso,
+            &p,
+            &mut Surface::new(),
+            Options::default(),
+            Default::default(),
+        );
+        let ok = matches!(
+            (&r, rank),
+            (
+                Err(DistributedError::Pipeline {
+                    rank: 1,
+                    source: Error::Data(_),
+                }),
+                1
+            ) | (Err(DistributedError::OtherRank { rank: 1, .. }), 0 | 2..)
+        );
+        if !ok {
+            bad.push(format!("a short share on rank 1: {r:?}"));
+        }
+    }
+    for b in &bad {
+        eprintln!("rank {rank}: {b}");
+    }
+    drop(universe);
+    std::process::exit(if bad.is_empty() { 0 } else { 1 });
 }
 
 /// A sink that fails once it has been given more than `limit` points, or in `finish`.
@@ -453,6 +589,16 @@ fn driver() {
         println!("an input mismatch is reported on every rank");
     }
 
+    // each rank passes its own share of the points, at 1, 2 and 3 ranks
+    for np in [1, 2, 3] {
+        let o = mpirun(np, "shares", &[]);
+        if !o.status.success() {
+            failures.push(format!("-np {np}: shares\n{}", show(&o)));
+        } else {
+            println!("-np {np}: the shares' mesh is the one-process mesh of their concatenation");
+        }
+    }
+
     // errors on one rank are errors on all, and leave the communicator clean
     let o = mpirun(2, "faults", &[]);
     if !o.status.success() {
@@ -497,7 +643,7 @@ fn driver() {
         std::process::exit(1);
     }
     println!(
-        "test result: ok (mpirun at 1, 2 and 3 ranks, points and meshes, panic, faults, \
+        "test result: ok (mpirun at 1, 2 and 3 ranks, points and meshes, shares, panic, faults, \
          mismatches)"
     );
 }

@@ -82,11 +82,13 @@ pub mod launcher;
 pub mod partition;
 pub mod region;
 mod report;
+mod share;
 pub mod spool;
 pub mod wire;
 
 pub use error::DistributedError;
 pub use report::{DistributedReport, RankStats};
+pub use share::{extract_share_into, Share};
 
 use crate::pipeline::{range_messages, resolution_message, Options, Prepared};
 use crate::report::{Report, Timings};
@@ -211,8 +213,33 @@ pub fn extract_into_with<C: Communicator, S: Sink + ?Sized>(
     isovalues: &[f64],
     params: &Params,
     sink: &mut S,
+    options: Options<'_>,
+    distributed: DistributedOptions,
+) -> Result<DistributedReport, DistributedError> {
+    extract_into_inner(
+        comm,
+        data,
+        isovalues,
+        params,
+        sink,
+        options,
+        distributed,
+        (0, 0),
+    )
+}
+
+/// [`extract_into_with`], its rank's statistics starting from `moved`: the bytes it sent and
+/// received before (the shares' gather).
+#[allow(clippy::too_many_arguments)]
+fn extract_into_inner<C: Communicator, S: Sink + ?Sized>(
+    comm: &C,
+    data: &ScatteredData,
+    isovalues: &[f64],
+    params: &Params,
+    sink: &mut S,
     mut options: Options<'_>,
     distributed: DistributedOptions,
+    moved: (u64, u64),
 ) -> Result<DistributedReport, DistributedError> {
     let t_start = Instant::now();
     let _abort = launcher::AbortOnPanic::install();
@@ -222,6 +249,8 @@ pub fn extract_into_with<C: Communicator, S: Sink + ?Sized>(
     let size = comm.size() as usize;
     let mut stats = RankStats {
         rank,
+        bytes_sent: moved.0,
+        bytes_received: moved.1,
         ..RankStats::default()
     };
 
