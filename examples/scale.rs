@@ -6,7 +6,8 @@
 //! exponent of the build's time between consecutive inputs of one distribution.
 //!
 //! ```sh
-//! cargo build --release -p isoscatter-cli --example scale_data --example scale
+//! cargo build --release -p isoscatter-cli --bin isoscatter
+//! cargo build --release --example scale_data --example scale
 //! for n in 1000000 3000000 10000000; do
 //!   target/release/examples/scale_data uniform $n /tmp/scale/u$n.ply
 //! done
