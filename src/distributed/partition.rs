@@ -85,10 +85,12 @@ pub fn surface_cells(grid: &BinningGrid, values: &[f64], isovalues: &[f64]) -> V
 }
 
 /// Data points a binning cell the isosurface may cross weighs in [`costs`]: the contouring
-/// of such a cell (seeding, tracking, meshing, Newton steps: 150–190 CPU-µs) against the
-/// build and contouring of one point (3–6 CPU-µs), measured on the ranges of 1 M uniform
-/// points of Marschner–Lobb and of the head set at 4 ranks (2026-12-22, docs/DISTRIBUTED.md).
-pub const SURFACE_CELL_POINTS: u64 = 40;
+/// of such a cell (seeding, tracking, meshing, Newton steps) against the build and
+/// contouring of one point. A fit of the CPU of 1 M uniform points of Marschner–Lobb at 4
+/// ranks (waits that sleep) to the ranges' two terms gives 2.9 CPU-µs a point and 235 a
+/// surface cell: 82 (docs/DISTRIBUTED.md, 2026-12-22, third session; 40 until then, whose
+/// runs took 18–39 % longer on that set; the head set's ranges hardly move).
+pub const SURFACE_CELL_POINTS: u64 = 80;
 
 /// The cost of each stencil of `plan` known before the interpolant: [`point_costs`], plus
 /// [`SURFACE_CELL_POINTS`] for each cell of its window the isosurface of `isovalues` may
