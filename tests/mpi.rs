@@ -81,8 +81,9 @@ fn child_mismatch() {
     std::process::exit(if ok { 0 } else { 1 });
 }
 
-/// Each rank passes only its share of raw points (rank 0 none, the others uneven slices;
-/// duplicate positions with other values on two ranks): rank 0's welded mesh is bit for bit
+/// Each rank passes only its share of raw points (uneven slices, rank 1's empty from 3 ranks
+/// on; 40 duplicate positions with other values on another rank than the points they
+/// duplicate, at 2 and 3 ranks): rank 0's welded mesh is bit for bit
 /// the one-process mesh of the concatenated points; a share whose lengths differ is an
 /// error on its rank and on the others. Exit 0 when every outcome is the expected one.
 fn child_shares() {
@@ -109,8 +110,11 @@ fn child_shares() {
     let whole = ScatteredData::new(pts.clone(), vals.clone()).expect("valid data");
     let mut reference = Surface::new();
     isoscatter::extract_into(&whole, &iso, &p, &mut reference, opts).expect("one process");
-    // rank 0 nothing, then slices growing with the rank
-    let weights: Vec<usize> = (0..size).collect();
+    // slices growing with the rank, rank 1's empty from 3 ranks on: at 2 ranks rank 0 holds
+    // the duplicated points and rank 1 their duplicates
+    let weights: Vec<usize> = (0..size)
+        .map(|r| if r == 1 && size > 2 { 0 } else { r + 1 })
+        .collect();
     let total: usize = weights.iter().sum::<usize>().max(1);
     let cut = |r: usize| pts.len() * weights[..r].iter().sum::<usize>() / total;
     let (lo, hi) = if size == 1 {
@@ -126,6 +130,12 @@ fn child_shares() {
         )
     };
     let mut bad = Vec::new();
+    if size > 1 && cut(1) < 40 {
+        bad.push(format!(
+            "rank 0 holds {} points: the duplicates do not cross ranks",
+            cut(1)
+        ));
+    }
     let mut surface = Surface::new();
     let mut opts = Options::default();
     opts.mesh = true;
@@ -182,10 +192,11 @@ fn child_shares() {
         }
         Err(e) => bad.push(format!("shares: {e:?}")),
     }
-    // rank 1 passes one value too few
+    // the last rank (its share is never empty) passes one value too few
     if size > 1 {
-        let cut = if rank == 1 { hi - 1 } else { hi };
-        let share = Share::new(&pts[lo..hi], &vals[lo..cut.max(lo)]);
+        let last = size - 1;
+        let cut = if rank == last { hi - 1 } else { hi };
+        let share = Share::new(&pts[lo..hi], &vals[lo..cut]);
         let r = distributed::extract_share_into(
             &world,
             share,
@@ -195,18 +206,16 @@ fn child_shares() {
             Options::default(),
             Default::default(),
         );
-        let ok = matches!(
-            (&r, rank),
-            (
-                Err(DistributedError::Pipeline {
-                    rank: 1,
-                    source: Error::Data(_),
-                }),
-                1
-            ) | (Err(DistributedError::OtherRank { rank: 1, .. }), 0 | 2..)
-        );
+        let ok = match &r {
+            Err(DistributedError::Pipeline {
+                rank: r,
+                source: Error::Data(_),
+            }) => *r == last && rank == last,
+            Err(DistributedError::OtherRank { rank: r, .. }) => *r == last && rank != last,
+            _ => false,
+        };
         if !ok {
-            bad.push(format!("a short share on rank 1: {r:?}"));
+            bad.push(format!("a short share on rank {last}: {r:?}"));
         }
     }
     for b in &bad {
@@ -358,7 +367,12 @@ fn child_faults() {
 
     // the first margin: with none at all a seed asks outside its rank's region, and the run
     // starts again with the safe margin; the surface is the first run's either way
-    for (margin, restart) in [(FirstMargin::Cells(0.0), true), (FirstMargin::Safe, false)] {
+    // (the tracking margin restarts or not, by the data: its surface is the first run's too)
+    for (margin, restart) in [
+        (FirstMargin::Cells(0.0), Some(true)),
+        (FirstMargin::Safe, Some(false)),
+        (FirstMargin::Tracking, None),
+    ] {
         let mut d = DistributedOptions::default();
         d.first_margin = margin;
         let mut surface = Surface::new();
@@ -372,8 +386,8 @@ fn child_faults() {
             d,
         );
         match r {
-            Ok(rep) if rep.restarted != restart => bad.push(format!(
-                "{margin:?}: restarted {}, not {restart}",
+            Ok(rep) if restart.is_some_and(|r| r != rep.restarted) => bad.push(format!(
+                "{margin:?}: restarted {}, not {restart:?}",
                 rep.restarted
             )),
             Ok(_) if rank == 0 && Some(&surface.points) != first.as_ref().map(|s| &s.points) => {

@@ -283,9 +283,10 @@ fn extract_into_inner<C: Communicator, S: Sink + ?Sized>(
 /// Steps 2-7 of [`extract_into_with`] with the regions grown by `first` (`None`: the margin
 /// every value of the contouring needs): `Ok(None)` when a seed of the first pass asked for a
 /// value outside a rank's region (every rank then returns `None`, before any block reaches
-/// the sink), to be run again with `None`. `began`: whether the root's sink has begun;
-/// `t_start` and `cpu0`: the run's start (wall clock and process CPU), so that a second
-/// attempt's times include the first's.
+/// the sink) and no rank failed, to be run again with `None`. `began`: whether the root's
+/// sink has begun; `t_start` and `cpu0`: the run's start (wall clock and process CPU), so
+/// that a second attempt's `total` and CPU seconds include the first's (its stage timings
+/// are its own).
 #[allow(clippy::too_many_arguments)]
 fn attempt<S: Sink + ?Sized>(
     comm: &SimpleCommunicator,
@@ -424,8 +425,8 @@ fn attempt<S: Sink + ?Sized>(
     let mut encoded = wire::BlockEncoder::new(cp.mesh);
     // Between the two passes: the whole run's thin-sample counts (the lattice's refinement)
     // and whether any rank's seeding failed.
-    // With a first margin, also whether any rank's seeds asked outside its region: then every
-    // rank stops, to build its part again with the safe margin.
+    // With a first margin, also whether any rank's seeds asked outside its region: then, if
+    // no rank failed, every rank stops, to build its part again with the safe margin.
     let restart = std::cell::Cell::new(false);
     let mut agree_counts = |counts: &mut [u64], failed: bool| -> bool {
         let mut mine = counts.to_vec();
@@ -437,7 +438,9 @@ fn attempt<S: Sink + ?Sized>(
         });
         let sum = comm::all_reduce(comm, &mine, SystemOperation::sum());
         counts.copy_from_slice(&sum[..counts.len()]);
-        restart.set(sum[counts.len() + 1] > 0);
+        // a failure on any rank wins: the run ends with it (and the root's sink is never
+        // begun twice)
+        restart.set(sum[counts.len()] == 0 && sum[counts.len() + 1] > 0);
         sum[counts.len()] > failed as u64 || restart.get()
     };
     // Between the two passes, after the agreement: every rank's seeds to every rank (12 bytes

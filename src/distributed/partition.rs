@@ -88,7 +88,7 @@ pub fn surface_cells(grid: &BinningGrid, values: &[f64], isovalues: &[f64]) -> V
 /// of such a cell (seeding, tracking, meshing, Newton steps) against the build and
 /// contouring of one point. A fit of the CPU of 1 M uniform points of Marschner–Lobb at 4
 /// ranks (waits that sleep) to the ranges' two terms gives 2.9 CPU-µs a point and 235 a
-/// surface cell: 82 (docs/DISTRIBUTED.md, 2026-12-22, third session; 40 until then, whose
+/// surface cell: 81 (docs/DISTRIBUTED.md, 2026-12-22, third session; 40 until then, whose
 /// runs took 18–39 % longer on that set; the head set's ranges hardly move).
 pub const SURFACE_CELL_POINTS: u64 = 80;
 

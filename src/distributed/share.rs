@@ -46,7 +46,7 @@ impl<'a> Share<'a> {
 /// on one machine, so that rank 0's sink receives what [`crate::extract_into`] would send it
 /// for that data. The isovalues, parameters and options are the same on every rank.
 ///
-/// Every rank holds the whole data during the run (the shares are all-gathered: 56 bytes a
+/// Every rank holds the whole data during the run (the shares are all-gathered: 48 bytes a
 /// point at the gather's peak, 32 after it).
 ///
 /// # Errors
@@ -58,7 +58,9 @@ impl<'a> Share<'a> {
 ///   [`DataError::InvalidParameter`] on every rank, before anything is gathered;
 /// - invalid data (a non-finite coordinate or value, too few or degenerate points, duplicates
 ///   that conflict under [`DuplicatePolicy::Error`]) is the same [`DataError`] on every rank,
-///   its index counted in the shares concatenated in rank order.
+///   its index counted in the shares concatenated in rank order (ranks that pass different
+///   policies may disagree: those whose merge succeeded get [`DistributedError::OtherRank`],
+///   and a difference that merges on every rank is [`DistributedError::InputMismatch`]).
 ///
 /// # Examples
 /// ```no_run
@@ -91,9 +93,12 @@ pub fn extract_share_into<C: Communicator, S: Sink + ?Sized>(
     let data = gather(&own, share)?;
     let n = share.positions.len() as u64;
     let size = own.size() as u64;
+    // the lengths' agreement and the merge's (4 bytes each), the two counts (8 bytes each),
+    // the coordinates and values (32 bytes a point)
+    let peers = size - 1;
     let moved = (
-        (8 + 32 * n) * (size - 1),
-        (8 + 32 * data.given as u64) - (8 + 32 * n),
+        (24 + 32 * n) * peers,
+        24 * peers + 32 * (data.given as u64 - n),
     );
     extract_into_inner(
         comm,
@@ -149,6 +154,9 @@ fn gather(comm: &SimpleCommunicator, share: Share<'_>) -> Result<Gathered, Distr
     drop(coords);
     let (values, _) = comm::all_gather_concat(comm, share.values).map_err(|n| too_many(3 * n))?;
     let given = positions.len();
-    let data = ScatteredData::with_policy(positions, values, share.duplicates).map_err(pipeline)?;
+    // the same on every rank when the ranks pass the same policy; agreed, so that ranks that
+    // do not still fail together
+    let data = ScatteredData::with_policy(positions, values, share.duplicates).map_err(pipeline);
+    let data = agree(comm, "input", data)?;
     Ok(Gathered { data, given })
 }
