@@ -253,7 +253,8 @@ impl isoscatter::Sink for Failing {
 /// drained), rank 0's sink failing in `finish`; a rank that waits for a slower one sleeps
 /// instead of polling on a core; then a clean run on the same communicator
 /// gives the first run's surface (no message was left in flight), and so do a run whose first
-/// margin is too thin (it starts again) and one with the safe margin. Exit 0 when every
+/// margin is too thin (it starts again) and one with the safe margin; a cancellation in a run
+/// that would start again ends it. Exit 0 when every
 /// outcome is the expected one.
 fn child_faults() {
     use isoscatter::contour::ContourError;
@@ -396,6 +397,34 @@ fn child_faults() {
             Ok(_) => {}
             Err(e) => bad.push(format!("{margin:?}: {e:?}")),
         }
+    }
+
+    // a failure wins over a restart: rank 1 cancels once, in the first pass of a run that
+    // would restart (no margin); the run ends with the cancellation, not with a second
+    // attempt that succeeds
+    let mut cancelled = false;
+    let mut cancel_once = |_: &Progress| {
+        if rank == 1 && !cancelled {
+            cancelled = true;
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    };
+    let mut opts = Options::default();
+    opts.progress = Some(&mut cancel_once);
+    let mut d = DistributedOptions::default();
+    d.first_margin = FirstMargin::Cells(0.0);
+    let r = distributed::extract_into_with(&world, &data, &iso, &p, &mut Surface::new(), opts, d);
+    let ok = match (&r, rank) {
+        (Err(DistributedError::Pipeline { rank: 1, source }), 1) => {
+            matches!(source, Error::Contour(ContourError::Cancelled { .. }))
+        }
+        (Err(DistributedError::OtherRank { rank: 1, .. }), _) => true,
+        _ => false,
+    };
+    if !ok {
+        bad.push(format!("cancel once on rank 1 with no margin: {r:?}"));
     }
 
     // and the communicator is clean afterwards
