@@ -245,10 +245,8 @@ fn extract_into_inner<C: Communicator, S: Sink + ?Sized>(
     // first asked beyond it
     let mut began = false;
     let cpu0 = cpu::process_cpu_seconds();
-    let mut margin = match distributed.first_margin {
-        FirstMargin::Safe => None,
-        m => Some(m),
-    };
+    let mut margin = distributed.first_margin;
+    let mut restarted = false;
     loop {
         let done = attempt(
             &comm,
@@ -264,8 +262,8 @@ fn extract_into_inner<C: Communicator, S: Sink + ?Sized>(
         )?;
         match done {
             Some(mut out) => {
-                out.restarted = margin.is_none() && distributed.first_margin != FirstMargin::Safe;
-                if out.restarted {
+                out.restarted = restarted;
+                if restarted {
                     out.report.messages.push(
                         "a seed of the first pass asked for a value beyond a rank's first \
                          margin: the ranks built their parts of the interpolant again with the \
@@ -275,15 +273,18 @@ fn extract_into_inner<C: Communicator, S: Sink + ?Sized>(
                 }
                 return Ok(out);
             }
-            None => margin = None,
+            None => {
+                margin = FirstMargin::Safe;
+                restarted = true;
+            }
         }
     }
 }
 
-/// Steps 2-7 of [`extract_into_with`] with the regions grown by `first` (`None`: the margin
-/// every value of the contouring needs): `Ok(None)` when a seed of the first pass asked for a
+/// Steps 2-7 of [`extract_into_with`] with the regions grown by `first`: `Ok(None)` when
+/// (`first` not [`FirstMargin::Safe`]) a seed of the first pass asked for a
 /// value outside a rank's region (every rank then returns `None`, before any block reaches
-/// the sink) and no rank failed, to be run again with `None`. `began`: whether the root's
+/// the sink) and no rank failed, to be run again with `Safe`. `began`: whether the root's
 /// sink has begun; `t_start` and `cpu0`: the run's start (wall clock and process CPU), so
 /// that a second attempt's `total` and CPU seconds include the first's (its stage timings
 /// are its own).
@@ -297,7 +298,7 @@ fn attempt<S: Sink + ?Sized>(
     options: &mut Options<'_>,
     stats: &mut RankStats,
     (t_start, cpu0): (Instant, f64),
-    first: Option<FirstMargin>,
+    first: FirstMargin,
     began: &mut bool,
 ) -> Result<Option<DistributedReport>, DistributedError> {
     let rank = comm.rank() as usize;
@@ -324,9 +325,9 @@ fn attempt<S: Sink + ?Sized>(
     let side = (params.stencil_width.max(2) - 1) as f64 * grid.cell_size();
     let cell = grid.cell_size();
     let margin = match first {
-        None | Some(FirstMargin::Safe) => region::margin(&cp, cell, side),
-        Some(FirstMargin::Tracking) => region::tracking_margin(&cp, cell, side),
-        Some(FirstMargin::Cells(k)) => k.max(0.0) * cell,
+        FirstMargin::Safe => region::margin(&cp, cell, side),
+        FirstMargin::Tracking => region::tracking_margin(&cp, cell, side),
+        FirstMargin::Cells(k) => k.max(0.0) * cell,
     };
     let regions = region::regions(grid, &plan, &ranges, margin);
     let mine = regions[rank].clone();
@@ -431,7 +432,7 @@ fn attempt<S: Sink + ?Sized>(
     let mut agree_counts = |counts: &mut [u64], failed: bool| -> bool {
         let mut mine = counts.to_vec();
         mine.push(failed as u64);
-        mine.push(if first.is_some() {
+        mine.push(if first != FirstMargin::Safe {
             guarded.take_outside()
         } else {
             0
