@@ -182,8 +182,10 @@ pub fn extract_into_with<C: Communicator, S: Sink + ?Sized>(
     options: Options<'_>,
     distributed: DistributedOptions,
 ) -> Result<DistributedReport, DistributedError> {
+    let _abort = launcher::AbortOnPanic::install();
+    launcher::check_launcher_size()?;
     extract_into_inner(
-        comm,
+        &comm.duplicate(),
         data,
         isovalues,
         params,
@@ -194,11 +196,12 @@ pub fn extract_into_with<C: Communicator, S: Sink + ?Sized>(
     )
 }
 
-/// [`extract_into_with`], its rank's statistics starting from `moved`: the bytes it sent and
-/// received before (the shares' gather).
+/// [`extract_into_with`] on `comm`, the caller's communicator duplicated (after the launcher's
+/// check, with the abort hook installed), its rank's statistics starting from `moved`: the
+/// bytes it sent and received before (the shares' gather).
 #[allow(clippy::too_many_arguments)]
-fn extract_into_inner<C: Communicator, S: Sink + ?Sized>(
-    comm: &C,
+fn extract_into_inner<S: Sink + ?Sized>(
+    comm: &SimpleCommunicator,
     data: &ScatteredData,
     isovalues: &[f64],
     params: &Params,
@@ -208,9 +211,6 @@ fn extract_into_inner<C: Communicator, S: Sink + ?Sized>(
     moved: (u64, u64),
 ) -> Result<DistributedReport, DistributedError> {
     let t_start = Instant::now();
-    let _abort = launcher::AbortOnPanic::install();
-    launcher::check_launcher_size()?;
-    let comm = comm.duplicate();
     let rank = comm.rank() as usize;
     let size = comm.size() as usize;
     let mut stats = RankStats {
@@ -229,7 +229,7 @@ fn extract_into_inner<C: Communicator, S: Sink + ?Sized>(
             options.contour, options.mesh
         )),
     ];
-    let all = comm::all_gather_u64s(&comm, &prints);
+    let all = comm::all_gather_u64s(comm, &prints);
     stats.bytes_sent += 24 * (size as u64 - 1);
     stats.bytes_received += 24 * (size as u64 - 1);
     for (r, p) in all.iter().enumerate().skip(1) {
@@ -249,7 +249,7 @@ fn extract_into_inner<C: Communicator, S: Sink + ?Sized>(
     let mut restarted = false;
     loop {
         let done = attempt(
-            &comm,
+            comm,
             data,
             isovalues,
             params,

@@ -101,7 +101,7 @@ pub fn extract_share_into<C: Communicator, S: Sink + ?Sized>(
         24 * peers + 32 * (data.given as u64 - n),
     );
     extract_into_inner(
-        comm,
+        &own,
         &data.data,
         isovalues,
         params,
