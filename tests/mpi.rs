@@ -140,7 +140,7 @@ fn child_shares() {
     let mut opts = Options::default();
     opts.mesh = true;
     let share = Share::new(&pts[lo..hi], &vals[lo..hi]);
-    match distributed::extract_share_into(
+    let run = distributed::extract_share_into(
         &world,
         share,
         &iso,
@@ -148,7 +148,8 @@ fn child_shares() {
         &mut surface,
         opts,
         Default::default(),
-    ) {
+    );
+    let run = match run {
         Ok(out) => {
             if out.report.data_points != whole.len()
                 || out.report.duplicates_merged != whole.duplicates().merged
@@ -189,9 +190,42 @@ fn child_shares() {
                     ));
                 }
             }
+            Some(out)
         }
-        Err(e) => bad.push(format!("shares: {e:?}")),
+        Err(e) => {
+            bad.push(format!("shares: {e:?}"));
+            None
+        }
+    };
+    // the plan of the same shares, without gathering them: the run's partition
+    match (&run, distributed::plan_shares(&world, share, &iso, &p)) {
+        (Some(out), Ok(plan)) => {
+            let got = (
+                plan.binning_level,
+                plan.points(),
+                plan.duplicates_merged,
+                plan.ranges.clone(),
+                plan.costs.clone(),
+            );
+            let want = (
+                out.report.binning_level,
+                out.report.data_points,
+                out.report.duplicates_merged,
+                out.ranks.iter().map(|r| r.stencils.clone()).collect(),
+                out.ranks.iter().map(|r| r.estimated_cost).collect(),
+            );
+            if got != want {
+                bad.push(format!("plan {got:?}; the run's {want:?}"));
+            }
+            let held = comm_sum(&world, plan.held as u64);
+            if held != whole.len() as u64 {
+                bad.push(format!("{held} points held after the redistribution"));
+            }
+        }
+        (_, Err(e)) => bad.push(format!("plan: {e:?}")),
+        (None, Ok(_)) => {}
     }
+    check_plans(&world, &mut bad);
     // the last rank (its share is never empty) passes one value too few
     if size > 1 {
         let last = size - 1;
@@ -223,6 +257,140 @@ fn child_shares() {
     }
     drop(universe);
     std::process::exit(if bad.is_empty() { 0 } else { 1 });
+}
+
+/// The sum of every rank's `x`.
+fn comm_sum(world: &mpi::topology::SimpleCommunicator, x: u64) -> u64 {
+    let mut sum = 0u64;
+    world.all_reduce_into(&x, &mut sum, mpi::collective::SystemOperation::sum());
+    sum
+}
+
+/// The partition of `data` as one process draws it for `size` ranks: the binning level, the
+/// stencils and their costs per rank.
+fn one_process_plan(
+    data: &isoscatter::ScatteredData,
+    iso: &[f64],
+    p: &Params,
+    size: usize,
+) -> (u8, u8, Vec<u64>, Vec<std::ops::Range<usize>>, Vec<u64>) {
+    use isoscatter::core::{BinningGrid, Normalization, Octree, QUERY_LEAF_SIZE};
+    use isoscatter::mesh::StencilPlan;
+    let norm = Normalization::fit(&data.bounds());
+    let unit: Vec<Point3> = data.positions().iter().map(|q| norm.to_unit(q)).collect();
+    let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
+    let grid = BinningGrid::new(&tree, &p.binning).expect("a grid");
+    let plan = StencilPlan::new(&grid, p.stencil_width);
+    let costs = distributed::partition::costs(&grid, &plan, data.values(), iso);
+    let ranges = distributed::partition::balanced_ranges(&costs, size);
+    let per_rank = ranges
+        .iter()
+        .map(|r| costs[r.clone()].iter().sum())
+        .collect();
+    let mut listed = vec![0u64; 1 + *grid.listed_levels().last().expect("a level") as usize];
+    for &l in grid.listed_levels() {
+        listed[l as usize] += 1;
+    }
+    (grid.level(), grid.median_level(), listed, ranges, per_rank)
+}
+
+/// Plans of shares without gathering them against one process's partition of their
+/// concatenation: clustered points, a shell (the collapse guard raises its level), a fixed
+/// level, duplicates kept first; and the errors of invalid shares.
+fn check_plans(world: &mpi::topology::SimpleCommunicator, bad: &mut Vec<String>) {
+    use distributed::Share;
+    use isoscatter::core::{BinningRule, DataError, DuplicatePolicy};
+    use isoscatter::{Error, ScatteredData};
+    let (rank, size) = (world.rank() as usize, world.size() as usize);
+    let mine = |n: usize| (rank * n / size)..((rank + 1) * n / size);
+    let c = Point3::new(0.5, 0.5, 0.5);
+    let mut shell = datasets::shell(6000, 5);
+    shell.extend_from_within(100..140);
+    let sets = [
+        (
+            "clustered",
+            datasets::clustered_cube(8000, 9),
+            Params::default(),
+        ),
+        ("shell", shell, Params::default()),
+        ("fixed level", datasets::uniform_cube(3000, 2), {
+            let mut p = Params::default();
+            p.binning = BinningRule::fixed(4);
+            p
+        }),
+    ];
+    for (name, pts, p) in sets {
+        let vals: Vec<f64> = pts.iter().map(|q| (q - c).norm()).collect();
+        let iso = [0.3];
+        let policy = DuplicatePolicy::KeepFirst;
+        let whole = ScatteredData::with_policy(pts.clone(), vals.clone(), policy).expect("valid");
+        let want = one_process_plan(&whole, &iso, &p, size);
+        let r = mine(pts.len());
+        let mut share = Share::new(&pts[r.clone()], &vals[r]);
+        share.duplicates = policy;
+        match distributed::plan_shares(world, share, &iso, &p) {
+            Ok(plan) => {
+                let got = (
+                    plan.binning_level,
+                    plan.median_level,
+                    plan.listed.clone(),
+                    plan.ranges.clone(),
+                    plan.costs.clone(),
+                );
+                if got != want || plan.points() != whole.len() {
+                    bad.push(format!(
+                        "{name}: plan {got:?} of {} points; one process {want:?} of {}",
+                        plan.points(),
+                        whole.len()
+                    ));
+                }
+            }
+            Err(e) => bad.push(format!("{name}: {e:?}")),
+        }
+    }
+    // a non-finite value on the last rank, and conflicting duplicates under the error
+    // policy: the one-process errors, global indices, on every rank
+    let mut pts = datasets::uniform_cube(900, 4);
+    let mut vals: Vec<f64> = pts.iter().map(|q| (q - c).norm()).collect();
+    vals[850] = f64::NAN;
+    let r = mine(pts.len());
+    let data_error = |e: Result<distributed::SharePlan, DistributedError>| match e {
+        Err(DistributedError::Pipeline {
+            source: Error::Data(d),
+            ..
+        }) => Some(d),
+        _ => None,
+    };
+    let got = data_error(distributed::plan_shares(
+        world,
+        Share::new(&pts[r.clone()], &vals[r.clone()]),
+        &[0.3],
+        &Params::default(),
+    ));
+    if !matches!(got, Some(DataError::NonFiniteValue { index: 850, .. })) {
+        bad.push(format!("a NaN at 850: {got:?}"));
+    }
+    vals[850] = 0.1;
+    for (from, to) in [(10, 890), (700, 20)] {
+        pts[to] = pts[from];
+        vals[to] = vals[from] + 1.0;
+    }
+    let want = ScatteredData::with_policy(pts.clone(), vals.clone(), DuplicatePolicy::Error)
+        .map(|_| ())
+        .unwrap_err();
+    let mut share = Share::new(&pts[r.clone()], &vals[r]);
+    share.duplicates = DuplicatePolicy::Error;
+    let got = data_error(distributed::plan_shares(
+        world,
+        share,
+        &[0.3],
+        &Params::default(),
+    ));
+    if got.as_ref() != Some(&want) {
+        bad.push(format!(
+            "conflicting duplicates: {got:?}; one process {want:?}"
+        ));
+    }
 }
 
 /// A sink that fails once it has been given more than `limit` points, or in `finish`.
@@ -638,7 +806,10 @@ fn driver() {
         if !o.status.success() {
             failures.push(format!("-np {np}: shares\n{}", show(&o)));
         } else {
-            println!("-np {np}: the shares' mesh is the one-process mesh of their concatenation");
+            println!(
+                "-np {np}: the shares' mesh is the one-process mesh of their concatenation, \
+                 and their plan its partition"
+            );
         }
     }
 

@@ -90,16 +90,31 @@ pub fn median_level<const D: usize>(tree: &Tree<D>) -> (u8, Vec<u8>) {
     // The listed levels are counted (the list is their sorted expansion), subtrees in
     // parallel: the counts do not depend on the order of the walk.
     let counts = listed_counts::<D>(codes, max_depth, 0, 0, codes.len());
-    let mut levels = Vec::with_capacity(counts.iter().sum());
-    for (l, &c) in counts.iter().enumerate() {
-        levels.extend(std::iter::repeat_n(l as u8, c));
-    }
+    let levels = listed_levels(&counts);
     let lb = levels[(levels.len() - 1) / 2];
     (lb, levels)
 }
 
 /// Levels of any tree (the quadtree's 31 and the root).
-const MAX_LEVELS: usize = morton::MORTON_BITS_2D as usize + 1;
+pub const MAX_LEVELS: usize = morton::MORTON_BITS_2D as usize + 1;
+
+/// The sorted list of levels whose counts are `counts` (`counts[l]` nodes listed at level
+/// `l`): [`median_level`]'s list, whose lower median is `l_b`.
+pub fn listed_levels(counts: &[usize; MAX_LEVELS]) -> Vec<u8> {
+    let mut levels = Vec::with_capacity(counts.iter().sum());
+    for (l, &c) in counts.iter().enumerate() {
+        levels.extend(std::iter::repeat_n(l as u8, c));
+    }
+    levels
+}
+
+/// How many nodes of each level the median rule lists in the subtree of one cell at `level`
+/// whose points' sorted Morton codes are `codes` (depth cap [`Tree::MAX_DEPTH`]): a piece of
+/// [`median_level`] for a run that holds the codes of some cells only (each cell's codes on
+/// one process, the levels above from the cells' counts).
+pub fn listed_counts_in_cell<const D: usize>(codes: &[u64], level: u8) -> [usize; MAX_LEVELS] {
+    listed_counts::<D>(codes, Tree::<D>::MAX_DEPTH, level, 0, codes.len())
+}
 
 /// Ranges of sorted codes above this many points are walked by parallel subtrees.
 const PARALLEL_RANGE: usize = 1 << 16;
@@ -183,8 +198,9 @@ pub(crate) fn median_rule(
     (lb, levels)
 }
 
-/// The number of cells (layer included) of the grid at `level`.
-fn cells_at<const D: usize>(lo: &Point<D>, hi: &Point<D>, level: u8) -> u128 {
+/// The number of cells (layer included) of the grid at `level` over the box `lo..hi` of the
+/// points (unit-cube coordinates).
+pub fn cells_at<const D: usize>(lo: &Point<D>, hi: &Point<D>, level: u8) -> u128 {
     (0..D)
         .map(|a| {
             let l = morton::lattice(lo[a], level as u32) as u128;
@@ -197,7 +213,7 @@ fn cells_at<const D: usize>(lo: &Point<D>, hi: &Point<D>, level: u8) -> u128 {
 /// The number of points lying in cells of `level` that hold more than `k` points: cells are
 /// runs of equal prefixes in the sorted Morton codes (`bits` bits per level: 3 in space, 2 in
 /// the plane; `depth` levels in a code), so no grid is allocated.
-pub(crate) fn crowded_points(codes: &[u64], bits: u32, depth: u8, level: u8, k: usize) -> usize {
+pub fn crowded_points(codes: &[u64], bits: u32, depth: u8, level: u8, k: usize) -> usize {
     let shift = bits * (depth as u32 - level as u32);
     let mut crowded = 0;
     let mut start = 0;
@@ -241,7 +257,7 @@ fn guarded_level<const D: usize>(tree: &Tree<D>, median: u8, rule: &BinningRule)
 /// The floor and the two guards of [`BinningRule`] in any dimension (shared with the plane's
 /// binning grid): `cells(l)` is the number of cells of the grid at level `l`, the layer
 /// included; `crowded(l)` the number of points in cells of more than `max_points_per_cell`.
-pub(crate) fn guard_level(
+pub fn guard_level(
     median: u8,
     rule: &BinningRule,
     points: usize,

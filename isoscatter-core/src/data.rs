@@ -307,16 +307,19 @@ pub(crate) fn check_extent(extent: f64) -> Result<(), DataError> {
     }
 }
 
-/// The bit pattern used to compare coordinates exactly (`-0.0` equals `0.0`).
-fn key<const D: usize>(p: &Point<D>) -> [u64; D] {
+/// The bit pattern used to compare coordinates exactly (`-0.0` equals `0.0`): the key
+/// [`merge_duplicates`] groups the data's points by.
+pub fn key<const D: usize>(p: &Point<D>) -> [u64; D] {
     std::array::from_fn(|a| (p[a] + 0.0).to_bits())
 }
 
-type Merged<P> = (Vec<P>, Vec<f64>, DuplicateReport);
+/// [`merge_duplicates`]' result: the kept positions and values, in the caller's order, and
+/// what was merged.
+pub type Merged<P> = (Vec<P>, Vec<f64>, DuplicateReport);
 
 /// Merges points of equal `key` by `policy` (shared by the 3D and the 2D data): groups of equal
 /// keys are found by a sort, each keeps its first occurrence, in the caller's order.
-pub(crate) fn merge_duplicates<P: Sync, K: Ord + Copy + Send + Sync>(
+pub fn merge_duplicates<P: Sync, K: Ord + Copy + Send + Sync>(
     positions: Vec<P>,
     values: Vec<f64>,
     policy: DuplicatePolicy,

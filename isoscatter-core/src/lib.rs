@@ -71,7 +71,11 @@ pub use trust::TrustRegion;
 /// **Not a stable API**: it follows the workspace's needs and may change in any release.
 #[doc(hidden)]
 pub mod internals {
-    pub use crate::binning::{grid_coords, linear_index, median_level};
+    pub use crate::binning::{
+        cells_at, crowded_points, grid_coords, guard_level, linear_index, listed_counts_in_cell,
+        listed_levels, median_level, MAX_LEVELS,
+    };
+    pub use crate::data::{key as coordinate_key, merge_duplicates, Merged};
     pub use crate::plane::internals::*;
     pub use crate::tree::cell_side;
     pub use crate::trust::MAX_TRUST_FACTOR;

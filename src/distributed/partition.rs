@@ -16,33 +16,87 @@ use isoscatter_core::BinningGrid;
 use isoscatter_mesh::StencilPlan;
 use std::ops::Range;
 
+/// What the partition knows of each binning cell before the interpolant (linear order, x
+/// fastest): its data points and the smallest and largest of their values (`+∞` and `−∞` in
+/// an empty cell). One process takes it from the grid ([`CellSummary::of_grid`]); a plan of
+/// the ranks' shares ([`super::plan_shares`]) sums and reduces it over the ranks, without
+/// gathering the points. Either way the costs below are the same integers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellSummary {
+    /// The grid's cells per axis.
+    pub dims: [usize; 3],
+    /// The data points in each cell.
+    pub counts: Vec<u32>,
+    /// The smallest data value in each cell.
+    pub lo: Vec<f64>,
+    /// The largest data value in each cell.
+    pub hi: Vec<f64>,
+}
+
+impl CellSummary {
+    /// The summary of `grid`'s cells, `values` the data's (indexed as the grid's points).
+    pub fn of_grid(grid: &BinningGrid, values: &[f64]) -> Self {
+        let dims = grid.dims();
+        let n = grid.cell_count();
+        let mut lo = vec![f64::INFINITY; n];
+        let mut hi = vec![f64::NEG_INFINITY; n];
+        for (c, (l, h)) in lo.iter_mut().zip(hi.iter_mut()).enumerate() {
+            for &q in grid.cell_points(grid_coords(&dims, c)) {
+                let v = values[q as usize];
+                *l = l.min(v);
+                *h = h.max(v);
+            }
+        }
+        Self {
+            dims,
+            counts: (0..n).map(|c| grid.count(c) as u32).collect(),
+            lo,
+            hi,
+        }
+    }
+}
+
+/// The windows of `plan` per axis, as [`window_costs`] takes them.
+pub fn plan_windows(plan: &StencilPlan) -> [&[Range<usize>]; 3] {
+    [plan.axis(0), plan.axis(1), plan.axis(2)]
+}
+
 /// The cost of each stencil of `plan` over `grid` known before the interpolant: the data
 /// points in its window's cells, plus one (a window without data still costs its fillers).
 /// The partition of a distributed run ([`super::extract_into`]) balances these, which
 /// balances the interpolant's build (its nodes and fits follow the points) and the stencils'
 /// gathering, not the contouring (it follows the surface, unknown before the interpolant).
 pub fn point_costs(grid: &BinningGrid, plan: &StencilPlan) -> Vec<u64> {
-    let mut costs = window_sums(grid, plan, |c| grid.count(c) as u64);
+    let mut costs = window_sums(grid.dims(), plan_windows(plan), |c| grid.count(c) as u64);
     costs.iter_mut().for_each(|c| *c += 1);
     costs
 }
 
-/// Per stencil of `plan`, the sum of `weight` over its window's cells (linear indices).
-fn window_sums(grid: &BinningGrid, plan: &StencilPlan, weight: impl Fn(usize) -> u64) -> Vec<u64> {
-    (0..plan.len())
-        .map(|id| {
-            let [x, y, z] = plan.window(id);
-            let mut n = 0u64;
-            for k in z.clone() {
-                for j in y.clone() {
-                    for i in x.clone() {
-                        n += weight(grid.index([i, j, k]));
+/// Per stencil of the windows `windows` (per axis; stencils numbered x fastest, as
+/// [`StencilPlan`] numbers them), the sum of `weight` over its window's cells (linear
+/// indices in a grid of `dims` cells).
+fn window_sums(
+    dims: [usize; 3],
+    windows: [&[Range<usize>]; 3],
+    weight: impl Fn(usize) -> u64,
+) -> Vec<u64> {
+    let mut sums = Vec::with_capacity(windows.iter().map(|w| w.len()).product());
+    for z in windows[2] {
+        for y in windows[1] {
+            for x in windows[0] {
+                let mut n = 0u64;
+                for k in z.clone() {
+                    for j in y.clone() {
+                        for i in x.clone() {
+                            n += weight(i + dims[0] * (j + dims[1] * k));
+                        }
                     }
                 }
+                sums.push(n);
             }
-            n
-        })
-        .collect()
+        }
+    }
+    sums
 }
 
 /// Whether the isosurface may cross each binning cell (in the grid's linear order), from the
@@ -50,17 +104,14 @@ fn window_sums(grid: &BinningGrid, plan: &StencilPlan, weight: impl Fn(usize) ->
 /// cell's 3 × 3 × 3 block (a surface crossing a cell lies between data values on its two
 /// sides, which lie in the cell or next to it where the data are as dense as the cells).
 pub fn surface_cells(grid: &BinningGrid, values: &[f64], isovalues: &[f64]) -> Vec<bool> {
-    let dims = grid.dims();
-    let n = grid.cell_count();
-    let mut lo = vec![f64::INFINITY; n];
-    let mut hi = vec![f64::NEG_INFINITY; n];
-    for (c, (l, h)) in lo.iter_mut().zip(hi.iter_mut()).enumerate() {
-        for &q in grid.cell_points(grid_coords(&dims, c)) {
-            let v = values[q as usize];
-            *l = l.min(v);
-            *h = h.max(v);
-        }
-    }
+    summary_surface_cells(&CellSummary::of_grid(grid, values), isovalues)
+}
+
+/// [`surface_cells`] from the cells' summary.
+fn summary_surface_cells(summary: &CellSummary, isovalues: &[f64]) -> Vec<bool> {
+    let dims = summary.dims;
+    let n = summary.counts.len();
+    let (mut lo, mut hi) = (summary.lo.clone(), summary.hi.clone());
     // the block's extremes, one axis at a time
     let stride = [1, dims[0], dims[0] * dims[1]];
     for a in 0..3 {
@@ -102,11 +153,27 @@ pub fn costs(
     values: &[f64],
     isovalues: &[f64],
 ) -> Vec<u64> {
-    let surface = surface_cells(grid, values, isovalues);
-    let crossed = window_sums(grid, plan, |c| u64::from(surface[c]) * SURFACE_CELL_POINTS);
-    let mut costs = point_costs(grid, plan);
-    costs.iter_mut().zip(crossed).for_each(|(c, s)| *c += s);
-    costs
+    window_costs(
+        &CellSummary::of_grid(grid, values),
+        plan_windows(plan),
+        isovalues,
+    )
+}
+
+/// [`costs`] from the cells' summary and the plan's windows per axis.
+pub fn window_costs(
+    summary: &CellSummary,
+    windows: [&[Range<usize>]; 3],
+    isovalues: &[f64],
+) -> Vec<u64> {
+    let surface = summary_surface_cells(summary, isovalues);
+    let counts = &summary.counts;
+    window_sums(summary.dims, windows, |c| {
+        u64::from(counts[c]) + u64::from(surface[c]) * SURFACE_CELL_POINTS
+    })
+    .into_iter()
+    .map(|c| c + 1)
+    .collect()
 }
 
 /// `parts` contiguous ranges tiling `0..costs.len()` in order, each of cost at most

@@ -112,6 +112,26 @@ pub fn extract_share_into<C: Communicator, S: Sink + ?Sized>(
     )
 }
 
+/// Whether every rank's share has as many values as positions (agreed: a rank's
+/// [`DataError::LengthMismatch`] is [`DistributedError::OtherRank`] on the others).
+pub(super) fn check_lengths(
+    comm: &SimpleCommunicator,
+    share: Share<'_>,
+) -> Result<(), DistributedError> {
+    let lengths = if share.positions.len() == share.values.len() {
+        Ok(())
+    } else {
+        Err(DistributedError::Pipeline {
+            rank: comm.rank() as usize,
+            source: Error::Data(DataError::LengthMismatch {
+                positions: share.positions.len(),
+                values: share.values.len(),
+            }),
+        })
+    };
+    agree(comm, "input", lengths)
+}
+
 /// The whole data, from every rank's share.
 struct Gathered {
     data: ScatteredData,
@@ -125,15 +145,7 @@ fn gather(comm: &SimpleCommunicator, share: Share<'_>) -> Result<Gathered, Distr
         rank,
         source: Error::Data(e),
     };
-    let lengths = if share.positions.len() == share.values.len() {
-        Ok(())
-    } else {
-        Err(pipeline(DataError::LengthMismatch {
-            positions: share.positions.len(),
-            values: share.values.len(),
-        }))
-    };
-    agree(comm, "input", lengths)?;
+    check_lengths(comm, share)?;
     let too_many = |coordinates: u64| {
         pipeline(DataError::InvalidParameter {
             name: "points",
