@@ -51,7 +51,7 @@ use std::ops::Range;
 
 /// The finest level of the Morton cells by which [`plan_shares`] redistributes the points
 /// (8^5 = 32,768 cells: 256 KB to all-reduce, and fine enough to balance the ranks' points).
-/// Fewer points split coarser ([`split_level`]: at least 64 points a cell on average).
+/// Fewer points split coarser: the finest level whose cells hold at least 64 points on average.
 pub const SPLIT_LEVEL: u8 = 5;
 
 /// The level of the split cells for `given` points: the finest up to [`SPLIT_LEVEL`] whose
