@@ -20,14 +20,17 @@ use isoscatter::distributed::{
     self, DistributedError, DistributedOptions, DistributedReport, FirstMargin,
 };
 use isoscatter::interp::Kernel;
-use isoscatter::io::read_points;
 use isoscatter::io::Precision;
+use isoscatter::io::{read_points, read_points_part, PointPart, PointTable};
 use isoscatter::{Options, ScatteredData};
 use isoscatter_cli::internals::{
     self as cli, DataSet, DemoArgs, ExtractArgs, InputArgs, ParamArgs,
 };
 use isoscatter_cli::CliError;
+use mpi::collective::SystemOperation;
+use mpi::datatype::PartitionMut;
 use mpi::traits::*;
+use mpi::Count;
 
 /// `isoscatter extract` and `demo` over MPI.
 #[derive(Debug, Parser)]
@@ -41,6 +44,10 @@ struct Cli {
     /// builds them again with `safe`), or a number of binning cells.
     #[arg(long, global = true, default_value = "safe", value_parser = first_margin)]
     first_margin: FirstMargin,
+    /// Every rank reads the whole input file (by default each reads its own part of a binary
+    /// PLY or `.npy` file, at its offsets, and the ranks exchange the parts).
+    #[arg(long, global = true)]
+    read_whole: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -92,7 +99,7 @@ pub fn main() {
         Command::Demo(a) => a.threads,
     };
     let code = match global_pool(threads)
-        .and_then(|()| job(cli.command))
+        .and_then(|()| job(&world, cli.command, cli.read_whole))
         .and_then(|j| run(&world, &j, cli.verbose, cli.first_margin))
     {
         Ok(()) => 0,
@@ -117,6 +124,7 @@ pub fn main() {
             eprintln!("mpi_extract (rank {rank}): {m}");
             1
         }
+        Err(Failure::Quiet) => 1,
     };
     drop(universe); // MPI_Finalize
     std::process::exit(code);
@@ -126,9 +134,11 @@ enum Failure {
     Usage(String),
     Run(DistributedError),
     Other(String),
+    /// Another rank failed and said why.
+    Quiet,
 }
 
-fn job(cmd: Command) -> Result<Job, Failure> {
+fn job(world: &impl Communicator, cmd: Command, read_whole: bool) -> Result<Job, Failure> {
     match cmd {
         Command::Extract(a) => {
             if let Some(v) = a.iso.iter().find(|v| !v.is_finite()) {
@@ -139,7 +149,7 @@ fn job(cmd: Command) -> Result<Job, Failure> {
             if sorted.windows(2).any(|w| w[0] == w[1]) {
                 return Err(Failure::Usage("the same --iso is given twice".into()));
             }
-            let data = load(&a.input)?;
+            let data = load(world, &a.input, read_whole)?;
             let norm = Normalization::fit(&data.bounds());
             let params = params(&a.params, &norm)?;
             let n = a.iso.len();
@@ -377,13 +387,69 @@ fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), Failure> {
     cli::write_json(path, v).map_err(Failure::from)
 }
 
-/// Reads the input as `isoscatter extract` does (same options, same readers).
-fn load(a: &InputArgs) -> Result<ScatteredData, Failure> {
+/// Reads the input as `isoscatter extract` does (same options, same readers): each rank its
+/// own part ([`read_points_part`]: binary PLY and `.npy` at the part's offsets), then the
+/// parts all-gathered in rank order, the file's order; or, with `whole`, the whole file on
+/// every rank.
+fn load(world: &impl Communicator, a: &InputArgs, whole: bool) -> Result<ScatteredData, Failure> {
     let opts = cli::read_options(a)?;
     let policy = isoscatter::DuplicatePolicy::from(a.duplicates);
-    let table = read_points(&a.input, &opts).map_err(|e| Failure::Other(e.to_string()))?;
+    let table = if whole || world.size() == 1 {
+        read_points(&a.input, &opts).map_err(|e| Failure::Other(e.to_string()))?
+    } else {
+        let (rank, size) = (world.rank() as usize, world.size() as usize);
+        let part = read_points_part(&a.input, &opts, rank, size);
+        // a rank whose part failed says why; the others stop with it, never waiting
+        let failed = u32::from(part.is_err());
+        let mut any = 0u32;
+        world.all_reduce_into(&failed, &mut any, SystemOperation::max());
+        let part = match part {
+            Err(e) => return Err(Failure::Other(e.to_string())),
+            Ok(_) if any > 0 => return Err(Failure::Quiet),
+            Ok(p) => p,
+        };
+        gather_parts(world, part)
+    };
     ScatteredData::with_policy(table.positions, table.values, policy)
         .map_err(|e| Failure::Other(format!("{}: {e}", a.input.display())))
+}
+
+/// Every rank's part of the input, concatenated in rank order on every rank (4 numbers a
+/// point).
+fn gather_parts(world: &impl Communicator, part: PointPart) -> PointTable {
+    let mine: Vec<f64> = part
+        .table
+        .positions
+        .iter()
+        .zip(&part.table.values)
+        .flat_map(|(p, &v)| [p.x, p.y, p.z, v])
+        .collect();
+    drop(part.table.positions);
+    let n = Count::try_from(mine.len()).expect("fewer than 2^31 numbers a rank");
+    let mut counts = vec![0 as Count; world.size() as usize];
+    world.all_gather_into(&n, &mut counts[..]);
+    let displs: Vec<Count> = counts
+        .iter()
+        .scan(0 as Count, |at, &c| {
+            let d = *at;
+            *at = at.checked_add(c).expect("fewer than 2^31 numbers in all");
+            Some(d)
+        })
+        .collect();
+    let mut all = vec![0.0f64; counts.iter().map(|&c| c as usize).sum()];
+    {
+        let mut into = PartitionMut::new(&mut all[..], &counts[..], &displs[..]);
+        world.all_gather_varcount_into(&mine[..], &mut into);
+    }
+    drop(mine);
+    PointTable {
+        positions: all
+            .chunks_exact(4)
+            .map(|c| isoscatter::core::Point3::new(c[0], c[1], c[2]))
+            .collect(),
+        values: all.chunks_exact(4).map(|c| c[3]).collect(),
+        value_name: part.table.value_name,
+    }
 }
 
 /// The method's parameters as `isoscatter extract` takes them.

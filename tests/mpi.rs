@@ -647,6 +647,38 @@ fn write_csv(dir: &Path) -> PathBuf {
     path
 }
 
+/// The data of [`write_csv`] as a NumPy N×4 `<f8` array (C order), the value of point `nan`
+/// (if any) not a number.
+fn write_npy(dir: &Path, name: &str, nan: Option<usize>) -> PathBuf {
+    let pts = datasets::uniform_cube(3000, 11);
+    let c = Point3::new(0.5, 0.5, 0.5);
+    let mut text = format!(
+        "{{'descr': '<f8', 'fortran_order': False, 'shape': ({}, 4), }}",
+        pts.len()
+    )
+    .into_bytes();
+    while (10 + text.len() + 1) % 64 != 0 {
+        text.push(b' ');
+    }
+    text.push(b'\n');
+    let mut b = b"\x93NUMPY\x01\x00".to_vec();
+    b.extend((text.len() as u16).to_le_bytes());
+    b.extend(text);
+    for (i, p) in pts.iter().enumerate() {
+        let v = if nan == Some(i) {
+            f64::NAN
+        } else {
+            (p - c).norm()
+        };
+        for x in [p.x, p.y, p.z, v] {
+            b.extend(x.to_le_bytes());
+        }
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, b).expect("the .npy is written");
+    path
+}
+
 fn same_bytes(a: &Path, b: &Path) -> Result<usize, String> {
     let x = std::fs::read(a).map_err(|e| format!("{}: {e}", a.display()))?;
     let y = std::fs::read(b).map_err(|e| format!("{}: {e}", b.display()))?;
@@ -779,6 +811,75 @@ fn driver() {
         if !stray.is_empty() {
             failures.push(format!("-np {np}: temporary files left: {stray:?}"));
         }
+    }
+
+    // a binary file, each rank reading only its part at its offsets: the same bytes
+    let npy = write_npy(&dir, "ball.npy", None);
+    let npy_s = npy.to_str().unwrap().to_string();
+    let npy_ref = dir.join("npy-ref.ply");
+    let code = isoscatter_cli::run([
+        "isoscatter",
+        "-q",
+        "extract",
+        &npy_s,
+        "--iso",
+        "0.3",
+        "-o",
+        npy_ref.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "the .npy reference run succeeds");
+    for np in [2, 3] {
+        let out = dir.join(format!("npy-np{np}.ply"));
+        let o = mpirun(
+            np,
+            "extract",
+            &[
+                "extract",
+                &npy_s,
+                "--iso",
+                "0.3",
+                "-o",
+                out.to_str().unwrap(),
+            ],
+        );
+        match (o.status.success(), same_bytes(&out, &npy_ref)) {
+            (true, Ok(n)) => println!(
+                "-np {np}: parts of {} read at offsets: {n} bytes, the same",
+                npy.display()
+            ),
+            (_, e) => failures.push(format!("-np {np}: parts of the .npy: {e:?}\n{}", show(&o))),
+        }
+    }
+    // a NaN in the last rank's part: that rank names the point, the job fails, no output
+    let bad = write_npy(&dir, "bad.npy", Some(2900));
+    let out = dir.join("bad.ply");
+    let o = mpirun(
+        3,
+        "extract",
+        &[
+            "extract",
+            bad.to_str().unwrap(),
+            "--iso",
+            "0.3",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    if o.status.code() != Some(1)
+        || !err.contains("(rank 2)")
+        || !err.contains("point 2900")
+        || out.exists()
+    {
+        failures.push(format!(
+            "a NaN in rank 2's part was not reported\n{}",
+            show(&o)
+        ));
+    } else {
+        println!(
+            "a NaN in rank 2's part: {}",
+            err.lines().find(|l| l.contains("point 2900")).unwrap_or("")
+        );
     }
 
     // a panic on rank 1 aborts the job (timeout would exit 124 on a hang)

@@ -12,6 +12,7 @@ use npyz::{DType, Endianness, TypeChar, TypeStr};
 
 use isoscatter_core::Point3;
 
+use super::part::{Decode, Records};
 use super::{InputError, Location, PointTable, Source};
 
 /// The longest header read (bytes; NumPy refuses longer ones by default too).
@@ -76,8 +77,9 @@ fn unsupported(src: &Source<'_>, what: impl Into<String>) -> InputError {
     InputError::unsupported(src.name(), what)
 }
 
-/// Checks the header's length and nesting before `npyz` parses it.
-fn check_header(src: &mut Source<'_>) -> Result<(), InputError> {
+/// Checks the header's length and nesting before `npyz` parses it; the byte offset of the
+/// data after it.
+fn check_header(src: &mut Source<'_>) -> Result<u64, InputError> {
     let head = src.peek(12)?.to_vec();
     if head.len() < 10 || !head.starts_with(b"\x93NUMPY") {
         return Err(InputError::malformed(
@@ -127,7 +129,7 @@ fn check_header(src: &mut Source<'_>) -> Result<(), InputError> {
             ));
         }
     }
-    Ok(())
+    Ok((start + len) as u64)
 }
 
 /// The layout of the points in an array of `dtype` and `shape`.
@@ -249,10 +251,10 @@ fn layout(
     }
 }
 
-/// Reads the points of a `.npy` file.
-pub(super) fn read(src: &mut Source<'_>, value: Option<&str>) -> Result<PointTable, InputError> {
+/// The header of a `.npy` file: the points' layout, their number and the data's offset.
+fn header(src: &mut Source<'_>, value: Option<&str>) -> Result<(Layout, u64, u64), InputError> {
     src.unlimit_lines();
-    check_header(src)?;
+    let offset = check_header(src)?;
     let header = npyz::NpyHeader::from_reader(&mut *src).map_err(|e| {
         InputError::malformed(
             src.name(),
@@ -265,6 +267,46 @@ pub(super) fn read(src: &mut Source<'_>, value: Option<&str>) -> Result<PointTab
     if l.record == 0 {
         return Err(unsupported(src, "records of no bytes"));
     }
+    Ok((l, n, offset))
+}
+
+/// Where the points of a `.npy` file are ([`read_points_part`](super::read_points_part)).
+pub(super) fn records(
+    src: &mut Source<'_>,
+    value: Option<&str>,
+) -> Result<Option<Records>, InputError> {
+    let (l, n, start) = header(src, value)?;
+    let Some(file_len) = n
+        .checked_mul(l.record as u64)
+        .and_then(|b| b.checked_add(start))
+    else {
+        return Ok(None);
+    };
+    let size = l.fields[0].1.size as u64;
+    let fields = l.fields.map(|(off, num)| {
+        let decode: Decode = Box::new(move |b: &[u8]| num.decode(b));
+        if l.columns {
+            (0, size, decode)
+        } else {
+            (off as u64, num.size as u64, decode)
+        }
+    });
+    Ok(Some(Records {
+        start,
+        count: n,
+        stride: if l.columns { size } else { l.record as u64 },
+        column_step: if l.columns { n * size } else { 0 },
+        fields,
+        labels: ["x", "y", "z", l.value_name.as_str()].map(String::from),
+        value_name: l.value_name,
+        file_len,
+        by_byte: false,
+    }))
+}
+
+/// Reads the points of a `.npy` file.
+pub(super) fn read(src: &mut Source<'_>, value: Option<&str>) -> Result<PointTable, InputError> {
+    let (l, n, _) = header(src, value)?;
     let path = src.name().to_path_buf();
     let mut bytes = Vec::new();
     let want = n.checked_mul(l.record as u64);

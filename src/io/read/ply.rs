@@ -8,6 +8,7 @@ use ply_rs_bw::ply::{Encoding, Property, PropertyAccess, PropertyAccessResult, P
 
 use isoscatter_core::Point3;
 
+use super::part::{Decode, Records};
 use super::{check_finite, fix_line_error, InputError, Location, PointTable, Source};
 
 /// Properties that are never the scalar value by default.
@@ -372,6 +373,78 @@ fn choose_value(path: &Path, names: &[String], value: Option<&str>) -> Result<St
             }
         }
     })
+}
+
+/// Where the points of a binary PLY file are ([`read_points_part`](super::read_points_part)):
+/// `None` for an ascii file, a vertex element with a list property or after an element with
+/// one, and for any header the whole reader refuses (it then names the error).
+pub(super) fn records(
+    src: &mut Source<'_>,
+    value: Option<&str>,
+) -> Result<Option<Records>, InputError> {
+    let path = &src.name().to_path_buf();
+    let mut reader = Reader::new(Counting { inner: src, pos: 0 });
+    let Ok(header) = Parser::<Row>::new().read_header(&mut reader) else {
+        return Ok(None);
+    };
+    if header.encoding == Encoding::Ascii {
+        return Ok(None);
+    }
+    let big = header.encoding == Encoding::BinaryBigEndian;
+    let mut at = Some(reader.get_ref().pos);
+    let mut vertex = None;
+    for (name, def) in &header.elements {
+        let Some(stride) = def
+            .properties
+            .values()
+            .map(|p| scalar_size(&p.data_type))
+            .sum::<Option<u64>>()
+        else {
+            return Ok(None);
+        };
+        if name == "vertex" {
+            vertex = at.map(|a| (a, def, stride));
+        }
+        at = at.and_then(|a| a.checked_add((def.count as u64).checked_mul(stride)?));
+    }
+    let (Some((start, vdef, stride)), Some(file_len)) = (vertex, at) else {
+        return Ok(None);
+    };
+    let names: Vec<String> = vdef.properties.keys().cloned().collect();
+    let Ok(chosen) = choose_value(path, &names, value) else {
+        return Ok(None);
+    };
+    let mut offsets = Vec::new();
+    let mut row = 0u64;
+    for p in vdef.properties.values() {
+        offsets.push((p.name.as_str(), row, &p.data_type));
+        row += scalar_size(&p.data_type).unwrap_or(0);
+    }
+    let wanted = ["x", "y", "z", chosen.as_str()];
+    let mut fields = Vec::with_capacity(4);
+    for w in wanted {
+        let Some(&(_, off, PropertyType::Scalar(t))) = offsets.iter().find(|o| o.0 == w) else {
+            return Ok(None);
+        };
+        let t = t.clone();
+        let size = scalar_size(&PropertyType::Scalar(t.clone())).unwrap_or(0);
+        let decode: Decode = Box::new(move |b: &[u8]| decode(b, &t, big));
+        fields.push((off, size, decode));
+    }
+    let Ok(fields) = <[(u64, u64, Decode); 4]>::try_from(fields) else {
+        return Ok(None);
+    };
+    Ok(Some(Records {
+        start,
+        count: vdef.count as u64,
+        stride,
+        column_step: 0,
+        fields,
+        labels: wanted.map(|w| format!("property `{w}`")),
+        value_name: chosen,
+        file_len,
+        by_byte: true,
+    }))
 }
 
 /// Reads x, y, z and the value property (`value`, or the only scalar that is not a
