@@ -1,6 +1,8 @@
 //! `isoscatter extract` (and `isoscatter demo`'s extraction) under `mpirun -np P`: every
-//! rank reads the input, rank 0 writes the PLY files (under a temporary name, renamed when
-//! complete), byte-identical to the one-process command's.
+//! rank reads its part of the input (binary PLY and `.npy` at the part's offsets:
+//! `isoscatter::io::read_points_part`) and the parts are exchanged, rank 0 writes the PLY
+//! files (under a temporary name, renamed when complete), byte-identical to the one-process
+//! command's.
 //!
 //! ```text
 //! cargo build --release --features mpi --example mpi_extract
@@ -72,6 +74,10 @@ struct Job {
     report: Option<PathBuf>,
     kernel: Kernel,
     precision: Option<Precision>,
+    /// This rank's wall seconds reading the input: its part (or the file), and the exchange.
+    read_seconds: [f64; 2],
+    /// Whether the file was read in parts at their offsets.
+    read_ranged: bool,
 }
 
 /// Runs the command line (public so that `tests/mpi.rs` can run it as its MPI program).
@@ -149,7 +155,7 @@ fn job(world: &impl Communicator, cmd: Command, read_whole: bool) -> Result<Job,
             if sorted.windows(2).any(|w| w[0] == w[1]) {
                 return Err(Failure::Usage("the same --iso is given twice".into()));
             }
-            let data = load(world, &a.input, read_whole)?;
+            let (data, read_ranged, read_seconds) = load(world, &a.input, read_whole)?;
             let norm = Normalization::fit(&data.bounds());
             let params = params(&a.params, &norm)?;
             let n = a.iso.len();
@@ -175,6 +181,8 @@ fn job(world: &impl Communicator, cmd: Command, read_whole: bool) -> Result<Job,
                 report: a.report,
                 kernel: a.kernel.into(),
                 precision: a.precision.fixed(),
+                read_seconds,
+                read_ranged,
             })
         }
         Command::Demo(a) => {
@@ -207,6 +215,8 @@ fn job(world: &impl Communicator, cmd: Command, read_whole: bool) -> Result<Job,
                 report: Some(a.output.join("report.json")),
                 kernel: Kernel::Auto,
                 precision: None,
+                read_seconds: [0.0; 2],
+                read_ranged: false,
             })
         }
     }
@@ -274,6 +284,8 @@ fn run(
     .map_err(Failure::Run)?;
     let cpus = gather_f64(world, distributed::cpu::process_cpu_seconds() - cpu0);
     let rss = gather_f64(world, peak_rss_mib().unwrap_or(f64::NAN));
+    let read = gather_f64(world, job.read_seconds[0]);
+    let exchange = gather_f64(world, job.read_seconds[1]);
     if world.rank() != 0 {
         return Ok(());
     }
@@ -290,6 +302,20 @@ fn run(
     println!("{}", cli::table1(&job.name, &out.report));
     if verbose {
         print_ranks(&out, &rss);
+        let slowest = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+        if job.read_ranged {
+            println!(
+                "input: each rank read its part at its offsets in at most {:.2} s, the parts \
+                 were exchanged in at most {:.2} s",
+                slowest(&read),
+                slowest(&exchange)
+            );
+        } else {
+            println!(
+                "input: read whole in at most {:.2} s a rank",
+                slowest(&read)
+            );
+        }
     }
     for (i, path) in job.outputs.iter().enumerate() {
         let n = out
@@ -391,9 +417,15 @@ fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), Failure> {
 /// own part ([`read_points_part`]: binary PLY and `.npy` at the part's offsets), then the
 /// parts all-gathered in rank order, the file's order; or, with `whole`, the whole file on
 /// every rank.
-fn load(world: &impl Communicator, a: &InputArgs, whole: bool) -> Result<ScatteredData, Failure> {
+fn load(
+    world: &impl Communicator,
+    a: &InputArgs,
+    whole: bool,
+) -> Result<(ScatteredData, bool, [f64; 2]), Failure> {
+    let t = std::time::Instant::now();
     let opts = cli::read_options(a)?;
     let policy = isoscatter::DuplicatePolicy::from(a.duplicates);
+    let (mut ranged, mut read_at) = (false, f64::NAN);
     let table = if whole || world.size() == 1 {
         read_points(&a.input, &opts).map_err(|e| Failure::Other(e.to_string()))?
     } else {
@@ -408,10 +440,19 @@ fn load(world: &impl Communicator, a: &InputArgs, whole: bool) -> Result<Scatter
             Ok(_) if any > 0 => return Err(Failure::Quiet),
             Ok(p) => p,
         };
+        ranged = part.ranged;
+        read_at = t.elapsed().as_secs_f64();
         gather_parts(world, part)
     };
-    ScatteredData::with_policy(table.positions, table.values, policy)
-        .map_err(|e| Failure::Other(format!("{}: {e}", a.input.display())))
+    let all = t.elapsed().as_secs_f64();
+    let seconds = if read_at.is_nan() {
+        [all, 0.0]
+    } else {
+        [read_at, all - read_at]
+    };
+    let data = ScatteredData::with_policy(table.positions, table.values, policy)
+        .map_err(|e| Failure::Other(format!("{}: {e}", a.input.display())))?;
+    Ok((data, ranged, seconds))
 }
 
 /// Every rank's part of the input, concatenated in rank order on every rank (4 numbers a
