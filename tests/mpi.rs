@@ -226,6 +226,7 @@ fn child_shares() {
         (None, Ok(_)) => {}
     }
     check_plans(&world, &mut bad);
+    check_placements(&world, &mut bad);
     // the last rank (its share is never empty) passes one value too few
     if size > 1 {
         let last = size - 1;
@@ -390,6 +391,73 @@ fn check_plans(world: &mpi::topology::SimpleCommunicator, bad: &mut Vec<String>)
         bad.push(format!(
             "conflicting duplicates: {got:?}; one process {want:?}"
         ));
+    }
+}
+
+/// Placements of shares without gathering them against one process's placement of their
+/// concatenation, node for node (centre, radius, level, growth, points): clustered points
+/// (sparse regions grow their spheres), a shell with duplicates, and small nodes (many grow).
+fn check_placements(world: &mpi::topology::SimpleCommunicator, bad: &mut Vec<String>) {
+    use distributed::Share;
+    use isoscatter::core::{BinningGrid, DuplicatePolicy, Normalization, Octree, QUERY_LEAF_SIZE};
+    use isoscatter::interp::internals::{whole_placement, PlacementSteps};
+    use isoscatter::interp::MpuOptions;
+    use isoscatter::ScatteredData;
+    let (rank, size) = (world.rank() as usize, world.size() as usize);
+    let mine = |n: usize| (rank * n / size)..((rank + 1) * n / size);
+    let c = Point3::new(0.5, 0.5, 0.5);
+    let mut shell = datasets::shell(6000, 5);
+    shell.extend_from_within(100..140);
+    let small = {
+        let mut p = Params::default();
+        p.min_rbf_points = 30;
+        p.max_rbf_points = 60;
+        p
+    };
+    let sets = [
+        (
+            "clustered",
+            datasets::clustered_cube(8000, 9),
+            Params::default(),
+        ),
+        ("shell", shell, Params::default()),
+        ("small nodes", datasets::clustered_cube(5000, 3), small),
+    ];
+    let options = MpuOptions::default();
+    for (name, pts, p) in sets {
+        let vals: Vec<f64> = pts.iter().map(|q| (q - c).norm()).collect();
+        let policy = DuplicatePolicy::KeepFirst;
+        let whole = ScatteredData::with_policy(pts.clone(), vals.clone(), policy).expect("valid");
+        let norm = Normalization::fit(&whole.bounds());
+        let unit: Vec<Point3> = whole.positions().iter().map(|q| norm.to_unit(q)).collect();
+        let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
+        let grid = BinningGrid::new(&tree, &p.binning).expect("a grid");
+        let steps = PlacementSteps::new(&p, &options, grid.bounds(), whole.len());
+        let want = whole_placement(&tree, &steps);
+        let r = mine(pts.len());
+        let mut share = Share::new(&pts[r.clone()], &vals[r]);
+        share.duplicates = policy;
+        match distributed::place_shares(world, share, &[0.3], &p, &options) {
+            Ok(got) => {
+                let grown = want.iter().filter(|n| n.grown).count();
+                if grown == 0 {
+                    bad.push(format!("{name}: no node grows: the growth is not tested"));
+                }
+                if let Some(i) =
+                    (0..want.len().max(got.nodes.len())).find(|&i| want.get(i) != got.nodes.get(i))
+                {
+                    bad.push(format!(
+                        "{name}: {} nodes, one process {} ({grown} grown); the first that \
+                         differs, {i}: {:?} against {:?}",
+                        got.nodes.len(),
+                        want.len(),
+                        got.nodes.get(i),
+                        want.get(i)
+                    ));
+                }
+            }
+            Err(e) => bad.push(format!("{name}: {e:?}")),
+        }
     }
 }
 

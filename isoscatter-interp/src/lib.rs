@@ -125,6 +125,7 @@ mod shepard;
 mod solve;
 mod space;
 mod stats;
+mod steps;
 mod subset;
 
 pub use check::SANITY_LATTICE;
@@ -139,3 +140,12 @@ pub use solve::{Factorization, SolveStatus};
 pub use space::FieldSpace;
 pub use stats::{MpuMemory, MpuStats, Summary};
 pub use subset::Region;
+
+/// The pieces the workspace's other crates build on (the distributed placement of
+/// `isoscatter::distributed`).
+///
+/// **Not a stable API**: it follows the workspace's needs and may change in any release.
+#[doc(hidden)]
+pub mod internals {
+    pub use crate::steps::{whole_placement, NodeSummary, PlacementSteps, StepCell};
+}

@@ -129,6 +129,14 @@ fn collect(tree: &Octree, c: &[f64; 3], r: f64, out: &mut Vec<u32>) {
 /// The squared distance from `c` to its `k`-th nearest point (`k >= 1`, at most the number of
 /// points): best-first descent of the octree, nearest node first.
 fn kth_nearest_d2(tree: &Octree, c: &[f64; 3], k: usize) -> f64 {
+    let mut best = Vec::with_capacity(k + 1);
+    k_nearest_d2(tree, c, k, &mut best);
+    best.last().copied().unwrap_or(0.0)
+}
+
+/// The `k` smallest squared distances from `c` to the tree's points, ascending, into `best`
+/// (cleared first; fewer when the tree holds fewer): best-first descent of the octree.
+fn k_nearest_d2(tree: &Octree, c: &[f64; 3], k: usize, best: &mut Vec<f64>) {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
     struct Key(f64, u32);
@@ -149,7 +157,10 @@ fn kth_nearest_d2(tree: &Octree, c: &[f64; 3], k: usize) -> f64 {
         }
     }
     let cp = Point3::from(*c);
-    let mut best: Vec<f64> = Vec::with_capacity(k + 1);
+    best.clear();
+    if k == 0 || tree.is_empty() {
+        return;
+    }
     let mut heap = BinaryHeap::new();
     heap.push(Reverse(Key(0.0, tree.root())));
     while let Some(Reverse(Key(bd, id))) = heap.pop() {
@@ -178,7 +189,6 @@ fn kth_nearest_d2(tree: &Octree, c: &[f64; 3], k: usize) -> f64 {
             }
         }
     }
-    best.last().copied().unwrap_or(0.0)
 }
 
 enum Decision {
@@ -312,6 +322,62 @@ fn kth_nearest_d2_balls(
     (kth_nearest_d2(tree, c, k), 0.0)
 }
 
+/// A cell's sphere of influence before any growth: `alpha` × its diagonal.
+pub(crate) fn ball_radius(cell: &Cell, p: &PlaceParams) -> f64 {
+    p.alpha * cell.side() * 3f64.sqrt()
+}
+
+/// Whether a cell whose ball holds `count` points (any count above `max_points` means
+/// more) is split.
+pub(crate) fn splits(count: usize, level: u8, p: &PlaceParams) -> bool {
+    count > p.max_points && level < p.max_level
+}
+
+/// The points a node's sphere must hold (grown to them when fewer), of `n` in all.
+pub(crate) fn wanted(p: &PlaceParams, n: usize) -> usize {
+    p.min_points.min(n).max(1)
+}
+
+/// The radius of a grown sphere whose `k`-th nearest point lies at squared distance `kth`.
+pub(crate) fn grown_radius(kth: f64, r0: f64) -> f64 {
+    (kth.sqrt() * (1.0 + 4.0 * f64::EPSILON)).max(r0)
+}
+
+/// How many points lie in the closed ball (`dist2 <= r²`), counting stops once more than
+/// `cap` are found (it then returns some count above `cap`).
+pub(crate) fn count_capped(tree: &Octree, c: &[f64; 3], r: f64, cap: usize) -> usize {
+    let mut buf = Vec::new();
+    collect_capped(tree, c, r, cap, &mut buf);
+    buf.len()
+}
+
+/// The `k` smallest `dist2` from `c` to the tree's points, ascending (all of them when
+/// fewer), into `best`.
+pub(crate) fn nearest_d2(tree: &Octree, c: &[f64; 3], k: usize, best: &mut Vec<f64>) {
+    k_nearest_d2(tree, c, k, best);
+}
+
+/// The roots of the placement over `domain`: the level-0 cells that meet it.
+pub(crate) fn roots(domain: &Aabb) -> Vec<Cell> {
+    let lo = [0, 1, 2].map(|a| domain.min[a].floor() as i64);
+    let hi = [0, 1, 2].map(|a| domain.max[a].ceil() as i64);
+    let mut out = Vec::new();
+    for k in lo[2]..hi[2].max(lo[2] + 1) {
+        for j in lo[1]..hi[1].max(lo[1] + 1) {
+            for i in lo[0]..hi[0].max(lo[0] + 1) {
+                let cell = Cell {
+                    level: 0,
+                    ijk: [i, j, k],
+                };
+                if overlaps(&cell.aabb(), domain) {
+                    out.push(cell);
+                }
+            }
+        }
+    }
+    out
+}
+
 fn classify(
     tree: &Octree,
     cell: Cell,
@@ -319,15 +385,15 @@ fn classify(
     (buf, d2): &mut (Vec<u32>, Vec<f64>),
 ) -> Decision {
     let c = cell.center();
-    let r0 = p.alpha * cell.side() * 3f64.sqrt();
+    let r0 = ball_radius(&cell, p);
     // The points of the ball, up to one more than a leaf may hold: the split decision, and
     // a leaf's points without a second query.
     collect_capped(tree, &c, r0, p.max_points, buf);
     let count = buf.len();
-    if count > p.max_points && cell.level < p.max_level {
+    if splits(count, cell.level, p) {
         return Decision::Split;
     }
-    let want = p.min_points.min(tree.len()).max(1);
+    let want = wanted(p, tree.len());
     let mut radius = r0;
     let mut grown = false;
     let mut ball = 0.0;
@@ -335,7 +401,7 @@ fn classify(
         grown = true;
         let kth;
         (kth, ball) = kth_nearest_d2_balls(tree, &c, want, r0, buf, d2);
-        radius = (kth.sqrt() * (1.0 + 4.0 * f64::EPSILON)).max(r0);
+        radius = grown_radius(kth, r0);
     }
     let positions = if grown && radius <= ball {
         // The points of the grown sphere are those of the larger ball within it.
@@ -380,22 +446,7 @@ pub(crate) fn place(
     p: &PlaceParams,
     region: Option<&crate::subset::Region>,
 ) -> Placement {
-    let lo = [0, 1, 2].map(|a| domain.min[a].floor() as i64);
-    let hi = [0, 1, 2].map(|a| domain.max[a].ceil() as i64);
-    let mut frontier = Vec::new();
-    for k in lo[2]..hi[2].max(lo[2] + 1) {
-        for j in lo[1]..hi[1].max(lo[1] + 1) {
-            for i in lo[0]..hi[0].max(lo[0] + 1) {
-                let cell = Cell {
-                    level: 0,
-                    ijk: [i, j, k],
-                };
-                if overlaps(&cell.aabb(), domain) {
-                    frontier.push(cell);
-                }
-            }
-        }
-    }
+    let mut frontier = roots(domain);
     let root_count = frontier.len();
     let mut cells: Vec<CellRec> = frontier
         .iter()

@@ -81,6 +81,7 @@ mod hash;
 pub mod launcher;
 mod options;
 pub mod partition;
+mod placement;
 mod plan;
 pub mod region;
 mod report;
@@ -90,6 +91,7 @@ pub mod wire;
 
 pub use error::DistributedError;
 pub use options::{DistributedOptions, FirstMargin};
+pub use placement::{place_shares, SharePlacement};
 pub use plan::{plan_shares, SharePlan, SPLIT_LEVEL};
 pub use report::{DistributedReport, RankStats};
 pub use share::{extract_share_into, Share};

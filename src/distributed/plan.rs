@@ -128,15 +128,23 @@ pub fn plan_shares<C: Communicator>(
     let _abort = super::launcher::AbortOnPanic::install();
     super::launcher::check_launcher_size()?;
     let own = comm.duplicate();
-    plan_inner(&own, share, isovalues, params)
+    plan_inner(&own, share, isovalues, params).map(|(plan, _)| plan)
 }
 
-fn plan_inner(
+/// What a rank holds after [`plan_inner`]: the distinct points of its Morton cells, in
+/// unit-cube coordinates, ascending by their first global index; and the binning grid's box
+/// (the placement's domain).
+pub(super) struct Held {
+    pub unit: Vec<Point3>,
+    pub domain: Aabb,
+}
+
+pub(super) fn plan_inner(
     comm: &SimpleCommunicator,
     share: Share<'_>,
     isovalues: &[f64],
     params: &Params,
-) -> Result<SharePlan, DistributedError> {
+) -> Result<(SharePlan, Held), DistributedError> {
     let rank = comm.rank() as usize;
     let size = comm.size() as usize;
     let data_error = |e: DataError| DistributedError::Pipeline {
@@ -330,7 +338,13 @@ fn plan_inner(
         vhi[i] = vhi[i].max(v);
     }
     let held = unit.len();
-    drop((unit, values));
+    let s = (-f64::from(level)).exp2();
+    let domain = Aabb::new(
+        Point3::from(origin.map(|o| o as f64 * s)),
+        Point3::from(std::array::from_fn(|a| {
+            (origin[a] + dims[a] as i64) as f64 * s
+        })),
+    );
     let summary = CellSummary {
         dims,
         counts: comm::all_reduce(comm, &counts, SystemOperation::sum()),
@@ -345,7 +359,7 @@ fn plan_inner(
         .iter()
         .map(|r| costs[r.clone()].iter().sum())
         .collect();
-    Ok(SharePlan {
+    let plan = SharePlan {
         given: given as usize,
         duplicates_merged: duplicates_merged as usize,
         binning_level: level,
@@ -356,7 +370,9 @@ fn plan_inner(
         ranges,
         costs: rank_costs,
         held,
-    })
+    };
+    drop(values);
+    Ok((plan, Held { unit, domain }))
 }
 
 /// The first non-finite coordinate or value of the shares concatenated in rank order, as the

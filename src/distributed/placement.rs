@@ -1,0 +1,189 @@
+//! [`place_shares`]: the placement of the interpolation nodes of the ranks' shares, computed
+//! **without any rank holding more than about `1/P` of the points**: the second piece of
+//! per-rank input (docs/DISTRIBUTED.md, "Not done"), after [`plan_shares`](super::plan_shares).
+//!
+//! After the plan's redistribution each rank holds the distinct points of a contiguous range
+//! of Morton cells, and builds an octree of those alone. The ranks then walk the placement's
+//! tree together, level by level, every rank the same cells in the same order:
+//!
+//! 1. each rank counts the points of its octree in every cell's ball (stopping above
+//!    `max_points`), and one all-reduce sums the counts: a cell is split exactly when the
+//!    whole data's ball holds more than `max_points` (a stopped count is above it, and so is
+//!    any sum with it; a sum at most `max_points` has no stopped term);
+//! 2. for the nodes whose ball holds fewer than `min_points`, each rank finds its own
+//!    `min_points` nearest squared distances, and an all-gather merges them: the
+//!    `min_points`-th smallest of the union is the whole data's `min_points`-th nearest,
+//!    from which the grown radius follows by the placement's own formula;
+//! 3. each node's points in its final ball are counted and summed (what its fit will hold).
+//!
+//! The decisions and radii are the placement's own functions
+//! ([`PlacementSteps`]), so the nodes are the one-process placement's, bit for bit; a test
+//! compares them at 1, 2 and 3 ranks (`tests/mpi.rs`, shares). Every rank ends with the whole
+//! placement's nodes (centre, radius, level, growth, count: 48 bytes a node), not their
+//! points: the fits' points would come from their holders (not built).
+
+use super::comm;
+use super::plan::{plan_inner, Held};
+use super::share::Share;
+use super::{DistributedError, SharePlan};
+use isoscatter_core::{Octree, Params, QUERY_LEAF_SIZE};
+use isoscatter_interp::internals::{NodeSummary, PlacementSteps, StepCell};
+use isoscatter_interp::MpuOptions;
+use mpi::collective::SystemOperation;
+use mpi::topology::{Communicator, SimpleCommunicator};
+use rayon::prelude::*;
+
+/// The placement of the shares' interpolation nodes ([`place_shares`]).
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct SharePlacement {
+    /// The plan of the same shares (the binning grid's box is the placement's domain).
+    pub plan: SharePlan,
+    /// Every node of the placement, in its order (breadth first), the same on every rank.
+    pub nodes: Vec<NodeSummary>,
+    /// The levels of the placement's tree (one round of reductions each).
+    pub levels: usize,
+    /// The bytes this rank sent in the placement's reductions and gathers.
+    pub bytes_sent: u64,
+}
+
+/// The placement of the interpolation nodes of a run of `share` (one per rank of `comm`)
+/// with `isovalues`, `params` and `options` (alpha, the node sizes, the deepest level; the
+/// domain is the binning grid's box, the run's default), computed without gathering the
+/// points: each rank holds its share and the points of its Morton cells (as in
+/// [`plan_shares`](super::plan_shares)) and an octree of those.
+///
+/// # Errors
+/// As [`plan_shares`](super::plan_shares); options with an explicit domain are
+/// [`DistributedError::Pipeline`] (the placement here is over the grid's box).
+pub fn place_shares<C: Communicator>(
+    comm: &C,
+    share: Share<'_>,
+    isovalues: &[f64],
+    params: &Params,
+    options: &MpuOptions,
+) -> Result<SharePlacement, DistributedError> {
+    let _abort = super::launcher::AbortOnPanic::install();
+    super::launcher::check_launcher_size()?;
+    let own = comm.duplicate();
+    if options.domain.is_some() {
+        return Err(DistributedError::Pipeline {
+            rank: own.rank() as usize,
+            source: crate::Error::Interp(isoscatter_interp::InterpError::BadDomain),
+        });
+    }
+    let (plan, held) = plan_inner(&own, share, isovalues, params)?;
+    let Held { unit, domain, .. } = held;
+    let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
+    drop(unit);
+    let steps = PlacementSteps::new(params, options, domain, plan.points());
+    let (nodes, levels, bytes_sent) = walk(&own, &tree, &steps);
+    Ok(SharePlacement {
+        plan,
+        nodes,
+        levels,
+        bytes_sent,
+    })
+}
+
+/// The placement's tree walked by every rank together over its own `tree`: the nodes, the
+/// levels, the bytes this rank sent.
+fn walk(
+    comm: &SimpleCommunicator,
+    tree: &Octree,
+    steps: &PlacementSteps,
+) -> (Vec<NodeSummary>, usize, u64) {
+    let size = comm.size() as u64;
+    let want = steps.wanted();
+    let mut nodes = Vec::new();
+    let mut frontier = steps.roots();
+    let (mut levels, mut sent) = (0usize, 0u64);
+    while !frontier.is_empty() {
+        levels += 1;
+        // 1. the balls' counts, stopped above the cap, summed
+        let local: Vec<u64> = frontier
+            .par_iter()
+            .map(|&cell| {
+                let (c, r0) = steps.ball(cell);
+                steps.count_capped(tree, &c, r0) as u64
+            })
+            .collect();
+        let counts = comm::all_reduce(comm, &local, SystemOperation::sum());
+        sent += 8 * local.len() as u64 * (size - 1);
+        // 2. the nodes that grow: every rank's `want` nearest, merged
+        let grow: Vec<usize> = (0..frontier.len())
+            .filter(|&i| {
+                let n = counts[i] as usize;
+                !steps.splits(frontier[i], n) && n < want
+            })
+            .collect();
+        let mine: Vec<u64> = grow
+            .par_iter()
+            .flat_map_iter(|&i| {
+                let (c, _) = steps.ball(frontier[i]);
+                let mut best = Vec::with_capacity(want);
+                steps.nearest_d2(tree, &c, &mut best);
+                best.resize(want, f64::INFINITY);
+                best.into_iter().map(f64::to_bits)
+            })
+            .collect();
+        let all = comm::all_gather_u64s(comm, &mine);
+        sent += 8 * mine.len() as u64 * (size - 1);
+        let mut kth = vec![0.0; frontier.len()];
+        let mut union = Vec::with_capacity(want * size as usize);
+        for (g, &i) in grow.iter().enumerate() {
+            union.clear();
+            for words in &all {
+                union.extend(
+                    words[g * want..(g + 1) * want]
+                        .iter()
+                        .map(|&w| f64::from_bits(w)),
+                );
+            }
+            let (_, k, _) = union.select_nth_unstable_by(want - 1, f64::total_cmp);
+            kth[i] = *k;
+        }
+        drop(all);
+        // 3. the nodes' radii and their points, summed
+        let leaves: Vec<(usize, f64, bool)> = (0..frontier.len())
+            .filter(|&i| !steps.splits(frontier[i], counts[i] as usize))
+            .map(|i| {
+                let (_, r0) = steps.ball(frontier[i]);
+                let grown = (counts[i] as usize) < want;
+                let r = if grown {
+                    steps.grown_radius(kth[i], r0)
+                } else {
+                    r0
+                };
+                (i, r, grown)
+            })
+            .collect();
+        let local: Vec<u64> = leaves
+            .par_iter()
+            .map(|&(i, r, _)| {
+                let (c, _) = steps.ball(frontier[i]);
+                steps.count(tree, &c, r) as u64
+            })
+            .collect();
+        let points = comm::all_reduce(comm, &local, SystemOperation::sum());
+        sent += 8 * local.len() as u64 * (size - 1);
+        for (&(i, radius, grown), &n) in leaves.iter().zip(&points) {
+            let cell = frontier[i];
+            nodes.push(NodeSummary {
+                center: steps.ball(cell).0,
+                radius,
+                level: cell.level,
+                grown,
+                points: n as usize,
+            });
+        }
+        let next: Vec<StepCell> = frontier
+            .iter()
+            .zip(&counts)
+            .filter(|(&cell, &n)| steps.splits(cell, n as usize))
+            .flat_map(|(&cell, _)| steps.children(cell))
+            .collect();
+        frontier = next;
+    }
+    (nodes, levels, sent)
+}
