@@ -1,8 +1,10 @@
 //! The partitioned preprocessing measured (issue 16): each rank makes its own share of `n`
 //! uniform points of the Marschner–Lobb field on `[-1, 1]³` (in situ: no file), then either
 //! plans the run of the shares without gathering them (`plan`:
-//! [`distributed::plan_shares`]) or runs it (`run`: [`distributed::extract_share_into`],
-//! the surface counted, not kept). Each rank prints its wall and CPU seconds and its peak
+//! [`distributed::plan_shares`]), places its interpolation nodes without gathering them
+//! (`place`: [`distributed::place_shares`]; `whole`, on one rank: the one-process octree,
+//! grid and placement of the same points, for comparison) or runs it (`run`:
+//! [`distributed::extract_share_into`], the surface counted, not kept). Each rank prints its wall and CPU seconds and its peak
 //! RSS; rank 0 the plan or the run's partition.
 //!
 //! ```text
@@ -68,10 +70,12 @@ fn peak_mib() -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (mode, n) = match args.as_slice() {
-        [_, mode, n] if mode == "plan" || mode == "run" => match n.parse::<usize>() {
-            Ok(n) => (mode.clone(), n),
-            Err(e) => usage(&format!("{n}: {e}")),
-        },
+        [_, mode, n] if ["plan", "place", "whole", "run"].contains(&mode.as_str()) => {
+            match n.parse::<usize>() {
+                Ok(n) => (mode.clone(), n),
+                Err(e) => usage(&format!("{n}: {e}")),
+            }
+        }
         _ => usage("expected a mode and a number of points"),
     };
     let universe = mpi::initialize().expect("MPI initializes");
@@ -84,6 +88,46 @@ fn main() {
     let (t, cpu0) = (Instant::now(), cpu::process_cpu_seconds());
     let share = Share::new(&pts, &vals);
     let line = match mode.as_str() {
+        "place" => {
+            let options = isoscatter::interp::MpuOptions::default();
+            match distributed::place_shares(&world, share, &iso, &params, &options) {
+                Ok(p) => {
+                    let grown = p.nodes.iter().filter(|n| n.grown).count();
+                    format!(
+                        "held {}, {} nodes ({grown} grown), {} levels, {} bytes sent, nodes' \
+                         fingerprint {:016x}",
+                        p.plan.held,
+                        p.nodes.len(),
+                        p.levels,
+                        p.bytes_sent,
+                        fingerprint(&p.nodes)
+                    )
+                }
+                Err(e) => fail(rank, &e),
+            }
+        }
+        "whole" if size == 1 => {
+            // one process: normalization, the octree, the grid and the placement of all the
+            // points (no duplicates among uniform random points)
+            use isoscatter::core::{BinningGrid, Normalization, Octree, QUERY_LEAF_SIZE};
+            use isoscatter::interp::internals::{whole_placement, PlacementSteps};
+            let b = isoscatter::core::Aabb::from_points(&pts).expect("points");
+            let norm = Normalization::fit(&b);
+            let unit: Vec<Point3> = pts.iter().map(|q| norm.to_unit(q)).collect();
+            let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
+            let grid = BinningGrid::new(&tree, &params.binning).expect("a grid");
+            let t_place = Instant::now();
+            let options = isoscatter::interp::MpuOptions::default();
+            let steps = PlacementSteps::new(&params, &options, grid.bounds(), unit.len());
+            let nodes = whole_placement(&tree, &steps);
+            let grown = nodes.iter().filter(|n| n.grown).count();
+            format!(
+                "{} nodes ({grown} grown), placement alone {:.2} s, nodes' fingerprint {:016x}",
+                nodes.len(),
+                t_place.elapsed().as_secs_f64(),
+                fingerprint(&nodes)
+            )
+        }
         "plan" => match distributed::plan_shares(&world, share, &iso, &params) {
             Ok(plan) => {
                 if rank == 0 {
@@ -153,12 +197,24 @@ fn main() {
     );
 }
 
+/// A hash of the nodes' bits (the same nodes, the same hash, at any number of ranks).
+fn fingerprint(nodes: &[isoscatter::interp::internals::NodeSummary]) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    for n in nodes {
+        n.center.map(f64::to_bits).hash(&mut h);
+        n.radius.to_bits().hash(&mut h);
+        (n.level, n.grown, n.points).hash(&mut h);
+    }
+    h.finish()
+}
+
 fn fail(rank: usize, e: &distributed::DistributedError) -> ! {
     eprintln!("rank {rank}: {e}");
     std::process::exit(1)
 }
 
 fn usage(why: &str) -> ! {
-    eprintln!("mpi_plan: {why}\nusage: mpi_plan plan|run N");
+    eprintln!("mpi_plan: {why}\nusage: mpi_plan plan|place|whole|run N (whole: one rank)");
     std::process::exit(2)
 }

@@ -977,7 +977,7 @@ fn driver() {
         } else {
             println!(
                 "-np {np}: the shares' mesh is the one-process mesh of their concatenation, \
-                 and their plan its partition"
+                 their plan its partition and their placement its nodes"
             );
         }
     }

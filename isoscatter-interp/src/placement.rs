@@ -344,10 +344,15 @@ pub(crate) fn grown_radius(kth: f64, r0: f64) -> f64 {
 }
 
 /// How many points lie in the closed ball (`dist2 <= r²`), counting stops once more than
-/// `cap` are found (it then returns some count above `cap`).
-pub(crate) fn count_capped(tree: &Octree, c: &[f64; 3], r: f64, cap: usize) -> usize {
-    let mut buf = Vec::new();
-    collect_capped(tree, c, r, cap, &mut buf);
+/// `cap` are found (it then returns some count above `cap`); `buf` is scratch.
+pub(crate) fn count_capped(
+    tree: &Octree,
+    c: &[f64; 3],
+    r: f64,
+    cap: usize,
+    buf: &mut Vec<u32>,
+) -> usize {
+    collect_capped(tree, c, r, cap, buf);
     buf.len()
 }
 

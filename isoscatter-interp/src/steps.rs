@@ -132,20 +132,22 @@ impl PlacementSteps {
         placement::grown_radius(kth, r0)
     }
 
-    /// The points of `tree` in the closed ball, counting stopped above [`cap`](Self::cap).
-    pub fn count_capped(&self, tree: &Octree, c: &[f64; 3], r: f64) -> usize {
+    /// The points of `tree` in the closed ball, counting stopped above [`cap`](Self::cap);
+    /// `buf` is scratch (no allocation once it has grown).
+    pub fn count_capped(&self, tree: &Octree, c: &[f64; 3], r: f64, buf: &mut Vec<u32>) -> usize {
         if tree.is_empty() {
             return 0;
         }
-        placement::count_capped(tree, c, r, self.p.max_points)
+        placement::count_capped(tree, c, r, self.p.max_points, buf)
     }
 
-    /// The points of `tree` in the closed ball, all counted.
-    pub fn count(&self, tree: &Octree, c: &[f64; 3], r: f64) -> usize {
+    /// The points of `tree` in the closed ball, all counted; `buf` as in
+    /// [`count_capped`](Self::count_capped).
+    pub fn count(&self, tree: &Octree, c: &[f64; 3], r: f64, buf: &mut Vec<u32>) -> usize {
         if tree.is_empty() {
             return 0;
         }
-        placement::count_capped(tree, c, r, usize::MAX)
+        placement::count_capped(tree, c, r, usize::MAX, buf)
     }
 
     /// The [`wanted`](Self::wanted) smallest squared distances from `c` to the points of
@@ -170,4 +172,100 @@ pub fn whole_placement(tree: &Octree, steps: &PlacementSteps) -> Vec<NodeSummary
             points: l.positions.len(),
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use isoscatter_core::{datasets, Point3, QUERY_LEAF_SIZE};
+    use proptest::prelude::*;
+
+    fn steps(n: usize) -> PlacementSteps {
+        let mut params = Params::default();
+        params.min_rbf_points = 12;
+        params.max_rbf_points = 40;
+        let domain = Aabb::new(
+            Point3::new(-0.25, -0.25, -0.25),
+            Point3::new(1.25, 1.25, 1.25),
+        );
+        PlacementSteps::new(&params, &MpuOptions::default(), domain, n)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// The nearest distances are the smallest of all the points' (brute force); a capped
+        /// count is the count when at most the cap and above the cap otherwise; and the
+        /// counts and nearest distances of two halves of the points compose to the whole's.
+        #[test]
+        fn the_queries_compose_over_parts(
+            seed in 0u64..1000, n in 1usize..400, cut in 0usize..400,
+            c in prop::array::uniform3(-0.3f64..1.3), r in 0.01f64..0.8,
+        ) {
+            let pts = datasets::uniform_cube(n, seed);
+            let s = steps(n);
+            let cut = cut % (n + 1);
+            let whole = Octree::with_leaf_size(&pts, QUERY_LEAF_SIZE);
+            let parts = [&pts[..cut], &pts[cut..]].map(|p| Octree::with_leaf_size(p, QUERY_LEAF_SIZE));
+            let d2 = |p: &Point3| (0..3).map(|a| (p[a] - c[a]) * (p[a] - c[a])).sum::<f64>();
+            let mut all: Vec<f64> = pts.iter().map(d2).collect();
+            all.sort_unstable_by(f64::total_cmp);
+            let inside = all.iter().filter(|&&d| d <= r * r).count();
+            let mut buf = Vec::new();
+            prop_assert_eq!(s.count(&whole, &c, r, &mut buf), inside);
+            let capped = s.count_capped(&whole, &c, r, &mut buf);
+            if inside <= s.cap() {
+                prop_assert_eq!(capped, inside);
+            } else {
+                prop_assert!(capped > s.cap());
+            }
+            let sum: usize = parts.iter().map(|t| s.count_capped(t, &c, r, &mut buf)).sum();
+            prop_assert_eq!(sum.min(s.cap() + 1), inside.min(s.cap() + 1));
+            let mut best = Vec::new();
+            s.nearest_d2(&whole, &c, &mut best);
+            let k = s.wanted();
+            prop_assert_eq!(&best[..], &all[..k.min(n)]);
+            let mut union = Vec::new();
+            for t in &parts {
+                s.nearest_d2(t, &c, &mut best);
+                union.extend_from_slice(&best);
+            }
+            union.sort_unstable_by(f64::total_cmp);
+            union.truncate(k);
+            prop_assert_eq!(&union[..], &all[..k.min(n)]);
+        }
+    }
+
+    /// The placement's own nodes follow the rules the steps expose: a node holds at most
+    /// `max_points` points unless at the deepest level, and a grown node holds at least
+    /// `min_points` at the radius `grown_radius` gives.
+    #[test]
+    fn whole_placement_follows_the_steps() {
+        let pts = datasets::clustered_cube(3000, 4);
+        let s = steps(pts.len());
+        let tree = Octree::with_leaf_size(&pts, QUERY_LEAF_SIZE);
+        let nodes = whole_placement(&tree, &s);
+        assert!(nodes.iter().any(|n| n.grown) && nodes.iter().any(|n| !n.grown));
+        let mut buf = Vec::new();
+        let mut best = Vec::new();
+        for n in &nodes {
+            assert_eq!(s.count(&tree, &n.center, n.radius, &mut buf), n.points);
+            if n.grown {
+                s.nearest_d2(&tree, &n.center, &mut best);
+                let r0 = n.radius.min(s.ball(cell_of(n)).1);
+                assert_eq!(n.radius, s.grown_radius(*best.last().unwrap(), r0));
+                assert!(n.points >= s.wanted());
+            } else {
+                assert!(n.points <= s.cap() || n.level == MpuOptions::default().max_level);
+            }
+        }
+    }
+
+    /// The cell of a node, from its centre and level.
+    fn cell_of(n: &NodeSummary) -> StepCell {
+        let side = (-f64::from(n.level)).exp2();
+        StepCell {
+            level: n.level,
+            ijk: n.center.map(|c| (c / side - 0.5).round() as i64),
+        }
+    }
 }

@@ -103,9 +103,9 @@ fn walk(
         // 1. the balls' counts, stopped above the cap, summed
         let local: Vec<u64> = frontier
             .par_iter()
-            .map(|&cell| {
+            .map_init(Vec::new, |buf, &cell| {
                 let (c, r0) = steps.ball(cell);
-                steps.count_capped(tree, &c, r0) as u64
+                steps.count_capped(tree, &c, r0, buf) as u64
             })
             .collect();
         let counts = comm::all_reduce(comm, &local, SystemOperation::sum());
@@ -144,7 +144,9 @@ fn walk(
             kth[i] = *k;
         }
         drop(all);
-        // 3. the nodes' radii and their points, summed
+        // 3. the nodes' radii and their points: a sum at most the cap had no stopped term and
+        //    is the ball's count; the grown balls and those above the cap (at the deepest
+        //    level) are counted again, in full, and summed
         let leaves: Vec<(usize, f64, bool)> = (0..frontier.len())
             .filter(|&i| !steps.splits(frontier[i], counts[i] as usize))
             .map(|i| {
@@ -158,15 +160,23 @@ fn walk(
                 (i, r, grown)
             })
             .collect();
-        let local: Vec<u64> = leaves
+        let recount: Vec<usize> = (0..leaves.len())
+            .filter(|&k| leaves[k].2 || counts[leaves[k].0] as usize > steps.cap())
+            .collect();
+        let local: Vec<u64> = recount
             .par_iter()
-            .map(|&(i, r, _)| {
+            .map_init(Vec::new, |buf, &k| {
+                let (i, r, _) = leaves[k];
                 let (c, _) = steps.ball(frontier[i]);
-                steps.count(tree, &c, r) as u64
+                steps.count(tree, &c, r, buf) as u64
             })
             .collect();
-        let points = comm::all_reduce(comm, &local, SystemOperation::sum());
+        let recounted = comm::all_reduce(comm, &local, SystemOperation::sum());
         sent += 8 * local.len() as u64 * (size - 1);
+        let mut points: Vec<u64> = leaves.iter().map(|&(i, ..)| counts[i]).collect();
+        for (&k, &n) in recount.iter().zip(&recounted) {
+            points[k] = n;
+        }
         for (&(i, radius, grown), &n) in leaves.iter().zip(&points) {
             let cell = frontier[i];
             nodes.push(NodeSummary {
