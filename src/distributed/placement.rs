@@ -100,22 +100,21 @@ fn walk(
     let (mut levels, mut sent) = (0usize, 0u64);
     while !frontier.is_empty() {
         levels += 1;
-        // 1. the balls' counts, stopped above the cap, summed
-        let local: Vec<u64> = frontier
+        // 1. the balls' counts, stopped above the cap, summed (4 bytes a cell)
+        let local: Vec<u32> = frontier
             .par_iter()
             .map_init(Vec::new, |buf, &cell| {
                 let (c, r0) = steps.ball(cell);
-                steps.count_capped(tree, &c, r0, buf) as u64
+                steps.count_capped(tree, &c, r0, buf).min(u32::MAX as usize) as u32
             })
             .collect();
         let counts = comm::all_reduce(comm, &local, SystemOperation::sum());
-        sent += 8 * local.len() as u64 * (size - 1);
+        sent += 4 * local.len() as u64 * (size - 1);
+        drop(local);
+        let leaf = |i: usize| !steps.splits(frontier[i], counts[i] as usize);
         // 2. the nodes that grow: every rank's `want` nearest, merged
         let grow: Vec<usize> = (0..frontier.len())
-            .filter(|&i| {
-                let n = counts[i] as usize;
-                !steps.splits(frontier[i], n) && n < want
-            })
+            .filter(|&i| leaf(i) && (counts[i] as usize) < want)
             .collect();
         let mine: Vec<u64> = grow
             .par_iter()
@@ -129,69 +128,64 @@ fn walk(
             .collect();
         let all = comm::all_gather_u64s(comm, &mine);
         sent += 8 * mine.len() as u64 * (size - 1);
-        let mut kth = vec![0.0; frontier.len()];
+        drop(mine);
         let mut union = Vec::with_capacity(want * size as usize);
-        for (g, &i) in grow.iter().enumerate() {
-            union.clear();
-            for words in &all {
-                union.extend(
-                    words[g * want..(g + 1) * want]
-                        .iter()
-                        .map(|&w| f64::from_bits(w)),
-                );
-            }
-            let (_, k, _) = union.select_nth_unstable_by(want - 1, f64::total_cmp);
-            kth[i] = *k;
-        }
+        let kth: Vec<f64> = (0..grow.len())
+            .map(|g| {
+                union.clear();
+                for words in &all {
+                    union.extend(
+                        words[g * want..(g + 1) * want]
+                            .iter()
+                            .map(|&w| f64::from_bits(w)),
+                    );
+                }
+                *union.select_nth_unstable_by(want - 1, f64::total_cmp).1
+            })
+            .collect();
         drop(all);
         // 3. the nodes' radii and their points: a sum at most the cap had no stopped term and
         //    is the ball's count; the grown balls and those above the cap (at the deepest
         //    level) are counted again, in full, and summed
-        let leaves: Vec<(usize, f64, bool)> = (0..frontier.len())
-            .filter(|&i| !steps.splits(frontier[i], counts[i] as usize))
-            .map(|i| {
-                let (_, r0) = steps.ball(frontier[i]);
-                let grown = (counts[i] as usize) < want;
-                let r = if grown {
-                    steps.grown_radius(kth[i], r0)
-                } else {
-                    r0
-                };
-                (i, r, grown)
+        let radius = |i: usize| {
+            let (_, r0) = steps.ball(frontier[i]);
+            match grow.binary_search(&i) {
+                Ok(g) => steps.grown_radius(kth[g], r0),
+                Err(_) => r0,
+            }
+        };
+        let recount: Vec<usize> = (0..frontier.len())
+            .filter(|&i| {
+                leaf(i) && (counts[i] as usize > steps.cap() || grow.binary_search(&i).is_ok())
             })
-            .collect();
-        let recount: Vec<usize> = (0..leaves.len())
-            .filter(|&k| leaves[k].2 || counts[leaves[k].0] as usize > steps.cap())
             .collect();
         let local: Vec<u64> = recount
             .par_iter()
-            .map_init(Vec::new, |buf, &k| {
-                let (i, r, _) = leaves[k];
+            .map_init(Vec::new, |buf, &i| {
                 let (c, _) = steps.ball(frontier[i]);
-                steps.count(tree, &c, r, buf) as u64
+                steps.count(tree, &c, radius(i), buf) as u64
             })
             .collect();
         let recounted = comm::all_reduce(comm, &local, SystemOperation::sum());
         sent += 8 * local.len() as u64 * (size - 1);
-        let mut points: Vec<u64> = leaves.iter().map(|&(i, ..)| counts[i]).collect();
-        for (&k, &n) in recount.iter().zip(&recounted) {
-            points[k] = n;
-        }
-        for (&(i, radius, grown), &n) in leaves.iter().zip(&points) {
+        nodes.reserve_exact((0..frontier.len()).filter(|&i| leaf(i)).count());
+        for i in (0..frontier.len()).filter(|&i| leaf(i)) {
             let cell = frontier[i];
+            let points = match recount.binary_search(&i) {
+                Ok(k) => recounted[k] as usize,
+                Err(_) => counts[i] as usize,
+            };
             nodes.push(NodeSummary {
                 center: steps.ball(cell).0,
-                radius,
+                radius: radius(i),
                 level: cell.level,
-                grown,
-                points: n as usize,
+                grown: grow.binary_search(&i).is_ok(),
+                points,
             });
         }
-        let next: Vec<StepCell> = frontier
-            .iter()
-            .zip(&counts)
-            .filter(|(&cell, &n)| steps.splits(cell, n as usize))
-            .flat_map(|(&cell, _)| steps.children(cell))
+        let next: Vec<StepCell> = (0..frontier.len())
+            .filter(|&i| !leaf(i))
+            .flat_map(|i| steps.children(frontier[i]))
             .collect();
         frontier = next;
     }
