@@ -95,12 +95,17 @@ fn main() {
                     let grown = p.nodes.iter().filter(|n| n.grown).count();
                     format!(
                         "held {}, {} nodes ({grown} grown), {} levels, {} bytes sent, nodes' \
-                         fingerprint {:016x}",
+                         fingerprint {:016x}; fits {} nodes from {} points ({} received), {} \
+                         bytes of points sent",
                         p.plan.held,
                         p.nodes.len(),
                         p.levels,
                         p.bytes_sent,
-                        fingerprint(&p.nodes)
+                        fingerprint(&p.nodes),
+                        p.owned.len(),
+                        p.held.len(),
+                        p.received,
+                        p.point_bytes_sent
                     )
                 }
                 Err(e) => fail(rank, &e),

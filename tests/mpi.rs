@@ -443,6 +443,60 @@ fn check_placements(world: &mpi::topology::SimpleCommunicator, bad: &mut Vec<Str
                 if grown == 0 {
                     bad.push(format!("{name}: no node grows: the growth is not tested"));
                 }
+                // the points of the balls of the nodes this rank fits: the one-process
+                // placement's, in its order, from the held points alone
+                let held_tree = Octree::with_leaf_size(&got.held, QUERY_LEAF_SIZE);
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                for &i in &got.owned {
+                    let n = &want[i];
+                    a.clear();
+                    b.clear();
+                    steps.ball_points(&tree, &n.center, n.radius, &mut a);
+                    steps.ball_points(&held_tree, &n.center, n.radius, &mut b);
+                    let one: Vec<[u64; 4]> = a
+                        .iter()
+                        .map(|&k| {
+                            let p = tree.points()[k as usize];
+                            let v = whole.values()[tree.order()[k as usize] as usize];
+                            [p.x, p.y, p.z, v].map(f64::to_bits)
+                        })
+                        .collect();
+                    let here: Vec<[u64; 4]> = b
+                        .iter()
+                        .map(|&k| {
+                            let p = held_tree.points()[k as usize];
+                            let v = got.held_values[held_tree.order()[k as usize] as usize];
+                            [p.x, p.y, p.z, v].map(f64::to_bits)
+                        })
+                        .collect();
+                    if one != here {
+                        bad.push(format!(
+                            "{name}: node {i}'s ball holds {} points here, {} on one process \
+                             (or another order)",
+                            here.len(),
+                            one.len()
+                        ));
+                        break;
+                    }
+                }
+                let owned = comm_sum(world, got.owned.len() as u64);
+                if owned != want.len() as u64 {
+                    bad.push(format!(
+                        "{name}: {owned} nodes fitted in all of {}",
+                        want.len()
+                    ));
+                }
+                if rank == 0 {
+                    println!(
+                        "{name}: {} nodes, {} grown; rank 0 fits {} and holds {} points, {} \
+                         received",
+                        want.len(),
+                        grown,
+                        got.owned.len(),
+                        got.held.len(),
+                        got.received
+                    );
+                }
                 if let Some(i) =
                     (0..want.len().max(got.nodes.len())).find(|&i| want.get(i) != got.nodes.get(i))
                 {

@@ -115,7 +115,7 @@ pub(crate) fn dist2<const D: usize>(p: &[f64; D], c: &[f64; D]) -> f64 {
 }
 
 /// Appends the octree positions of the points with `dist2(p, c) <= r²`.
-fn collect(tree: &Octree, c: &[f64; 3], r: f64, out: &mut Vec<u32>) {
+pub(crate) fn collect(tree: &Octree, c: &[f64; 3], r: f64, out: &mut Vec<u32>) {
     let r2 = r * r;
     let pts = tree.points();
     tree.for_each_in_sphere(&Point3::from(*c), r * (1.0 + 1e-9), |i| {

@@ -150,6 +150,14 @@ impl PlacementSteps {
         placement::count_capped(tree, c, r, usize::MAX, buf)
     }
 
+    /// The octree positions of the points of `tree` in the closed ball, appended to `out` in
+    /// the placement's order (the order of a node's points, and of its fit's terms).
+    pub fn ball_points(&self, tree: &Octree, c: &[f64; 3], r: f64, out: &mut Vec<u32>) {
+        if !tree.is_empty() {
+            placement::collect(tree, c, r, out);
+        }
+    }
+
     /// The [`wanted`](Self::wanted) smallest squared distances from `c` to the points of
     /// `tree`, ascending (all of them when it holds fewer), into `best`.
     pub fn nearest_d2(&self, tree: &Octree, c: &[f64; 3], best: &mut Vec<f64>) {

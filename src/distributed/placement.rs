@@ -19,8 +19,15 @@
 //! The decisions and radii are the placement's own functions
 //! ([`PlacementSteps`]), so the nodes are the one-process placement's, bit for bit; a test
 //! compares them at 1, 2 and 3 ranks (`tests/mpi.rs`, shares). Every rank ends with the whole
-//! placement's nodes (centre, radius, level, growth, count: 48 bytes a node), not their
-//! points: the fits' points would come from their holders (not built).
+//! placement's nodes (centre, radius, level, growth, count: 48 bytes a node).
+//!
+//! Then the points for the fits: a node is fitted by the rank that holds its centre's Morton
+//! cell (the layer's nodes by the nearest cell's), and every rank sends each other the points
+//! of its own that lie in a ball of a node that rank fits, each point once (32 bytes). A rank
+//! then holds its own points and those (the fits' halo): the points of the balls of the
+//! nodes it fits, in the one-process placement's order in an octree of them (tested, node
+//! for node). The fits themselves, and a part of the interpolant built from these nodes
+//! instead of from an octree of all the points, are not built.
 
 use super::comm;
 use super::plan::{plan_inner, Held};
@@ -45,6 +52,22 @@ pub struct SharePlacement {
     pub levels: usize,
     /// The bytes this rank sent in the placement's reductions and gathers.
     pub bytes_sent: u64,
+    /// The nodes this rank fits (indices into [`nodes`](Self::nodes), ascending): those whose
+    /// centre lies in its Morton cells (the layer's in the nearest cell's).
+    pub owned: Vec<usize>,
+    /// The points this rank holds for its fits, unit-cube coordinates: its own Morton cells'
+    /// and every other point in the ball of a node it fits, received from their holders, each
+    /// once; in rank order of their holders, each holder's in its order. A ball's points in
+    /// an octree of these are the one-process placement's, in its order (the octree orders
+    /// them by Morton code, and points of one code lie in one split cell, on one holder,
+    /// which sends them in its order: the ascending global order).
+    pub held: Vec<isoscatter_core::Point3>,
+    /// The value of each held point.
+    pub held_values: Vec<f64>,
+    /// How many of the held points were received from other ranks (the halo of the fits).
+    pub received: usize,
+    /// The bytes this rank sent of points for other ranks' fits (32 a point).
+    pub point_bytes_sent: u64,
 }
 
 /// The placement of the interpolation nodes of a run of `share` (one per rank of `comm`)
@@ -73,17 +96,85 @@ pub fn place_shares<C: Communicator>(
         });
     }
     let (plan, held) = plan_inner(&own, share, isovalues, params)?;
-    let Held { unit, domain, .. } = held;
-    let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
-    drop(unit);
-    let steps = PlacementSteps::new(params, options, domain, plan.points());
+    let tree = Octree::with_leaf_size(&held.unit, QUERY_LEAF_SIZE);
+    let steps = PlacementSteps::new(params, options, held.domain, plan.points());
     let (nodes, levels, bytes_sent) = walk(&own, &tree, &steps);
+    let owner: Vec<usize> = nodes.par_iter().map(|n| held.holder(&n.center)).collect();
+    let rank = own.rank() as usize;
+    let owned = (0..nodes.len()).filter(|&i| owner[i] == rank).collect();
+    let (unit, values, received, point_bytes_sent) =
+        ball_points(&own, &tree, &held, &steps, &nodes, &owner);
     Ok(SharePlacement {
         plan,
         nodes,
         levels,
         bytes_sent,
+        owned,
+        held: unit,
+        held_values: values,
+        received,
+        point_bytes_sent,
     })
+}
+
+/// The points of the balls of the nodes each rank fits (`owner` of each node), sent by their
+/// holders: each rank sends every other the points of its own (`held`, whose octree is
+/// `tree`) that lie in a ball of a node that rank fits, each point once, in its own order;
+/// every rank keeps its own points and the received ones in rank order of their senders.
+/// Returns the held positions and values, how many were received, and the bytes sent.
+fn ball_points(
+    comm: &SimpleCommunicator,
+    tree: &Octree,
+    held: &Held,
+    steps: &PlacementSteps,
+    nodes: &[NodeSummary],
+    owner: &[usize],
+) -> (Vec<isoscatter_core::Point3>, Vec<f64>, usize, u64) {
+    let (rank, size) = (comm.rank() as usize, comm.size() as usize);
+    let order = tree.order();
+    let mut outgoing = vec![Vec::new(); size];
+    for (q, out) in outgoing.iter_mut().enumerate().filter(|&(q, _)| q != rank) {
+        let mut mine: Vec<u32> = (0..nodes.len())
+            .into_par_iter()
+            .filter(|&i| owner[i] == q)
+            .fold(Vec::new, |mut acc, i| {
+                let n = &nodes[i];
+                let from = acc.len();
+                steps.ball_points(tree, &n.center, n.radius, &mut acc);
+                for k in &mut acc[from..] {
+                    *k = order[*k as usize];
+                }
+                acc
+            })
+            .flatten()
+            .collect();
+        mine.par_sort_unstable();
+        mine.dedup();
+        out.reserve_exact(4 * mine.len());
+        for &i in &mine {
+            let p = &held.unit[i as usize];
+            out.extend([p.x, p.y, p.z, held.values[i as usize]].map(f64::to_bits));
+        }
+    }
+    let sent: u64 = 8 * outgoing.iter().map(|w| w.len() as u64).sum::<u64>();
+    let incoming = comm::exchange_u64s(comm, &outgoing);
+    drop(outgoing);
+    let received: usize = incoming.iter().map(|w| w.len() / 4).sum();
+    let mut unit = Vec::with_capacity(held.unit.len() + received);
+    let mut values = Vec::with_capacity(held.unit.len() + received);
+    for (q, words) in incoming.iter().enumerate() {
+        if q == rank {
+            unit.extend_from_slice(&held.unit);
+            values.extend_from_slice(&held.values);
+            continue;
+        }
+        for w in words.chunks_exact(4) {
+            let [x, y, z, v] = [w[0], w[1], w[2], w[3]].map(f64::from_bits);
+            unit.push(isoscatter_core::Point3::new(x, y, z));
+            values.push(v);
+        }
+    }
+    (unit, values, received, sent)
 }
 
 /// The placement's tree walked by every rank together over its own `tree`: the nodes, the

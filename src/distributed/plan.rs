@@ -136,7 +136,23 @@ pub fn plan_shares<C: Communicator>(
 /// (the placement's domain).
 pub(super) struct Held {
     pub unit: Vec<Point3>,
+    pub values: Vec<f64>,
     pub domain: Aabb,
+    /// The split level's Morton cells each rank holds.
+    pub owners: Vec<Range<usize>>,
+    /// The split level.
+    pub split: u8,
+}
+
+impl Held {
+    /// The rank that holds the split cell of `c` (unit-cube coordinates, clamped into the
+    /// cube: the layer's points are the nearest cell's).
+    pub fn holder(&self, c: &[f64; 3]) -> usize {
+        let q = Point3::from(c.map(|x| x.clamp(0.0, 1.0 - f64::EPSILON)));
+        let shift = 3 * u32::from(Octree::MAX_DEPTH - self.split);
+        let b = (morton::code_of(&q) >> shift) as usize;
+        self.owners.partition_point(|r| r.end <= b)
+    }
 }
 
 pub(super) fn plan_inner(
@@ -371,8 +387,16 @@ pub(super) fn plan_inner(
         costs: rank_costs,
         held,
     };
-    drop(values);
-    Ok((plan, Held { unit, domain }))
+    Ok((
+        plan,
+        Held {
+            unit,
+            values,
+            domain,
+            owners,
+            split,
+        },
+    ))
 }
 
 /// The first non-finite coordinate or value of the shares concatenated in rank order, as the
