@@ -57,7 +57,8 @@ pub struct SharePlacement {
     pub owned: Vec<usize>,
     /// The points this rank holds for its fits, unit-cube coordinates: its own Morton cells'
     /// and every other point in the ball of a node it fits, received from their holders, each
-    /// once; in rank order of their holders, each holder's in its order. A ball's points in
+    /// once; its own first, then the received in rank order of their senders, each sender's
+    /// in its order. A ball's points in
     /// an octree of these are the one-process placement's, in its order (the octree orders
     /// them by Morton code, and points of one code lie in one split cell, on one holder,
     /// which sends them in its order: the ascending global order).
@@ -102,8 +103,23 @@ pub fn place_shares<C: Communicator>(
     let owner: Vec<usize> = nodes.par_iter().map(|n| held.holder(&n.center)).collect();
     let rank = own.rank() as usize;
     let owned = (0..nodes.len()).filter(|&i| owner[i] == rank).collect();
-    let (unit, values, received, point_bytes_sent) =
-        ball_points(&own, &tree, &held, &steps, &nodes, &owner);
+    let (incoming, point_bytes_sent) = ball_points(&own, &tree, &held, &steps, &nodes, &owner);
+    drop((tree, owner));
+    // this rank's points, then the received ones in rank order of their senders
+    let Held {
+        mut unit,
+        mut values,
+        ..
+    } = held;
+    let received: usize = incoming.iter().map(|w| w.len() / 4).sum();
+    unit.reserve_exact(received);
+    values.reserve_exact(received);
+    for w in incoming.iter().flat_map(|words| words.chunks_exact(4)) {
+        let [x, y, z, v] = [w[0], w[1], w[2], w[3]].map(f64::from_bits);
+        unit.push(isoscatter_core::Point3::new(x, y, z));
+        values.push(v);
+    }
+    drop(incoming);
     Ok(SharePlacement {
         plan,
         nodes,
@@ -119,9 +135,9 @@ pub fn place_shares<C: Communicator>(
 
 /// The points of the balls of the nodes each rank fits (`owner` of each node), sent by their
 /// holders: each rank sends every other the points of its own (`held`, whose octree is
-/// `tree`) that lie in a ball of a node that rank fits, each point once, in its own order;
-/// every rank keeps its own points and the received ones in rank order of their senders.
-/// Returns the held positions and values, how many were received, and the bytes sent.
+/// `tree`) that lie in a ball of a node that rank fits, each point once, in its own order
+/// (four words a point: the unit-cube coordinates and the value). Returns what this rank
+/// received from each rank (nothing from itself) and the bytes it sent.
 fn ball_points(
     comm: &SimpleCommunicator,
     tree: &Octree,
@@ -129,7 +145,7 @@ fn ball_points(
     steps: &PlacementSteps,
     nodes: &[NodeSummary],
     owner: &[usize],
-) -> (Vec<isoscatter_core::Point3>, Vec<f64>, usize, u64) {
+) -> (Vec<Vec<u64>>, u64) {
     let (rank, size) = (comm.rank() as usize, comm.size() as usize);
     let order = tree.order();
     let mut outgoing = vec![Vec::new(); size];
@@ -157,24 +173,9 @@ fn ball_points(
         }
     }
     let sent: u64 = 8 * outgoing.iter().map(|w| w.len() as u64).sum::<u64>();
-    let incoming = comm::exchange_u64s(comm, &outgoing);
-    drop(outgoing);
-    let received: usize = incoming.iter().map(|w| w.len() / 4).sum();
-    let mut unit = Vec::with_capacity(held.unit.len() + received);
-    let mut values = Vec::with_capacity(held.unit.len() + received);
-    for (q, words) in incoming.iter().enumerate() {
-        if q == rank {
-            unit.extend_from_slice(&held.unit);
-            values.extend_from_slice(&held.values);
-            continue;
-        }
-        for w in words.chunks_exact(4) {
-            let [x, y, z, v] = [w[0], w[1], w[2], w[3]].map(f64::from_bits);
-            unit.push(isoscatter_core::Point3::new(x, y, z));
-            values.push(v);
-        }
-    }
-    (unit, values, received, sent)
+    let mut incoming = comm::exchange_u64s(comm, &outgoing);
+    incoming[rank].clear();
+    (incoming, sent)
 }
 
 /// The placement's tree walked by every rank together over its own `tree`: the nodes, the
