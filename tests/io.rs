@@ -12,6 +12,10 @@ use isoscatter::io::{
 };
 use isoscatter::{Options, Params, Point3, ScatteredData};
 
+#[path = "support/npy.rs"]
+mod npy;
+use npy::npy;
+
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("isoscatter-io-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -373,23 +377,6 @@ fn hostile_vtk_xml_fails_cleanly() {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
-/// A `.npy` file of `descr` and `shape` holding `data`.
-fn npy(descr: &str, fortran: bool, shape: &str, data: &[u8]) -> Vec<u8> {
-    let mut h = format!(
-        "{{'descr': {descr}, 'fortran_order': {}, 'shape': {shape}, }}",
-        if fortran { "True" } else { "False" }
-    );
-    while (10 + h.len() + 1) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut v = b"\x93NUMPY\x01\x00".to_vec();
-    v.extend_from_slice(&(h.len() as u16).to_le_bytes());
-    v.extend_from_slice(h.as_bytes());
-    v.extend_from_slice(data);
-    v
-}
-
 #[test]
 fn npy_arrays_plain_structured_and_fortran() {
     let d = dir("npy");
@@ -505,4 +492,252 @@ fn an_unfinished_vtp_leaves_no_file_and_its_spools_are_registered_for_signals() 
     assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0, "nothing left");
     assert!(!path.exists());
     std::fs::remove_dir_all(&d).unwrap();
+}
+
+// ---- parts of a file (`read_points_part`): each process of a parallel job its share
+
+mod parts {
+    use super::npy;
+    use isoscatter::io::{read_points, read_points_part, Location, PointTable, ReadOptions};
+    use proptest::prelude::*;
+
+    /// The points of part `part` of `parts` of `n`, as `read_points_part` documents them.
+    fn part_range(n: u64, part: usize, parts: usize) -> std::ops::Range<u64> {
+        let at = |k: usize| (n as u128 * k as u128 / parts as u128) as u64;
+        at(part)..at(part + 1)
+    }
+
+    /// A binary PLY file: an element `meta` of one double before `vertex` (when `before`),
+    /// the vertices with an extra float property `w` between y and z, x and y as `xt`
+    /// (float or double), z and the value as double.
+    fn ply(rows: &[[f64; 4]], big: bool, float: bool, before: bool) -> Vec<u8> {
+        let xt = if float { "float" } else { "double" };
+        let enc = if big {
+            "binary_big_endian"
+        } else {
+            "binary_little_endian"
+        };
+        let mut h = format!("ply\nformat {enc} 1.0\n");
+        if before {
+            h += "element meta 2\nproperty double m\n";
+        }
+        h += &format!(
+            "element vertex {}\nproperty {xt} x\nproperty {xt} y\nproperty float w\n\
+             property double z\nproperty double value\nend_header\n",
+            rows.len()
+        );
+        let mut b = h.into_bytes();
+        let f64b = |v: f64| {
+            if big {
+                v.to_be_bytes()
+            } else {
+                v.to_le_bytes()
+            }
+        };
+        let f32b = |v: f32| {
+            if big {
+                v.to_be_bytes()
+            } else {
+                v.to_le_bytes()
+            }
+        };
+        if before {
+            b.extend(f64b(1.0));
+            b.extend(f64b(2.0));
+        }
+        for r in rows {
+            for &c in &r[..2] {
+                if float {
+                    b.extend(f32b(c as f32));
+                } else {
+                    b.extend(f64b(c));
+                }
+            }
+            b.extend(f32b(7.0));
+            b.extend(f64b(r[2]));
+            b.extend(f64b(r[3]));
+        }
+        b
+    }
+
+    /// A `.npy` file of `rows`: an N×4 `<f8` array in C or Fortran order, or a structured
+    /// array with fields x, a, y, z, value (`a` a 4-byte int the reader skips).
+    fn npy_rows(rows: &[[f64; 4]], fortran: bool, structured: bool) -> Vec<u8> {
+        let n = rows.len();
+        let mut b = Vec::new();
+        if structured {
+            for r in rows {
+                b.extend(r[0].to_le_bytes());
+                b.extend(5i32.to_le_bytes());
+                for &v in &r[1..] {
+                    b.extend(v.to_le_bytes());
+                }
+            }
+            let descr =
+                "[('x', '<f8'), ('a', '<i4'), ('y', '<f8'), ('z', '<f8'), ('value', '<f8')]";
+            return npy(descr, false, &format!("({n},)"), &b);
+        }
+        if fortran {
+            for k in 0..4 {
+                for r in rows {
+                    b.extend(r[k].to_le_bytes());
+                }
+            }
+        } else {
+            for r in rows {
+                for &v in r {
+                    b.extend(v.to_le_bytes());
+                }
+            }
+        }
+        npy("'<f8'", fortran, &format!("({n}, 4)"), &b)
+    }
+
+    fn csv(rows: &[[f64; 4]]) -> Vec<u8> {
+        let mut s = String::from("x,y,z,value\n");
+        for r in rows {
+            s += &format!("{},{},{},{}\n", r[0], r[1], r[2], r[3]);
+        }
+        s.into_bytes()
+    }
+
+    /// Writes `bytes` as `name` in a fresh folder of the temporary directory.
+    fn file(name: &str, bytes: &[u8]) -> (tempfile::TempDir, std::path::PathBuf) {
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).expect("written");
+        (dir, path)
+    }
+
+    /// Every kind of file the part reader knows, with whether it reads only the part.
+    fn kinds(rows: &[[f64; 4]]) -> Vec<(&'static str, Vec<u8>, bool)> {
+        vec![
+            ("le.ply", ply(rows, false, false, false), true),
+            ("be.ply", ply(rows, true, true, true), true),
+            ("c.npy", npy_rows(rows, false, false), true),
+            ("f.npy", npy_rows(rows, true, false), true),
+            ("s.npy", npy_rows(rows, false, true), true),
+            ("t.csv", csv(rows), false),
+        ]
+    }
+
+    fn rows_strategy() -> impl Strategy<Value = Vec<[f64; 4]>> {
+        // floats that survive the float PLY and the CSV text exactly
+        prop::collection::vec(
+            prop::array::uniform4((-1000i32..1000).prop_map(|k| k as f64 / 8.0)),
+            0..60,
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+        /// The parts in order concatenate to the whole reader's table, each part where
+        /// `first` says, and binary files are read at offsets.
+        #[test]
+        fn parts_concatenate_to_the_whole_file(rows in rows_strategy(), parts in 1usize..6) {
+            for (name, bytes, binary) in kinds(&rows) {
+                let (_dir, path) = file(name, &bytes);
+                let opts = ReadOptions::default();
+                let whole = read_points(&path, &opts);
+                if rows.is_empty() {
+                    // an empty vertex list is refused by both, with the same error
+                    for p in 0..parts {
+                        let part = read_points_part(&path, &opts, p, parts);
+                        match (&whole, &part) {
+                            (Err(a), Err(b)) => prop_assert_eq!(a.to_string(), b.to_string()),
+                            (Ok(w), Ok(b)) => prop_assert!(w.values.is_empty() && b.table.values.is_empty()),
+                            _ => prop_assert!(false, "{name}: {whole:?} against {part:?}"),
+                        }
+                    }
+                    continue;
+                }
+                let whole = whole.expect("the whole file reads");
+                let mut cat = PointTable { value_name: whole.value_name.clone(), ..Default::default() };
+                for p in 0..parts {
+                    let part = read_points_part(&path, &opts, p, parts).expect("a part reads");
+                    prop_assert_eq!(part.first, cat.values.len(), "{}", name);
+                    prop_assert_eq!(part.total, rows.len());
+                    prop_assert_eq!(part.ranged, binary, "{}", name);
+                    prop_assert_eq!(&part.table.value_name, &whole.value_name);
+                    cat.positions.extend(part.table.positions);
+                    cat.values.extend(part.table.values);
+                }
+                prop_assert_eq!(&cat, &whole, "{}", name);
+            }
+        }
+
+        /// A non-finite number fails the part that holds its point, naming that point by its
+        /// index in the whole file; the other parts read.
+        #[test]
+        fn a_non_finite_number_fails_only_its_part(
+            mut rows in rows_strategy(), at in 0usize..60, k in 0usize..4, parts in 1usize..5,
+        ) {
+            prop_assume!(!rows.is_empty());
+            let at = at % rows.len();
+            rows[at][k] = f64::NAN;
+            for (name, bytes, _) in kinds(&rows) {
+                if name == "t.csv" {
+                    continue; // the CSV reader's error is the whole file's: every part fails
+                }
+                let (_dir, path) = file(name, &bytes);
+                for p in 0..parts {
+                    let holds = part_range(rows.len() as u64, p, parts).contains(&(at as u64));
+                    match read_points_part(&path, &ReadOptions::default(), p, parts) {
+                        Ok(_) => prop_assert!(!holds, "{}: part {} holds the NaN", name, p),
+                        Err(e) => {
+                            prop_assert!(holds, "{}: part {}: {}", name, p, e);
+                            let point = match e.location() {
+                                Some(Location::Element(_, i) | Location::Point(i)) => i,
+                                other => panic!("{name}: {other:?}"),
+                            };
+                            prop_assert_eq!(point, at as u64);
+                            prop_assert!(e.to_string().contains("not finite"));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Truncated files and files with bytes after the data are read whole, so that every
+    /// part fails with the whole reader's error (or reads, as it does).
+    #[test]
+    fn a_file_of_another_length_gets_the_whole_readers_answer() {
+        let rows: Vec<[f64; 4]> = (0..20)
+            .map(|i| [i as f64, 0.5, -1.0, 2.0 * i as f64])
+            .collect();
+        for (name, mut bytes, _) in kinds(&rows).into_iter().take(5) {
+            for change in 0..2 {
+                if change == 0 {
+                    bytes.truncate(bytes.len() - 5);
+                } else {
+                    bytes.extend(b"garbage");
+                }
+                let (_dir, path) = file(name, &bytes);
+                let whole = read_points(&path, &ReadOptions::default()).map_err(|e| e.to_string());
+                for p in 0..3 {
+                    let part = read_points_part(&path, &ReadOptions::default(), p, 3);
+                    match (&whole, part) {
+                        (Err(w), Err(e)) => assert_eq!(w, &e.to_string(), "{name}"),
+                        // `.npy` ignores bytes after its data: the whole reader's table, cut
+                        (Ok(w), Ok(part)) => {
+                            assert!(!part.ranged, "{name}");
+                            let r = part_range(w.values.len() as u64, p, 3);
+                            let r = r.start as usize..r.end as usize;
+                            assert_eq!(part.table.values, w.values[r], "{name}");
+                        }
+                        (w, part) => panic!("{name}, change {change}: {w:?}, part {p}: {part:?}"),
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_part_beyond_the_parts_is_refused() {
+        let (_dir, path) = file("c.npy", &npy_rows(&[[0.0; 4]; 4], false, false));
+        let e = read_points_part(&path, &ReadOptions::default(), 2, 2).unwrap_err();
+        assert!(e.to_string().contains("part 2 of 2"), "{e}");
+        assert!(read_points_part(&path, &ReadOptions::default(), 0, 0).is_err());
+    }
 }

@@ -11,6 +11,8 @@
 
 #[path = "../examples/mpi_extract.rs"]
 mod mpi_extract;
+#[path = "support/npy.rs"]
+mod npy;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -774,18 +776,7 @@ fn write_csv(dir: &Path) -> PathBuf {
 fn write_npy(dir: &Path, name: &str, nan: Option<usize>) -> PathBuf {
     let pts = datasets::uniform_cube(3000, 11);
     let c = Point3::new(0.5, 0.5, 0.5);
-    let mut text = format!(
-        "{{'descr': '<f8', 'fortran_order': False, 'shape': ({}, 4), }}",
-        pts.len()
-    )
-    .into_bytes();
-    while (10 + text.len() + 1) % 64 != 0 {
-        text.push(b' ');
-    }
-    text.push(b'\n');
-    let mut b = b"\x93NUMPY\x01\x00".to_vec();
-    b.extend((text.len() as u16).to_le_bytes());
-    b.extend(text);
+    let mut b = Vec::with_capacity(32 * pts.len());
     for (i, p) in pts.iter().enumerate() {
         let v = if nan == Some(i) {
             f64::NAN
@@ -796,6 +787,7 @@ fn write_npy(dir: &Path, name: &str, nan: Option<usize>) -> PathBuf {
             b.extend(x.to_le_bytes());
         }
     }
+    let b = npy::npy("'<f8'", false, &format!("({}, 4)", pts.len()), &b);
     let path = dir.join(name);
     std::fs::write(&path, b).expect("the .npy is written");
     path
