@@ -66,9 +66,10 @@ pub struct PointPart {
 /// the part's offsets (see the module docs); other formats are read whole and cut.
 ///
 /// # Errors
-/// [`InputError`] as [`read_points`](super::read_points): a non-finite number in the
-/// part's range names its point by its index in the whole file (a part without one reads
-/// fine); [`InputError::Unsupported`] for `parts == 0` or `part >= parts`.
+/// [`InputError`] as [`read_points`](super::read_points). In a file read at offsets, a
+/// non-finite number fails only the part whose range holds it, naming its point by its index
+/// in the whole file (the other parts read); a file read whole fails every part with the
+/// whole reader's error. [`InputError::Unsupported`] for `parts == 0` or `part >= parts`.
 ///
 /// # Examples
 /// ```
