@@ -96,7 +96,7 @@ fn main() {
                     format!(
                         "held {}, {} nodes ({grown} grown), {} levels, {} bytes sent, nodes' \
                          fingerprint {:016x}; fits {} nodes from {} points ({} received), {} \
-                         bytes of points sent",
+                         bytes of points sent; fits in {:.2} s ({} words)",
                         p.plan.held,
                         p.nodes.len(),
                         p.levels,
@@ -105,7 +105,9 @@ fn main() {
                         p.owned.len(),
                         p.held.len(),
                         p.received,
-                        p.point_bytes_sent
+                        p.point_bytes_sent,
+                        p.fit_seconds,
+                        p.fits.len()
                     )
                 }
                 Err(e) => fail(rank, &e),

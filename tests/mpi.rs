@@ -481,6 +481,36 @@ fn check_placements(world: &mpi::topology::SimpleCommunicator, bad: &mut Vec<Str
                         break;
                     }
                 }
+                // the fits of this rank's nodes: the one-process field's, bit for bit
+                let field = isoscatter::interp::MpuField::from_unit_points(
+                    &unit,
+                    whole.values(),
+                    &p,
+                    &options,
+                )
+                .expect("the one-process field");
+                let mut at = 0usize;
+                for &i in &got.owned {
+                    let n = &want[i];
+                    let words = 6 + n.points;
+                    let one = field.export_fits(|c, r| *c == n.center && r == n.radius);
+                    if got.fits.get(at..at + words) != Some(&one[..]) {
+                        bad.push(format!(
+                            "{name}: node {i}'s fit ({} words here at {at}, {} on one process) \
+                             differs",
+                            words,
+                            one.len()
+                        ));
+                        break;
+                    }
+                    at += words;
+                }
+                if at != got.fits.len() {
+                    bad.push(format!(
+                        "{name}: {} words of fits, {at} read",
+                        got.fits.len()
+                    ));
+                }
                 let owned = comm_sum(world, got.owned.len() as u64);
                 if owned != want.len() as u64 {
                     bad.push(format!(

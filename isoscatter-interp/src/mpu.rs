@@ -11,7 +11,7 @@ use crate::kernel::Kernel;
 use crate::locator::Locator;
 use crate::octree_input::OctreeInput;
 use crate::options::{LocalMethod, MpuOptions};
-use crate::placement::{dist2, place, CellKind, LeafSpec, PlaceParams, Placement};
+use crate::placement::{dist2, place, CellKind, PlaceParams, Placement};
 use crate::progress::{self, fit_batch, FitProgressFn};
 use crate::solve::SolveStatus;
 use crate::space::FieldSpace;
@@ -576,7 +576,7 @@ impl MpuField {
                     if fit_here.is_some_and(|f| !f(&spec.center)) {
                         return PENDING;
                     }
-                    let (fit, lambdas) = fit_node(spec, buf, vals, options.local, &hardy);
+                    let (fit, lambdas) = fit_node(&spec.center, buf, vals, options.local, &hardy);
                     lx.copy_from_slice(lambdas.as_deref().unwrap_or(vals));
                     fit
                 },
@@ -838,11 +838,11 @@ fn default_domain(tree: &Octree, params: &Params) -> Aabb {
 /// the node's centre, `c`, status (`None` for the Shepard method), and whether it needed the
 /// Hardy retry (passed: rescued; failed: a fallback).
 /// One node's fit, beyond its coefficients (written into the field's terms).
-struct NodeFit {
-    offset: f64,
-    slope: [f64; 3],
-    c: f64,
-    status: Option<SolveStatus>,
+pub(crate) struct NodeFit {
+    pub(crate) offset: f64,
+    pub(crate) slope: [f64; 3],
+    pub(crate) c: f64,
+    pub(crate) status: Option<SolveStatus>,
     residual: f64,
     retried: bool,
 }
@@ -860,10 +860,10 @@ const PENDING: NodeFit = NodeFit {
     retried: false,
 };
 
-/// Fits the local interpolant of the node `spec` at the points `buf` with values `vals`: the
+/// Fits the local interpolant of the node centred at `center` at the points `buf` with values `vals`: the
 /// fit and its coefficients, or `None` for a Shepard node, whose coefficients are `vals`.
-fn fit_node(
-    spec: &LeafSpec,
+pub(crate) fn fit_node(
+    center: &[f64; 3],
     buf: &[[f64; 3]],
     vals: &[f64],
     local: LocalMethod,
@@ -888,9 +888,7 @@ fn fit_node(
     match fit_local_with_retry(buf, vals, hardy) {
         Ok(f) if f.status != SolveStatus::Fallback => {
             // Move the linear term's anchor to the node's centre.
-            let d: f64 = (0..3)
-                .map(|a| f.slope[a] * (spec.center[a] - f.anchor[a]))
-                .sum();
+            let d: f64 = (0..3).map(|a| f.slope[a] * (center[a] - f.anchor[a])).sum();
             let fit = NodeFit {
                 offset: f.offset + d,
                 slope: f.slope,

@@ -14,8 +14,9 @@
 
 use isoscatter_core::{Aabb, Octree};
 
+use crate::hardy::HardyOptions;
 use crate::placement::{self, Cell, PlaceParams};
-use crate::MpuOptions;
+use crate::{LocalMethod, MpuOptions};
 use isoscatter_core::Params;
 
 /// A cell of the placement: level and integer coordinates (which may lie outside the unit
@@ -68,6 +69,8 @@ pub struct PlacementSteps {
     p: PlaceParams,
     domain: Aabb,
     points: usize,
+    hardy: HardyOptions,
+    local: LocalMethod,
 }
 
 impl PlacementSteps {
@@ -82,7 +85,35 @@ impl PlacementSteps {
             },
             domain,
             points,
+            hardy: HardyOptions {
+                c: params.hardy_c,
+                polynomial: options.polynomial,
+                factorization: options.factorization,
+                tolerance: options.solve_tolerance,
+            },
+            local: options.local,
         }
+    }
+
+    /// The fit of the node centred at `center` over its ball's points `pts` (unit-cube
+    /// coordinates, in the placement's order) and their values, appended to `out` as
+    /// [`MpuField::export_fits`](crate::MpuField::export_fits) writes a node's: the bits of
+    /// its `c²`, offset, slope (3), a Shepard flag (0 or 1) and one coefficient a point. The
+    /// field's own fit of the node, bit for bit: the same function on the same points.
+    pub fn fit_words(&self, center: &[f64; 3], pts: &[[f64; 3]], vals: &[f64], out: &mut Vec<u64>) {
+        let (fit, lambdas) = crate::mpu::fit_node(center, pts, vals, self.local, &self.hardy);
+        out.push((fit.c * fit.c).to_bits());
+        out.push(fit.offset.to_bits());
+        out.extend(fit.slope.map(f64::to_bits));
+        let shepard = fit.status.is_none_or(|s| s == crate::SolveStatus::Fallback);
+        out.push(u64::from(shepard));
+        out.extend(
+            lambdas
+                .as_deref()
+                .unwrap_or(vals)
+                .iter()
+                .map(|x| x.to_bits()),
+        );
     }
 
     /// The level-0 cells that meet the domain, in the placement's order.

@@ -69,6 +69,13 @@ pub struct SharePlacement {
     pub received: usize,
     /// The bytes this rank sent of points for other ranks' fits (32 a point).
     pub point_bytes_sent: u64,
+    /// The fits of the nodes this rank fits, in the order of [`owned`](Self::owned), as
+    /// [`MpuField::export_fits`](isoscatter_interp::MpuField::export_fits) writes them: per
+    /// node the bits of its `c²`, offset, slope (3), a Shepard flag and one coefficient a
+    /// point of its ball.
+    pub fits: Vec<u64>,
+    /// The wall seconds of this rank's fits (the held points' octree included).
+    pub fit_seconds: f64,
 }
 
 /// The placement of the interpolation nodes of a run of `share` (one per rank of `comm`)
@@ -102,7 +109,7 @@ pub fn place_shares<C: Communicator>(
     let (nodes, levels, bytes_sent) = walk(&own, &tree, &steps);
     let owner: Vec<usize> = nodes.par_iter().map(|n| held.holder(&n.center)).collect();
     let rank = own.rank() as usize;
-    let owned = (0..nodes.len()).filter(|&i| owner[i] == rank).collect();
+    let owned: Vec<usize> = (0..nodes.len()).filter(|&i| owner[i] == rank).collect();
     let (incoming, point_bytes_sent) = ball_points(&own, &tree, &held, &steps, &nodes, &owner);
     drop((tree, owner));
     // this rank's points, then the received ones in rank order of their senders
@@ -120,6 +127,10 @@ pub fn place_shares<C: Communicator>(
         values.push(v);
     }
     drop(incoming);
+    // the fits of this rank's nodes, from the held points alone
+    let t = std::time::Instant::now();
+    let fits = fit_owned(&unit, &values, &steps, &nodes, &owned);
+    let fit_seconds = t.elapsed().as_secs_f64();
     Ok(SharePlacement {
         plan,
         nodes,
@@ -130,7 +141,47 @@ pub fn place_shares<C: Communicator>(
         held_values: values,
         received,
         point_bytes_sent,
+        fits,
+        fit_seconds,
     })
+}
+
+/// Nodes fitted by one task of [`fit_owned`].
+const FIT_CHUNK: usize = 256;
+
+/// The fits of the nodes `owned` from the points `unit` (with `values`) that hold their
+/// balls: each ball's points collected from an octree of them, in the placement's order.
+fn fit_owned(
+    unit: &[isoscatter_core::Point3],
+    values: &[f64],
+    steps: &PlacementSteps,
+    nodes: &[NodeSummary],
+    owned: &[usize],
+) -> Vec<u64> {
+    let tree = Octree::with_leaf_size(unit, QUERY_LEAF_SIZE);
+    let order = tree.order();
+    let chunks: Vec<Vec<u64>> = owned
+        .par_chunks(FIT_CHUNK)
+        .map(|chunk| {
+            let (mut at, mut pts, mut vals, mut out) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            for &i in chunk {
+                let n = &nodes[i];
+                at.clear();
+                steps.ball_points(&tree, &n.center, n.radius, &mut at);
+                pts.clear();
+                pts.extend(at.iter().map(|&k| {
+                    let p = &tree.points()[k as usize];
+                    [p.x, p.y, p.z]
+                }));
+                vals.clear();
+                vals.extend(at.iter().map(|&k| values[order[k as usize] as usize]));
+                steps.fit_words(&n.center, &pts, &vals, &mut out);
+            }
+            out
+        })
+        .collect();
+    chunks.concat()
 }
 
 /// The points of the balls of the nodes each rank fits (`owner` of each node), sent by their
