@@ -229,6 +229,7 @@ fn child_shares() {
     }
     check_plans(&world, &mut bad);
     check_placements(&world, &mut bad);
+    check_placement_errors(&world, &mut bad);
     // the last rank (its share is never empty) passes one value too few
     if size > 1 {
         let last = size - 1;
@@ -544,6 +545,40 @@ fn check_placements(world: &mpi::topology::SimpleCommunicator, bad: &mut Vec<Str
             }
             Err(e) => bad.push(format!("{name}: {e:?}")),
         }
+    }
+}
+
+/// Options that differ on one rank, and an explicit domain: the same error on every rank,
+/// no hang.
+fn check_placement_errors(world: &mpi::topology::SimpleCommunicator, bad: &mut Vec<String>) {
+    use distributed::Share;
+    use isoscatter::interp::MpuOptions;
+    let (rank, size) = (world.rank() as usize, world.size() as usize);
+    let pts = datasets::uniform_cube(2000, 8);
+    let vals: Vec<f64> = pts.iter().map(|q| q.x).collect();
+    let r = (rank * pts.len() / size)..((rank + 1) * pts.len() / size);
+    let mut options = MpuOptions::default();
+    if size > 1 && rank == size - 1 {
+        options.max_level -= 1;
+    }
+    let share = Share::new(&pts[r.clone()], &vals[r.clone()]);
+    let got = distributed::place_shares(world, share, &[0.3], &Params::default(), &options);
+    match (size, got) {
+        (1, Ok(_)) => {}
+        (_, Err(DistributedError::InputMismatch { rank: r, .. })) if r == size - 1 => {}
+        (_, other) => bad.push(format!("options differing on the last rank: {other:?}")),
+    }
+    let options = MpuOptions {
+        domain: Some(isoscatter::core::Aabb::new(
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(1.0, 1.0, 1.0),
+        )),
+        ..MpuOptions::default()
+    };
+    let share = Share::new(&pts[r.clone()], &vals[r]);
+    match distributed::place_shares(world, share, &[0.3], &Params::default(), &options) {
+        Err(DistributedError::Pipeline { .. }) => {}
+        other => bad.push(format!("an explicit domain: {other:?}")),
     }
 }
 

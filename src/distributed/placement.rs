@@ -32,7 +32,7 @@
 use super::comm;
 use super::plan::{plan_inner, Held};
 use super::share::Share;
-use super::{DistributedError, SharePlan};
+use super::{hash, DistributedError, SharePlan};
 use isoscatter_core::{Octree, Params, QUERY_LEAF_SIZE};
 use isoscatter_interp::internals::{NodeSummary, PlacementSteps, StepCell};
 use isoscatter_interp::MpuOptions;
@@ -85,8 +85,9 @@ pub struct SharePlacement {
 /// [`plan_shares`](super::plan_shares)) and an octree of those.
 ///
 /// # Errors
-/// As [`plan_shares`](super::plan_shares); options with an explicit domain are
-/// [`DistributedError::Pipeline`] (the placement here is over the grid's box).
+/// As [`plan_shares`](super::plan_shares); options that differ between ranks are
+/// [`DistributedError::InputMismatch`], options with an explicit domain
+/// [`DistributedError::Pipeline`] (the placement here is over the grid's box), on every rank.
 pub fn place_shares<C: Communicator>(
     comm: &C,
     share: Share<'_>,
@@ -97,13 +98,22 @@ pub fn place_shares<C: Communicator>(
     let _abort = super::launcher::AbortOnPanic::install();
     super::launcher::check_launcher_size()?;
     let own = comm.duplicate();
+    let (plan, held) = plan_inner(&own, share, isovalues, params)?;
+    // the options must be every rank's (else the ranks would walk different trees)
+    let print = hash::text_fingerprint(&format!("{options:?}"));
+    let all = comm::all_gather_u64s(&own, &[print]);
+    if let Some(rank) = all.iter().position(|p| p != &all[0]) {
+        return Err(DistributedError::InputMismatch {
+            rank,
+            what: "interpolant options",
+        });
+    }
     if options.domain.is_some() {
         return Err(DistributedError::Pipeline {
             rank: own.rank() as usize,
             source: crate::Error::Interp(isoscatter_interp::InterpError::BadDomain),
         });
     }
-    let (plan, held) = plan_inner(&own, share, isovalues, params)?;
     let tree = Octree::with_leaf_size(&held.unit, QUERY_LEAF_SIZE);
     let steps = PlacementSteps::new(params, options, held.domain, plan.points());
     let (nodes, levels, bytes_sent) = walk(&own, &tree, &steps);
