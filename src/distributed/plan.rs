@@ -277,17 +277,7 @@ pub(super) fn plan_inner(
     let hist = comm::all_reduce(comm, &hist, SystemOperation::sum());
     let levels = level_counts(hist, split);
     let (mut listed, reached) = coarse_listed(&levels, split);
-    let mut below = [0u64; MAX_LEVELS];
-    let mut start = 0;
-    while start < codes.len() {
-        let b = codes[start] >> shift;
-        let end = start + codes[start..].partition_point(|&c| c >> shift == b);
-        if reached[b as usize] {
-            let c = listed_counts_in_cell::<3>(&codes[start..end], split);
-            below.iter_mut().zip(c).for_each(|(s, c)| *s += c as u64);
-        }
-        start = end;
-    }
+    let below = listed_below(&codes, split, &reached);
     let below = comm::all_reduce(comm, &below, SystemOperation::sum());
     listed.iter_mut().zip(below).for_each(|(l, b)| *l += b);
     let median_level = lower_median(&listed);
@@ -557,6 +547,24 @@ fn coarse_listed(levels: &[Vec<u64>], split: u8) -> ([u64; MAX_LEVELS], Vec<bool
 }
 
 /// The lower median of the listed levels (`counts[l]` at level `l`).
+/// The median rule's listed counts below the split level, level by level, from sorted
+/// `codes`: each split cell that the walk above reached (`reached`) walked on its own codes.
+fn listed_below(codes: &[u64], split: u8, reached: &[bool]) -> [u64; MAX_LEVELS] {
+    let shift = 3 * u32::from(Octree::MAX_DEPTH - split);
+    let mut below = [0u64; MAX_LEVELS];
+    let mut start = 0;
+    while start < codes.len() {
+        let b = codes[start] >> shift;
+        let end = start + codes[start..].partition_point(|&c| c >> shift == b);
+        if reached[b as usize] {
+            let c = listed_counts_in_cell::<3>(&codes[start..end], split);
+            below.iter_mut().zip(c).for_each(|(s, c)| *s += c as u64);
+        }
+        start = end;
+    }
+    below
+}
+
 fn lower_median(counts: &[u64; MAX_LEVELS]) -> u8 {
     let total: u64 = counts.iter().sum();
     let target = (total - 1) / 2;
@@ -607,17 +615,8 @@ mod tests {
                 }
                 let levels = level_counts(hist, split);
                 let (mut listed, reached) = coarse_listed(&levels, split);
-                let codes = tree.codes();
-                let mut start = 0;
-                while start < codes.len() {
-                    let b = codes[start] >> shift;
-                    let end = start + codes[start..].partition_point(|&c| c >> shift == b);
-                    if reached[b as usize] {
-                        let c = listed_counts_in_cell::<3>(&codes[start..end], split);
-                        listed.iter_mut().zip(c).for_each(|(s, c)| *s += c as u64);
-                    }
-                    start = end;
-                }
+                let below = listed_below(tree.codes(), split, &reached);
+                listed.iter_mut().zip(below).for_each(|(l, b)| *l += b);
                 assert_eq!(lower_median(&listed), whole, "split {split}");
                 assert_eq!(listed.iter().sum::<u64>() as usize, list.len());
                 let grid = BinningGrid::new(&tree, &Params::default().binning).unwrap();
