@@ -136,7 +136,7 @@ fn kth_nearest_d2(tree: &Octree, c: &[f64; 3], k: usize) -> f64 {
 
 /// The `k` smallest squared distances from `c` to the tree's points, ascending, into `best`
 /// (cleared first; fewer when the tree holds fewer): best-first descent of the octree.
-fn k_nearest_d2(tree: &Octree, c: &[f64; 3], k: usize, best: &mut Vec<f64>) {
+pub(crate) fn k_nearest_d2(tree: &Octree, c: &[f64; 3], k: usize, best: &mut Vec<f64>) {
     use std::cmp::Reverse;
     use std::collections::BinaryHeap;
     struct Key(f64, u32);
@@ -354,12 +354,6 @@ pub(crate) fn count_capped(
 ) -> usize {
     collect_capped(tree, c, r, cap, buf);
     buf.len()
-}
-
-/// The `k` smallest `dist2` from `c` to the tree's points, ascending (all of them when
-/// fewer), into `best`.
-pub(crate) fn nearest_d2(tree: &Octree, c: &[f64; 3], k: usize, best: &mut Vec<f64>) {
-    k_nearest_d2(tree, c, k, best);
 }
 
 /// The roots of the placement over `domain`: the level-0 cells that meet it.

@@ -192,7 +192,7 @@ impl PlacementSteps {
     /// The [`wanted`](Self::wanted) smallest squared distances from `c` to the points of
     /// `tree`, ascending (all of them when it holds fewer), into `best`.
     pub fn nearest_d2(&self, tree: &Octree, c: &[f64; 3], best: &mut Vec<f64>) {
-        placement::nearest_d2(tree, c, self.wanted(), best);
+        placement::k_nearest_d2(tree, c, self.wanted(), best);
     }
 }
 
