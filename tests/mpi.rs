@@ -13,6 +13,8 @@
 mod mpi_extract;
 #[path = "support/npy.rs"]
 mod npy;
+#[path = "support/share_parts.rs"]
+mod share_parts;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -230,6 +232,7 @@ fn child_shares() {
     check_plans(&world, &mut bad);
     check_placements(&world, &mut bad);
     check_placement_errors(&world, &mut bad);
+    share_parts::check(&world, &mut bad);
     // the last rank (its share is never empty) passes one value too few
     if size > 1 {
         let last = size - 1;

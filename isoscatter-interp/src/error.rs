@@ -44,4 +44,8 @@ pub enum InterpError {
         /// Local fits in all.
         total: usize,
     },
+    /// The nodes, rows or fits given to assemble a part of a field do not make one (see
+    /// [`MpuField::from_placed_fits`](crate::MpuField::from_placed_fits)).
+    #[error("the placed nodes and fits do not make a field: {0}")]
+    Assembly(&'static str),
 }

@@ -105,6 +105,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+mod assembly;
 mod blend;
 mod block;
 mod bspline;
@@ -147,5 +148,6 @@ pub use subset::Region;
 /// **Not a stable API**: it follows the workspace's needs and may change in any release.
 #[doc(hidden)]
 pub mod internals {
+    pub use crate::assembly::PartSkeleton;
     pub use crate::steps::{whole_placement, NodeSummary, PlacementSteps, StepCell};
 }

@@ -682,7 +682,7 @@ impl MpuField {
     /// Appends cell `id`'s subtree in depth-first order, each leaf with its range of terms
     /// from `*terms` on (the fit fills in the rest) and its placement leaf in `spec_of`;
     /// returns its reach.
-    fn lay_out(
+    pub(crate) fn lay_out(
         &mut self,
         pl: &Placement,
         id: u32,

@@ -71,6 +71,7 @@ pub struct PlacementSteps {
     points: usize,
     hardy: HardyOptions,
     local: LocalMethod,
+    kernel: crate::Kernel,
 }
 
 impl PlacementSteps {
@@ -92,7 +93,33 @@ impl PlacementSteps {
                 tolerance: options.solve_tolerance,
             },
             local: options.local,
+            kernel: options.kernel,
         }
+    }
+
+    /// The placement's parameters.
+    pub(crate) fn place_params(&self) -> PlaceParams {
+        self.p
+    }
+
+    /// The domain box the nodes cover.
+    pub(crate) fn domain(&self) -> Aabb {
+        self.domain
+    }
+
+    /// The points in all.
+    pub(crate) fn points(&self) -> usize {
+        self.points
+    }
+
+    /// The local method of the fits.
+    pub(crate) fn local(&self) -> LocalMethod {
+        self.local
+    }
+
+    /// The kernel the options ask for (resolved by the field for its smallest `c²`).
+    pub(crate) fn kernel(&self) -> crate::Kernel {
+        self.kernel
     }
 
     /// The fit of the node centred at `center` over its ball's points `pts` (unit-cube

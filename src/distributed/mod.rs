@@ -80,6 +80,7 @@ pub mod guard;
 mod hash;
 pub mod launcher;
 mod options;
+mod part;
 pub mod partition;
 mod placement;
 mod plan;
@@ -91,6 +92,7 @@ pub mod wire;
 
 pub use error::DistributedError;
 pub use options::{DistributedOptions, FirstMargin};
+pub use part::{build_share_part, SharePart};
 pub use placement::{place_shares, SharePlacement};
 pub use plan::{plan_shares, SharePlan, SPLIT_LEVEL};
 pub use report::{DistributedReport, RankStats};

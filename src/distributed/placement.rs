@@ -26,8 +26,9 @@
 //! of its own that lie in a ball of a node that rank fits, each point once (32 bytes). A rank
 //! then holds its own points and those (the fits' halo): the points of the balls of the
 //! nodes it fits, in the one-process placement's order in an octree of them (tested, node
-//! for node). The fits themselves, and a part of the interpolant built from these nodes
-//! instead of from an octree of all the points, are not built.
+//! for node). Each rank then fits its nodes from those points alone, bit for bit the
+//! one-process fits (tested); [`build_share_part`](super::build_share_part) assembles a
+//! rank's part of the interpolant from the nodes and fits.
 
 use super::comm;
 use super::plan::{plan_inner, Held};
@@ -35,7 +36,7 @@ use super::share::Share;
 use super::{hash, DistributedError, SharePlan};
 use isoscatter_core::{Octree, Params, QUERY_LEAF_SIZE};
 use isoscatter_interp::internals::{NodeSummary, PlacementSteps, StepCell};
-use isoscatter_interp::MpuOptions;
+use isoscatter_interp::{MpuOptions, Region};
 use mpi::collective::SystemOperation;
 use mpi::topology::{Communicator, SimpleCommunicator};
 use rayon::prelude::*;
@@ -98,30 +99,75 @@ pub fn place_shares<C: Communicator>(
     let _abort = super::launcher::AbortOnPanic::install();
     super::launcher::check_launcher_size()?;
     let own = comm.duplicate();
-    let (plan, held) = plan_inner(&own, share, isovalues, params)?;
-    // the options must be every rank's (else the ranks would walk different trees)
-    let print = hash::text_fingerprint(&format!("{options:?}"));
-    let all = comm::all_gather_u64s(&own, &[print]);
+    Ok(place_inner(&own, share, isovalues, params, options, None)?.placement)
+}
+
+/// What [`place_inner`] leaves for the assembly of a part
+/// ([`build_share_part`](super::build_share_part)).
+pub(super) struct Placed {
+    pub placement: SharePlacement,
+    pub steps: PlacementSteps,
+    /// The rank that fits each node.
+    pub owner: Vec<u32>,
+    /// An octree of the held points.
+    pub tree: Octree,
+}
+
+/// [`place_shares`] on a duplicated communicator; with `regions` (one per rank, the same on
+/// every rank), every rank also receives the points of the balls of the nodes its region
+/// needs ([`Region::holds_node`]), not only of those it fits.
+pub(super) fn place_inner(
+    own: &SimpleCommunicator,
+    share: Share<'_>,
+    isovalues: &[f64],
+    params: &Params,
+    options: &MpuOptions,
+    regions: Option<&[Region]>,
+) -> Result<Placed, DistributedError> {
+    let rank = own.rank() as usize;
+    if regions.is_some_and(|r| r.len() != own.size() as usize) {
+        return Err(DistributedError::Pipeline {
+            rank,
+            source: crate::Error::Data(isoscatter_core::DataError::InvalidParameter {
+                name: "regions",
+                value: regions.map_or(0, <[Region]>::len) as f64,
+                reason: "one region per rank",
+            }),
+        });
+    }
+    let (plan, held) = plan_inner(own, share, isovalues, params)?;
+    // the options (and regions) must be every rank's (else the ranks would walk different
+    // trees, or wait for points nobody sends)
+    let print = hash::text_fingerprint(&format!("{options:?} {regions:?}"));
+    let all = comm::all_gather_u64s(own, &[print]);
     if let Some(rank) = all.iter().position(|p| p != &all[0]) {
         return Err(DistributedError::InputMismatch {
             rank,
-            what: "interpolant options",
+            what: "interpolant options or regions",
         });
     }
     if options.domain.is_some() {
         return Err(DistributedError::Pipeline {
-            rank: own.rank() as usize,
+            rank,
             source: crate::Error::Interp(isoscatter_interp::InterpError::BadDomain),
         });
     }
     let tree = Octree::with_leaf_size(&held.unit, QUERY_LEAF_SIZE);
     let steps = PlacementSteps::new(params, options, held.domain, plan.points());
-    let (nodes, levels, bytes_sent) = walk(&own, &tree, &steps);
-    let owner: Vec<usize> = nodes.par_iter().map(|n| held.holder(&n.center)).collect();
-    let rank = own.rank() as usize;
-    let owned: Vec<usize> = (0..nodes.len()).filter(|&i| owner[i] == rank).collect();
-    let (incoming, point_bytes_sent) = ball_points(&own, &tree, &held, &steps, &nodes, &owner);
-    drop((tree, owner));
+    let (nodes, levels, bytes_sent) = walk(own, &tree, &steps);
+    let owner: Vec<u32> = nodes
+        .par_iter()
+        .map(|n| held.holder(&n.center) as u32)
+        .collect();
+    let owned: Vec<usize> = (0..nodes.len())
+        .filter(|&i| owner[i] as usize == rank)
+        .collect();
+    let wants = |q: usize, i: usize| {
+        owner[i] as usize == q
+            || regions.is_some_and(|r| r[q].holds_node(&nodes[i].center, nodes[i].radius))
+    };
+    let (incoming, point_bytes_sent) = ball_points(own, &tree, &held, &steps, &nodes, &wants);
+    drop(tree);
     // this rank's points, then the received ones in rank order of their senders
     let Held {
         mut unit,
@@ -139,9 +185,10 @@ pub fn place_shares<C: Communicator>(
     drop(incoming);
     // the fits of this rank's nodes, from the held points alone
     let t = std::time::Instant::now();
-    let fits = fit_owned(&unit, &values, &steps, &nodes, &owned);
+    let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
+    let fits = fit_owned(&tree, &values, &steps, &nodes, &owned);
     let fit_seconds = t.elapsed().as_secs_f64();
-    Ok(SharePlacement {
+    let placement = SharePlacement {
         plan,
         nodes,
         levels,
@@ -153,6 +200,12 @@ pub fn place_shares<C: Communicator>(
         point_bytes_sent,
         fits,
         fit_seconds,
+    };
+    Ok(Placed {
+        placement,
+        steps,
+        owner,
+        tree,
     })
 }
 
@@ -162,13 +215,12 @@ const FIT_CHUNK: usize = 256;
 /// The fits of the nodes `owned` from the points `unit` (with `values`) that hold their
 /// balls: each ball's points collected from an octree of them, in the placement's order.
 fn fit_owned(
-    unit: &[isoscatter_core::Point3],
+    tree: &Octree,
     values: &[f64],
     steps: &PlacementSteps,
     nodes: &[NodeSummary],
     owned: &[usize],
 ) -> Vec<u64> {
-    let tree = Octree::with_leaf_size(unit, QUERY_LEAF_SIZE);
     let order = tree.order();
     let chunks: Vec<Vec<u64>> = owned
         .par_chunks(FIT_CHUNK)
@@ -178,7 +230,7 @@ fn fit_owned(
             for &i in chunk {
                 let n = &nodes[i];
                 at.clear();
-                steps.ball_points(&tree, &n.center, n.radius, &mut at);
+                steps.ball_points(tree, &n.center, n.radius, &mut at);
                 pts.clear();
                 pts.extend(at.iter().map(|&k| {
                     let p = &tree.points()[k as usize];
@@ -194,9 +246,10 @@ fn fit_owned(
     chunks.concat()
 }
 
-/// The points of the balls of the nodes each rank fits (`owner` of each node), sent by their
-/// holders: each rank sends every other the points of its own (`held`, whose octree is
-/// `tree`) that lie in a ball of a node that rank fits, each point once, in its own order
+/// The points of the balls of the nodes each rank wants (`wants(rank, node)`: those it fits,
+/// and those its region needs), sent by their holders: each rank sends every other the
+/// points of its own (`held`, whose octree is `tree`) that lie in a ball of a node that rank
+/// wants, each point once, in its own order
 /// (four words a point: the unit-cube coordinates and the value). Returns what this rank
 /// received from each rank (nothing from itself) and the bytes it sent.
 fn ball_points(
@@ -205,7 +258,7 @@ fn ball_points(
     held: &Held,
     steps: &PlacementSteps,
     nodes: &[NodeSummary],
-    owner: &[usize],
+    wants: &(impl Fn(usize, usize) -> bool + Sync),
 ) -> (Vec<Vec<u64>>, u64) {
     let (rank, size) = (comm.rank() as usize, comm.size() as usize);
     let order = tree.order();
@@ -213,7 +266,7 @@ fn ball_points(
     for (q, out) in outgoing.iter_mut().enumerate().filter(|&(q, _)| q != rank) {
         let mut mine: Vec<u32> = (0..nodes.len())
             .into_par_iter()
-            .filter(|&i| owner[i] == q)
+            .filter(|&i| wants(q, i))
             .fold(Vec::new, |mut acc, i| {
                 let n = &nodes[i];
                 let from = acc.len();

@@ -1,0 +1,194 @@
+//! [`build_share_part`]: a rank's part of the interpolant of the shares, assembled from the
+//! placed nodes and their fits **without any rank holding an octree of all the points**:
+//! the third piece of per-rank input (docs/DISTRIBUTED.md, "Not done"), after
+//! [`plan_shares`](super::plan_shares) and [`place_shares`](super::place_shares).
+//!
+//! Every rank gives the regions of all the ranks (the same list on every rank). Then:
+//!
+//! 1. the placement of [`place_shares`](super::place_shares), in which every rank receives,
+//!    besides the points of the balls of the nodes it fits, those of the balls of the nodes
+//!    its region needs (whose sphere may meet it: [`Region::holds_node`]);
+//! 2. each rank fits the nodes it owns, and sends each other rank the fits of those of its
+//!    nodes that rank's region needs, in the placement's order (an all-to-all);
+//! 3. each rank replays the placement's cells from the node list for its region
+//!    ([`PlacementSteps::skeleton`]), takes each kept node's points from an octree of the
+//!    points it holds (the one-process ball, in its order) and its fit from its own or from
+//!    the owner's stream, and lays out the part ([`MpuField::from_placed_fits`]);
+//! 4. one all-reduce of the smallest `c²` of the fits gives every part the whole field's
+//!    kernel.
+//!
+//! The part then evaluates inside its region as the one-process field does, bit for bit
+//! (tested at 1, 2 and 3 ranks, `tests/mpi.rs`, parts). Not yet done: the run's regions
+//! from the plan's grid, and the stencils over a grid that lists only the held cells, so
+//! that [`extract_share_into`](super::extract_share_into) can use these parts instead of
+//! gathering the shares.
+
+use super::comm;
+use super::placement::{place_inner, Placed};
+use super::share::Share;
+use super::{DistributedError, SharePlacement};
+use isoscatter_core::Params;
+use isoscatter_interp::{MpuField, MpuOptions, Region};
+use mpi::collective::SystemOperation;
+use mpi::topology::Communicator;
+
+/// A rank's part of the shares' interpolant ([`build_share_part`]).
+#[derive(Debug)]
+#[non_exhaustive]
+pub struct SharePart {
+    /// The placement it was assembled from (its node list, owned nodes, held points and
+    /// fits).
+    pub placement: SharePlacement,
+    /// The part of the field for this rank's region (unit-cube coordinates of the plan's
+    /// normalization), with the whole field's kernel.
+    pub field: MpuField,
+    /// The nodes of the part whose fits came from other ranks.
+    pub imported: usize,
+    /// The bytes of fits this rank sent to other ranks.
+    pub fit_bytes_sent: u64,
+    /// The wall seconds of the fits' exchange and the part's assembly.
+    pub assembly_seconds: f64,
+}
+
+/// This rank's part of the interpolant of a run of `share` (one per rank of `comm`) with
+/// `isovalues`, `params` and `options`, for `regions[rank]` (`regions`: every rank's region,
+/// unit-cube coordinates, the same list on every rank), built from the points of the balls
+/// the region needs and the fits of their owners: see the module's steps.
+///
+/// # Errors
+/// As [`place_shares`](super::place_shares); a `regions` list whose length is not the
+/// number of ranks is [`DistributedError::Pipeline`], and lists that differ between ranks
+/// [`DistributedError::InputMismatch`], on every rank.
+pub fn build_share_part<C: Communicator>(
+    comm: &C,
+    share: Share<'_>,
+    isovalues: &[f64],
+    params: &Params,
+    options: &MpuOptions,
+    regions: &[Region],
+) -> Result<SharePart, DistributedError> {
+    let _abort = super::launcher::AbortOnPanic::install();
+    super::launcher::check_launcher_size()?;
+    let own = comm.duplicate();
+    let (rank, size) = (own.rank() as usize, own.size() as usize);
+    let Placed {
+        placement,
+        steps,
+        owner,
+        tree,
+    } = place_inner(&own, share, isovalues, params, options, Some(regions))?;
+    let t = std::time::Instant::now();
+    let nodes = &placement.nodes;
+    let words = |i: usize| 6 + nodes[i].points;
+    // 2. the fits of this rank's nodes that each other rank's region needs, in order
+    let mut at = Vec::with_capacity(placement.owned.len());
+    let mut next = 0usize;
+    for &i in &placement.owned {
+        at.push(next);
+        next += words(i);
+    }
+    let outgoing: Vec<Vec<u64>> = (0..size)
+        .map(|q| {
+            if q == rank {
+                return Vec::new();
+            }
+            let mut out = Vec::new();
+            for (k, &i) in placement.owned.iter().enumerate() {
+                if regions[q].holds_node(&nodes[i].center, nodes[i].radius) {
+                    out.extend_from_slice(&placement.fits[at[k]..at[k] + words(i)]);
+                }
+            }
+            out
+        })
+        .collect();
+    let fit_bytes_sent = 8 * outgoing.iter().map(|w| w.len() as u64).sum::<u64>();
+    let incoming = comm::exchange_u64s(&own, &outgoing);
+    drop(outgoing);
+    // where each needed node's fit lies: (node, stream, offset), ascending by node
+    let mine = &regions[rank];
+    let mut offset = vec![0usize; size];
+    let mut own_k = 0usize;
+    let mut located: Vec<(usize, u32, usize)> = Vec::new();
+    for (i, n) in nodes.iter().enumerate() {
+        let q = owner[i] as usize;
+        if q == rank {
+            located.push((i, q as u32, at[own_k]));
+            own_k += 1;
+        } else if mine.holds_node(&n.center, n.radius) {
+            located.push((i, q as u32, offset[q]));
+            offset[q] += words(i);
+        }
+    }
+    let short = (0..size).find(|&q| q != rank && offset[q] != incoming[q].len());
+    let fit = |i: usize| {
+        let k = located.binary_search_by_key(&i, |e| e.0).ok()?;
+        let (_, q, off) = located[k];
+        let stream = if q as usize == rank {
+            &placement.fits
+        } else {
+            &incoming[q as usize]
+        };
+        stream.get(off..off + words(i))
+    };
+    // 3. the part, from the held points' octree and the fits
+    let skeleton = match short {
+        Some(q) => Err(DistributedError::Protocol {
+            from: q,
+            to: rank,
+            reason: "the fits of the nodes of this rank's region",
+        }),
+        None => steps
+            .skeleton(nodes, Some(mine))
+            .map_err(|e| DistributedError::Pipeline {
+                rank,
+                source: crate::Error::Interp(e),
+            }),
+    };
+    let field = skeleton.and_then(|skeleton| {
+        let table: Vec<[f64; 3]> = tree.points().iter().map(|p| [p.x, p.y, p.z]).collect();
+        MpuField::from_placed_fits(
+            &steps,
+            nodes,
+            skeleton,
+            table,
+            |i, out| steps.ball_points(&tree, &nodes[i].center, nodes[i].radius, out),
+            fit,
+        )
+        .map_err(|e| DistributedError::Pipeline {
+            rank,
+            source: crate::Error::Interp(e),
+        })
+    });
+    let imported = located.iter().filter(|e| e.1 as usize != rank).count();
+    drop((incoming, located, tree));
+    // every rank learns whether any failed, before the kernel's reduction
+    let failed = comm::first_failure(&own, field.is_err());
+    let mut field = match (field, failed) {
+        (Err(e), _) => return Err(e),
+        (Ok(_), Some(rank)) => {
+            return Err(DistributedError::OtherRank {
+                rank,
+                phase: "preprocessing",
+            })
+        }
+        (Ok(f), None) => f,
+    };
+    // 4. the whole field's kernel: the smallest c² of the Hardy fits (every node is fitted
+    //    by one rank; the bits of non-negative floats order as the floats)
+    let smallest = placement
+        .owned
+        .iter()
+        .zip(&at)
+        .filter(|&(_, &a)| placement.fits[a + 5] == 0)
+        .map(|(_, &a)| f64::from_bits(placement.fits[a]))
+        .fold(f64::INFINITY, f64::min);
+    let all = comm::all_reduce(&own, &[smallest.to_bits()], SystemOperation::min());
+    field.set_kernel(options.kernel, f64::from_bits(all[0]));
+    Ok(SharePart {
+        placement,
+        field,
+        imported,
+        fit_bytes_sent,
+        assembly_seconds: t.elapsed().as_secs_f64(),
+    })
+}

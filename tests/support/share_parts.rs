@@ -1,0 +1,186 @@
+//! The parts of the interpolant that ranks assemble from their placed nodes and fits
+//! (`distributed::build_share_part`), against the one-process field, under `mpirun`.
+
+use isoscatter::core::{
+    datasets, Aabb, BinningGrid, DuplicatePolicy, Normalization, Octree, QUERY_LEAF_SIZE,
+};
+use isoscatter::distributed::{self, DistributedError, Share};
+use isoscatter::interp::{MpuField, MpuOptions, Region};
+use isoscatter::{Params, Point3, ScalarField, ScatteredData};
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+
+/// The sum of every rank's `x`.
+fn sum(world: &SimpleCommunicator, x: u64) -> u64 {
+    let mut s = 0u64;
+    world.all_reduce_into(&x, &mut s, mpi::collective::SystemOperation::sum());
+    s
+}
+
+/// One slab of the domain's `z` range per rank (equal heights), each owning its own
+/// half-open range (the first and last reaching to infinity, so that the own boxes
+/// partition space).
+fn slabs(domain: &Aabb, size: usize) -> Vec<Region> {
+    let (z0, z1) = (domain.min.z, domain.max.z);
+    let cut = |k: usize| z0 + (z1 - z0) * k as f64 / size as f64;
+    (0..size)
+        .map(|r| {
+            let lo = if r == 0 { f64::NEG_INFINITY } else { cut(r) };
+            let hi = if r + 1 == size {
+                f64::INFINITY
+            } else {
+                cut(r + 1)
+            };
+            Region::slab(cut(r), cut(r + 1), [lo, hi])
+        })
+        .collect()
+}
+
+fn bits(f: &MpuField, x: &Point3) -> [u64; 4] {
+    let (v, g) = f.value_and_gradient(x);
+    [v, g.x, g.y, g.z].map(f64::to_bits)
+}
+
+/// Every rank's part evaluates in its slab as the one-process field does (value and
+/// gradient bits, at points inside and beyond the domain box in `x` and `y`), keeps the
+/// nodes the one-process part for its region keeps, and the own counts add up to the whole
+/// field's; bad region lists are the same error on every rank.
+pub fn check(world: &SimpleCommunicator, bad: &mut Vec<String>) {
+    let (rank, size) = (world.rank() as usize, world.size() as usize);
+    let mine = |n: usize| (rank * n / size)..((rank + 1) * n / size);
+    let c = Point3::new(0.5, 0.5, 0.5);
+    let mut shell = datasets::shell(6000, 5);
+    shell.extend_from_within(100..140);
+    let small = {
+        let mut p = Params::default();
+        p.min_rbf_points = 30;
+        p.max_rbf_points = 60;
+        p
+    };
+    let sets = [
+        (
+            "clustered",
+            datasets::clustered_cube(8000, 9),
+            Params::default(),
+        ),
+        ("shell", shell, Params::default()),
+        ("small nodes", datasets::clustered_cube(5000, 3), small),
+    ];
+    let options = MpuOptions::default();
+    for (name, pts, p) in sets {
+        let vals: Vec<f64> = pts.iter().map(|q| (q - c).norm()).collect();
+        let policy = DuplicatePolicy::KeepFirst;
+        let whole = ScatteredData::with_policy(pts.clone(), vals.clone(), policy).expect("valid");
+        let norm = Normalization::fit(&whole.bounds());
+        let unit: Vec<Point3> = whole.positions().iter().map(|q| norm.to_unit(q)).collect();
+        let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
+        let domain = BinningGrid::new(&tree, &p.binning)
+            .expect("a grid")
+            .bounds();
+        let field = MpuField::from_octree(&tree, whole.values(), &p, &options).expect("a field");
+        let regions = slabs(&domain, size);
+        let r = mine(pts.len());
+        let mut share = Share::new(&pts[r.clone()], &vals[r]);
+        share.duplicates = policy;
+        let got = match distributed::build_share_part(world, share, &[0.3], &p, &options, &regions)
+        {
+            Ok(got) => got,
+            Err(e) => {
+                bad.push(format!("{name}: {e:?}"));
+                continue;
+            }
+        };
+        let region = &regions[rank];
+        // the value and gradient bits inside the slab (x and y beyond the box too)
+        let (lo, hi) = (region.reach[0].min.z, region.reach[0].max.z);
+        let mut differ = 0usize;
+        let probes = 400usize;
+        for (k, q) in datasets::uniform_cube(probes, 11 + rank as u64)
+            .iter()
+            .enumerate()
+        {
+            let x = Point3::new(
+                domain.min.x - 0.1 + q.x * (domain.max.x - domain.min.x + 0.2),
+                domain.min.y - 0.1 + q.y * (domain.max.y - domain.min.y + 0.2),
+                if k == 0 { lo } else { lo + q.z * (hi - lo) },
+            );
+            if bits(&got.field, &x) != bits(&field, &x) {
+                differ += 1;
+            }
+        }
+        // and at the data points in the slab
+        let inside: Vec<&Point3> = unit.iter().filter(|q| (lo..=hi).contains(&q.z)).collect();
+        let differ_at_data = inside
+            .iter()
+            .filter(|q| bits(&got.field, q) != bits(&field, q))
+            .count();
+        if differ + differ_at_data > 0 {
+            bad.push(format!(
+                "{name}: the part differs from the one-process field at {differ} of {probes} \
+                 points of its slab and {differ_at_data} of its {} data points",
+                inside.len()
+            ));
+        }
+        // the nodes of the one-process part for the same region, in the same order
+        let direct =
+            MpuField::from_octree_in_region(&tree, whole.values(), &p, &options, None, region)
+                .expect("a part");
+        let spheres = |f: &MpuField| f.node_spheres().collect::<Vec<_>>();
+        if spheres(&got.field) != spheres(&direct) {
+            bad.push(format!(
+                "{name}: the part keeps {} nodes, the one-process part {}",
+                got.field.stats().local_count,
+                direct.stats().local_count
+            ));
+        }
+        let local = sum(world, got.field.owned().local as u64);
+        let fallbacks = sum(world, got.field.owned().fallbacks as u64);
+        let s = field.stats();
+        if (local, fallbacks) != (s.local_count as u64, s.fallbacks as u64) {
+            bad.push(format!(
+                "{name}: the parts own {local} nodes ({fallbacks} fallbacks), the field has {} \
+                 ({})",
+                s.local_count, s.fallbacks
+            ));
+        }
+        if rank == 0 {
+            println!(
+                "{name}: rank 0's part keeps {} of {} nodes, {} with fits from other ranks \
+                 ({} bytes of fits sent)",
+                got.field.stats().local_count,
+                s.local_count,
+                got.imported,
+                got.fit_bytes_sent
+            );
+        }
+    }
+    check_errors(world, bad);
+}
+
+/// A region list of the wrong length, and one that differs on the last rank: the same
+/// error on every rank, no hang.
+fn check_errors(world: &SimpleCommunicator, bad: &mut Vec<String>) {
+    let (rank, size) = (world.rank() as usize, world.size() as usize);
+    let pts = datasets::uniform_cube(2000, 8);
+    let vals: Vec<f64> = pts.iter().map(|q| q.x).collect();
+    let r = (rank * pts.len() / size)..((rank + 1) * pts.len() / size);
+    let (p, options) = (Params::default(), MpuOptions::default());
+    let domain = Aabb::new(Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 1.0, 1.0));
+    let short = slabs(&domain, size + 1);
+    let share = Share::new(&pts[r.clone()], &vals[r.clone()]);
+    match distributed::build_share_part(world, share, &[0.5], &p, &options, &short) {
+        Err(DistributedError::Pipeline { rank: at, .. }) if at == rank => {}
+        other => bad.push(format!("{} regions: {other:?}", size + 1)),
+    }
+    if size > 1 {
+        let mut regions = slabs(&domain, size);
+        if rank == size - 1 {
+            regions[0].reach[0].min.z -= 0.01;
+        }
+        let share = Share::new(&pts[r.clone()], &vals[r]);
+        match distributed::build_share_part(world, share, &[0.5], &p, &options, &regions) {
+            Err(DistributedError::InputMismatch { rank: at, .. }) if at == size - 1 => {}
+            other => bad.push(format!("regions differing on the last rank: {other:?}")),
+        }
+    }
+}
