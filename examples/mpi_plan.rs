@@ -3,7 +3,11 @@
 //! plans the run of the shares without gathering them (`plan`:
 //! [`distributed::plan_shares`]), places its interpolation nodes without gathering them
 //! (`place`: [`distributed::place_shares`]; `whole`, on one rank: the one-process octree,
-//! grid and placement of the same points, for comparison) or runs it (`run`:
+//! grid and placement of the same points, for comparison), builds its part of the
+//! interpolant for an equal slab of the unit cube's `z` from the placed nodes and fits
+//! (`part`: [`distributed::build_share_part`]; `field`, on one rank: the one-process field;
+//! both print a hash of the value and gradient bits at 20,000 probes, which must agree at
+//! every number of ranks) or runs it (`run`:
 //! [`distributed::extract_share_into`], the surface counted, not kept). Each rank prints its wall and CPU seconds and its peak
 //! RSS; rank 0 the plan or the run's partition.
 //!
@@ -19,6 +23,7 @@ use isoscatter::core::analytic::MarschnerLobb;
 use isoscatter::core::datasets::Rng;
 use isoscatter::core::{Point3, ScalarField};
 use isoscatter::distributed::{self, cpu, Share};
+use isoscatter::interp::Region;
 use isoscatter::{Options, Params, Sink, SinkError, SurfacePoint};
 use mpi::traits::*;
 use std::time::Instant;
@@ -70,7 +75,9 @@ fn peak_mib() -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (mode, n) = match args.as_slice() {
-        [_, mode, n] if ["plan", "place", "whole", "run"].contains(&mode.as_str()) => {
+        [_, mode, n]
+            if ["plan", "place", "whole", "part", "field", "run"].contains(&mode.as_str()) =>
+        {
             match n.parse::<usize>() {
                 Ok(n) => (mode.clone(), n),
                 Err(e) => usage(&format!("{n}: {e}")),
@@ -112,6 +119,64 @@ fn main() {
                 }
                 Err(e) => fail(rank, &e),
             }
+        }
+        "part" => {
+            // equal slabs of the unit cube's z, the first and last reaching to infinity
+            let cut = |k: usize| match k {
+                0 => f64::NEG_INFINITY,
+                k if k == size => f64::INFINITY,
+                k => k as f64 / size as f64,
+            };
+            let regions: Vec<Region> = (0..size)
+                .map(|r| Region::slab(cut(r), cut(r + 1), [cut(r), cut(r + 1)]))
+                .collect();
+            let options = isoscatter::interp::MpuOptions::default();
+            match distributed::build_share_part(&world, share, &iso, &params, &options, &regions) {
+                Ok(part) => {
+                    let f = &part.field;
+                    let mine = probes_hash(f, |x| regions[rank].owns(x));
+                    let mut all = 0u64;
+                    world.all_reduce_into(
+                        &mine,
+                        &mut all,
+                        mpi::collective::SystemOperation::bitwise_xor(),
+                    );
+                    let p = &part.placement;
+                    format!(
+                        "{} nodes, fits {} from {} points ({} received); the part keeps {} \
+                         nodes ({} imported, {} bytes of fits sent), {} MiB, assembled in \
+                         {:.2} s; probes' hash {all:016x}",
+                        p.nodes.len(),
+                        p.owned.len(),
+                        p.held.len(),
+                        p.received,
+                        f.stats().local_count,
+                        part.imported,
+                        part.fit_bytes_sent,
+                        f.memory().total() >> 20,
+                        part.assembly_seconds
+                    )
+                }
+                Err(e) => fail(rank, &e),
+            }
+        }
+        "field" if size == 1 => {
+            // one process: the whole field of the same points, and the probes' hash
+            use isoscatter::core::{Normalization, Octree, QUERY_LEAF_SIZE};
+            let b = isoscatter::core::Aabb::from_points(&pts).expect("points");
+            let norm = Normalization::fit(&b);
+            let unit: Vec<Point3> = pts.iter().map(|q| norm.to_unit(q)).collect();
+            let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
+            drop(unit);
+            let options = isoscatter::interp::MpuOptions::default();
+            let f = isoscatter::interp::MpuField::from_octree(tree, &vals, &params, &options)
+                .expect("the field");
+            format!(
+                "{} nodes, {} MiB; probes' hash {:016x}",
+                f.stats().local_count,
+                f.memory().total() >> 20,
+                probes_hash(&f, |_| true)
+            )
         }
         "whole" if size == 1 => {
             // one process: normalization, the octree, the grid and the placement of all the
@@ -204,6 +269,29 @@ fn main() {
     );
 }
 
+/// The XOR of a hash of each probe's index and the field's value and gradient bits there,
+/// over the probes `mine` selects: 20,000 points of the unit cube, the same at any number of
+/// ranks.
+fn probes_hash(f: &isoscatter::interp::MpuField, mine: impl Fn(&[f64; 3]) -> bool) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut rng = Rng::new(0x9e37);
+    let mut acc = 0u64;
+    for k in 0..20_000u64 {
+        let x = [
+            rng.range(0.0, 1.0),
+            rng.range(0.0, 1.0),
+            rng.range(0.0, 1.0),
+        ];
+        if mine(&x) {
+            let (v, g) = f.value_and_gradient(&Point3::from(x));
+            let mut h = std::collections::hash_map::DefaultHasher::new();
+            (k, [v, g.x, g.y, g.z].map(f64::to_bits)).hash(&mut h);
+            acc ^= h.finish();
+        }
+    }
+    acc
+}
+
 /// A hash of the nodes' bits (the same nodes, the same hash, at any number of ranks).
 fn fingerprint(nodes: &[isoscatter::interp::internals::NodeSummary]) -> u64 {
     use std::hash::{Hash, Hasher};
@@ -222,6 +310,6 @@ fn fail(rank: usize, e: &distributed::DistributedError) -> ! {
 }
 
 fn usage(why: &str) -> ! {
-    eprintln!("mpi_plan: {why}\nusage: mpi_plan plan|place|whole|run N (whole: one rank)");
+    eprintln!("mpi_plan: {why}\nusage: mpi_plan plan|place|whole|part|field|run N (whole, field: one rank)");
     std::process::exit(2)
 }

@@ -33,6 +33,7 @@
 use crate::blend::{box_d2, nodes_meeting};
 use crate::block::Soa;
 use crate::error::InterpError;
+use crate::held::{FitScratch, HeldPoints};
 use crate::kernel::Kernel;
 use crate::locator::Locator;
 use crate::mpu::MpuField;
@@ -192,12 +193,11 @@ impl PlacementSteps {
 
 impl MpuField {
     /// The part of the field of `skeleton`'s region, assembled from the nodes' points and
-    /// fits without an octree of all the points: `table` holds (at least) the points of the
-    /// kept nodes' balls, unit-cube coordinates; `rows(node, out)` appends to `out` the rows
-    /// of `table` of node `node`'s ball's points, in the placement's order
-    /// ([`PlacementSteps::ball_points`] on an octree of `table` lists them so);
-    /// `fit(node)` is that node's fit in [`export_fits`](Self::export_fits)' words
-    /// ([`PlacementSteps::fit_words`]). `nodes` is the node list `skeleton` was made from.
+    /// fits without an octree of all the points: `held` holds (at least) the points of the
+    /// kept nodes' balls, unit-cube coordinates, and `fit(node)` is node `node`'s fit in
+    /// [`export_fits`](Self::export_fits)' words ([`PlacementSteps::fit_words`]: a fit made
+    /// by another process), or `None` for a node to fit here, from `held`. `nodes` is the
+    /// node list `skeleton` was made from. The held points become the part's point table.
     ///
     /// The part evaluates inside the region as the whole field does, bit for bit, once given
     /// the whole field's kernel ([`set_kernel`](Self::set_kernel)); the argument is in the
@@ -207,14 +207,13 @@ impl MpuField {
     /// likewise the nodes centred in the region's own boxes.
     ///
     /// # Errors
-    /// [`InterpError::Assembly`] when a kept node's rows are not as many as its points, a
-    /// row is outside the table, or its fit is missing or not of its size.
+    /// [`InterpError::Assembly`] when the held points of a kept node's ball are not as many
+    /// as its points (the ball is not all held), or a given fit is not of its size.
     pub fn from_placed_fits<'w>(
         steps: &PlacementSteps,
         nodes: &[NodeSummary],
         skeleton: PartSkeleton,
-        table: Vec<[f64; 3]>,
-        rows: impl Fn(usize, &mut Vec<u32>) + Sync,
+        held: HeldPoints,
         fit: impl Fn(usize) -> Option<&'w [u64]> + Sync,
     ) -> Result<Self, InterpError> {
         let PartSkeleton {
@@ -222,27 +221,6 @@ impl MpuField {
             kept,
             region,
         } = skeleton;
-        // every kept node's rows and fit, checked before anything is laid out
-        let checked: Result<(), &'static str> = placement
-            .leaves
-            .par_iter_mut()
-            .zip(&kept)
-            .try_for_each(|(spec, &i)| {
-                rows(i, &mut spec.positions);
-                let n = nodes[i].points;
-                if spec.positions.len() != n {
-                    return Err("a node's rows are not as many as its points");
-                }
-                if spec.positions.iter().any(|&r| r as usize >= table.len()) {
-                    return Err("a node's row is outside the table");
-                }
-                match fit(i) {
-                    Some(w) if w.len() == 6 + n && w[5] <= 1 => Ok(()),
-                    Some(_) => Err("a node's fit is not of its size"),
-                    None => Err("a node's fit is missing"),
-                }
-            });
-        checked.map_err(InterpError::Assembly)?;
         let mut field = MpuField {
             hier: Vec::with_capacity(placement.cells.len()),
             locator: Locator::default(),
@@ -258,26 +236,64 @@ impl MpuField {
         };
         let mut spec_of: Vec<u32> = Vec::with_capacity(placement.leaves.len());
         let mut terms = 0usize;
+        let count = |l: u32| nodes[kept[l as usize]].points;
         for root in 0..placement.root_count {
-            field.lay_out(&placement, root as u32, &mut terms, &mut spec_of);
+            field.lay_out(&placement, root as u32, &count, &mut terms, &mut spec_of);
         }
-        field.points.pts = table;
+        // each node's rows and coefficients straight into its terms, its fit made here or
+        // taken from the words (no list of rows per node)
         field.points.idx = vec![0u32; terms];
         field.points.l = vec![0.0f64; terms];
-        for (leaf, &s) in field.leaves.iter_mut().zip(&spec_of) {
-            let spec = &placement.leaves[s as usize];
-            let w = fit(kept[s as usize]).expect("checked above");
-            let f = |k: usize| f64::from_bits(w[k]);
-            leaf.c2 = f(0);
-            leaf.offset = f(1);
-            leaf.slope = [f(2), f(3), f(4)];
-            leaf.shepard = w[5] == 1;
-            let (a, b) = (leaf.start as usize, leaf.end as usize);
-            field.points.idx[a..b].copy_from_slice(&spec.positions);
-            for (l, &x) in field.points.l[a..b].iter_mut().zip(&w[6..]) {
-                *l = f64::from_bits(x);
+        let mut slots: Vec<(&mut [u32], &mut [f64])> = Vec::with_capacity(field.leaves.len());
+        {
+            let (mut ri, mut rl) = (&mut field.points.idx[..], &mut field.points.l[..]);
+            for leaf in &field.leaves {
+                let n = (leaf.end - leaf.start) as usize;
+                let (a, b) = std::mem::take(&mut ri).split_at_mut(n);
+                let (c, d) = std::mem::take(&mut rl).split_at_mut(n);
+                slots.push((a, c));
+                ri = b;
+                rl = d;
             }
         }
+        let written: Result<(), &'static str> = field
+            .leaves
+            .par_iter_mut()
+            .zip(slots)
+            .zip(&spec_of)
+            .try_for_each_init(
+                || (FitScratch::default(), Vec::new()),
+                |(scratch, words), ((leaf, (ix, lx)), &s)| {
+                    let i = kept[s as usize];
+                    scratch.rows.clear();
+                    held.rows(steps, &nodes[i], &mut scratch.rows);
+                    if scratch.rows.len() != ix.len() {
+                        return Err("a node's held points are not as many as its points");
+                    }
+                    ix.copy_from_slice(&scratch.rows);
+                    let w: &[u64] = match fit(i) {
+                        Some(w) if w.len() == 6 + ix.len() && w[5] <= 1 => w,
+                        Some(_) => return Err("a node's fit is not of its size"),
+                        None => {
+                            held.gather(scratch);
+                            words.clear();
+                            steps.fit_words(&leaf.center, &scratch.pts, &scratch.vals, words);
+                            words
+                        }
+                    };
+                    let f = |k: usize| f64::from_bits(w[k]);
+                    leaf.c2 = f(0);
+                    leaf.offset = f(1);
+                    leaf.slope = [f(2), f(3), f(4)];
+                    leaf.shepard = w[5] == 1;
+                    for (l, &x) in lx.iter_mut().zip(&w[6..]) {
+                        *l = f64::from_bits(x);
+                    }
+                    Ok(())
+                },
+            );
+        written.map_err(InterpError::Assembly)?;
+        field.points.pts = held.into_table();
         // the counts the words allow (a Shepard node in a Hardy field is a fallback)
         let hardy = !matches!(steps.local(), crate::LocalMethod::ModifiedShepard);
         let fallback = |l: &crate::blend::Leaf<3>| hardy && l.shepard;
@@ -333,7 +349,7 @@ impl MpuField {
 
 #[cfg(test)]
 mod tests {
-    use crate::internals::whole_placement;
+    use crate::internals::{whole_placement, HeldPoints};
     use crate::{MpuField, MpuOptions, Region};
     use isoscatter_core::{
         datasets, BinningGrid, Octree, Params, Point3, ScalarField, QUERY_LEAF_SIZE,
@@ -347,6 +363,10 @@ mod tests {
         nodes: Vec<crate::internals::NodeSummary>,
         tree: Octree,
         fits: Vec<Vec<u64>>,
+        pts: Vec<Point3>,
+        vals: Vec<f64>,
+        /// The last points left out of the held points.
+        missing: usize,
     }
 
     fn whole(seed: u64, n: usize, params: &Params) -> Whole {
@@ -386,23 +406,24 @@ mod tests {
             nodes,
             tree,
             fits,
+            pts,
+            vals,
+            missing: 0,
         }
     }
 
     fn assemble(w: &Whole, region: Option<&Region>) -> Result<MpuField, crate::InterpError> {
         let skeleton = w.steps.skeleton(&w.nodes, region)?;
-        let table: Vec<[f64; 3]> = w.tree.points().iter().map(|p| [p.x, p.y, p.z]).collect();
-        MpuField::from_placed_fits(
-            &w.steps,
-            &w.nodes,
-            skeleton,
-            table,
-            |i, out| {
-                let n = &w.nodes[i];
-                w.steps.ball_points(&w.tree, &n.center, n.radius, out);
-            },
-            |i| w.fits.get(i).map(Vec::as_slice),
-        )
+        let held = HeldPoints::new(
+            &w.pts[..w.pts.len() - w.missing],
+            &w.vals[..w.pts.len() - w.missing],
+        );
+        // every third node fitted here, the others from their words
+        MpuField::from_placed_fits(&w.steps, &w.nodes, skeleton, held, |i| {
+            (i % 3 != 0)
+                .then(|| w.fits.get(i).map(Vec::as_slice))
+                .flatten()
+        })
     }
 
     fn bits(f: &MpuField, x: &Point3) -> [u64; 4] {
@@ -428,13 +449,8 @@ mod tests {
                 let x = Point3::new(x[0], x[1], lo + width * (x[2] + 0.4) / 1.8);
                 prop_assert_eq!(bits(&part, &x), bits(&w.field, &x), "at {:?}", x);
             }
-            let tree = Octree::with_leaf_size(w.tree.points(), QUERY_LEAF_SIZE);
-            let vals: Vec<f64> = (0..w.tree.len()).map(|k| {
-                let p = w.tree.points()[k];
-                (p.x * 5.0).sin() + p.y * p.z - 0.3 * p.z
-            }).collect();
             let direct = MpuField::from_octree_in_region(
-                &tree, &vals, &params, &MpuOptions::default(), None, &region,
+                &w.tree, &w.vals, &params, &MpuOptions::default(), None, &region,
             ).expect("a part");
             let spheres = |f: &MpuField| f.node_spheres().collect::<Vec<_>>();
             prop_assert_eq!(spheres(&part), spheres(&direct));
@@ -462,8 +478,8 @@ mod tests {
         }
     }
 
-    /// Nodes that are not a placement by the steps, rows that do not match, and a missing
-    /// fit are errors, not a wrong field.
+    /// Nodes that are not a placement by the steps, a fit of the wrong size, and held points
+    /// that miss a point of a ball are errors, not a wrong field.
     #[test]
     fn inconsistent_nodes_rows_and_fits_are_errors() {
         let params = Params::default();
@@ -478,12 +494,18 @@ mod tests {
         let mut extra = w.nodes.clone();
         extra.push(w.nodes[0]);
         assert!(w.steps.skeleton(&extra, None).is_err());
+        assert!(assemble(&w, None).is_ok());
         w.fits[5].pop();
         assert!(matches!(
             assemble(&w, None),
             Err(crate::InterpError::Assembly(_))
         ));
-        w.fits.truncate(5);
-        assert!(assemble(&w, None).is_err());
+        w.fits[5].push(0);
+        assert!(assemble(&w, None).is_ok());
+        w.missing = 1;
+        assert!(matches!(
+            assemble(&w, None),
+            Err(crate::InterpError::Assembly(_))
+        ));
     }
 }

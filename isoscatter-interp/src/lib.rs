@@ -113,6 +113,7 @@ mod check;
 mod dense;
 mod error;
 mod hardy;
+mod held;
 mod input;
 mod kernel;
 mod locator;
@@ -149,5 +150,6 @@ pub use subset::Region;
 #[doc(hidden)]
 pub mod internals {
     pub use crate::assembly::PartSkeleton;
+    pub use crate::held::{FitScratch, HeldPoints};
     pub use crate::steps::{whole_placement, NodeSummary, PlacementSteps, StepCell};
 }

@@ -481,7 +481,8 @@ impl MpuField {
         let mut spec_of: Vec<u32> = Vec::with_capacity(placement.leaves.len());
         let mut terms = 0usize;
         for root in 0..placement.root_count {
-            field.lay_out(&placement, root as u32, &mut terms, &mut spec_of);
+            let count = |l: u32| placement.leaves[l as usize].positions.len();
+            field.lay_out(&placement, root as u32, &count, &mut terms, &mut spec_of);
         }
         let n_points = tree.len();
         // A given octree is needed no more than its points and order from here on: free its
@@ -680,12 +681,13 @@ impl MpuField {
     }
 
     /// Appends cell `id`'s subtree in depth-first order, each leaf with its range of terms
-    /// from `*terms` on (the fit fills in the rest) and its placement leaf in `spec_of`;
-    /// returns its reach.
+    /// from `*terms` on (`terms_of(l)` terms for placement leaf `l`; the fit fills in the rest)
+    /// and its placement leaf in `spec_of`; returns its reach.
     pub(crate) fn lay_out(
         &mut self,
         pl: &Placement,
         id: u32,
+        terms_of: &dyn Fn(u32) -> usize,
         terms: &mut usize,
         spec_of: &mut Vec<u32>,
     ) -> f64 {
@@ -701,7 +703,7 @@ impl MpuField {
             CellKind::Leaf(l) => {
                 let spec = &pl.leaves[l as usize];
                 let start = *terms as u32;
-                *terms += spec.positions.len();
+                *terms += terms_of(l);
                 self.hier[at].leaf = self.leaves.len() as u32;
                 self.hier[at].center = spec.center;
                 spec_of.push(l);
@@ -722,7 +724,7 @@ impl MpuField {
             CellKind::Internal { first, count } => {
                 let mut reach = 0.0f64;
                 for child in first..first + count {
-                    let r = self.lay_out(pl, child, terms, spec_of);
+                    let r = self.lay_out(pl, child, terms_of, terms, spec_of);
                     let cc = pl.cells[child as usize].center;
                     reach = reach.max(dist2(&cc, &cell.center).sqrt() + r);
                 }

@@ -8,12 +8,15 @@
 //! 1. the placement of [`place_shares`](super::place_shares), in which every rank receives,
 //!    besides the points of the balls of the nodes it fits, those of the balls of the nodes
 //!    its region needs (whose sphere may meet it: [`Region::holds_node`]);
-//! 2. each rank fits the nodes it owns, and sends each other rank the fits of those of its
-//!    nodes that rank's region needs, in the placement's order (an all-to-all);
+//! 2. each rank fits the nodes it owns that another rank's region needs (and those no
+//!    region needs, for the kernel's choice below), and sends each
+//!    other rank the fits of those its region needs, in the placement's order (an
+//!    all-to-all);
 //! 3. each rank replays the placement's cells from the node list for its region
 //!    ([`PlacementSteps::skeleton`]), takes each kept node's points from an octree of the
-//!    points it holds (the one-process ball, in its order) and its fit from its own or from
-//!    the owner's stream, and lays out the part ([`MpuField::from_placed_fits`]);
+//!    points it holds (the one-process ball, in its order), and lays out the part
+//!    ([`MpuField::from_placed_fits`]), each node's fit from the owner's words or, for its
+//!    own other nodes, made there straight into the part's terms;
 //! 4. one all-reduce of the smallest `c²` of the fits gives every part the whole field's
 //!    kernel.
 //!
@@ -36,8 +39,10 @@ use mpi::topology::Communicator;
 #[derive(Debug)]
 #[non_exhaustive]
 pub struct SharePart {
-    /// The placement it was assembled from (its node list, owned nodes, held points and
-    /// fits).
+    /// The placement it was assembled from: its node list and owned nodes. Its `fits` are
+    /// those of the owned nodes that another rank's region needs or this rank's does not,
+    /// in order (the part fitted the others itself); its held points and values are empty: the part's point table
+    /// holds the points (in Morton order), and the fits their values.
     pub placement: SharePlacement,
     /// The part of the field for this rank's region (unit-cube coordinates of the plan's
     /// normalization), with the whole field's kernel.
@@ -75,15 +80,16 @@ pub fn build_share_part<C: Communicator>(
         placement,
         steps,
         owner,
-        tree,
+        points,
+        exported,
     } = place_inner(&own, share, isovalues, params, options, Some(regions))?;
     let t = std::time::Instant::now();
     let nodes = &placement.nodes;
     let words = |i: usize| 6 + nodes[i].points;
     // 2. the fits of this rank's nodes that each other rank's region needs, in order
-    let mut at = Vec::with_capacity(placement.owned.len());
+    let mut at = Vec::with_capacity(exported.len());
     let mut next = 0usize;
-    for &i in &placement.owned {
+    for &i in &exported {
         at.push(next);
         next += words(i);
     }
@@ -93,7 +99,7 @@ pub fn build_share_part<C: Communicator>(
                 return Vec::new();
             }
             let mut out = Vec::new();
-            for (k, &i) in placement.owned.iter().enumerate() {
+            for (k, &i) in exported.iter().enumerate() {
                 if regions[q].holds_node(&nodes[i].center, nodes[i].radius) {
                     out.extend_from_slice(&placement.fits[at[k]..at[k] + words(i)]);
                 }
@@ -104,7 +110,8 @@ pub fn build_share_part<C: Communicator>(
     let fit_bytes_sent = 8 * outgoing.iter().map(|w| w.len() as u64).sum::<u64>();
     let incoming = comm::exchange_u64s(&own, &outgoing);
     drop(outgoing);
-    // where each needed node's fit lies: (node, stream, offset), ascending by node
+    // where each needed node's fit lies: (node, stream, offset), ascending by node (this
+    // rank's other nodes are fitted into the part)
     let mine = &regions[rank];
     let mut offset = vec![0usize; size];
     let mut own_k = 0usize;
@@ -112,23 +119,30 @@ pub fn build_share_part<C: Communicator>(
     for (i, n) in nodes.iter().enumerate() {
         let q = owner[i] as usize;
         if q == rank {
-            located.push((i, q as u32, at[own_k]));
-            own_k += 1;
+            if exported.get(own_k) == Some(&i) {
+                located.push((i, q as u32, at[own_k]));
+                own_k += 1;
+            }
         } else if mine.holds_node(&n.center, n.radius) {
             located.push((i, q as u32, offset[q]));
             offset[q] += words(i);
         }
     }
     let short = (0..size).find(|&q| q != rank && offset[q] != incoming[q].len());
-    let fit = |i: usize| {
-        let k = located.binary_search_by_key(&i, |e| e.0).ok()?;
-        let (_, q, off) = located[k];
-        let stream = if q as usize == rank {
-            &placement.fits
-        } else {
-            &incoming[q as usize]
-        };
-        stream.get(off..off + words(i))
+    // a node of this rank that no stream holds is fitted here; another rank's must be in
+    // its stream (an empty slice, a size error, if not)
+    let fit = |i: usize| match located.binary_search_by_key(&i, |e| e.0) {
+        Ok(k) => {
+            let (_, q, off) = located[k];
+            let stream = if q as usize == rank {
+                &placement.fits
+            } else {
+                &incoming[q as usize]
+            };
+            Some(stream.get(off..off + words(i)).unwrap_or(&[]))
+        }
+        Err(_) if owner[i] as usize == rank => None,
+        Err(_) => Some(&[][..]),
     };
     // 3. the part, from the held points' octree and the fits
     let skeleton = match short {
@@ -145,22 +159,15 @@ pub fn build_share_part<C: Communicator>(
             }),
     };
     let field = skeleton.and_then(|skeleton| {
-        let table: Vec<[f64; 3]> = tree.points().iter().map(|p| [p.x, p.y, p.z]).collect();
-        MpuField::from_placed_fits(
-            &steps,
-            nodes,
-            skeleton,
-            table,
-            |i, out| steps.ball_points(&tree, &nodes[i].center, nodes[i].radius, out),
-            fit,
-        )
-        .map_err(|e| DistributedError::Pipeline {
-            rank,
-            source: crate::Error::Interp(e),
+        MpuField::from_placed_fits(&steps, nodes, skeleton, points, fit).map_err(|e| {
+            DistributedError::Pipeline {
+                rank,
+                source: crate::Error::Interp(e),
+            }
         })
     });
     let imported = located.iter().filter(|e| e.1 as usize != rank).count();
-    drop((incoming, located, tree));
+    drop((incoming, located));
     // every rank learns whether any failed, before the kernel's reduction
     let failed = comm::first_failure(&own, field.is_err());
     let mut field = match (field, failed) {
@@ -173,15 +180,15 @@ pub fn build_share_part<C: Communicator>(
         }
         (Ok(f), None) => f,
     };
-    // 4. the whole field's kernel: the smallest c² of the Hardy fits (every node is fitted
-    //    by one rank; the bits of non-negative floats order as the floats)
-    let smallest = placement
-        .owned
+    // 4. the whole field's kernel: the smallest c² of the Hardy fits. Every node is fitted
+    //    by one rank, into its part or into the words of another's, so the minimum over
+    //    the ranks of the part's and the exported words' is the whole field's (the bits of
+    //    non-negative floats order as the floats)
+    let smallest = at
         .iter()
-        .zip(&at)
-        .filter(|&(_, &a)| placement.fits[a + 5] == 0)
-        .map(|(_, &a)| f64::from_bits(placement.fits[a]))
-        .fold(f64::INFINITY, f64::min);
+        .filter(|&&a| placement.fits[a + 5] == 0)
+        .map(|&a| f64::from_bits(placement.fits[a]))
+        .fold(field.smallest_c2(), f64::min);
     let all = comm::all_reduce(&own, &[smallest.to_bits()], SystemOperation::min());
     field.set_kernel(options.kernel, f64::from_bits(all[0]));
     Ok(SharePart {

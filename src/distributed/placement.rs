@@ -35,7 +35,7 @@ use super::plan::{plan_inner, Held};
 use super::share::Share;
 use super::{hash, DistributedError, SharePlan};
 use isoscatter_core::{Octree, Params, QUERY_LEAF_SIZE};
-use isoscatter_interp::internals::{NodeSummary, PlacementSteps, StepCell};
+use isoscatter_interp::internals::{FitScratch, HeldPoints, NodeSummary, PlacementSteps, StepCell};
 use isoscatter_interp::{MpuOptions, Region};
 use mpi::collective::SystemOperation;
 use mpi::topology::{Communicator, SimpleCommunicator};
@@ -109,8 +109,11 @@ pub(super) struct Placed {
     pub steps: PlacementSteps,
     /// The rank that fits each node.
     pub owner: Vec<u32>,
-    /// An octree of the held points.
-    pub tree: Octree,
+    /// The held points, in an octree.
+    pub points: HeldPoints,
+    /// The nodes whose fits are in the placement's `fits`, ascending: the owned ones, or
+    /// with regions those another rank's region needs or this rank's does not.
+    pub exported: Vec<usize>,
 }
 
 /// [`place_shares`] on a duplicated communicator; with `regions` (one per rank, the same on
@@ -183,10 +186,28 @@ pub(super) fn place_inner(
         values.push(v);
     }
     drop(incoming);
-    // the fits of this rank's nodes, from the held points alone
+    // the fits of this rank's nodes, from the held points alone: all of them, or, with
+    // regions, those another rank's region needs (the part fits the others itself)
     let t = std::time::Instant::now();
-    let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
-    let fits = fit_owned(&tree, &values, &steps, &nodes, &owned);
+    let points = HeldPoints::new(&unit, &values);
+    if regions.is_some() {
+        (unit, values) = (Vec::new(), Vec::new());
+    }
+    // with regions: the owned nodes another rank's region needs, and those this rank's
+    // does not (no part fits them, but their c² counts in the choice of the kernel)
+    let exported: Vec<usize> = match regions {
+        None => owned.clone(),
+        Some(r) => owned
+            .iter()
+            .copied()
+            .filter(|&i| {
+                let (c, radius) = (&nodes[i].center, nodes[i].radius);
+                !r[rank].holds_node(c, radius)
+                    || (0..r.len()).any(|q| q != rank && r[q].holds_node(c, radius))
+            })
+            .collect(),
+    };
+    let fits = fit_owned(&points, &steps, &nodes, &exported);
     let fit_seconds = t.elapsed().as_secs_f64();
     let placement = SharePlacement {
         plan,
@@ -205,40 +226,28 @@ pub(super) fn place_inner(
         placement,
         steps,
         owner,
-        tree,
+        points,
+        exported,
     })
 }
 
 /// Nodes fitted by one task of [`fit_owned`].
 const FIT_CHUNK: usize = 256;
 
-/// The fits of the nodes `owned` from the points `unit` (with `values`) that hold their
-/// balls: each ball's points collected from an octree of them, in the placement's order.
+/// The fits of the nodes `which` from the held points (which hold their balls), in that
+/// order.
 fn fit_owned(
-    tree: &Octree,
-    values: &[f64],
+    points: &HeldPoints,
     steps: &PlacementSteps,
     nodes: &[NodeSummary],
-    owned: &[usize],
+    which: &[usize],
 ) -> Vec<u64> {
-    let order = tree.order();
-    let chunks: Vec<Vec<u64>> = owned
+    let chunks: Vec<Vec<u64>> = which
         .par_chunks(FIT_CHUNK)
         .map(|chunk| {
-            let (mut at, mut pts, mut vals, mut out) =
-                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            let (mut scratch, mut out) = (FitScratch::default(), Vec::new());
             for &i in chunk {
-                let n = &nodes[i];
-                at.clear();
-                steps.ball_points(tree, &n.center, n.radius, &mut at);
-                pts.clear();
-                pts.extend(at.iter().map(|&k| {
-                    let p = &tree.points()[k as usize];
-                    [p.x, p.y, p.z]
-                }));
-                vals.clear();
-                vals.extend(at.iter().map(|&k| values[order[k as usize] as usize]));
-                steps.fit_words(&n.center, &pts, &vals, &mut out);
+                points.fit_words(steps, &nodes[i], &mut scratch, &mut out);
             }
             out
         })
