@@ -274,17 +274,11 @@ fn contour_params(
 ) -> ContourParams {
     let (lo, hi) = data.value_range();
     let contour_given = contour.as_ref().map(|_| ());
-    let mut cp = contour.unwrap_or_else(|| {
-        let mut cp = ContourParams::for_cell_size(grid.cell_size());
-        if let Some(h) = params.spacing {
-            cp.spacing = h;
-        }
-        cp.tolerance = params.newton_tol;
-        cp.max_iterations = params.newton_max_iterations;
+    let mut cp = base_contour_params(grid.cell_size(), params, contour);
+    if contour_given.is_none() {
         // A gradient a trillionth of the data's range per unit length is no gradient.
         cp.min_gradient = 1e-12 * (hi - lo);
-        cp
-    });
+    }
     cp.mesh |= mesh;
     if cp.domain.is_none() && params.domain == Domain::DataBox {
         cp.domain = data_box;
@@ -296,6 +290,25 @@ fn contour_params(
         cp.max_refinement = params.max_refinement;
     }
     cp
+}
+
+/// The contouring's parameters that do not depend on the data's values or box: `contour`
+/// when given, else those of a grid of cells of side `cell` with the parameters' spacing and
+/// Newton settings. What the reach of a rank's contouring, hence its region, depends on.
+pub(crate) fn base_contour_params(
+    cell: f64,
+    params: &Params,
+    contour: Option<ContourParams>,
+) -> ContourParams {
+    contour.unwrap_or_else(|| {
+        let mut cp = ContourParams::for_cell_size(cell);
+        if let Some(h) = params.spacing {
+            cp.spacing = h;
+        }
+        cp.tolerance = params.newton_tol;
+        cp.max_iterations = params.newton_max_iterations;
+        cp
+    })
 }
 
 /// The data's positions mapped into the unit cube by `norm`, in the caller's order.

@@ -418,6 +418,49 @@ impl<const D: usize> BinningGrid<D> {
         Self::at_level(tree, level, median, &listed)
     }
 
+    /// A grid of the geometry of a grid of level `level`, cell `[0; D]` at lattice
+    /// coordinates `origin` and `dims` cells per axis, with no points: every cell is empty
+    /// (and [`empty_cells`](Self::empty_cells) lists none). For a process that knows a grid's
+    /// geometry but holds only some of its points (a rank of a partitioned run): its
+    /// boxes, cell centres and stencils are the grid's, bit for bit.
+    ///
+    /// # Errors
+    /// [`DataError::InvalidParameter`] for a level above [`Tree::MAX_DEPTH`], a side of no
+    /// cells, or more than 2^31 cells.
+    pub fn geometry(level: u8, origin: [i64; D], dims: [usize; D]) -> Result<Self, DataError> {
+        let bad = |name, value: f64, reason| {
+            Err(DataError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
+        if level > Tree::<D>::MAX_DEPTH {
+            return bad(
+                "binning level",
+                f64::from(level),
+                "at most the octree's depth",
+            );
+        }
+        let ncells = dims.iter().try_fold(1usize, |acc, &d| acc.checked_mul(d));
+        let ncells = match ncells {
+            Some(0) => return bad("grid cells", 0.0, "at least one a side"),
+            Some(n) if n < (1 << 31) => n,
+            _ => return bad("grid cells", f64::INFINITY, "at most 2^31"),
+        };
+        Ok(Self {
+            level,
+            median_level: level,
+            listed_levels: Vec::new(),
+            origin,
+            dims,
+            cell_start: vec![0; ncells + 1],
+            cell_points: Vec::new(),
+            empty: Vec::new(),
+            max_cell_count: 0,
+        })
+    }
+
     fn at_level(tree: &Tree<D>, level: u8, median: u8, listed: &[u8]) -> Result<Self, DataError> {
         let pts = tree.points();
         let lat = |p: &Point<D>| -> [i64; D] {
@@ -696,6 +739,31 @@ pub fn grid_coords<const D: usize>(dims: &[usize; D], i: usize) -> [usize; D] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A grid of a real grid's geometry has its boxes, size and cell centres, bit for bit,
+    /// and no points; impossible geometries are errors.
+    #[test]
+    fn a_geometry_grid_has_the_grids_geometry() {
+        let pts = crate::datasets::clustered_cube(3000, 2);
+        let tree = Tree::<3>::new(&pts);
+        let grid = BinningGrid::new(&tree, &BinningRule::default()).expect("a grid");
+        let g = BinningGrid::geometry(grid.level(), grid.origin(), grid.dims()).expect("valid");
+        assert_eq!(
+            (g.level(), g.origin(), g.dims()),
+            (grid.level(), grid.origin(), grid.dims())
+        );
+        assert_eq!(g.bounds(), grid.bounds());
+        assert_eq!(g.covered_box(), grid.covered_box());
+        assert_eq!(g.cell_size().to_bits(), grid.cell_size().to_bits());
+        let d = grid.dims();
+        for c in [[0, 0, 0], [d[0] - 1, 1, 2], d.map(|x| x - 1)] {
+            assert_eq!(g.cell_center(c), grid.cell_center(c));
+            assert_eq!(g.cell_points(c).len(), 0);
+        }
+        assert!(BinningGrid::<3>::geometry(22, [0; 3], [3; 3]).is_err());
+        assert!(BinningGrid::<3>::geometry(4, [0; 3], [3, 0, 3]).is_err());
+        assert!(BinningGrid::<3>::geometry(4, [0; 3], [1 << 11; 3]).is_err());
+    }
     use crate::geometry::Point3;
     use crate::tree::Octree;
 

@@ -92,7 +92,7 @@ pub mod wire;
 
 pub use error::DistributedError;
 pub use options::{DistributedOptions, FirstMargin};
-pub use part::{build_share_part, SharePart};
+pub use part::{build_run_part, build_share_part, SharePart};
 pub use placement::{place_shares, SharePlacement};
 pub use plan::{plan_shares, SharePlan, SPLIT_LEVEL};
 pub use report::{DistributedReport, RankStats};
@@ -330,11 +330,7 @@ fn attempt<S: Sink + ?Sized>(
     let cp = pre.contour_params(data, params, options.contour.clone(), options.mesh);
     let side = (params.stencil_width.max(2) - 1) as f64 * grid.cell_size();
     let cell = grid.cell_size();
-    let margin = match first {
-        FirstMargin::Safe => region::margin(&cp, cell, side),
-        FirstMargin::Tracking => region::tracking_margin(&cp, cell, side),
-        FirstMargin::Cells(k) => k.max(0.0) * cell,
-    };
+    let margin = region::first_margin(first, &cp, cell, side);
     let regions = region::regions(grid, &plan, &ranges, margin);
     let mine = regions[rank].clone();
     stats.stencils = ranges[rank].clone();

@@ -27,9 +27,11 @@
 //! gathering the shares.
 
 use super::comm;
-use super::placement::{place_inner, Placed};
+use super::placement::{place_inner, Placed, Regions};
 use super::share::Share;
+use super::FirstMargin;
 use super::{DistributedError, SharePlacement};
+use isoscatter_contour::ContourParams;
 use isoscatter_core::Params;
 use isoscatter_interp::{MpuField, MpuOptions, Region};
 use mpi::collective::SystemOperation;
@@ -44,8 +46,9 @@ pub struct SharePart {
     /// in order (the part fitted the others itself); its held points and values are empty: the part's point table
     /// holds the points (in Morton order), and the fits their values.
     pub placement: SharePlacement,
-    /// The part of the field for this rank's region (unit-cube coordinates of the plan's
-    /// normalization), with the whole field's kernel.
+    /// This rank's region (unit-cube coordinates of the plan's normalization).
+    pub region: Region,
+    /// The part of the field for this rank's region, with the whole field's kernel.
     pub field: MpuField,
     /// The nodes of the part whose fits came from other ranks.
     pub imported: usize,
@@ -72,6 +75,51 @@ pub fn build_share_part<C: Communicator>(
     options: &MpuOptions,
     regions: &[Region],
 ) -> Result<SharePart, DistributedError> {
+    build(
+        comm,
+        share,
+        isovalues,
+        params,
+        options,
+        Regions::Given(regions),
+    )
+}
+
+/// [`build_share_part`] for the regions a run of the shares gives its ranks
+/// ([`share_regions`](super::region::share_regions): from the plan's grid, with `params`,
+/// the contouring's parameters `contour` if given, and the first margin `first`), computed
+/// on every rank from the plan: the part of the interpolant each rank of
+/// [`extract_share_into`](super::extract_share_into) builds, without gathering the shares.
+///
+/// # Errors
+/// As [`build_share_part`].
+pub fn build_run_part<C: Communicator>(
+    comm: &C,
+    share: Share<'_>,
+    isovalues: &[f64],
+    params: &Params,
+    options: &MpuOptions,
+    contour: Option<ContourParams>,
+    first: FirstMargin,
+) -> Result<SharePart, DistributedError> {
+    build(
+        comm,
+        share,
+        isovalues,
+        params,
+        options,
+        Regions::Run { contour, first },
+    )
+}
+
+fn build<C: Communicator>(
+    comm: &C,
+    share: Share<'_>,
+    isovalues: &[f64],
+    params: &Params,
+    options: &MpuOptions,
+    regions: Regions<'_>,
+) -> Result<SharePart, DistributedError> {
     let _abort = super::launcher::AbortOnPanic::install();
     super::launcher::check_launcher_size()?;
     let own = comm.duplicate();
@@ -82,7 +130,8 @@ pub fn build_share_part<C: Communicator>(
         owner,
         points,
         exported,
-    } = place_inner(&own, share, isovalues, params, options, Some(regions))?;
+        regions,
+    } = place_inner(&own, share, isovalues, params, options, regions)?;
     let t = std::time::Instant::now();
     let nodes = &placement.nodes;
     let words = |i: usize| 6 + nodes[i].points;
@@ -191,8 +240,10 @@ pub fn build_share_part<C: Communicator>(
         .fold(field.smallest_c2(), f64::min);
     let all = comm::all_reduce(&own, &[smallest.to_bits()], SystemOperation::min());
     field.set_kernel(options.kernel, f64::from_bits(all[0]));
+    let region = regions[rank].clone();
     Ok(SharePart {
         placement,
+        region,
         field,
         imported,
         fit_bytes_sent,

@@ -99,7 +99,20 @@ pub fn place_shares<C: Communicator>(
     let _abort = super::launcher::AbortOnPanic::install();
     super::launcher::check_launcher_size()?;
     let own = comm.duplicate();
-    Ok(place_inner(&own, share, isovalues, params, options, None)?.placement)
+    Ok(place_inner(&own, share, isovalues, params, options, Regions::None)?.placement)
+}
+
+/// The regions of a placement's parts ([`place_inner`]).
+pub(super) enum Regions<'a> {
+    /// No parts: the placement and fits alone.
+    None,
+    /// Every rank's region, given.
+    Given(&'a [Region]),
+    /// The regions of a run of the shares ([`share_regions`](super::region::share_regions)).
+    Run {
+        contour: Option<isoscatter_contour::ContourParams>,
+        first: super::FirstMargin,
+    },
 }
 
 /// What [`place_inner`] leaves for the assembly of a part
@@ -114,6 +127,8 @@ pub(super) struct Placed {
     /// The nodes whose fits are in the placement's `fits`, ascending: the owned ones, or
     /// with regions those another rank's region needs or this rank's does not.
     pub exported: Vec<usize>,
+    /// Every rank's region (none without).
+    pub regions: Vec<Region>,
 }
 
 /// [`place_shares`] on a duplicated communicator; with `regions` (one per rank, the same on
@@ -125,20 +140,32 @@ pub(super) fn place_inner(
     isovalues: &[f64],
     params: &Params,
     options: &MpuOptions,
-    regions: Option<&[Region]>,
+    regions: Regions<'_>,
 ) -> Result<Placed, DistributedError> {
     let rank = own.rank() as usize;
-    if regions.is_some_and(|r| r.len() != own.size() as usize) {
-        return Err(DistributedError::Pipeline {
-            rank,
-            source: crate::Error::Data(isoscatter_core::DataError::InvalidParameter {
+    let data_error = |source| DistributedError::Pipeline {
+        rank,
+        source: crate::Error::Data(source),
+    };
+    if let Regions::Given(r) = regions {
+        if r.len() != own.size() as usize {
+            return Err(data_error(isoscatter_core::DataError::InvalidParameter {
                 name: "regions",
-                value: regions.map_or(0, <[Region]>::len) as f64,
+                value: r.len() as f64,
                 reason: "one region per rank",
-            }),
-        });
+            }));
+        }
     }
     let (plan, held) = plan_inner(own, share, isovalues, params)?;
+    // the same plan on every rank, so the same regions (or the same error)
+    let regions: Option<Vec<Region>> = match regions {
+        Regions::None => None,
+        Regions::Given(r) => Some(r.to_vec()),
+        Regions::Run { contour, first } => {
+            Some(super::region::share_regions(&plan, params, contour, first).map_err(data_error)?)
+        }
+    };
+    let regions = regions.as_deref();
     // the options (and regions) must be every rank's (else the ranks would walk different
     // trees, or wait for points nobody sends)
     let print = hash::text_fingerprint(&format!("{options:?} {regions:?}"));
@@ -228,6 +255,7 @@ pub(super) fn place_inner(
         owner,
         points,
         exported,
+        regions: regions.map(<[Region]>::to_vec).unwrap_or_default(),
     })
 }
 

@@ -82,6 +82,9 @@ pub struct SharePlan {
     pub listed: Vec<u64>,
     /// The binning grid's cells per axis (the layer included).
     pub dims: [usize; 3],
+    /// The lattice coordinates (at the binning level) of the grid's cell `[0, 0, 0]`
+    /// ([`BinningGrid::origin`](isoscatter_core::BinningGrid::origin)).
+    pub origin: [i64; 3],
     /// The number of stencils.
     pub stencils: usize,
     /// Each rank's stencils (the run's [`RankStats::stencils`](super::RankStats)).
@@ -372,6 +375,7 @@ pub(super) fn plan_inner(
         median_level,
         listed: listed[..=listed.iter().rposition(|&c| c > 0).unwrap_or(0)].to_vec(),
         dims,
+        origin,
         stencils: costs.len(),
         ranges,
         costs: rank_costs,

@@ -20,6 +20,7 @@
 //! to infinity: these tile space, and each lies in its rank's region, so the ranks' counts sum
 //! to the whole field's.
 
+use super::{FirstMargin, SharePlan};
 use isoscatter_contour::ContourParams;
 use isoscatter_core::{Aabb, BinningGrid, Point3};
 use isoscatter_interp::Region;
@@ -67,6 +68,39 @@ pub fn margin(cp: &ContourParams, cell: f64, side: f64) -> f64 {
 /// cells from their sample), which the ranks see before any block is emitted.
 pub fn tracking_margin(cp: &ContourParams, cell: f64, side: f64) -> f64 {
     beyond_windows(tracking_reach(cp, side), cell)
+}
+
+/// The margin of the run's regions by `first` ([`FirstMargin`]): [`margin`],
+/// [`tracking_margin`] or the given cells.
+pub fn first_margin(first: FirstMargin, cp: &ContourParams, cell: f64, side: f64) -> f64 {
+    match first {
+        FirstMargin::Safe => margin(cp, cell, side),
+        FirstMargin::Tracking => tracking_margin(cp, cell, side),
+        FirstMargin::Cells(k) => k.max(0.0) * cell,
+    }
+}
+
+/// The regions a run of the shares of `plan` gives its ranks (with `params`, the
+/// contouring's parameters `contour` if given, and the first margin `first`), from the
+/// plan's grid geometry alone: the regions [`regions`] draws from the run's own grid, bit for
+/// bit (tested at 1, 2 and 3 ranks, `tests/mpi.rs`).
+///
+/// # Errors
+/// [`DataError`](isoscatter_core::DataError) for a plan whose grid geometry is impossible
+/// (not one [`plan_shares`](super::plan_shares) makes).
+pub fn share_regions(
+    plan: &SharePlan,
+    params: &isoscatter_core::Params,
+    contour: Option<ContourParams>,
+    first: FirstMargin,
+) -> Result<Vec<Region>, isoscatter_core::DataError> {
+    let grid = BinningGrid::geometry(plan.binning_level, plan.origin, plan.dims)?;
+    let stencils = StencilPlan::new(&grid, params.stencil_width);
+    let cell = grid.cell_size();
+    let cp = crate::pipeline::base_contour_params(cell, params, contour);
+    let side = (params.stencil_width.max(2) - 1) as f64 * cell;
+    let m = first_margin(first, &cp, cell, side);
+    Ok(regions(&grid, &stencils, &plan.ranges, m))
 }
 
 /// A reach beyond the owned boxes as a margin beyond the windows, at least [`MARGIN_CELLS`].

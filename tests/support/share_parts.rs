@@ -155,6 +155,114 @@ pub fn check(world: &SimpleCommunicator, bad: &mut Vec<String>) {
         }
     }
     check_errors(world, bad);
+    check_run_parts(world, bad);
+}
+
+/// The parts of a run's regions ([`distributed::build_run_part`]): the regions are those
+/// one process draws from the run's grid (with the safe first margin), and each part keeps
+/// the nodes the run's own part keeps and evaluates as the whole field does in its region.
+fn check_run_parts(world: &SimpleCommunicator, bad: &mut Vec<String>) {
+    use isoscatter::contour::ContourParams;
+    use isoscatter::distributed::{region, FirstMargin};
+    use isoscatter::mesh::StencilPlan;
+    use isoscatter::{Options, Sink, SinkError, SurfacePoint};
+    struct Count;
+    impl Sink for Count {
+        fn points(&mut self, _: &[SurfacePoint]) -> Result<(), SinkError> {
+            Ok(())
+        }
+    }
+    let (rank, size) = (world.rank() as usize, world.size() as usize);
+    let mine = |n: usize| (rank * n / size)..((rank + 1) * n / size);
+    let c = Point3::new(0.5, 0.5, 0.5);
+    let iso = [0.3];
+    let mut fixed = Params::default();
+    fixed.binning = isoscatter::core::BinningRule::fixed(4);
+    let sets = [
+        (
+            "clustered",
+            datasets::clustered_cube(9000, 4),
+            Params::default(),
+        ),
+        ("a fixed level", datasets::uniform_cube(6000, 2), fixed),
+    ];
+    let options = MpuOptions::default();
+    for (name, pts, p) in sets {
+        let vals: Vec<f64> = pts.iter().map(|q| (q - c).norm()).collect();
+        let whole = ScatteredData::new(pts.clone(), vals.clone()).expect("valid");
+        let norm = Normalization::fit(&whole.bounds());
+        let unit: Vec<Point3> = whole.positions().iter().map(|q| norm.to_unit(q)).collect();
+        let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
+        let grid = BinningGrid::new(&tree, &p.binning).expect("a grid");
+        let plan = StencilPlan::new(&grid, p.stencil_width);
+        let costs = distributed::partition::costs(&grid, &plan, whole.values(), &iso);
+        let ranges = distributed::partition::balanced_ranges(&costs, size);
+        let cell = grid.cell_size();
+        let side = (p.stencil_width.max(2) - 1) as f64 * cell;
+        let mut cp = ContourParams::for_cell_size(cell);
+        cp.tolerance = p.newton_tol;
+        cp.max_iterations = p.newton_max_iterations;
+        let margin = region::margin(&cp, cell, side);
+        let want = region::regions(&grid, &plan, &ranges, margin);
+        let field = MpuField::from_octree(&tree, whole.values(), &p, &options).expect("a field");
+        let r = mine(pts.len());
+        let got = distributed::build_run_part(
+            world,
+            Share::new(&pts[r.clone()], &vals[r.clone()]),
+            &iso,
+            &p,
+            &options,
+            None,
+            FirstMargin::Safe,
+        );
+        let got = match got {
+            Ok(g) => g,
+            Err(e) => {
+                bad.push(format!("run part, {name}: {e:?}"));
+                continue;
+            }
+        };
+        if got.region != want[rank] {
+            bad.push(format!(
+                "run part, {name}: region {:?}, one process draws {:?}",
+                got.region, want[rank]
+            ));
+        }
+        // the nodes the run's own part keeps
+        let run = distributed::extract_share_into(
+            world,
+            Share::new(&pts[r.clone()], &vals[r]),
+            &iso,
+            &p,
+            &mut Count,
+            Options::default(),
+            Default::default(),
+        );
+        match run {
+            Ok(out) => {
+                let kept = got.field.stats().local_count as u64;
+                if out.ranks[rank].local_rbfs != kept {
+                    bad.push(format!(
+                        "run part, {name}: {kept} nodes, the run's part {}",
+                        out.ranks[rank].local_rbfs
+                    ));
+                }
+            }
+            Err(e) => bad.push(format!("run part, {name}: the run: {e:?}")),
+        }
+        let region = &got.region;
+        let differ = unit
+            .iter()
+            .filter(|q| region.contains(q))
+            .filter(|q| bits(&got.field, q) != bits(&field, q))
+            .count();
+        if differ > 0 {
+            bad.push(format!(
+                "run part, {name}: differs from the whole field at {differ} data points of \
+                 its region"
+            ));
+        }
+    }
 }
 
 /// A region list of the wrong length, and one that differs on the last rank: the same
