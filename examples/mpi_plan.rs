@@ -4,8 +4,8 @@
 //! [`distributed::plan_shares`]), places its interpolation nodes without gathering them
 //! (`place`: [`distributed::place_shares`]; `whole`, on one rank: the one-process octree,
 //! grid and placement of the same points, for comparison), builds its part of the
-//! interpolant for an equal slab of the unit cube's `z` from the placed nodes and fits
-//! (`part`: [`distributed::build_share_part`]; `field`, on one rank: the one-process field;
+//! interpolant for its region of a run from the placed nodes and fits (`part`:
+//! [`distributed::build_run_part`]; `field`, on one rank: the one-process field;
 //! both print a hash of the value and gradient bits at 20,000 probes, which must agree at
 //! every number of ranks) or runs it (`run`:
 //! [`distributed::extract_share_into`], the surface counted, not kept). Each rank prints its wall and CPU seconds and its peak
@@ -17,13 +17,13 @@
 //! mpirun -np 2 target/release/examples/mpi_plan run 1000000
 //! ```
 //! The points are made in chunks of 65,536, each from its own seed, and rank `r` makes the
-//! chunks of its range: the data are the same at any number of ranks.
+//! chunks of its range: the data are the same at any number of ranks. `N` = `head`: the
+//! demo's head set instead (345,452 points), each rank its contiguous share.
 
 use isoscatter::core::analytic::MarschnerLobb;
 use isoscatter::core::datasets::Rng;
 use isoscatter::core::{Point3, ScalarField};
 use isoscatter::distributed::{self, cpu, Share};
-use isoscatter::interp::Region;
 use isoscatter::{Options, Params, Sink, SinkError, SurfacePoint};
 use mpi::traits::*;
 use std::time::Instant;
@@ -80,6 +80,7 @@ fn main() {
         {
             match n.parse::<usize>() {
                 Ok(n) => (mode.clone(), n),
+                Err(_) if n == "head" => (mode.clone(), 0),
                 Err(e) => usage(&format!("{n}: {e}")),
             }
         }
@@ -89,9 +90,24 @@ fn main() {
     distributed::launcher::abort_on_panic();
     let world = universe.world();
     let (rank, size) = (world.rank() as usize, world.size() as usize);
-    let chunks = n.div_ceil(CHUNK);
-    let (pts, vals) = make(n, rank * chunks / size..(rank + 1) * chunks / size);
-    let (iso, params) = ([0.5], Params::default());
+    // `head`: the head set (345,452 points of the demo, seed 1), each rank its contiguous
+    // share; else `n` uniform points of the Marschner–Lobb field
+    let ((pts, vals), iso) = if n == 0 {
+        let head = isoscatter::core::datasets::head::generate(1);
+        let r = rank * head.len() / size..(rank + 1) * head.len() / size;
+        let share = (
+            head.positions()[r.clone()].to_vec(),
+            head.values()[r].to_vec(),
+        );
+        (share, [isoscatter::core::datasets::head::ISOVALUE])
+    } else {
+        let chunks = n.div_ceil(CHUNK);
+        (
+            make(n, rank * chunks / size..(rank + 1) * chunks / size),
+            [0.5],
+        )
+    };
+    let params = Params::default();
     let (t, cpu0) = (Instant::now(), cpu::process_cpu_seconds());
     let share = Share::new(&pts, &vals);
     let line = match mode.as_str() {
@@ -121,20 +137,13 @@ fn main() {
             }
         }
         "part" => {
-            // equal slabs of the unit cube's z, the first and last reaching to infinity
-            let cut = |k: usize| match k {
-                0 => f64::NEG_INFINITY,
-                k if k == size => f64::INFINITY,
-                k => k as f64 / size as f64,
-            };
-            let regions: Vec<Region> = (0..size)
-                .map(|r| Region::slab(cut(r), cut(r + 1), [cut(r), cut(r + 1)]))
-                .collect();
+            // the regions of a run of the shares (the safe first margin)
             let options = isoscatter::interp::MpuOptions::default();
-            match distributed::build_share_part(&world, share, &iso, &params, &options, &regions) {
+            let first = distributed::FirstMargin::Safe;
+            match distributed::build_run_part(&world, share, &iso, &params, &options, None, first) {
                 Ok(part) => {
                     let f = &part.field;
-                    let mine = probes_hash(f, |x| regions[rank].owns(x));
+                    let mine = probes_hash(f, |x| part.region.owns(x));
                     let mut all = 0u64;
                     world.all_reduce_into(
                         &mine,
