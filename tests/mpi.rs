@@ -405,38 +405,20 @@ fn check_plans(world: &mpi::topology::SimpleCommunicator, bad: &mut Vec<String>)
 /// (sparse regions grow their spheres), a shell with duplicates, and small nodes (many grow).
 fn check_placements(world: &mpi::topology::SimpleCommunicator, bad: &mut Vec<String>) {
     use distributed::Share;
-    use isoscatter::core::{BinningGrid, DuplicatePolicy, Normalization, Octree, QUERY_LEAF_SIZE};
+    use isoscatter::core::{BinningGrid, Octree, QUERY_LEAF_SIZE};
     use isoscatter::interp::internals::{whole_placement, PlacementSteps};
     use isoscatter::interp::MpuOptions;
-    use isoscatter::ScatteredData;
     let (rank, size) = (world.rank() as usize, world.size() as usize);
     let mine = |n: usize| (rank * n / size)..((rank + 1) * n / size);
-    let c = Point3::new(0.5, 0.5, 0.5);
-    let mut shell = datasets::shell(6000, 5);
-    shell.extend_from_within(100..140);
-    let small = {
-        let mut p = Params::default();
-        p.min_rbf_points = 30;
-        p.max_rbf_points = 60;
-        p
-    };
-    let sets = [
-        (
-            "clustered",
-            datasets::clustered_cube(8000, 9),
-            Params::default(),
-        ),
-        ("shell", shell, Params::default()),
-        ("small nodes", datasets::clustered_cube(5000, 3), small),
-    ];
     let options = MpuOptions::default();
-    for (name, pts, p) in sets {
-        let vals: Vec<f64> = pts.iter().map(|q| (q - c).norm()).collect();
-        let policy = DuplicatePolicy::KeepFirst;
-        let whole = ScatteredData::with_policy(pts.clone(), vals.clone(), policy).expect("valid");
-        let norm = Normalization::fit(&whole.bounds());
-        let unit: Vec<Point3> = whole.positions().iter().map(|q| norm.to_unit(q)).collect();
-        let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
+    for (name, pts, p) in share_parts::sets() {
+        let share_parts::One {
+            vals,
+            policy,
+            whole,
+            unit,
+            tree,
+        } = share_parts::one_process(&pts);
         let grid = BinningGrid::new(&tree, &p.binning).expect("a grid");
         let steps = PlacementSteps::new(&p, &options, grid.bounds(), whole.len());
         let want = whole_placement(&tree, &steps);

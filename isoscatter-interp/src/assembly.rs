@@ -30,18 +30,12 @@
 //! Tested here against the whole field, value and gradient bits, at random points of random
 //! slabs (proptest), and in `tests/mpi.rs` with the nodes and fits of ranks.
 
-use crate::blend::{box_d2, nodes_meeting};
-use crate::block::Soa;
 use crate::error::InterpError;
 use crate::held::{FitScratch, HeldPoints};
-use crate::kernel::Kernel;
-use crate::locator::Locator;
-use crate::mpu::MpuField;
+use crate::mpu::{stats, term_slots, MpuField};
 use crate::placement::{overlaps, CellKind, CellRec, LeafSpec, Placement};
-use crate::stats::{MpuStats, Summary};
 use crate::steps::{NodeSummary, PlacementSteps};
 use crate::subset::{sphere_meets, subtree_may_reach, OwnedCounts, Region};
-use isoscatter_core::Normalization;
 use rayon::prelude::*;
 
 /// The cells of a part of a placement, replayed from the placement's nodes
@@ -221,41 +215,17 @@ impl MpuField {
             kept,
             region,
         } = skeleton;
-        let mut field = MpuField {
-            hier: Vec::with_capacity(placement.cells.len()),
-            locator: Locator::default(),
-            leaves: Vec::with_capacity(placement.leaves.len()),
-            points: Soa::default(),
-            kernel: Kernel::Portable,
-            domain: steps.domain(),
-            normalization: Normalization::identity(),
-            stats: MpuStats::default(),
-            owned: OwnedCounts::default(),
-            pending: 0,
-            pending_mask: Vec::new(),
-        };
-        let mut spec_of: Vec<u32> = Vec::with_capacity(placement.leaves.len());
-        let mut terms = 0usize;
         let count = |l: u32| nodes[kept[l as usize]].points;
-        for root in 0..placement.root_count {
-            field.lay_out(&placement, root as u32, &count, &mut terms, &mut spec_of);
-        }
+        let (mut field, spec_of, terms) = MpuField::laid_out(&placement, steps.domain(), &count);
         // each node's rows and coefficients straight into its terms, its fit made here or
         // taken from the words (no list of rows per node)
         field.points.idx = vec![0u32; terms];
         field.points.l = vec![0.0f64; terms];
-        let mut slots: Vec<(&mut [u32], &mut [f64])> = Vec::with_capacity(field.leaves.len());
-        {
-            let (mut ri, mut rl) = (&mut field.points.idx[..], &mut field.points.l[..]);
-            for leaf in &field.leaves {
-                let n = (leaf.end - leaf.start) as usize;
-                let (a, b) = std::mem::take(&mut ri).split_at_mut(n);
-                let (c, d) = std::mem::take(&mut rl).split_at_mut(n);
-                slots.push((a, c));
-                ri = b;
-                rl = d;
-            }
-        }
+        let slots = term_slots(
+            &mut field.points.idx,
+            &mut field.points.l,
+            field.leaves.iter().map(|l| (l.end - l.start) as usize),
+        );
         let written: Result<(), &'static str> = field
             .leaves
             .par_iter_mut()
@@ -297,30 +267,8 @@ impl MpuField {
         // the counts the words allow (a Shepard node in a Hardy field is a fallback)
         let hardy = !matches!(steps.local(), crate::LocalMethod::ModifiedShepard);
         let fallback = |l: &crate::blend::Leaf<3>| hardy && l.shepard;
-        let sizes: Vec<f64> = field
-            .leaves
-            .iter()
-            .map(|l| (l.end - l.start) as f64)
-            .collect();
-        let mut hist = vec![0usize; 12];
-        for l in &field.leaves {
-            hist[((l.end - l.start) as usize / 10).min(11)] += 1;
-        }
-        let pl = &placement;
-        field.stats = MpuStats {
-            points: steps.points(),
-            local_count: pl.leaves.len(),
-            interior_local_count: pl.leaves.iter().filter(|l| l.interior).count(),
-            internal_count: pl.cells.len() - pl.leaves.len(),
-            max_level: pl.leaves.iter().map(|l| l.level).max().unwrap_or(0),
-            sizes: Summary::of(&sizes),
-            size_histogram: hist,
-            grown: pl.leaves.iter().filter(|l| l.grown).count(),
-            oversized: pl.leaves.iter().filter(|l| l.oversized).count(),
-            fallbacks: field.leaves.iter().filter(|l| fallback(l)).count(),
-            stored_terms: terms,
-            ..MpuStats::default()
-        };
+        field.stats = stats(&placement, &field.leaves, &[], steps.points(), terms);
+        field.stats.fallbacks = field.leaves.iter().filter(|l| fallback(l)).count();
         let own = |l: &&crate::blend::Leaf<3>| region.as_ref().is_none_or(|r| r.owns(&l.center));
         field.owned = OwnedCounts {
             local: field.leaves.iter().filter(own).count(),
@@ -334,14 +282,7 @@ impl MpuField {
             retried: 0,
         };
         placement.leaves = Vec::new();
-        field.locator = Locator::build(
-            &placement,
-            |lo, hi, out| nodes_meeting(&field.hier, lo, hi, out),
-            |l, lo, hi| {
-                let leaf = &field.leaves[l as usize];
-                box_d2(lo, hi, &leaf.center) <= leaf.r2 * (1.0 + 1e-9)
-            },
-        );
+        field.build_locator(&placement);
         field.set_kernel(steps.kernel(), field.smallest_c2());
         Ok(field)
     }

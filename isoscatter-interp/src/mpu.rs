@@ -464,26 +464,10 @@ impl MpuField {
         // each fit writes its terms straight into the field's arrays: no per-node copy of the
         // coefficients outlives its fit.
         let t3 = Instant::now();
-        let mut field = Self {
-            hier: Vec::with_capacity(placement.cells.len()),
-            locator: Locator::default(),
-            leaves: Vec::with_capacity(placement.leaves.len()),
-            points: Soa::default(),
-            kernel: Kernel::Portable,
-            domain,
-            normalization: Normalization::identity(),
-            stats: MpuStats::default(),
-            owned: OwnedCounts::default(),
-            pending: 0,
-            pending_mask: Vec::new(),
-        };
         // spec_of[k]: the placement leaf (BFS order) of the field's leaf k (DFS order).
-        let mut spec_of: Vec<u32> = Vec::with_capacity(placement.leaves.len());
-        let mut terms = 0usize;
-        for root in 0..placement.root_count {
-            let count = |l: u32| placement.leaves[l as usize].positions.len();
-            field.lay_out(&placement, root as u32, &count, &mut terms, &mut spec_of);
-        }
+        let (mut field, spec_of, terms) = Self::laid_out(&placement, domain, &|l| {
+            placement.leaves[l as usize].positions.len()
+        });
         let n_points = tree.len();
         // A given octree is needed no more than its points and order from here on: free its
         // nodes and codes now, and its points once the table is made (below).
@@ -537,17 +521,11 @@ impl MpuField {
         field.points.idx = vec![0u32; terms];
         field.points.l = vec![0.0f64; terms];
         let table = &field.points.pts;
-        let mut slots: Vec<(&mut [u32], &mut [f64])> = Vec::with_capacity(work.len());
-        {
-            let (mut ri, mut rl) = (&mut field.points.idx[..], &mut field.points.l[..]);
-            for (pos, _) in &work {
-                let (a, b) = std::mem::take(&mut ri).split_at_mut(pos.len());
-                let (c, d) = std::mem::take(&mut rl).split_at_mut(pos.len());
-                slots.push((a, c));
-                ri = b;
-                rl = d;
-            }
-        }
+        let slots = term_slots(
+            &mut field.points.idx,
+            &mut field.points.l,
+            work.iter().map(|(pos, _)| pos.len()),
+        );
         let specs = &placement.leaves;
         let mut jobs: Vec<_> = slots.into_iter().zip(work).collect();
         let total = jobs.len();
@@ -628,15 +606,7 @@ impl MpuField {
         // locator's lists are built (the build's peak).
         drop(fits);
         placement.leaves = Vec::new();
-        let locator = Locator::build(
-            &placement,
-            |lo, hi, out| nodes_meeting(&field.hier, lo, hi, out),
-            |l, lo, hi| {
-                let leaf = &field.leaves[l as usize];
-                box_d2(lo, hi, &leaf.center) <= leaf.r2 * (1.0 + 1e-9)
-            },
-        );
-        field.locator = locator;
+        field.build_locator(&placement);
         layout_time += t4.elapsed();
         field.stats = build_stats;
         field.stats.placement_time = placement_time;
@@ -680,10 +650,51 @@ impl MpuField {
         self.owned
     }
 
+    /// A field over `domain` with the hierarchy of `pl` laid out (`terms_of(l)` terms for
+    /// placement leaf `l`), nothing fitted yet; with, per field leaf (depth-first), its
+    /// placement leaf (breadth first), and the terms in all.
+    pub(crate) fn laid_out(
+        pl: &Placement,
+        domain: Aabb,
+        terms_of: &dyn Fn(u32) -> usize,
+    ) -> (Self, Vec<u32>, usize) {
+        let mut field = Self {
+            hier: Vec::with_capacity(pl.cells.len()),
+            locator: Locator::default(),
+            leaves: Vec::with_capacity(pl.leaves.len()),
+            points: Soa::default(),
+            kernel: Kernel::Portable,
+            domain,
+            normalization: Normalization::identity(),
+            stats: MpuStats::default(),
+            owned: OwnedCounts::default(),
+            pending: 0,
+            pending_mask: Vec::new(),
+        };
+        let mut spec_of: Vec<u32> = Vec::with_capacity(pl.leaves.len());
+        let mut terms = 0usize;
+        for root in 0..pl.root_count {
+            field.lay_out(pl, root as u32, terms_of, &mut terms, &mut spec_of);
+        }
+        (field, spec_of, terms)
+    }
+
+    /// The locator over the cells of `pl` (whose leaves the field's hierarchy lays out).
+    pub(crate) fn build_locator(&mut self, pl: &Placement) {
+        self.locator = Locator::build(
+            pl,
+            |lo, hi, out| nodes_meeting(&self.hier, lo, hi, out),
+            |l, lo, hi| {
+                let leaf = &self.leaves[l as usize];
+                box_d2(lo, hi, &leaf.center) <= leaf.r2 * (1.0 + 1e-9)
+            },
+        );
+    }
+
     /// Appends cell `id`'s subtree in depth-first order, each leaf with its range of terms
     /// from `*terms` on (`terms_of(l)` terms for placement leaf `l`; the fit fills in the rest)
     /// and its placement leaf in `spec_of`; returns its reach.
-    pub(crate) fn lay_out(
+    fn lay_out(
         &mut self,
         pl: &Placement,
         id: u32,
@@ -906,7 +917,28 @@ pub(crate) fn fit_node(
     }
 }
 
-fn stats(
+/// The terms `idx` and `l` cut into consecutive slots of `lens` terms each (a node's rows
+/// and coefficients, written by one task of a parallel fill).
+pub(crate) fn term_slots<'a>(
+    idx: &'a mut [u32],
+    l: &'a mut [f64],
+    lens: impl ExactSizeIterator<Item = usize>,
+) -> Vec<(&'a mut [u32], &'a mut [f64])> {
+    let mut slots = Vec::with_capacity(lens.len());
+    let (mut ri, mut rl) = (idx, l);
+    for n in lens {
+        let (a, b) = std::mem::take(&mut ri).split_at_mut(n);
+        let (c, d) = std::mem::take(&mut rl).split_at_mut(n);
+        slots.push((a, c));
+        ri = b;
+        rl = d;
+    }
+    slots
+}
+
+/// The statistics of a build: its placement (its leaves still there), the field's leaves,
+/// the fits (empty when the fits' outcomes are unknown: the solve counts are then zero).
+pub(crate) fn stats(
     pl: &Placement,
     leaves: &[Leaf<3>],
     fits: &[NodeFit],

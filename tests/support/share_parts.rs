@@ -41,14 +41,9 @@ fn bits(f: &MpuField, x: &Point3) -> [u64; 4] {
     [v, g.x, g.y, g.z].map(f64::to_bits)
 }
 
-/// Every rank's part evaluates in its slab as the one-process field does (value and
-/// gradient bits, at points inside and beyond the domain box in `x` and `y`), keeps the
-/// nodes the one-process part for its region keeps, and the own counts add up to the whole
-/// field's; bad region lists are the same error on every rank.
-pub fn check(world: &SimpleCommunicator, bad: &mut Vec<String>) {
-    let (rank, size) = (world.rank() as usize, world.size() as usize);
-    let mine = |n: usize| (rank * n / size)..((rank + 1) * n / size);
-    let c = Point3::new(0.5, 0.5, 0.5);
+/// The data sets of the distributed placement's tests: clustered points, a shell with 40
+/// duplicates, and small nodes (each with its parameters).
+pub fn sets() -> [(&'static str, Vec<Point3>, Params); 3] {
     let mut shell = datasets::shell(6000, 5);
     shell.extend_from_within(100..140);
     let small = {
@@ -57,7 +52,7 @@ pub fn check(world: &SimpleCommunicator, bad: &mut Vec<String>) {
         p.max_rbf_points = 60;
         p
     };
-    let sets = [
+    [
         (
             "clustered",
             datasets::clustered_cube(8000, 9),
@@ -65,15 +60,53 @@ pub fn check(world: &SimpleCommunicator, bad: &mut Vec<String>) {
         ),
         ("shell", shell, Params::default()),
         ("small nodes", datasets::clustered_cube(5000, 3), small),
-    ];
+    ]
+}
+
+/// A data set on one process: the values (the distance to the cube's centre), the data with
+/// duplicates merged (the first kept), its unit-cube points and their octree.
+pub struct One {
+    pub vals: Vec<f64>,
+    pub policy: DuplicatePolicy,
+    pub whole: ScatteredData,
+    pub unit: Vec<Point3>,
+    pub tree: Octree,
+}
+
+/// [`One`] of `pts`.
+pub fn one_process(pts: &[Point3]) -> One {
+    let c = Point3::new(0.5, 0.5, 0.5);
+    let vals: Vec<f64> = pts.iter().map(|q| (q - c).norm()).collect();
+    let policy = DuplicatePolicy::KeepFirst;
+    let whole = ScatteredData::with_policy(pts.to_vec(), vals.clone(), policy).expect("valid");
+    let norm = Normalization::fit(&whole.bounds());
+    let unit: Vec<Point3> = whole.positions().iter().map(|q| norm.to_unit(q)).collect();
+    let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
+    One {
+        vals,
+        policy,
+        whole,
+        unit,
+        tree,
+    }
+}
+
+/// Every rank's part evaluates in its slab as the one-process field does (value and
+/// gradient bits, at points inside and beyond the domain box in `x` and `y`), keeps the
+/// nodes the one-process part for its region keeps, and the own counts add up to the whole
+/// field's; bad region lists are the same error on every rank.
+pub fn check(world: &SimpleCommunicator, bad: &mut Vec<String>) {
+    let (rank, size) = (world.rank() as usize, world.size() as usize);
+    let mine = |n: usize| (rank * n / size)..((rank + 1) * n / size);
     let options = MpuOptions::default();
-    for (name, pts, p) in sets {
-        let vals: Vec<f64> = pts.iter().map(|q| (q - c).norm()).collect();
-        let policy = DuplicatePolicy::KeepFirst;
-        let whole = ScatteredData::with_policy(pts.clone(), vals.clone(), policy).expect("valid");
-        let norm = Normalization::fit(&whole.bounds());
-        let unit: Vec<Point3> = whole.positions().iter().map(|q| norm.to_unit(q)).collect();
-        let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
+    for (name, pts, p) in sets() {
+        let One {
+            vals,
+            policy,
+            whole,
+            unit,
+            tree,
+        } = one_process(&pts);
         let domain = BinningGrid::new(&tree, &p.binning)
             .expect("a grid")
             .bounds();
