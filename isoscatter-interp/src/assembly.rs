@@ -69,7 +69,9 @@ impl PlacementSteps {
     ///
     /// # Errors
     /// [`InterpError::Assembly`] when `nodes` is not a placement by these steps (a node out
-    /// of order, a cell split at the deepest level, nodes left over).
+    /// of order, a cell split at the deepest level, nodes left over), or a box of the
+    /// region's reach misses the domain box on an axis (the part would not evaluate there as
+    /// the whole field does: [`Region::reach`]).
     pub fn skeleton(
         &self,
         nodes: &[NodeSummary],
@@ -77,6 +79,14 @@ impl PlacementSteps {
     ) -> Result<PartSkeleton, InterpError> {
         use crate::placement::{roots, Cell};
         let (p, domain) = (self.place_params(), self.domain());
+        let meets = |b: &isoscatter_core::Aabb| {
+            (0..3).all(|a| b.min[a] <= domain.max[a] && domain.min[a] <= b.max[a])
+        };
+        if region.is_some_and(|r| !r.reach.iter().all(meets)) {
+            return Err(InterpError::Assembly(
+                "a box of the region's reach misses the domain box on an axis",
+            ));
+        }
         let roots = roots(&domain);
         let root_count = roots.len();
         let mut cells: Vec<CellRec> = roots
@@ -378,11 +388,15 @@ mod tests {
         /// field does, bit for bit, and keeps the nodes `from_octree_in_region` keeps.
         #[test]
         fn a_part_from_placed_fits_is_the_whole_field_in_its_region(
-            seed in 0u64..500, lo in -0.3f64..1.1, width in 0.02f64..0.6,
+            seed in 0u64..500, at in 0.0f64..1.0, width in 0.02f64..0.6,
             xs in prop::collection::vec(prop::array::uniform3(-0.4f64..1.4), 40),
         ) {
             let params = Params::default();
             let w = whole(seed, 3000, &params);
+            // a slab of the domain box's z (the region's boxes must meet the box)
+            let d = w.steps.domain();
+            let width = width.min(d.max.z - d.min.z);
+            let lo = d.min.z + at * (d.max.z - d.min.z - width);
             let region = Region::slab(lo, lo + width, [lo, lo + width]);
             let mut part = assemble(&w, Some(&region)).expect("a part");
             part.set_kernel(MpuOptions::default().kernel, w.field.smallest_c2());
@@ -419,8 +433,9 @@ mod tests {
         }
     }
 
-    /// Nodes that are not a placement by the steps, a fit of the wrong size, and held points
-    /// that miss a point of a ball are errors, not a wrong field.
+    /// Nodes that are not a placement by the steps, a region beyond the domain box, a fit of
+    /// the wrong size, and held points that miss a point of a ball are errors, not a wrong
+    /// field.
     #[test]
     fn inconsistent_nodes_rows_and_fits_are_errors() {
         let params = Params::default();
@@ -435,6 +450,12 @@ mod tests {
         let mut extra = w.nodes.clone();
         extra.push(w.nodes[0]);
         assert!(w.steps.skeleton(&extra, None).is_err());
+        let beyond = w.steps.domain().max.z + 0.01;
+        let outside = Region::slab(beyond, beyond + 0.1, [beyond, beyond + 0.1]);
+        assert!(w.steps.skeleton(&w.nodes, Some(&outside)).is_err());
+        let edge = w.steps.domain().max.z;
+        let touching = Region::slab(edge, edge + 0.1, [edge, edge + 0.1]);
+        assert!(w.steps.skeleton(&w.nodes, Some(&touching)).is_ok());
         assert!(assemble(&w, None).is_ok());
         w.fits[5].pop();
         assert!(matches!(
