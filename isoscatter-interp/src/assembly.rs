@@ -69,9 +69,9 @@ impl PlacementSteps {
     ///
     /// # Errors
     /// [`InterpError::Assembly`] when `nodes` is not a placement by these steps (a node out
-    /// of order, a cell split at the deepest level, nodes left over), or a box of the
-    /// region's reach misses the domain box on an axis (the part would not evaluate there as
-    /// the whole field does: [`Region::reach`]).
+    /// of order, a cell split at the deepest level, nodes left over);
+    /// [`InterpError::BadRegion`] when a box of the region's reach misses the domain box on
+    /// an axis.
     pub fn skeleton(
         &self,
         nodes: &[NodeSummary],
@@ -79,13 +79,8 @@ impl PlacementSteps {
     ) -> Result<PartSkeleton, InterpError> {
         use crate::placement::{roots, Cell};
         let (p, domain) = (self.place_params(), self.domain());
-        let meets = |b: &isoscatter_core::Aabb| {
-            (0..3).all(|a| b.min[a] <= domain.max[a] && domain.min[a] <= b.max[a])
-        };
-        if region.is_some_and(|r| !r.reach.iter().all(meets)) {
-            return Err(InterpError::Assembly(
-                "a box of the region's reach misses the domain box on an axis",
-            ));
+        if region.is_some_and(|r| !r.meets_on_every_axis(&domain)) {
+            return Err(InterpError::BadRegion);
         }
         let roots = roots(&domain);
         let root_count = roots.len();
@@ -452,7 +447,10 @@ mod tests {
         assert!(w.steps.skeleton(&extra, None).is_err());
         let beyond = w.steps.domain().max.z + 0.01;
         let outside = Region::slab(beyond, beyond + 0.1, [beyond, beyond + 0.1]);
-        assert!(w.steps.skeleton(&w.nodes, Some(&outside)).is_err());
+        assert_eq!(
+            w.steps.skeleton(&w.nodes, Some(&outside)).err(),
+            Some(crate::InterpError::BadRegion)
+        );
         let edge = w.steps.domain().max.z;
         let touching = Region::slab(edge, edge + 0.1, [edge, edge + 0.1]);
         assert!(w.steps.skeleton(&w.nodes, Some(&touching)).is_ok());

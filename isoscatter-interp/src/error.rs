@@ -44,6 +44,11 @@ pub enum InterpError {
         /// Local fits in all.
         total: usize,
     },
+    /// A box of a part's region misses the domain box on an axis (see
+    /// [`Region::reach`](crate::Region::reach)): the part would not evaluate there as the
+    /// whole field does.
+    #[error("a box of the region's reach misses the evaluation domain box on an axis")]
+    BadRegion,
     /// The nodes, rows or fits given to assemble a part of a field do not make one (see
     /// [`MpuField::from_placed_fits`](crate::MpuField::from_placed_fits)).
     #[error("the placed nodes and fits do not make a field: {0}")]

@@ -264,7 +264,9 @@ impl MpuField {
     /// only the points its fits use.
     ///
     /// # Errors
-    /// As [`from_octree_with_progress`](Self::from_octree_with_progress).
+    /// As [`from_octree_with_progress`](Self::from_octree_with_progress), and
+    /// [`InterpError::BadRegion`] when a box of `region.reach` misses the domain box on an
+    /// axis.
     pub fn from_octree_in_region<'t>(
         tree: impl Into<OctreeInput<'t>>,
         values: &[f64],
@@ -294,7 +296,7 @@ impl MpuField {
     /// [`owned`](Self::owned) is exact when `fit_here` selects at least the owned nodes.
     ///
     /// # Errors
-    /// As [`from_octree_with_progress`](Self::from_octree_with_progress).
+    /// As [`from_octree_in_region`](Self::from_octree_in_region).
     pub fn from_octree_in_region_sharing<'t>(
         tree: impl Into<OctreeInput<'t>>,
         values: &[f64],
@@ -440,6 +442,9 @@ impl MpuField {
         });
         if !ok {
             return Err(InterpError::BadDomain);
+        }
+        if region.is_some_and(|r| !r.meets_on_every_axis(&domain)) {
+            return Err(InterpError::BadRegion);
         }
         let hardy = HardyOptions {
             c: params.hardy_c,

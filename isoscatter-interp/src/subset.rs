@@ -100,6 +100,14 @@ impl Region {
         sphere_meets(self, center, radius)
     }
 
+    /// Whether every box of [`reach`](Self::reach) meets `domain` on every axis (closed
+    /// intervals), the condition under which a part evaluates as the whole field does.
+    pub fn meets_on_every_axis(&self, domain: &Aabb) -> bool {
+        self.reach
+            .iter()
+            .all(|b| (0..3).all(|a| b.min[a] <= domain.max[a] && domain.min[a] <= b.max[a]))
+    }
+
     /// The squared distance from `p` to the union of [`reach`](Self::reach) (`+∞` when it is
     /// empty).
     fn distance_squared(&self, p: &Point3) -> f64 {
@@ -439,6 +447,22 @@ mod tests {
     /// Parts whose own boxes partition space and whose regions cover the domain count every
     /// node once, and their smallest `c²` is the whole field's; a region holding everything
     /// builds the whole field.
+    /// A region whose reach misses the domain box on an axis is refused (its part would
+    /// extend the field from points outside the region); touching the box is enough.
+    #[test]
+    fn a_region_beyond_the_domain_box_is_refused() {
+        let f = fixture();
+        let d = *f.whole.domain();
+        let o = MpuOptions::default();
+        let build = |r: &Region| {
+            MpuField::from_octree_in_region(&f.tree, &f.vals, &Params::default(), &o, None, r)
+        };
+        let beyond = slab(d.max.z + 0.01, d.max.z + 0.2, [d.max.z, d.max.z + 0.2]);
+        assert_eq!(build(&beyond).err(), Some(crate::InterpError::BadRegion));
+        let touching = slab(d.max.z, d.max.z + 0.2, [d.max.z, d.max.z + 0.2]);
+        assert!(build(&touching).is_ok());
+    }
+
     #[test]
     fn parts_count_every_node_once() {
         let f = fixture();
