@@ -425,8 +425,8 @@ impl<const D: usize> BinningGrid<D> {
     /// boxes, cell centres and stencils are the grid's, bit for bit.
     ///
     /// # Errors
-    /// [`DataError::InvalidParameter`] for a level above [`Tree::MAX_DEPTH`], a side of no
-    /// cells, or more than 2^31 cells.
+    /// [`DataError::InvalidParameter`] for a level above [`Tree::MAX_DEPTH`], a side of fewer
+    /// than three cells (a grid's layer and one cell), or more than 2^31 cells.
     pub fn geometry(level: u8, origin: [i64; D], dims: [usize; D]) -> Result<Self, DataError> {
         let bad = |name, value: f64, reason| {
             Err(DataError::InvalidParameter {
@@ -443,8 +443,14 @@ impl<const D: usize> BinningGrid<D> {
             );
         }
         let ncells = dims.iter().try_fold(1usize, |acc, &d| acc.checked_mul(d));
+        if dims.iter().any(|&d| d < 3) {
+            return bad(
+                "grid cells",
+                0.0,
+                "at least three a side (two of them the layer)",
+            );
+        }
         let ncells = match ncells {
-            Some(0) => return bad("grid cells", 0.0, "at least one a side"),
             Some(n) if n < (1 << 31) => n,
             _ => return bad("grid cells", f64::INFINITY, "at most 2^31"),
         };
@@ -762,6 +768,7 @@ mod tests {
         }
         assert!(BinningGrid::<3>::geometry(22, [0; 3], [3; 3]).is_err());
         assert!(BinningGrid::<3>::geometry(4, [0; 3], [3, 0, 3]).is_err());
+        assert!(BinningGrid::<3>::geometry(4, [0; 3], [3, 2, 3]).is_err());
         assert!(BinningGrid::<3>::geometry(4, [0; 3], [1 << 11; 3]).is_err());
     }
     use crate::geometry::Point3;

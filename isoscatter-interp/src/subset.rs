@@ -444,9 +444,6 @@ mod tests {
         }
     }
 
-    /// Parts whose own boxes partition space and whose regions cover the domain count every
-    /// node once, and their smallest `c²` is the whole field's; a region holding everything
-    /// builds the whole field.
     /// A region whose reach misses the domain box on an axis is refused (its part would
     /// extend the field from points outside the region); touching the box is enough.
     #[test]
@@ -463,6 +460,9 @@ mod tests {
         assert!(build(&touching).is_ok());
     }
 
+    /// Parts whose own boxes partition space and whose regions cover the domain count every
+    /// node once, and their smallest `c²` is the whole field's; a region holding everything
+    /// builds the whole field.
     #[test]
     fn parts_count_every_node_once() {
         let f = fixture();

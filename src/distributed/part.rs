@@ -21,9 +21,10 @@
 //!    kernel.
 //!
 //! The part then evaluates inside its region as the one-process field does, bit for bit
-//! (tested at 1, 2 and 3 ranks, `tests/mpi.rs`, parts). Not yet done: the run's regions
-//! from the plan's grid, and the stencils over a grid that lists only the held cells, so
-//! that [`extract_share_into`](super::extract_share_into) can use these parts instead of
+//! (tested at 1, 2 and 3 ranks, `tests/mpi.rs`, parts), and [`build_run_part`] builds it
+//! for the regions of a run, from the plan's grid alone (the run's own parts: tested). Not
+//! yet done: the stencils over a grid that lists only the held cells, so that
+//! [`extract_share_into`](super::extract_share_into) can use these parts instead of
 //! gathering the shares.
 
 use super::comm;
@@ -42,10 +43,13 @@ use mpi::topology::Communicator;
 #[non_exhaustive]
 pub struct SharePart {
     /// The placement it was assembled from: its node list and owned nodes. Its `fits` are
-    /// those of the owned nodes that another rank's region needs or this rank's does not,
-    /// in order (the part fitted the others itself); its held points and values are empty: the part's point table
+    /// those of the nodes [`exported`](Self::exported), in that order (the part fitted the
+    /// other owned nodes itself); its held points and values are empty: the part's point table
     /// holds the points (in Morton order), and the fits their values.
     pub placement: SharePlacement,
+    /// The owned nodes whose fits are in the placement's `fits` (indices into its node list,
+    /// ascending): those another rank's region needs, and those this rank's does not.
+    pub exported: Vec<usize>,
     /// This rank's region (unit-cube coordinates of the plan's normalization).
     pub region: Region,
     /// The part of the field for this rank's region, with the whole field's kernel.
@@ -243,6 +247,7 @@ fn build<C: Communicator>(
     let region = regions[rank].clone();
     Ok(SharePart {
         placement,
+        exported,
         region,
         field,
         imported,

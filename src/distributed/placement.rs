@@ -147,15 +147,6 @@ pub(super) fn place_inner(
         rank,
         source: crate::Error::Data(source),
     };
-    if let Regions::Given(r) = regions {
-        if r.len() != own.size() as usize {
-            return Err(data_error(isoscatter_core::DataError::InvalidParameter {
-                name: "regions",
-                value: r.len() as f64,
-                reason: "one region per rank",
-            }));
-        }
-    }
     let (plan, held) = plan_inner(own, share, isovalues, params)?;
     // the same plan on every rank, so the same regions (or the same error)
     let regions: Option<Vec<Region>> = match regions {
@@ -175,6 +166,14 @@ pub(super) fn place_inner(
             rank,
             what: "interpolant options or regions",
         });
+    }
+    // after the ranks agree on the regions: a wrong length is then every rank's
+    if regions.is_some_and(|r| r.len() != own.size() as usize) {
+        return Err(data_error(isoscatter_core::DataError::InvalidParameter {
+            name: "regions",
+            value: regions.map_or(0, <[Region]>::len) as f64,
+            reason: "one region per rank",
+        }));
     }
     if options.domain.is_some() {
         return Err(DistributedError::Pipeline {
@@ -236,6 +235,24 @@ pub(super) fn place_inner(
     };
     let fits = fit_owned(&points, &steps, &nodes, &exported);
     let fit_seconds = t.elapsed().as_secs_f64();
+    // every fitted ball held whole (else the fits' offsets would shift): every rank learns
+    // whether any rank's were not
+    let short = fits.is_none();
+    if let Some(first) = comm::first_failure(own, short) {
+        return Err(if short {
+            DistributedError::Protocol {
+                from: rank,
+                to: rank,
+                reason: "a fitted node's ball is not held whole",
+            }
+        } else {
+            DistributedError::OtherRank {
+                rank: first,
+                phase: "preprocessing",
+            }
+        });
+    }
+    let fits = fits.unwrap_or_default();
     let placement = SharePlacement {
         plan,
         nodes,
@@ -262,25 +279,29 @@ pub(super) fn place_inner(
 /// Nodes fitted by one task of [`fit_owned`].
 const FIT_CHUNK: usize = 256;
 
-/// The fits of the nodes `which` from the held points (which hold their balls), in that
-/// order.
+/// The fits of the nodes `which` from the held points, in that order; `None` when the held
+/// points of a ball are not as many as the node's points (the ball is not held whole).
 fn fit_owned(
     points: &HeldPoints,
     steps: &PlacementSteps,
     nodes: &[NodeSummary],
     which: &[usize],
-) -> Vec<u64> {
-    let chunks: Vec<Vec<u64>> = which
+) -> Option<Vec<u64>> {
+    let chunks: Option<Vec<Vec<u64>>> = which
         .par_chunks(FIT_CHUNK)
         .map(|chunk| {
             let (mut scratch, mut out) = (FitScratch::default(), Vec::new());
             for &i in chunk {
+                let from = out.len();
                 points.fit_words(steps, &nodes[i], &mut scratch, &mut out);
+                if out.len() - from != 6 + nodes[i].points {
+                    return None;
+                }
             }
-            out
+            Some(out)
         })
         .collect();
-    chunks.concat()
+    chunks.map(|c| c.concat())
 }
 
 /// The points of the balls of the nodes each rank wants (`wants(rank, node)`: those it fits,

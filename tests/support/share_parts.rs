@@ -298,8 +298,8 @@ fn check_run_parts(world: &SimpleCommunicator, bad: &mut Vec<String>) {
     }
 }
 
-/// A region list of the wrong length, and one that differs on the last rank: the same
-/// error on every rank, no hang.
+/// A region list of the wrong length (on every rank, or on the last alone), and one that
+/// differs on the last rank: the same error on every rank, no hang.
 fn check_errors(world: &SimpleCommunicator, bad: &mut Vec<String>) {
     let (rank, size) = (world.rank() as usize, world.size() as usize);
     let pts = datasets::uniform_cube(2000, 8);
@@ -318,10 +318,17 @@ fn check_errors(world: &SimpleCommunicator, bad: &mut Vec<String>) {
         if rank == size - 1 {
             regions[0].reach[0].min.z -= 0.01;
         }
-        let share = Share::new(&pts[r.clone()], &vals[r]);
+        let share = Share::new(&pts[r.clone()], &vals[r.clone()]);
         match distributed::build_share_part(world, share, &[0.5], &p, &options, &regions) {
             Err(DistributedError::InputMismatch { rank: at, .. }) if at == size - 1 => {}
             other => bad.push(format!("regions differing on the last rank: {other:?}")),
+        }
+        // a list of the wrong length on the last rank alone: no rank waits for it
+        let regions = slabs(&domain, if rank == size - 1 { size + 1 } else { size });
+        let share = Share::new(&pts[r.clone()], &vals[r]);
+        match distributed::build_share_part(world, share, &[0.5], &p, &options, &regions) {
+            Err(DistributedError::InputMismatch { rank: at, .. }) if at == size - 1 => {}
+            other => bad.push(format!("a longer list on the last rank: {other:?}")),
         }
     }
 }
