@@ -7,7 +7,8 @@
 //! interpolant for its region of a run from the placed nodes and fits (`part`:
 //! [`distributed::build_run_part`]; `field`, on one rank: the one-process field;
 //! both print a hash of the value and gradient bits at 20,000 probes, which must agree at
-//! every number of ranks) or runs it (`run`:
+//! every number of ranks), gathers the points of its stencil windows (`windows`:
+//! [`distributed::window_points`]) or runs it (`run`:
 //! [`distributed::extract_share_into`], the surface counted, not kept). Each rank prints its wall and CPU seconds and its peak
 //! RSS; rank 0 the plan or the run's partition.
 //!
@@ -76,7 +77,8 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (mode, n) = match args.as_slice() {
         [_, mode, n]
-            if ["plan", "place", "whole", "part", "field", "run"].contains(&mode.as_str()) =>
+            if ["plan", "place", "whole", "part", "field", "windows", "run"]
+                .contains(&mode.as_str()) =>
         {
             match n.parse::<usize>() {
                 Ok(n) => (mode.clone(), n),
@@ -169,6 +171,16 @@ fn main() {
                 Err(e) => fail(rank, &e),
             }
         }
+        "windows" => match distributed::window_points(&world, share, &iso, &params) {
+            Ok(w) => format!(
+                "held {} after the plan; its windows' points {} ({} received, {} bytes sent)",
+                w.plan.held,
+                w.unit.len(),
+                w.received,
+                w.bytes_sent
+            ),
+            Err(e) => fail(rank, &e),
+        },
         "field" if size == 1 => {
             // one process: the whole field of the same points, and the probes' hash
             use isoscatter::core::{Normalization, Octree, QUERY_LEAF_SIZE};
@@ -319,6 +331,6 @@ fn fail(rank: usize, e: &distributed::DistributedError) -> ! {
 }
 
 fn usage(why: &str) -> ! {
-    eprintln!("mpi_plan: {why}\nusage: mpi_plan plan|place|whole|part|field|run N (whole, field: one rank)");
+    eprintln!("mpi_plan: {why}\nusage: mpi_plan plan|place|whole|part|field|windows|run N (whole, field: one rank)");
     std::process::exit(2)
 }

@@ -467,6 +467,44 @@ impl<const D: usize> BinningGrid<D> {
         })
     }
 
+    /// A grid of the geometry of [`geometry`](Self::geometry) listing the points of `tree`
+    /// (unit-cube coordinates) in their cells, each cell's in the tree's order, as
+    /// [`new`](Self::new) lists them: for a process that holds the points of some cells (a
+    /// rank's stencil windows), whose lists are then the whole grid's lists there, the points
+    /// named by the tree's input indices. Every other cell is empty (and listed so).
+    ///
+    /// # Errors
+    /// As [`geometry`](Self::geometry), and [`DataError::InvalidParameter`] for a point
+    /// outside the grid.
+    pub fn listing(
+        level: u8,
+        origin: [i64; D],
+        dims: [usize; D],
+        tree: &Tree<D>,
+    ) -> Result<Self, DataError> {
+        let mut grid = Self::geometry(level, origin, dims)?;
+        let cells: Vec<Option<usize>> = tree
+            .points()
+            .par_iter()
+            .map(|p| grid.cell_of(p).map(|c| grid.index(c)))
+            .collect();
+        if let Some(k) = cells.iter().position(Option::is_none) {
+            return Err(DataError::InvalidParameter {
+                name: "point coordinate",
+                value: tree.points()[k][0],
+                reason: "inside the grid",
+            });
+        }
+        let bins = Bins::new(grid.cell_count(), tree.order(), |i| {
+            cells[i].expect("checked above")
+        });
+        grid.cell_start = bins.cell_start;
+        grid.cell_points = bins.cell_points;
+        grid.empty = bins.empty;
+        grid.max_cell_count = bins.max_cell_count;
+        Ok(grid)
+    }
+
     fn at_level(tree: &Tree<D>, level: u8, median: u8, listed: &[u8]) -> Result<Self, DataError> {
         let pts = tree.points();
         let lat = |p: &Point<D>| -> [i64; D] {
@@ -769,6 +807,32 @@ mod tests {
         assert!(BinningGrid::<3>::geometry(22, [0; 3], [3; 3]).is_err());
         assert!(BinningGrid::<3>::geometry(4, [0; 3], [3, 0, 3]).is_err());
         assert!(BinningGrid::<3>::geometry(4, [0; 3], [3, 2, 3]).is_err());
+        // the points of some cells, listed: those cells' lists are the grid's (as points)
+        let some: Vec<_> = pts.iter().copied().filter(|p| p.z < 0.4).collect();
+        let part_tree = Tree::<3>::new(&some);
+        let part = BinningGrid::listing(grid.level(), grid.origin(), grid.dims(), &part_tree)
+            .expect("inside");
+        let mut compared = 0;
+        for i in 0..grid.cell_count() {
+            let c = grid.coords(i);
+            let whole: Vec<_> = grid
+                .cell_points(c)
+                .iter()
+                .map(|&k| pts[k as usize])
+                .collect();
+            let here: Vec<_> = part
+                .cell_points(c)
+                .iter()
+                .map(|&k| some[k as usize])
+                .collect();
+            if whole.iter().all(|p| p.z < 0.4) {
+                assert_eq!(here, whole, "cell {c:?}");
+                compared += whole.len();
+            }
+        }
+        assert!(compared > 500);
+        let far = Tree::<3>::new(&[crate::Point3::new(0.5, 0.5, 3.0)]);
+        assert!(BinningGrid::listing(grid.level(), grid.origin(), grid.dims(), &far).is_err());
         assert!(BinningGrid::<3>::geometry(4, [0; 3], [1 << 11; 3]).is_err());
     }
     use crate::geometry::Point3;

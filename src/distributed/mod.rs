@@ -88,6 +88,7 @@ pub mod region;
 mod report;
 mod share;
 pub mod spool;
+mod windows;
 pub mod wire;
 
 pub use error::DistributedError;
@@ -97,6 +98,7 @@ pub use placement::{place_shares, SharePlacement};
 pub use plan::{plan_shares, SharePlan, SPLIT_LEVEL};
 pub use report::{DistributedReport, RankStats};
 pub use share::{extract_share_into, Share};
+pub use windows::{window_cells, window_points, WindowPoints};
 
 use crate::pipeline::{range_messages, resolution_message, Options, Prepared};
 use crate::report::{Report, Timings};

@@ -189,6 +189,96 @@ pub fn check(world: &SimpleCommunicator, bad: &mut Vec<String>) {
     }
     check_errors(world, bad);
     check_run_parts(world, bad);
+    check_windows(world, bad);
+}
+
+/// The points of a rank's stencil windows (`distributed::window_points`): every cell of its
+/// windows lists the one-process grid's points and values, in order, and the rank holds no
+/// other point.
+fn check_windows(world: &SimpleCommunicator, bad: &mut Vec<String>) {
+    use isoscatter::mesh::StencilPlan;
+    let (rank, size) = (world.rank() as usize, world.size() as usize);
+    let mine = |n: usize| (rank * n / size)..((rank + 1) * n / size);
+    for (name, pts, p) in sets() {
+        let One {
+            vals,
+            policy,
+            whole,
+            unit,
+            tree,
+        } = one_process(&pts);
+        let grid = BinningGrid::new(&tree, &p.binning).expect("a grid");
+        let plan = StencilPlan::new(&grid, p.stencil_width);
+        let r = mine(pts.len());
+        let mut share = Share::new(&pts[r.clone()], &vals[r]);
+        share.duplicates = policy;
+        let got = match distributed::window_points(world, share, &[0.3], &p) {
+            Ok(g) => g,
+            Err(e) => {
+                bad.push(format!("windows, {name}: {e:?}"));
+                continue;
+            }
+        };
+        let boxes = distributed::window_cells(&plan, got.plan.ranges[rank].clone());
+        let mut listed = 0usize;
+        let mut differ = 0usize;
+        for b in &boxes {
+            for k in b[2].clone() {
+                for j in b[1].clone() {
+                    for i in b[0].clone() {
+                        let c = [i, j, k];
+                        let one: Vec<[u64; 4]> = grid
+                            .cell_points(c)
+                            .iter()
+                            .map(|&q| {
+                                let u = unit[q as usize];
+                                [u.x, u.y, u.z, whole.values()[q as usize]].map(f64::to_bits)
+                            })
+                            .collect();
+                        let here: Vec<[u64; 4]> = got
+                            .grid
+                            .cell_points(c)
+                            .iter()
+                            .map(|&q| {
+                                let u = got.unit[q as usize];
+                                [u.x, u.y, u.z, got.values[q as usize]].map(f64::to_bits)
+                            })
+                            .collect();
+                        listed += here.len();
+                        if one != here {
+                            differ += 1;
+                        }
+                    }
+                }
+            }
+        }
+        if differ > 0 {
+            bad.push(format!(
+                "windows, {name}: {differ} cells of rank {rank}'s windows list other points \
+                 than one process's"
+            ));
+        }
+        // the windows of overlapping boxes are counted once each: the rank holds exactly
+        // the points of its windows' cells
+        let distinct: usize = (0..grid.cell_count())
+            .map(|i| grid.coords(i))
+            .filter(|c| boxes.iter().any(|b| (0..3).all(|a| b[a].contains(&c[a]))))
+            .map(|c| grid.cell_points(c).len())
+            .sum();
+        if got.unit.len() != distinct || listed < distinct {
+            bad.push(format!(
+                "windows, {name}: rank {rank} holds {} points, its windows' cells {distinct}",
+                got.unit.len()
+            ));
+        }
+        if rank == 0 {
+            println!(
+                "windows, {name}: rank 0 holds {} points of its windows ({} received)",
+                got.unit.len(),
+                got.received
+            );
+        }
+    }
 }
 
 /// The parts of a run's regions ([`distributed::build_run_part`]): the regions are those
