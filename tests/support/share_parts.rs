@@ -200,18 +200,13 @@ fn check_windows(world: &SimpleCommunicator, bad: &mut Vec<String>) {
     let (rank, size) = (world.rank() as usize, world.size() as usize);
     let mine = |n: usize| (rank * n / size)..((rank + 1) * n / size);
     for (name, pts, p) in sets() {
-        let One {
-            vals,
-            policy,
-            whole,
-            unit,
-            tree,
-        } = one_process(&pts);
-        let grid = BinningGrid::new(&tree, &p.binning).expect("a grid");
+        let one = one_process(&pts);
+        let (unit, whole) = (&one.unit, &one.whole);
+        let grid = BinningGrid::new(&one.tree, &p.binning).expect("a grid");
         let plan = StencilPlan::new(&grid, p.stencil_width);
         let r = mine(pts.len());
-        let mut share = Share::new(&pts[r.clone()], &vals[r]);
-        share.duplicates = policy;
+        let mut share = Share::new(&pts[r.clone()], &one.vals[r]);
+        share.duplicates = one.policy;
         let got = match distributed::window_points(world, share, &[0.3], &p) {
             Ok(g) => g,
             Err(e) => {
