@@ -864,7 +864,7 @@ fn sink_error(rank: usize, stencils_done: usize, source: SinkError) -> Distribut
 }
 
 /// `local` if every rank succeeded; else this rank's own error, or which rank failed.
-fn agree<T>(
+pub(super) fn agree<T>(
     comm: &SimpleCommunicator,
     phase: &'static str,
     local: Result<T, DistributedError>,

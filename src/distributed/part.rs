@@ -222,17 +222,7 @@ fn build<C: Communicator>(
     let imported = located.iter().filter(|e| e.1 as usize != rank).count();
     drop((incoming, located));
     // every rank learns whether any failed, before the kernel's reduction
-    let failed = comm::first_failure(&own, field.is_err());
-    let mut field = match (field, failed) {
-        (Err(e), _) => return Err(e),
-        (Ok(_), Some(rank)) => {
-            return Err(DistributedError::OtherRank {
-                rank,
-                phase: "preprocessing",
-            })
-        }
-        (Ok(f), None) => f,
-    };
+    let mut field = super::agree(&own, "preprocessing", field)?;
     // 4. the whole field's kernel: the smallest c² of the Hardy fits. Every node is fitted
     //    by one rank, into its part or into the words of another's, so the minimum over
     //    the ranks of the part's and the exported words' is the whole field's (the bits of

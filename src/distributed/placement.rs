@@ -237,22 +237,12 @@ pub(super) fn place_inner(
     let fit_seconds = t.elapsed().as_secs_f64();
     // every fitted ball held whole (else the fits' offsets would shift): every rank learns
     // whether any rank's were not
-    let short = fits.is_none();
-    if let Some(first) = comm::first_failure(own, short) {
-        return Err(if short {
-            DistributedError::Protocol {
-                from: rank,
-                to: rank,
-                reason: "a fitted node's ball is not held whole",
-            }
-        } else {
-            DistributedError::OtherRank {
-                rank: first,
-                phase: "preprocessing",
-            }
-        });
-    }
-    let fits = fits.unwrap_or_default();
+    let fits = fits.ok_or(DistributedError::Protocol {
+        from: rank,
+        to: rank,
+        reason: "a fitted node's ball is not held whole",
+    });
+    let fits = super::agree(own, "preprocessing", fits)?;
     let placement = SharePlacement {
         plan,
         nodes,

@@ -134,17 +134,7 @@ pub fn window_points<C: Communicator>(
     let grid =
         BinningGrid::listing(plan.binning_level, plan.origin, plan.dims, &tree).map_err(pipeline);
     // a point outside the grid would be every rank's error only by chance: agree
-    let failed = comm::first_failure(&own, grid.is_err());
-    let grid = match (grid, failed) {
-        (Err(e), _) => return Err(e),
-        (Ok(_), Some(r)) => {
-            return Err(DistributedError::OtherRank {
-                rank: r,
-                phase: "preprocessing",
-            })
-        }
-        (Ok(g), None) => g,
-    };
+    let grid = super::agree(&own, "preprocessing", grid)?;
     Ok(WindowPoints {
         plan,
         unit: mine_unit,

@@ -313,8 +313,7 @@ fn check_run_parts(world: &SimpleCommunicator, bad: &mut Vec<String>) {
         let tree = Octree::with_leaf_size(&unit, QUERY_LEAF_SIZE);
         let grid = BinningGrid::new(&tree, &p.binning).expect("a grid");
         let plan = StencilPlan::new(&grid, p.stencil_width);
-        let costs = distributed::partition::costs(&grid, &plan, whole.values(), &iso);
-        let ranges = distributed::partition::balanced_ranges(&costs, size);
+        let (.., ranges, _) = crate::one_process_plan(&whole, &iso, &p, size);
         let cell = grid.cell_size();
         let side = (p.stencil_width.max(2) - 1) as f64 * cell;
         let mut cp = ContourParams::for_cell_size(cell);
