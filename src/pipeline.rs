@@ -264,17 +264,16 @@ pub(crate) struct Prepared {
 /// `params` (spacing, Newton tolerance and iterations, a gradient floor a trillionth of the
 /// data's range per unit length), the domain from `params.domain` (`data_box`: the box of
 /// the data's unit-cube positions); `mesh` added.
-fn contour_params(
-    grid: &BinningGrid,
-    data: &ScatteredData,
+pub(crate) fn contour_params(
+    cell: f64,
+    (lo, hi): (f64, f64),
     params: &Params,
     contour: Option<ContourParams>,
     mesh: bool,
     data_box: Option<Aabb>,
 ) -> ContourParams {
-    let (lo, hi) = data.value_range();
     let contour_given = contour.as_ref().map(|_| ());
-    let mut cp = base_contour_params(grid.cell_size(), params, contour);
+    let mut cp = base_contour_params(cell, params, contour);
     if contour_given.is_none() {
         // A gradient a trillionth of the data's range per unit length is no gradient.
         cp.min_gradient = 1e-12 * (hi - lo);
@@ -349,8 +348,7 @@ pub(crate) fn resolution_message(c: &ContourReport, norm: &Normalization) -> Opt
 }
 
 /// One message per finite isovalue outside the data's range (its surface is empty).
-pub(crate) fn range_messages(data: &ScatteredData, isovalues: &[f64]) -> Vec<String> {
-    let (lo, hi) = data.value_range();
+pub(crate) fn range_messages((lo, hi): (f64, f64), isovalues: &[f64]) -> Vec<String> {
     isovalues
         .iter()
         .filter(|iso| iso.is_finite() && !(lo..=hi).contains(*iso))
@@ -393,7 +391,14 @@ impl Prepared {
         contour: Option<ContourParams>,
         mesh: bool,
     ) -> ContourParams {
-        contour_params(&self.grid, data, params, contour, mesh, self.data_box)
+        contour_params(
+            self.grid.cell_size(),
+            data.value_range(),
+            params,
+            contour,
+            mesh,
+            self.data_box,
+        )
     }
 
     /// Takes the octree, leaving an empty one: the interpolant frees it once built.
@@ -419,7 +424,7 @@ impl Prepared {
         let regularization = t.elapsed().as_secs_f64();
         options.announce(Stage::Contouring);
         let cp = self.contour_params(data, params, options.contour, options.mesh);
-        let mut messages = range_messages(data, isovalues);
+        let mut messages = range_messages(data.value_range(), isovalues);
         let t = Instant::now();
         let contour = run(
             &stencils,

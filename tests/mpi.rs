@@ -107,13 +107,42 @@ fn child_shares() {
         pts.push(pts[i]);
         vals.push(vals[i] + 0.01);
     }
-    let iso = [0.3, 0.15];
+    // the last isovalue lies above the data's values: its surface is empty, and the report
+    // says so
+    let iso = [0.3, 0.15, 2.0];
     let p = Params::default();
     let mut opts = Options::default();
     opts.mesh = true;
     let whole = ScatteredData::new(pts.clone(), vals.clone()).expect("valid data");
     let mut reference = Surface::new();
-    isoscatter::extract_into(&whole, &iso, &p, &mut reference, opts).expect("one process");
+    let one =
+        isoscatter::extract_into(&whole, &iso, &p, &mut reference, opts).expect("one process");
+    // the report's numbers that do not time anything: the run's, from the shares' reductions
+    let facts = |r: &isoscatter::Report| {
+        format!(
+            "{} {} {} {} {} {} {} {} {} {} {} {:?} {} {} {} {:?} {} {} {} {:?}",
+            r.data_points,
+            r.duplicates_merged,
+            r.local_rbfs,
+            r.local_fallbacks,
+            r.local_rescued,
+            r.local_retried,
+            r.kernel,
+            r.empty_cells,
+            r.regularization_evaluations,
+            r.binning_level,
+            r.median_level,
+            r.grid_dims,
+            r.cell_size.to_bits(),
+            r.spacing.to_bits(),
+            r.tolerance.to_bits(),
+            r.messages,
+            r.contour.projected,
+            r.contour.faces,
+            r.contour.seeds,
+            r.contour.lattice_cells,
+        )
+    };
     // slices growing with the rank, rank 1's empty from 3 ranks on: at 2 ranks rank 0 holds
     // the duplicated points and rank 1 their duplicates
     let weights: Vec<usize> = (0..size)
@@ -155,15 +184,11 @@ fn child_shares() {
     );
     let run = match run {
         Ok(out) => {
-            if out.report.data_points != whole.len()
-                || out.report.duplicates_merged != whole.duplicates().merged
-            {
+            if facts(&out.report) != facts(&one) {
                 bad.push(format!(
-                    "{} points, {} merged; one process: {}, {}",
-                    out.report.data_points,
-                    out.report.duplicates_merged,
-                    whole.len(),
-                    whole.duplicates().merged
+                    "the report: {}; one process: {}",
+                    facts(&out.report),
+                    facts(&one)
                 ));
             }
             if rank == 0 {
@@ -398,6 +423,44 @@ fn check_plans(world: &mpi::topology::SimpleCommunicator, bad: &mut Vec<String>)
             "conflicting duplicates: {got:?}; one process {want:?}"
         ));
     }
+    // points on a plane and on a line: the one-process error on every rank; the plane and
+    // one point off it, on the last rank's share (every other rank's points, and the
+    // Morton cells of all but one, are coplanar): valid
+    let plane: Vec<Point3> = datasets::uniform_cube(600, 8)
+        .iter()
+        .map(|q| Point3::new(q.x, q.y, 0.375))
+        .collect();
+    let line: Vec<Point3> = (0..600)
+        .map(|i| {
+            let t = f64::from(i) / 600.0;
+            Point3::new(t, t, t)
+        })
+        .collect();
+    let mut lifted = plane.clone();
+    lifted[599].z = 0.875;
+    for (name, pts) in [
+        ("a plane", plane),
+        ("a line", line),
+        ("a plane and a point", lifted),
+    ] {
+        let vals: Vec<f64> = pts.iter().map(|q| q.x).collect();
+        let want = ScatteredData::new(pts.clone(), vals.clone())
+            .map(|_| ())
+            .err();
+        let r = mine(pts.len());
+        let got = match distributed::plan_shares(
+            world,
+            Share::new(&pts[r.clone()], &vals[r]),
+            &[0.3],
+            &Params::default(),
+        ) {
+            Ok(_) => None,
+            e => Some(data_error(e)),
+        };
+        if got != want.clone().map(Some) {
+            bad.push(format!("{name}: {got:?}; one process {want:?}"));
+        }
+    }
 }
 
 /// Placements of shares without gathering them against one process's placement of their
@@ -480,7 +543,13 @@ fn check_placements(world: &mpi::topology::SimpleCommunicator, bad: &mut Vec<Str
                     let n = &want[i];
                     let words = 6 + n.points;
                     let one = field.export_fits(|c, r| *c == n.center && r == n.radius);
-                    if got.fits.get(at..at + words) != Some(&one[..]) {
+                    // export_fits' flag is the Shepard bit alone; the placement's says how
+                    // the solve went too
+                    let mut here = got.fits.get(at..at + words).map(<[u64]>::to_vec);
+                    if let Some(w) = here.as_mut() {
+                        w[5] &= isoscatter::interp::internals::FIT_SHEPARD;
+                    }
+                    if here.as_deref() != Some(&one[..]) {
                         bad.push(format!(
                             "{name}: node {i}'s fit ({} words here at {at}, {} on one process) \
                              differs",

@@ -448,20 +448,49 @@ pub(crate) fn unit_exponent(max_abs: f64) -> i32 {
 /// to the unit scale (exact, and so the same answer as at the raw scale where that one does
 /// not underflow).
 pub(crate) fn degeneracy<const D: usize>(points: &[Point<D>]) -> Option<Degeneracy> {
-    let m = points
-        .iter()
-        .flat_map(|p| p.iter().map(|c| c.abs()))
-        .fold(0.0, f64::max);
-    let e = unit_exponent(m);
-    let scaled: Vec<Point<D>> = points.iter().map(|p| p.map(|c| ldexp(c, e))).collect();
-    degeneracy_at_scale(&scaled)
+    degeneracy_at(points, max_abs(points))
 }
 
-fn degeneracy_at_scale<const D: usize>(points: &[Point<D>]) -> Option<Degeneracy> {
-    let p0 = points[0];
-    let Some(p1) = points.iter().find(|p| **p != p0) else {
-        return Some(Degeneracy::Coincident);
+/// The largest absolute coordinate of `points` (0 for none).
+pub fn max_abs<const D: usize>(points: &[Point<D>]) -> f64 {
+    points
+        .iter()
+        .flat_map(|p| p.iter().map(|c| c.abs()))
+        .fold(0.0, f64::max)
+}
+
+/// As the data's degeneracy check, with the coordinates scaled as for a set whose largest
+/// absolute coordinate is `max_abs` (a set that holds `points`): how the check of a set held
+/// in parts ends, on the union of the parts' [`affine_span`]s.
+pub fn degeneracy_at<const D: usize>(points: &[Point<D>], max_abs: f64) -> Option<Degeneracy> {
+    match affine_span(points, max_abs).len() {
+        0 | 1 => Some(Degeneracy::Coincident),
+        2 => Some(Degeneracy::Collinear),
+        3 if D == 3 => Some(Degeneracy::Coplanar),
+        _ => None,
+    }
+}
+
+/// The points that span the affine hull of `points`, as the degeneracy check finds them (at
+/// most `D + 1`: the first, the first other, the first off their line, and in space the
+/// first off their plane), decided with exact predicates on the coordinates scaled as for a
+/// set whose largest absolute coordinate is `max_abs`. The predicates are exact, so the
+/// spans of the parts of a set span together the whole set's hull: the union of the parts'
+/// spans ([`degeneracy_at`] with the whole set's `max_abs`) is degenerate exactly when the
+/// whole set is.
+pub fn affine_span<const D: usize>(points: &[Point<D>], max_abs: f64) -> Vec<Point<D>> {
+    let e = unit_exponent(max_abs);
+    let s = |p: &Point<D>| p.map(|c| ldexp(c, e));
+    let Some(first) = points.first() else {
+        return Vec::new();
     };
+    let p0 = s(first);
+    let mut span = vec![*first];
+    let Some(p1) = points.iter().find(|p| s(p) != p0) else {
+        return span;
+    };
+    span.push(*p1);
+    let p1 = s(p1);
     let proj = |p: &Point<D>, a: usize, b: usize| robust::Coord { x: p[a], y: p[b] };
     // The coordinate planes a line must be degenerate in: the plane itself, or all three.
     let planes: &[(usize, usize)] = if D == 2 {
@@ -472,25 +501,27 @@ fn degeneracy_at_scale<const D: usize>(points: &[Point<D>]) -> Option<Degeneracy
     let collinear = |q: &Point<D>| {
         planes
             .iter()
-            .all(|&(a, b)| robust::orient2d(proj(&p0, a, b), proj(p1, a, b), proj(q, a, b)) == 0.0)
+            .all(|&(a, b)| robust::orient2d(proj(&p0, a, b), proj(&p1, a, b), proj(q, a, b)) == 0.0)
     };
-    let Some(p2) = points.iter().find(|q| !collinear(q)) else {
-        return Some(Degeneracy::Collinear);
+    let Some(p2) = points.iter().find(|q| !collinear(&s(q))) else {
+        return span;
     };
+    span.push(*p2);
     if D == 3 {
+        let p2 = s(p2);
         let c3 = |p: &Point<D>| robust::Coord3D {
             x: p[0],
             y: p[1],
             z: p[2],
         };
-        if points
+        if let Some(p3) = points
             .iter()
-            .all(|q| robust::orient3d(c3(&p0), c3(p1), c3(p2), c3(q)) == 0.0)
+            .find(|q| robust::orient3d(c3(&p0), c3(&p1), c3(&p2), c3(&s(q))) != 0.0)
         {
-            return Some(Degeneracy::Coplanar);
+            span.push(*p3);
         }
     }
-    None
+    span
 }
 
 #[cfg(test)]
@@ -574,6 +605,54 @@ mod tests {
             .collect();
         let e = ScatteredData::new(flat, vec![0.0; 16]).unwrap_err();
         assert_eq!(e, DataError::Degenerate(Degeneracy::Coplanar));
+    }
+
+    proptest::proptest! {
+        /// The union of the parts' spans, at the whole set's scale, is degenerate exactly as
+        /// the whole set is: points on a line, on a plane or in space, cut into parts.
+        #[test]
+        fn the_parts_spans_decide_as_the_whole(
+            raw in proptest::collection::vec((-4i32..4, -4i32..4, -4i32..4), 1..40),
+            kind in 0usize..4,
+            cuts in proptest::collection::vec(0usize..40, 0..4),
+            scale in -60i32..60,
+        ) {
+            let s = ldexp(1.0, scale);
+            let pts: Vec<Point3> = raw
+                .iter()
+                .map(|&(a, b, c)| {
+                    let (a, b, c) = (f64::from(a), f64::from(b), f64::from(c));
+                    let q = match kind {
+                        0 => Point3::new(0.5, 0.25, 0.125),
+                        1 => Point3::new(a, 2.0 * a + 1.0, -a),
+                        2 => Point3::new(a, b, 3.0 * a - b + 0.5),
+                        _ => Point3::new(a, b, c),
+                    };
+                    q * s
+                })
+                .collect();
+            let mut cuts: Vec<usize> = cuts.into_iter().map(|c| c.min(pts.len())).collect();
+            cuts.push(0);
+            cuts.push(pts.len());
+            cuts.sort_unstable();
+            let m = max_abs(&pts);
+            let union: Vec<Point3> = cuts
+                .windows(2)
+                .flat_map(|w| affine_span(&pts[w[0]..w[1]], m))
+                .collect();
+            proptest::prop_assert!(union.len() <= 4 * (cuts.len() - 1));
+            proptest::prop_assert_eq!(degeneracy_at(&union, m), degeneracy(&pts));
+            let want = [Some(Degeneracy::Coincident), Some(Degeneracy::Collinear),
+                        Some(Degeneracy::Coplanar), None][kind];
+            // few points may span less than their kind allows, never more
+            let rank = |d: Option<Degeneracy>| match d {
+                Some(Degeneracy::Coincident) => 0,
+                Some(Degeneracy::Collinear) => 1,
+                Some(Degeneracy::Coplanar) => 2,
+                None => 3,
+            };
+            proptest::prop_assert!(rank(degeneracy(&pts)) <= rank(want));
+        }
     }
 
     #[test]

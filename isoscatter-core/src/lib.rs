@@ -75,7 +75,9 @@ pub mod internals {
         cells_at, crowded_points, grid_coords, guard_level, linear_index, listed_counts_in_cell,
         listed_levels, median_level, MAX_LEVELS,
     };
-    pub use crate::data::{key as coordinate_key, merge_duplicates, Merged};
+    pub use crate::data::{
+        affine_span, degeneracy_at, key as coordinate_key, max_abs, merge_duplicates, Merged,
+    };
     pub use crate::plane::internals::*;
     pub use crate::tree::cell_side;
     pub use crate::trust::MAX_TRUST_FACTOR;

@@ -34,7 +34,7 @@ use crate::error::InterpError;
 use crate::held::{FitScratch, HeldPoints};
 use crate::mpu::{stats, term_slots, MpuField};
 use crate::placement::{overlaps, CellKind, CellRec, LeafSpec, Placement};
-use crate::steps::{NodeSummary, PlacementSteps};
+use crate::steps::{NodeSummary, PlacementSteps, FIT_RESCUED, FIT_RETRIED, FIT_SHEPARD};
 use crate::subset::{sphere_meets, subtree_may_reach, OwnedCounts, Region};
 use rayon::prelude::*;
 
@@ -231,14 +231,17 @@ impl MpuField {
             &mut field.points.l,
             field.leaves.iter().map(|l| (l.end - l.start) as usize),
         );
+        // each leaf's flag word (how its solve went)
+        let mut flags = vec![0u8; field.leaves.len()];
         let written: Result<(), &'static str> = field
             .leaves
             .par_iter_mut()
             .zip(slots)
             .zip(&spec_of)
+            .zip(&mut flags)
             .try_for_each_init(
                 || (FitScratch::default(), Vec::new()),
-                |(scratch, words), ((leaf, (ix, lx)), &s)| {
+                |(scratch, words), (((leaf, (ix, lx)), &s), flag)| {
                     let i = kept[s as usize];
                     scratch.rows.clear();
                     held.rows(steps, &nodes[i], &mut scratch.rows);
@@ -246,8 +249,9 @@ impl MpuField {
                         return Err("a node's held points are not as many as its points");
                     }
                     ix.copy_from_slice(&scratch.rows);
+                    let all = FIT_SHEPARD | FIT_RESCUED | FIT_RETRIED;
                     let w: &[u64] = match fit(i) {
-                        Some(w) if w.len() == 6 + ix.len() && w[5] <= 1 => w,
+                        Some(w) if w.len() == 6 + ix.len() && w[5] & !all == 0 => w,
                         Some(_) => return Err("a node's fit is not of its size"),
                         None => {
                             held.gather(scratch);
@@ -260,7 +264,8 @@ impl MpuField {
                     leaf.c2 = f(0);
                     leaf.offset = f(1);
                     leaf.slope = [f(2), f(3), f(4)];
-                    leaf.shepard = w[5] == 1;
+                    leaf.shepard = w[5] & FIT_SHEPARD != 0;
+                    *flag = w[5] as u8;
                     for (l, &x) in lx.iter_mut().zip(&w[6..]) {
                         *l = f64::from_bits(x);
                     }
@@ -269,23 +274,26 @@ impl MpuField {
             );
         written.map_err(InterpError::Assembly)?;
         field.points.pts = held.into_table();
-        // the counts the words allow (a Shepard node in a Hardy field is a fallback)
+        // the counts of the flag words (a Shepard node in a Hardy field is a fallback)
         let hardy = !matches!(steps.local(), crate::LocalMethod::ModifiedShepard);
-        let fallback = |l: &crate::blend::Leaf<3>| hardy && l.shepard;
-        field.stats = stats(&placement, &field.leaves, &[], steps.points(), terms);
-        field.stats.fallbacks = field.leaves.iter().filter(|l| fallback(l)).count();
-        let own = |l: &&crate::blend::Leaf<3>| region.as_ref().is_none_or(|r| r.owns(&l.center));
-        field.owned = OwnedCounts {
-            local: field.leaves.iter().filter(own).count(),
-            fallbacks: field
-                .leaves
-                .iter()
-                .filter(own)
-                .filter(|l| fallback(l))
-                .count(),
-            rescued: 0,
-            retried: 0,
+        let count = |own: &dyn Fn(&crate::blend::Leaf<3>) -> bool| {
+            let mut c = OwnedCounts::default();
+            for (l, &f) in field.leaves.iter().zip(&flags).filter(|(l, _)| own(l)) {
+                let has = |bit: u64| u64::from(f) & bit != 0;
+                c.local += 1;
+                c.fallbacks += usize::from(hardy && l.shepard);
+                c.rescued += usize::from(has(FIT_RESCUED));
+                c.retried += usize::from(has(FIT_RETRIED));
+            }
+            c
         };
+        let all = count(&|_| true);
+        let owned = count(&|l| region.as_ref().is_none_or(|r| r.owns(&l.center)));
+        field.stats = stats(&placement, &field.leaves, &[], steps.points(), terms);
+        field.stats.fallbacks = all.fallbacks;
+        field.stats.solved_rescued = all.rescued;
+        field.stats.retried = all.retried;
+        field.owned = owned;
         placement.leaves = Vec::new();
         field.build_locator(&placement);
         field.set_kernel(steps.kernel(), field.smallest_c2());

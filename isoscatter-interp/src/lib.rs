@@ -151,5 +151,8 @@ pub use subset::Region;
 pub mod internals {
     pub use crate::assembly::PartSkeleton;
     pub use crate::held::{FitScratch, HeldPoints};
-    pub use crate::steps::{whole_placement, NodeSummary, PlacementSteps, StepCell};
+    pub use crate::steps::{
+        whole_placement, NodeSummary, PlacementSteps, StepCell, FIT_RESCUED, FIT_RETRIED,
+        FIT_SHEPARD,
+    };
 }

@@ -862,7 +862,7 @@ pub(crate) struct NodeFit {
     pub(crate) c: f64,
     pub(crate) status: Option<SolveStatus>,
     residual: f64,
-    retried: bool,
+    pub(crate) retried: bool,
 }
 
 /// Which nodes a part fits itself, by centre ([`MpuField::from_octree_in_region_sharing`]).

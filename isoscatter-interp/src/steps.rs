@@ -62,6 +62,15 @@ pub struct NodeSummary {
     pub points: usize,
 }
 
+/// The bit of a fit's flag word ([`PlacementSteps::fit_words`]) for a Shepard node.
+pub const FIT_SHEPARD: u64 = 1;
+/// The bit of a fit's flag word for a solve rescued by full-pivoting LU
+/// ([`MpuStats::solved_rescued`](crate::MpuStats::solved_rescued)).
+pub const FIT_RESCUED: u64 = 2;
+/// The bit of a fit's flag word for a fit that needed the Hardy retry
+/// ([`MpuStats::retried`](crate::MpuStats::retried)).
+pub const FIT_RETRIED: u64 = 4;
+
 /// The placement's rules for `points` points in all over `domain` (unit-cube coordinates),
 /// by `params` and `options` (alpha, the node sizes, the deepest level).
 #[derive(Clone, Debug)]
@@ -125,15 +134,24 @@ impl PlacementSteps {
     /// The fit of the node centred at `center` over its ball's points `pts` (unit-cube
     /// coordinates, in the placement's order) and their values, appended to `out` as
     /// [`MpuField::export_fits`](crate::MpuField::export_fits) writes a node's: the bits of
-    /// its `c²`, offset, slope (3), a Shepard flag (0 or 1) and one coefficient a point. The
-    /// field's own fit of the node, bit for bit: the same function on the same points.
+    /// its `c²`, offset, slope (3), a flag word and one coefficient a point. The flag word
+    /// is [`FIT_SHEPARD`] for a Shepard node (as `export_fits`' flag), or'd with
+    /// [`FIT_RESCUED`] and [`FIT_RETRIED`] for how its solve went (which `export_fits` does
+    /// not say). The field's own fit of the node, bit for bit: the same function on the same
+    /// points.
     pub fn fit_words(&self, center: &[f64; 3], pts: &[[f64; 3]], vals: &[f64], out: &mut Vec<u64>) {
         let (fit, lambdas) = crate::mpu::fit_node(center, pts, vals, self.local, &self.hardy);
         out.push((fit.c * fit.c).to_bits());
         out.push(fit.offset.to_bits());
         out.extend(fit.slope.map(f64::to_bits));
         let shepard = fit.status.is_none_or(|s| s == crate::SolveStatus::Fallback);
-        out.push(u64::from(shepard));
+        let rescued = fit.status == Some(crate::SolveStatus::Rescued);
+        let flag = |on: bool, bit: u64| if on { bit } else { 0 };
+        out.push(
+            flag(shepard, FIT_SHEPARD)
+                | flag(rescued, FIT_RESCUED)
+                | flag(fit.retried, FIT_RETRIED),
+        );
         out.extend(
             lambdas
                 .as_deref()

@@ -113,43 +113,6 @@ pub fn all_gather_u64s(comm: &SimpleCommunicator, mine: &[u64]) -> Vec<Vec<u64>>
         .collect()
 }
 
-/// Every rank's `mine` concatenated in rank order, on every rank, and this rank's offset in
-/// it; `Err(total)` on every rank when the total length exceeds MPI's count limit (2^31 − 1
-/// values), before anything is gathered.
-pub fn all_gather_concat<T: Equivalence + Default + Clone>(
-    comm: &SimpleCommunicator,
-    mine: &[T],
-) -> Result<(Vec<T>, usize), u64> {
-    let size = comm.size() as usize;
-    let n = mine.len() as u64;
-    let mut counts = vec![0u64; size];
-    mpi::request::scope(|scope| {
-        complete(comm.immediate_all_gather_into(scope, &n, &mut counts[..]));
-    });
-    let total: u64 = counts.iter().sum();
-    if total > Count::MAX as u64 {
-        return Err(total);
-    }
-    let counts: Vec<Count> = counts.iter().map(|&c| c as Count).collect();
-    let displs: Vec<Count> = counts
-        .iter()
-        .scan(0, |at, &c| {
-            let d = *at;
-            *at += c;
-            Some(d)
-        })
-        .collect();
-    let offset = displs[comm.rank() as usize] as usize;
-    let mut all = vec![T::default(); total as usize];
-    {
-        let mut part = PartitionMut::new(&mut all[..], &counts[..], &displs[..]);
-        mpi::request::scope(|scope| {
-            complete(comm.immediate_all_gather_varcount_into(scope, mine, &mut part));
-        });
-    }
-    Ok((all, offset))
-}
-
 /// Sends `buf` to `to` ([`complete`]: the sender of a large message waits for its receiver).
 pub fn send<T: Equivalence>(to: &Process<'_>, buf: &[T]) {
     mpi::request::scope(|scope| complete(to.immediate_send(scope, buf)));

@@ -194,7 +194,7 @@ pub fn extract_into_with<C: Communicator, S: Sink + ?Sized>(
     launcher::check_launcher_size()?;
     extract_into_inner(
         &comm.duplicate(),
-        data,
+        Input::Whole(data),
         isovalues,
         params,
         sink,
@@ -204,13 +204,20 @@ pub fn extract_into_with<C: Communicator, S: Sink + ?Sized>(
     )
 }
 
+/// The input of a run: the whole data on every rank, or each rank's share.
+#[derive(Clone, Copy)]
+enum Input<'a> {
+    Whole(&'a ScatteredData),
+    Shares(Share<'a>),
+}
+
 /// [`extract_into_with`] on `comm`, the caller's communicator duplicated (after the launcher's
-/// check, with the abort hook installed), its rank's statistics starting from `moved`: the
-/// bytes it sent and received before (the shares' gather).
+/// check, with the abort hook installed), of `input`, its rank's statistics starting from
+/// `moved`: the bytes it sent and received before.
 #[allow(clippy::too_many_arguments)]
 fn extract_into_inner<S: Sink + ?Sized>(
     comm: &SimpleCommunicator,
-    data: &ScatteredData,
+    input: Input<'_>,
     isovalues: &[f64],
     params: &Params,
     sink: &mut S,
@@ -229,8 +236,12 @@ fn extract_into_inner<S: Sink + ?Sized>(
     };
 
     // 1. the same input everywhere
+    // (each rank's share differs: the plan compares the isovalues and parameters too)
     let prints = [
-        hash::data_fingerprint(data),
+        match input {
+            Input::Whole(data) => hash::data_fingerprint(data),
+            Input::Shares(_) => 0,
+        },
         hash::f64s_fingerprint(isovalues),
         hash::text_fingerprint(&format!(
             "{params:?} {:?} {} {distributed:?}",
@@ -256,18 +267,34 @@ fn extract_into_inner<S: Sink + ?Sized>(
     let mut margin = distributed.first_margin;
     let mut restarted = false;
     loop {
-        let done = attempt(
-            comm,
-            data,
-            isovalues,
-            params,
-            sink,
-            &mut options,
-            &mut stats,
-            (t_start, cpu0),
-            margin,
-            &mut began,
-        )?;
+        let times = (t_start, cpu0);
+        let done = match input {
+            Input::Whole(data) => attempt(
+                comm,
+                data,
+                isovalues,
+                params,
+                sink,
+                &mut options,
+                &mut stats,
+                times,
+                margin,
+                &mut began,
+            )?,
+            Input::Shares(share) => share::attempt_shares(
+                comm,
+                share,
+                None,
+                isovalues,
+                params,
+                sink,
+                &mut options,
+                &mut stats,
+                times,
+                margin,
+                &mut began,
+            )?,
+        };
         match done {
             Some(mut out) => {
                 out.restarted = restarted;
@@ -417,16 +444,107 @@ fn attempt<S: Sink + ?Sized>(
     stats.timings.regularization = t.elapsed().as_secs_f64();
     stats.timings.preprocess =
         stats.timings.octree + stats.timings.local_rbf + stats.timings.regularization;
-    let mut messages = range_messages(data, isovalues);
+    let facts = Facts {
+        data_points: data.len(),
+        duplicates_merged: data.duplicates().merged,
+        local_rbfs,
+        local_fallbacks,
+        local_rescued,
+        local_retried,
+        kernel,
+        empty_cells: grid.interior_empty_count(),
+        regularization_evaluations: stencils.regularization().evaluations(),
+        binning_level: grid.level(),
+        median_level: grid.median_level(),
+        grid_dims: grid.dims(),
+        cell_size: grid.cell_size(),
+        messages: range_messages(data.value_range(), isovalues),
+    };
+    let built = Built {
+        stencils: &stencils,
+        guarded: &guarded,
+        ranges: &ranges,
+        cp,
+        norm,
+        facts,
+    };
+    contour_and_gather(
+        comm,
+        built,
+        isovalues,
+        sink,
+        options,
+        stats,
+        (t_start, cpu0),
+        first,
+        began,
+    )
+}
+
+/// What a rank knows of the whole run's report before it contours (the same on every rank).
+struct Facts {
+    data_points: usize,
+    duplicates_merged: usize,
+    local_rbfs: usize,
+    local_fallbacks: usize,
+    local_rescued: usize,
+    local_retried: usize,
+    kernel: String,
+    empty_cells: usize,
+    regularization_evaluations: usize,
+    binning_level: u8,
+    median_level: u8,
+    grid_dims: [usize; 3],
+    cell_size: f64,
+    messages: Vec<String>,
+}
+
+/// What a rank contours: its stencils over its part of the interpolant, guarded by its
+/// region; every rank's range of stencils; the contouring's parameters; the normalization.
+struct Built<'a> {
+    stencils: &'a Stencils<'a, guard::Guarded<'a>>,
+    guarded: &'a guard::Guarded<'a>,
+    ranges: &'a [Range<usize>],
+    cp: isoscatter_contour::ContourParams,
+    norm: isoscatter_core::Normalization,
+    facts: Facts,
+}
+
+/// Steps 5-7 of [`extract_into_with`], once a rank's stencils are built: the contouring of
+/// its range, the gather to rank 0 and the report (`Ok(None)`: run again with the safe
+/// margin, as [`attempt`] says).
+#[allow(clippy::too_many_arguments)]
+fn contour_and_gather<S: Sink + ?Sized>(
+    comm: &SimpleCommunicator,
+    built: Built<'_>,
+    isovalues: &[f64],
+    sink: &mut S,
+    options: &mut Options<'_>,
+    stats: &mut RankStats,
+    (t_start, cpu0): (Instant, f64),
+    first: FirstMargin,
+    began: &mut bool,
+) -> Result<Option<DistributedReport>, DistributedError> {
+    let rank = comm.rank() as usize;
+    let size = comm.size() as usize;
+    let pipeline = |e: Error| DistributedError::Pipeline { rank, source: e };
+    let Built {
+        stencils,
+        guarded,
+        ranges,
+        cp,
+        norm,
+        facts,
+    } = built;
     let cpu1 = cpu::process_cpu_seconds();
     stats.preprocess_cpu_seconds = cpu1 - cpu0;
     let t_iso = Instant::now();
     let total = stencils.len();
-    let field = &guarded;
+    let field = guarded;
 
     // 5. this rank's blocks: welded on rank 0, encoded elsewhere
     let t = Instant::now();
-    let mut root = RootWeld::new(isovalues.len(), cp.mesh, layered_by_id(&stencils));
+    let mut root = RootWeld::new(isovalues.len(), cp.mesh, layered_by_id(stencils));
     let mut encoded = wire::BlockEncoder::new(cp.mesh);
     // Between the two passes: the whole run's thin-sample counts (the lattice's refinement)
     // and whether any rank's seeding failed.
@@ -473,7 +591,7 @@ fn attempt<S: Sink + ?Sized>(
         *began |= begun.is_ok();
         match begun {
             Ok(()) => mesh_range(
-                &stencils,
+                stencils,
                 stats.stencils.clone(),
                 field,
                 isovalues,
@@ -501,7 +619,7 @@ fn attempt<S: Sink + ?Sized>(
         }
     } else {
         mesh_range(
-            &stencils,
+            stencils,
             stats.stencils.clone(),
             field,
             isovalues,
@@ -689,21 +807,37 @@ fn attempt<S: Sink + ?Sized>(
     for s in &ranks {
         report::max_timings(&mut timings, &s.timings);
     }
-    let report = Report {
-        timings,
-        data_points: data.len(),
-        duplicates_merged: data.duplicates().merged,
+    let Facts {
+        data_points,
+        duplicates_merged,
         local_rbfs,
         local_fallbacks,
         local_rescued,
         local_retried,
         kernel,
-        empty_cells: grid.interior_empty_count(),
-        regularization_evaluations: stencils.regularization().evaluations(),
-        binning_level: grid.level(),
-        median_level: grid.median_level(),
-        grid_dims: grid.dims(),
-        cell_size: grid.cell_size(),
+        empty_cells,
+        regularization_evaluations,
+        binning_level,
+        median_level,
+        grid_dims,
+        cell_size,
+        mut messages,
+    } = facts;
+    let report = Report {
+        timings,
+        data_points,
+        duplicates_merged,
+        local_rbfs,
+        local_fallbacks,
+        local_rescued,
+        local_retried,
+        kernel,
+        empty_cells,
+        regularization_evaluations,
+        binning_level,
+        median_level,
+        grid_dims,
+        cell_size,
         spacing: cp.spacing,
         tolerance: cp.tolerance,
         isovalues: isovalues.to_vec(),

@@ -34,9 +34,10 @@ use super::FirstMargin;
 use super::{DistributedError, SharePlacement};
 use isoscatter_contour::ContourParams;
 use isoscatter_core::Params;
+use isoscatter_interp::internals::FIT_SHEPARD;
 use isoscatter_interp::{MpuField, MpuOptions, Region};
 use mpi::collective::SystemOperation;
-use mpi::topology::Communicator;
+use mpi::topology::{Communicator, SimpleCommunicator};
 
 /// A rank's part of the shares' interpolant ([`build_share_part`]).
 #[derive(Debug)]
@@ -58,6 +59,8 @@ pub struct SharePart {
     pub imported: usize,
     /// The bytes of fits this rank sent to other ranks.
     pub fit_bytes_sent: u64,
+    /// The bytes of fits this rank received from other ranks.
+    pub fit_bytes_received: u64,
     /// The wall seconds of the fits' exchange and the part's assembly.
     pub assembly_seconds: f64,
 }
@@ -127,6 +130,16 @@ fn build<C: Communicator>(
     let _abort = super::launcher::AbortOnPanic::install();
     super::launcher::check_launcher_size()?;
     let own = comm.duplicate();
+    let placed = place_inner(&own, share, isovalues, params, options, regions)?;
+    assemble(&own, placed, options)
+}
+
+/// Steps 2-4 of [`build_share_part`]: this rank's part from its placement (with regions).
+pub(super) fn assemble(
+    own: &SimpleCommunicator,
+    placed: Placed,
+    options: &MpuOptions,
+) -> Result<SharePart, DistributedError> {
     let (rank, size) = (own.rank() as usize, own.size() as usize);
     let Placed {
         placement,
@@ -135,7 +148,7 @@ fn build<C: Communicator>(
         points,
         exported,
         regions,
-    } = place_inner(&own, share, isovalues, params, options, regions)?;
+    } = placed;
     let t = std::time::Instant::now();
     let nodes = &placement.nodes;
     let words = |i: usize| 6 + nodes[i].points;
@@ -161,8 +174,9 @@ fn build<C: Communicator>(
         })
         .collect();
     let fit_bytes_sent = 8 * outgoing.iter().map(|w| w.len() as u64).sum::<u64>();
-    let incoming = comm::exchange_u64s(&own, &outgoing);
+    let incoming = comm::exchange_u64s(own, &outgoing);
     drop(outgoing);
+    let fit_bytes_received = 8 * incoming.iter().map(|w| w.len() as u64).sum::<u64>();
     // where each needed node's fit lies: (node, stream, offset), ascending by node (this
     // rank's other nodes are fitted into the part)
     let mine = &regions[rank];
@@ -222,17 +236,17 @@ fn build<C: Communicator>(
     let imported = located.iter().filter(|e| e.1 as usize != rank).count();
     drop((incoming, located));
     // every rank learns whether any failed, before the kernel's reduction
-    let mut field = super::agree(&own, "preprocessing", field)?;
+    let mut field = super::agree(own, "preprocessing", field)?;
     // 4. the whole field's kernel: the smallest c² of the Hardy fits. Every node is fitted
     //    by one rank, into its part or into the words of another's, so the minimum over
     //    the ranks of the part's and the exported words' is the whole field's (the bits of
     //    non-negative floats order as the floats)
     let smallest = at
         .iter()
-        .filter(|&&a| placement.fits[a + 5] == 0)
+        .filter(|&&a| placement.fits[a + 5] & FIT_SHEPARD == 0)
         .map(|&a| f64::from_bits(placement.fits[a]))
         .fold(field.smallest_c2(), f64::min);
-    let all = comm::all_reduce(&own, &[smallest.to_bits()], SystemOperation::min());
+    let all = comm::all_reduce(own, &[smallest.to_bits()], SystemOperation::min());
     field.set_kernel(options.kernel, f64::from_bits(all[0]));
     let region = regions[rank].clone();
     Ok(SharePart {
@@ -242,6 +256,7 @@ fn build<C: Communicator>(
         field,
         imported,
         fit_bytes_sent,
+        fit_bytes_received,
         assembly_seconds: t.elapsed().as_secs_f64(),
     })
 }

@@ -142,12 +142,24 @@ pub(super) fn place_inner(
     options: &MpuOptions,
     regions: Regions<'_>,
 ) -> Result<Placed, DistributedError> {
+    let (plan, held) = plan_inner(own, share, isovalues, params)?;
+    place_held(own, plan, held, params, options, regions)
+}
+
+/// [`place_inner`] after the plan: from the plan and what this rank holds after it.
+pub(super) fn place_held(
+    own: &SimpleCommunicator,
+    plan: SharePlan,
+    held: Held,
+    params: &Params,
+    options: &MpuOptions,
+    regions: Regions<'_>,
+) -> Result<Placed, DistributedError> {
     let rank = own.rank() as usize;
     let data_error = |source| DistributedError::Pipeline {
         rank,
         source: crate::Error::Data(source),
     };
-    let (plan, held) = plan_inner(own, share, isovalues, params)?;
     // the same plan on every rank, so the same regions (or the same error)
     let regions: Option<Vec<Region>> = match regions {
         Regions::None => None,

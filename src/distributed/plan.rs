@@ -40,8 +40,8 @@ use super::{agree, hash, DistributedError};
 use crate::Error;
 use isoscatter_core::internals::morton;
 use isoscatter_core::internals::{
-    cells_at, coordinate_key, crowded_points, guard_level, listed_counts_in_cell, merge_duplicates,
-    MAX_LEVELS,
+    affine_span, cells_at, coordinate_key, crowded_points, degeneracy_at, guard_level,
+    listed_counts_in_cell, max_abs, merge_duplicates, MAX_LEVELS,
 };
 use isoscatter_core::{Aabb, DataError, Normalization, Octree, Params, Point3};
 use isoscatter_mesh::internals::axis_windows;
@@ -145,6 +145,14 @@ pub(super) struct Held {
     pub owners: Vec<Range<usize>>,
     /// The split level.
     pub split: u8,
+    /// The normalization of the whole data (its bounding box's, as one process's).
+    pub norm: Normalization,
+    /// The whole data's bounding box, unit-cube coordinates (exact: the points' own).
+    pub data_box: Aabb,
+    /// The smallest and largest value of the whole (merged) data.
+    pub value_range: (f64, f64),
+    /// The whole grid's points per cell (the grid's linear order).
+    pub cell_counts: Vec<u32>,
 }
 
 impl Held {
@@ -264,6 +272,28 @@ pub(super) fn plan_inner(
             distinct: distinct as usize,
         }));
     }
+    // degenerate data, as one process decides it: the union of every rank's span, at the
+    // whole data's scale (exact predicates: the union spans the whole data's hull)
+    let scale = comm::all_reduce(comm, &[max_abs(&positions)], SystemOperation::max())[0];
+    let span: Vec<u64> = affine_span(&positions, scale)
+        .iter()
+        .flat_map(|p| [p.x, p.y, p.z].map(f64::to_bits))
+        .collect();
+    let spans = comm::all_gather_u64s(comm, &span);
+    let union: Vec<Point3> = spans
+        .iter()
+        .flat_map(|w| w.chunks_exact(3))
+        .map(|c| {
+            Point3::new(
+                f64::from_bits(c[0]),
+                f64::from_bits(c[1]),
+                f64::from_bits(c[2]),
+            )
+        })
+        .collect();
+    if let Some(d) = degeneracy_at(&union, scale) {
+        return Err(data_error(DataError::Degenerate(d)));
+    }
     if !extent_ok {
         return Err(data_error(DataError::ExtentOutOfRange { extent }));
     }
@@ -381,6 +411,11 @@ pub(super) fn plan_inner(
         costs: rank_costs,
         held,
     };
+    // the data's value range (the merged values'), from the cells' ranges
+    let value_range = (
+        summary.lo.iter().copied().fold(f64::INFINITY, f64::min),
+        summary.hi.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
     Ok((
         plan,
         Held {
@@ -389,6 +424,10 @@ pub(super) fn plan_inner(
             domain,
             owners,
             split,
+            norm,
+            data_box: Aabb::new(ulo, uhi),
+            value_range,
+            cell_counts: summary.counts,
         },
     ))
 }

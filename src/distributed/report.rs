@@ -41,8 +41,8 @@ pub struct RankStats {
     /// Bytes this rank received from other ranks.
     pub bytes_received: u64,
     /// Its own contouring counts: its range's stencils, its seeding (`seeds` counts the
-    /// distinct seed cells of the stencils it seeded, so that cells near a range's border
-    /// count on both ranks), its blocks' cells, evaluations and faces; CPU seconds in
+    /// distinct seed cells it tracked from: the whole run's, after the seeds' exchange),
+    /// its blocks' cells, evaluations and faces; CPU seconds in
     /// `build_seconds`, `contour_seconds` and `track_seconds`, its own wall-clock seconds in
     /// `seed_seconds`, `mesh_seconds` and `wall_seconds` (on rank 0 with the welding of its
     /// own blocks). The weld's counts (`projected`, `points_per_isovalue`,
@@ -61,9 +61,9 @@ pub struct DistributedReport {
     /// unconverged vertices, boundary edges, the weld's peak) from the one weld on rank 0,
     /// and each timing the largest over the ranks (the critical path;
     /// `contour.build_seconds`, `contour.contour_seconds` and `contour.track_seconds` are
-    /// CPU seconds summed over all ranks' workers). The counts equal a one-process run's
-    /// except `contour.seeds`, which counts a seed cell near a range's border on each rank
-    /// that seeds it.
+    /// CPU seconds summed over all ranks' workers; `contour.seeds`, which every rank counts
+    /// whole after the seeds' exchange, is taken once). The counts equal a one-process
+    /// run's (tested).
     pub report: Report,
     /// Each rank's share, in rank order.
     pub ranks: Vec<RankStats>,
@@ -166,6 +166,8 @@ pub fn merge_contour(ranks: &[RankStats], weld: &WeldCounts) -> ContourReport {
     }
     weld.total.apply(&mut c);
     c.peak_weld_vertices = weld.peak;
+    // every rank tracked from the whole run's seeds (exchanged), and counted them all
+    c.seeds = ranks.iter().map(|s| s.contour.seeds).max().unwrap_or(0);
     c
 }
 

@@ -18,13 +18,13 @@
 //! this grid, and the run on them.
 
 use super::comm;
-use super::plan::{plan_inner, Held};
+use super::plan::plan_inner;
 use super::region::index_boxes;
 use super::share::Share;
 use super::{DistributedError, SharePlan};
 use isoscatter_core::{BinningGrid, Octree, Params, Point3, QUERY_LEAF_SIZE};
 use isoscatter_mesh::StencilPlan;
-use mpi::topology::Communicator;
+use mpi::topology::{Communicator, SimpleCommunicator};
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -63,9 +63,20 @@ pub fn window_points<C: Communicator>(
     let _abort = super::launcher::AbortOnPanic::install();
     super::launcher::check_launcher_size()?;
     let own = comm.duplicate();
-    let (rank, size) = (own.rank() as usize, own.size() as usize);
     let (plan, held) = plan_inner(&own, share, isovalues, params)?;
-    let Held { unit, values, .. } = held;
+    windows_of(&own, plan, &held.unit, &held.values, params)
+}
+
+/// [`window_points`] after the plan: from the plan and this rank's held points (`unit`,
+/// `values`: its Morton cells', after the redistribution).
+pub(super) fn windows_of(
+    own: &SimpleCommunicator,
+    plan: SharePlan,
+    unit: &[Point3],
+    values: &[f64],
+    params: &Params,
+) -> Result<WindowPoints, DistributedError> {
+    let (rank, size) = (own.rank() as usize, own.size() as usize);
     // the same plan on every rank: the same geometry, or the same error
     let pipeline = |e: isoscatter_core::DataError| DistributedError::Pipeline {
         rank,
@@ -105,7 +116,7 @@ pub fn window_points<C: Communicator>(
         })
         .collect();
     let bytes_sent = 8 * outgoing.iter().map(|w| w.len() as u64).sum::<u64>();
-    let incoming = comm::exchange_u64s(&own, &outgoing);
+    let incoming = comm::exchange_u64s(own, &outgoing);
     drop(outgoing);
     // this rank's points in its windows, then the received in rank order of their senders
     let mut mine_unit = Vec::new();
@@ -116,7 +127,7 @@ pub fn window_points<C: Communicator>(
             mine_values.push(values[k]);
         }
     }
-    drop((unit, values, cells));
+    drop(cells);
     let mut received = 0usize;
     for (q, words) in incoming.iter().enumerate() {
         if q == rank {
@@ -134,7 +145,7 @@ pub fn window_points<C: Communicator>(
     let grid =
         BinningGrid::listing(plan.binning_level, plan.origin, plan.dims, &tree).map_err(pipeline);
     // a point outside the grid would be every rank's error only by chance: agree
-    let grid = super::agree(&own, "preprocessing", grid)?;
+    let grid = super::agree(own, "preprocessing", grid)?;
     Ok(WindowPoints {
         plan,
         unit: mine_unit,

@@ -139,6 +139,13 @@ impl<const D: usize> StencilPlan<D> {
     pub fn axis(&self, axis: usize) -> &[Range<usize>] {
         &self.axes[axis].windows
     }
+    /// The corner cells along `axis`, ascending: the cells that are a window's first or
+    /// last. The corner lattice, whose non-empty cells the regularization evaluates
+    /// ([`Regularization::evaluations`](crate::Regularization::evaluations)), is their product
+    /// over the axes.
+    pub fn corner_cells_along(&self, axis: usize) -> Vec<usize> {
+        self.axes[axis].corner_cells()
+    }
     /// The window indices `(ix, iy, iz)` of stencil `id`.
     #[inline]
     pub fn coords(&self, id: usize) -> [usize; D] {
