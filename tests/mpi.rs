@@ -622,17 +622,63 @@ fn check_placement_errors(world: &mpi::topology::SimpleCommunicator, bad: &mut V
         (_, Err(DistributedError::InputMismatch { rank: r, .. })) if r == size - 1 => {}
         (_, other) => bad.push(format!("options differing on the last rank: {other:?}")),
     }
+    // a flat domain is no domain
     let options = MpuOptions {
         domain: Some(isoscatter::core::Aabb::new(
-            Point3::new(0.0, 0.0, 0.0),
-            Point3::new(1.0, 1.0, 1.0),
+            Point3::new(0.0, 0.0, 0.5),
+            Point3::new(1.0, 1.0, 0.5),
         )),
         ..MpuOptions::default()
     };
-    let share = Share::new(&pts[r.clone()], &vals[r]);
+    let share = Share::new(&pts[r.clone()], &vals[r.clone()]);
     match distributed::place_shares(world, share, &[0.3], &Params::default(), &options) {
-        Err(DistributedError::Pipeline { .. }) => {}
-        other => bad.push(format!("an explicit domain: {other:?}")),
+        Err(DistributedError::Pipeline {
+            source: isoscatter::Error::Interp(isoscatter::interp::InterpError::BadDomain),
+            ..
+        }) => {}
+        other => bad.push(format!("a flat domain: {other:?}")),
+    }
+    // an explicit domain other than the grid's box: the shares' surface is one process's
+    let opts = || {
+        let mut o = isoscatter::Options::default();
+        o.mesh = true;
+        o.interpolant.domain = Some(isoscatter::core::Aabb::new(
+            Point3::new(-0.0625, -0.03125, 0.0),
+            Point3::new(1.0625, 1.125, 1.0),
+        ));
+        o
+    };
+    let iso = [0.45];
+    let whole = isoscatter::ScatteredData::new(pts.clone(), vals.clone()).expect("valid");
+    let mut reference = isoscatter::Surface::new();
+    isoscatter::extract_into(&whole, &iso, &Params::default(), &mut reference, opts())
+        .expect("one process");
+    let mut surface = isoscatter::Surface::new();
+    let share = Share::new(&pts[r.clone()], &vals[r]);
+    let got = distributed::extract_share_into(
+        world,
+        share,
+        &iso,
+        &Params::default(),
+        &mut surface,
+        opts(),
+        Default::default(),
+    );
+    let bits = |s: &isoscatter::Surface| -> Vec<u64> {
+        s.points
+            .iter()
+            .flat_map(|q| [q.position.x, q.position.y, q.position.z].map(f64::to_bits))
+            .collect()
+    };
+    match got {
+        Ok(_) if rank > 0 => {}
+        Ok(_) if bits(&surface) == bits(&reference) && surface.faces == reference.faces => {}
+        other => bad.push(format!(
+            "an explicit domain: {:?}, {} points, {} on one process",
+            other.map(|o| o.report.contour.projected),
+            surface.points.len(),
+            reference.points.len()
+        )),
     }
 }
 

@@ -151,6 +151,7 @@ pub use subset::Region;
 pub mod internals {
     pub use crate::assembly::PartSkeleton;
     pub use crate::held::{FitScratch, HeldPoints};
+    pub use crate::mpu::check_domain;
     pub use crate::steps::{
         whole_placement, NodeSummary, PlacementSteps, StepCell, FIT_RESCUED, FIT_RETRIED,
         FIT_SHEPARD,

@@ -434,15 +434,7 @@ impl MpuField {
             Some(d) => d,
             None => default_domain(tree, params),
         };
-        let ok = (0..3).all(|a| {
-            domain.min[a].is_finite()
-                && domain.max[a].is_finite()
-                && domain.min[a] < domain.max[a]
-                && domain.max[a] - domain.min[a] <= 64.0
-        });
-        if !ok {
-            return Err(InterpError::BadDomain);
-        }
+        check_domain(&domain)?;
         if region.is_some_and(|r| !r.meets_on_every_axis(&domain)) {
             return Err(InterpError::BadRegion);
         }
@@ -840,6 +832,25 @@ impl Blend<3> for MpuField {
 
 /// The binning grid's box (falling back to the data box padded by 1/8 when no grid can be
 /// built with these parameters).
+/// Whether `domain` (unit-cube coordinates) is a field's domain: finite, not flat on any
+/// axis, at most 64 units a side.
+///
+/// # Errors
+/// [`InterpError::BadDomain`] otherwise.
+pub fn check_domain(domain: &Aabb) -> Result<(), InterpError> {
+    let ok = (0..3).all(|a| {
+        domain.min[a].is_finite()
+            && domain.max[a].is_finite()
+            && domain.min[a] < domain.max[a]
+            && domain.max[a] - domain.min[a] <= 64.0
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(InterpError::BadDomain)
+    }
+}
+
 fn default_domain(tree: &Octree, params: &Params) -> Aabb {
     match BinningGrid::new(tree, &params.binning) {
         Ok(g) => g.bounds(),

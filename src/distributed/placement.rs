@@ -35,7 +35,9 @@ use super::plan::{plan_inner, Held};
 use super::share::Share;
 use super::{hash, DistributedError, SharePlan};
 use isoscatter_core::{Octree, Params, QUERY_LEAF_SIZE};
-use isoscatter_interp::internals::{FitScratch, HeldPoints, NodeSummary, PlacementSteps, StepCell};
+use isoscatter_interp::internals::{
+    check_domain, FitScratch, HeldPoints, NodeSummary, PlacementSteps, StepCell,
+};
 use isoscatter_interp::{MpuOptions, Region};
 use mpi::collective::SystemOperation;
 use mpi::topology::{Communicator, SimpleCommunicator};
@@ -80,15 +82,16 @@ pub struct SharePlacement {
 }
 
 /// The placement of the interpolation nodes of a run of `share` (one per rank of `comm`)
-/// with `isovalues`, `params` and `options` (alpha, the node sizes, the deepest level; the
-/// domain is the binning grid's box, the run's default), computed without gathering the
+/// with `isovalues`, `params` and `options` (alpha, the node sizes, the deepest level, the
+/// domain: by default the binning grid's box), computed without gathering the
 /// points: each rank holds its share and the points of its Morton cells (as in
 /// [`plan_shares`](super::plan_shares)) and an octree of those.
 ///
 /// # Errors
 /// As [`plan_shares`](super::plan_shares); options that differ between ranks are
-/// [`DistributedError::InputMismatch`], options with an explicit domain
-/// [`DistributedError::Pipeline`] (the placement here is over the grid's box), on every rank.
+/// [`DistributedError::InputMismatch`], and an explicit domain that is not one
+/// ([`InterpError::BadDomain`](isoscatter_interp::InterpError::BadDomain)) is
+/// [`DistributedError::Pipeline`], on every rank.
 pub fn place_shares<C: Communicator>(
     comm: &C,
     share: Share<'_>,
@@ -187,14 +190,14 @@ pub(super) fn place_held(
             reason: "one region per rank",
         }));
     }
-    if options.domain.is_some() {
-        return Err(DistributedError::Pipeline {
-            rank,
-            source: crate::Error::Interp(isoscatter_interp::InterpError::BadDomain),
-        });
-    }
+    // the field's domain: the options' (the same on every rank), else the grid's box
+    let domain = options.domain.unwrap_or(held.domain);
+    check_domain(&domain).map_err(|e| DistributedError::Pipeline {
+        rank,
+        source: crate::Error::Interp(e),
+    })?;
     let tree = Octree::with_leaf_size(&held.unit, QUERY_LEAF_SIZE);
-    let steps = PlacementSteps::new(params, options, held.domain, plan.points());
+    let steps = PlacementSteps::new(params, options, domain, plan.points());
     let (nodes, levels, bytes_sent) = walk(own, &tree, &steps);
     let owner: Vec<u32> = nodes
         .par_iter()

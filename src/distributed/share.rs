@@ -78,10 +78,7 @@ impl<'a> Share<'a> {
 /// - invalid data (a non-finite coordinate or value, too few or degenerate points, duplicates
 ///   that conflict under [`DuplicatePolicy::Error`]) is the same [`DataError`] on every rank,
 ///   its index counted in the shares concatenated in rank order; shares of different
-///   policies are [`DistributedError::InputMismatch`];
-/// - an explicit domain of the interpolant ([`MpuOptions::domain`](isoscatter_interp::MpuOptions))
-///   is [`InterpError::BadDomain`](isoscatter_interp::InterpError::BadDomain) on every rank:
-///   the shares' placement is over the binning grid's box (the default).
+///   policies are [`DistributedError::InputMismatch`].
 ///
 /// # Examples
 /// ```no_run
