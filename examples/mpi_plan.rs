@@ -9,8 +9,9 @@
 //! both print a hash of the value and gradient bits at 20,000 probes, which must agree at
 //! every number of ranks), gathers the points of its stencil windows (`windows`:
 //! [`distributed::window_points`]) or runs it (`run`:
-//! [`distributed::extract_share_into`], the surface counted, not kept). Each rank prints its wall and CPU seconds and its peak
-//! RSS; rank 0 the plan or the run's partition.
+//! [`distributed::extract_share_into`], the surface counted, not kept; `gathered`: every
+//! rank makes the whole data and runs [`distributed::extract_into`]). Each rank prints its
+//! wall and CPU seconds and its peak RSS; rank 0 the plan or the run's partition.
 //!
 //! ```text
 //! cargo build --release --features mpi --example mpi_plan
@@ -77,8 +78,10 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (mode, n) = match args.as_slice() {
         [_, mode, n]
-            if ["plan", "place", "whole", "part", "field", "windows", "run"]
-                .contains(&mode.as_str()) =>
+            if [
+                "plan", "place", "whole", "part", "field", "windows", "run", "gathered",
+            ]
+            .contains(&mode.as_str()) =>
         {
             match n.parse::<usize>() {
                 Ok(n) => (mode.clone(), n),
@@ -96,7 +99,11 @@ fn main() {
     // share; else `n` uniform points of the Marschner–Lobb field
     let ((pts, vals), iso) = if n == 0 {
         let head = isoscatter::core::datasets::head::generate(1);
-        let r = rank * head.len() / size..(rank + 1) * head.len() / size;
+        let r = if mode == "gathered" {
+            0..head.len()
+        } else {
+            rank * head.len() / size..(rank + 1) * head.len() / size
+        };
         let share = (
             head.positions()[r.clone()].to_vec(),
             head.values()[r].to_vec(),
@@ -104,10 +111,12 @@ fn main() {
         (share, [isoscatter::core::datasets::head::ISOVALUE])
     } else {
         let chunks = n.div_ceil(CHUNK);
-        (
-            make(n, rank * chunks / size..(rank + 1) * chunks / size),
-            [0.5],
-        )
+        let mine = if mode == "gathered" {
+            0..chunks
+        } else {
+            rank * chunks / size..(rank + 1) * chunks / size
+        };
+        (make(n, mine), [0.5])
     };
     let params = Params::default();
     let (t, cpu0) = (Instant::now(), cpu::process_cpu_seconds());
@@ -243,15 +252,28 @@ fn main() {
         },
         _ => {
             let mut count = Count::default();
-            let r = distributed::extract_share_into(
-                &world,
-                share,
-                &iso,
-                &params,
-                &mut count,
-                Options::default(),
-                Default::default(),
-            );
+            let r = if mode == "gathered" {
+                let data =
+                    isoscatter::ScatteredData::new(pts.clone(), vals.clone()).expect("valid data");
+                distributed::extract_into(
+                    &world,
+                    &data,
+                    &iso,
+                    &params,
+                    &mut count,
+                    Options::default(),
+                )
+            } else {
+                distributed::extract_share_into(
+                    &world,
+                    share,
+                    &iso,
+                    &params,
+                    &mut count,
+                    Options::default(),
+                    Default::default(),
+                )
+            };
             match r {
                 Ok(out) => {
                     let me = &out.ranks[rank];

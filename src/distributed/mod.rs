@@ -44,7 +44,15 @@
 //! panic on any rank aborts the job ([`launcher::AbortOnPanic`], installed for the call).
 //!
 //! # What each rank holds
-//! The whole data and the binning grid, replicated, and the octree until its part of the
+//! With [`extract_share_into`] (each rank passes its own share), no rank holds the whole
+//! data, the whole octree or the whole grid's lists: a rank holds its share, the points of
+//! its Morton cells after the plan's redistribution, the points of its stencil windows,
+//! those of the balls of its region's interpolation nodes (in its part's point table), the
+//! whole placement's node list (48 bytes a node) and its part of the interpolant
+//! (`share`'s module says how, `docs/DISTRIBUTED.md` what it measures). The rest of this
+//! section is [`extract_into`]'s, where every rank is given the whole data.
+//!
+//! With [`extract_into`]: the whole data and the binning grid, replicated, and the octree until its part of the
 //! interpolant is placed (the part's build frees it, and the unit-cube copy of the positions
 //! is made again only for the stencils); its region's part of the interpolant (on the head
 //! set at 2 ranks, about 65 % of the whole field's nodes each: `docs/DISTRIBUTED.md`), whose

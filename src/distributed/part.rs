@@ -22,10 +22,8 @@
 //!
 //! The part then evaluates inside its region as the one-process field does, bit for bit
 //! (tested at 1, 2 and 3 ranks, `tests/mpi.rs`, parts), and [`build_run_part`] builds it
-//! for the regions of a run, from the plan's grid alone (the run's own parts: tested). Not
-//! yet done: the stencils over a grid that lists only the held cells, so that
-//! [`extract_share_into`](super::extract_share_into) can use these parts instead of
-//! gathering the shares.
+//! for the regions of a run, from the plan's grid alone (the run's own parts: tested):
+//! the part each rank of [`extract_share_into`](super::extract_share_into) contours with.
 
 use super::comm;
 use super::placement::{place_inner, Placed, Regions};

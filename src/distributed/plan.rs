@@ -28,8 +28,10 @@
 //!    [`CellSummary`], and the costs and ranges follow as in the run
 //!    ([`window_costs`], [`balanced_ranges`]).
 //!
-//! What it does not check: degenerate data (every point on one plane or line), which the run
-//! refuses with [`DataError::Degenerate`]; the plan of such data is computed all the same.
+//! Degenerate data (every point on one plane or line) are [`DataError::Degenerate`], as on
+//! one process: each rank finds the points that span its own points' affine hull (at most
+//! four, by the one-process check's exact predicates at the whole data's scale:
+//! [`affine_span`]), and the union of the ranks' spans, gathered, spans the whole data's hull.
 //!
 //! [`extract_share_into`]: super::extract_share_into
 

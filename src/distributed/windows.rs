@@ -14,8 +14,8 @@
 //! both list a cell's points in Morton order, and points of one Morton code lie in one
 //! split cell, on one holder, which sends them in its order (the global order). Tested at
 //! 1, 2 and 3 ranks (`tests/mpi.rs`, shares): every cell of a rank's windows lists the
-//! one-process grid's points and values, in order. Not yet done: the stencils built over
-//! this grid, and the run on them.
+//! one-process grid's points and values, in order. The stencils of
+//! [`extract_share_into`](super::extract_share_into) are built over this grid.
 
 use super::comm;
 use super::plan::plan_inner;
@@ -119,8 +119,11 @@ pub(super) fn windows_of(
     let incoming = comm::exchange_u64s(own, &outgoing);
     drop(outgoing);
     // this rank's points in its windows, then the received in rank order of their senders
-    let mut mine_unit = Vec::new();
-    let mut mine_values = Vec::new();
+    // (no slack: the stencils hold these through the contouring)
+    let n_mine = cells.iter().filter(|c| inside(rank, c)).count();
+    let n_in: usize = incoming.iter().map(|w| w.len() / 4).sum();
+    let mut mine_unit = Vec::with_capacity(n_mine + n_in);
+    let mut mine_values = Vec::with_capacity(n_mine + n_in);
     for (k, c) in cells.iter().enumerate() {
         if inside(rank, c) {
             mine_unit.push(unit[k]);
