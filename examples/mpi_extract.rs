@@ -1,8 +1,10 @@
 //! `isoscatter extract` (and `isoscatter demo`'s extraction) under `mpirun -np P`: every
 //! rank reads its part of the input (binary PLY and `.npy` at the part's offsets:
-//! `isoscatter::io::read_points_part`) and the parts are exchanged, rank 0 writes the PLY
-//! files (under a temporary name, renamed when complete), byte-identical to the one-process
-//! command's.
+//! `isoscatter::io::read_points_part`) and passes it to the run as its share
+//! (`distributed::extract_share_into`: no rank holds the whole data; other files are read
+//! whole by every rank, which keeps its part of them); rank 0
+//! writes the PLY files (under a temporary name, renamed when complete), byte-identical to
+//! the one-process command's.
 //!
 //! ```text
 //! cargo build --release --features mpi --example mpi_extract
@@ -17,22 +19,20 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
-use isoscatter::core::{datasets, Normalization, Params};
+use isoscatter::core::{datasets, Aabb, Normalization, Params};
 use isoscatter::distributed::{
-    self, DistributedError, DistributedOptions, DistributedReport, FirstMargin,
+    self, DistributedError, DistributedOptions, DistributedReport, FirstMargin, Share,
 };
 use isoscatter::interp::Kernel;
 use isoscatter::io::Precision;
-use isoscatter::io::{read_points, read_points_part, PointPart, PointTable};
+use isoscatter::io::{read_points, read_points_part, PointTable};
 use isoscatter::{Options, ScatteredData};
 use isoscatter_cli::internals::{
     self as cli, DataSet, DemoArgs, ExtractArgs, InputArgs, ParamArgs,
 };
 use isoscatter_cli::CliError;
 use mpi::collective::SystemOperation;
-use mpi::datatype::PartitionMut;
 use mpi::traits::*;
-use mpi::Count;
 
 /// `isoscatter extract` and `demo` over MPI.
 #[derive(Debug, Parser)]
@@ -46,8 +46,9 @@ struct Cli {
     /// builds them again with `safe`), or a number of binning cells.
     #[arg(long, global = true, default_value = "safe", value_parser = first_margin)]
     first_margin: FirstMargin,
-    /// Every rank reads the whole input file (by default each reads its own part of a binary
-    /// PLY or `.npy` file, at its offsets, and the ranks exchange the parts).
+    /// Every rank reads the whole input file and runs on the whole data (by default each
+    /// reads its own part of the file, of a binary PLY or `.npy` file at its offsets, and
+    /// passes it to the run as its share: no rank holds the whole data).
     #[arg(long, global = true)]
     read_whole: bool,
     #[command(subcommand)]
@@ -63,9 +64,33 @@ enum Command {
     Demo(DemoArgs),
 }
 
+/// The input as a rank holds it.
+#[allow(clippy::large_enum_variant)]
+enum Data {
+    /// The whole data (read whole, generated, or on one rank).
+    Whole(ScatteredData),
+    /// This rank's part of a file read in parts, never gathered (the run takes it as the
+    /// rank's share), with the duplicates' policy and the whole data's bounding box.
+    Part {
+        table: PointTable,
+        policy: isoscatter::DuplicatePolicy,
+        bounds: Aabb,
+    },
+}
+
+impl Data {
+    /// The whole data's bounding box.
+    fn bounds(&self) -> Aabb {
+        match self {
+            Data::Whole(d) => d.bounds(),
+            Data::Part { bounds, .. } => *bounds,
+        }
+    }
+}
+
 /// One job, as the CLI's pipeline sees it.
 struct Job {
-    data: ScatteredData,
+    data: Data,
     name: String,
     isovalues: Vec<f64>,
     outputs: Vec<PathBuf>,
@@ -206,7 +231,7 @@ fn job(world: &impl Communicator, cmd: Command, read_whole: bool) -> Result<Job,
                 _ => datasets::head::generate(a.seed),
             };
             Ok(Job {
-                data,
+                data: Data::Whole(data),
                 name: name.into(),
                 isovalues: vec![iso],
                 outputs: vec![a.output.join(format!("{stem}.ply"))],
@@ -254,33 +279,69 @@ fn run(
     verbose: bool,
     first_margin: FirstMargin,
 ) -> Result<(), Failure> {
-    // the CLI's own sink (same header, same precision rule): byte-identical files
-    let mut sink = cli::sink(&cli::Job {
-        data: &job.data,
-        name: job.name.clone(),
-        isovalues: job.isovalues.clone(),
-        outputs: job.outputs.clone(),
-        meshes: job.meshes.clone(),
-        params: job.params.clone(),
-        progress: false,
-        kernel: job.kernel,
-        precision: job.precision,
-    });
     let mut opts = Options::default();
     opts.mesh = job.meshes.is_some();
     opts.interpolant.kernel = job.kernel;
     let cpu0 = distributed::cpu::process_cpu_seconds();
     let mut dist = DistributedOptions::default();
     dist.first_margin = first_margin;
-    let out = distributed::extract_into_with(
-        world,
-        &job.data,
-        &job.isovalues,
-        &job.params,
-        &mut sink,
-        opts,
-        dist,
-    )
+    let out = match &job.data {
+        Data::Whole(data) => {
+            // the CLI's own sink (same header, same precision rule): byte-identical files
+            let mut sink = cli::sink(&cli::Job {
+                data,
+                name: job.name.clone(),
+                isovalues: job.isovalues.clone(),
+                outputs: job.outputs.clone(),
+                meshes: job.meshes.clone(),
+                params: job.params.clone(),
+                progress: false,
+                kernel: job.kernel,
+                precision: job.precision,
+            });
+            distributed::extract_into_with(
+                world,
+                data,
+                &job.isovalues,
+                &job.params,
+                &mut sink,
+                opts,
+                dist,
+            )
+        }
+        Data::Part {
+            table,
+            policy,
+            bounds,
+        } => {
+            let mut share = Share::new(&table.positions, &table.values);
+            share.duplicates = *policy;
+            // the header names the distinct points, which only the plan of the parts knows
+            // (their merge): the run's own plan, made once more first
+            let plan = distributed::plan_shares(world, share, &job.isovalues, &job.params)
+                .map_err(Failure::Run)?;
+            let precision = job
+                .precision
+                .unwrap_or_else(|| cli::precision_for(bounds, &job.params));
+            let mut sink = cli::file_sink(
+                &job.name,
+                plan.points(),
+                precision,
+                job.outputs.clone(),
+                job.meshes.clone(),
+            );
+            drop(plan);
+            distributed::extract_share_into(
+                world,
+                share,
+                &job.isovalues,
+                &job.params,
+                &mut sink,
+                opts,
+                dist,
+            )
+        }
+    }
     .map_err(Failure::Run)?;
     let cpus = gather_f64(world, distributed::cpu::process_cpu_seconds() - cpu0);
     let rss = gather_f64(world, peak_rss_mib().unwrap_or(f64::NAN));
@@ -305,8 +366,8 @@ fn run(
         let slowest = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
         if job.read_ranged {
             println!(
-                "input: each rank read its part at its offsets in at most {:.2} s, the parts \
-                 were exchanged in at most {:.2} s",
+                "input: each rank read its part at its offsets in at most {:.2} s, the parts' \
+                 bounds were reduced in at most {:.2} s",
                 slowest(&read),
                 slowest(&exchange)
             );
@@ -421,7 +482,7 @@ fn load(
     world: &impl Communicator,
     a: &InputArgs,
     whole: bool,
-) -> Result<(ScatteredData, bool, [f64; 2]), Failure> {
+) -> Result<(Data, bool, [f64; 2]), Failure> {
     let t = std::time::Instant::now();
     let opts = cli::read_options(a)?;
     let policy = isoscatter::DuplicatePolicy::from(a.duplicates);
@@ -442,7 +503,15 @@ fn load(
         };
         ranged = part.ranged;
         read_at = t.elapsed().as_secs_f64();
-        gather_parts(world, part)
+        // each rank keeps its part: the run takes it as its share
+        let bounds = world_bounds(world, &part.table.positions);
+        let seconds = [read_at, t.elapsed().as_secs_f64() - read_at];
+        let data = Data::Part {
+            table: part.table,
+            policy,
+            bounds,
+        };
+        return Ok((data, ranged, seconds));
     };
     let all = t.elapsed().as_secs_f64();
     let seconds = if read_at.is_nan() {
@@ -452,45 +521,23 @@ fn load(
     };
     let data = ScatteredData::with_policy(table.positions, table.values, policy)
         .map_err(|e| Failure::Other(format!("{}: {e}", a.input.display())))?;
-    Ok((data, ranged, seconds))
+    Ok((Data::Whole(data), ranged, seconds))
 }
 
-/// Every rank's part of the input, concatenated in rank order on every rank (4 numbers a
-/// point).
-fn gather_parts(world: &impl Communicator, part: PointPart) -> PointTable {
-    let mine: Vec<f64> = part
-        .table
-        .positions
-        .iter()
-        .zip(&part.table.values)
-        .flat_map(|(p, &v)| [p.x, p.y, p.z, v])
-        .collect();
-    drop(part.table.positions);
-    let n = Count::try_from(mine.len()).expect("fewer than 2^31 numbers a rank");
-    let mut counts = vec![0 as Count; world.size() as usize];
-    world.all_gather_into(&n, &mut counts[..]);
-    let displs: Vec<Count> = counts
-        .iter()
-        .scan(0 as Count, |at, &c| {
-            let d = *at;
-            *at = at.checked_add(c).expect("fewer than 2^31 numbers in all");
-            Some(d)
-        })
-        .collect();
-    let mut all = vec![0.0f64; counts.iter().map(|&c| c as usize).sum()];
-    {
-        let mut into = PartitionMut::new(&mut all[..], &counts[..], &displs[..]);
-        world.all_gather_varcount_into(&mine[..], &mut into);
+/// The bounding box of every rank's `positions` (finite: the parts' reader refuses
+/// non-finite coordinates), on every rank.
+fn world_bounds(world: &impl Communicator, positions: &[isoscatter::core::Point3]) -> Aabb {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in positions {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
     }
-    drop(mine);
-    PointTable {
-        positions: all
-            .chunks_exact(4)
-            .map(|c| isoscatter::core::Point3::new(c[0], c[1], c[2]))
-            .collect(),
-        values: all.chunks_exact(4).map(|c| c[3]).collect(),
-        value_name: part.table.value_name,
-    }
+    let (mut glo, mut ghi) = ([0.0; 3], [0.0; 3]);
+    world.all_reduce_into(&lo[..], &mut glo[..], SystemOperation::min());
+    world.all_reduce_into(&hi[..], &mut ghi[..], SystemOperation::max());
+    Aabb::new(glo.into(), ghi.into())
 }
 
 /// The method's parameters as `isoscatter extract` takes them.

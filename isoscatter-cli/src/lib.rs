@@ -77,5 +77,5 @@ pub mod internals {
     pub use crate::commands::demo::DemoArgs;
     pub use crate::commands::extract::{output_path, ExtractArgs};
     pub use crate::paths::write_json;
-    pub use crate::pipeline::{sink, table1, Job, Outcome};
+    pub use crate::pipeline::{file_sink, precision_for, sink, table1, Job, Outcome};
 }

@@ -5,7 +5,7 @@ use std::cell::RefCell;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
-use isoscatter::core::{Params, ScatteredData};
+use isoscatter::core::{Aabb, Params, ScatteredData};
 use isoscatter::{FitProgress, Options, Progress, Report, Stage};
 
 use crate::error::CliError;
@@ -40,13 +40,21 @@ impl Job<'_> {
     /// The PLY property type of this job's outputs: the one asked for, or `double` when
     /// `float` could move the points by more than a tenth of the projection tolerance.
     pub fn precision(&self) -> Precision {
-        self.precision.unwrap_or_else(|| {
-            let b = self.data.bounds();
-            let norm = isoscatter::core::Normalization::fit(&b);
-            let tolerance = norm.length_to_world(self.params.newton_tol);
-            Precision::for_bounds(b.min.coords.into(), b.max.coords.into(), tolerance)
-        })
+        self.precision
+            .unwrap_or_else(|| precision_for(&self.data.bounds(), &self.params))
     }
+}
+
+/// The PLY property type for data of bounding box `bounds` run with `params`: `double` when
+/// `float` could move the points by more than a tenth of the projection tolerance.
+pub fn precision_for(bounds: &Aabb, params: &Params) -> Precision {
+    let norm = isoscatter::core::Normalization::fit(bounds);
+    let tolerance = norm.length_to_world(params.newton_tol);
+    Precision::for_bounds(
+        bounds.min.coords.into(),
+        bounds.max.coords.into(),
+        tolerance,
+    )
 }
 
 /// What an extraction produced.
@@ -67,13 +75,30 @@ pub struct Outcome {
 /// The PLY sink of `job`: its output paths, the header comments (data name, point count,
 /// precision) and the property type ([`Job::precision`]).
 pub fn sink(job: &Job<'_>) -> FileSink {
-    let precision = job.precision();
+    file_sink(
+        &job.name,
+        job.data.len(),
+        job.precision(),
+        job.outputs.clone(),
+        job.meshes.clone(),
+    )
+}
+
+/// [`sink`] for data named `name` of `points` distinct points, written in `precision`: the
+/// same header, for a caller that does not hold the data (each MPI rank its part).
+pub fn file_sink(
+    name: &str,
+    points: usize,
+    precision: Precision,
+    outputs: Vec<PathBuf>,
+    meshes: Option<Vec<PathBuf>>,
+) -> FileSink {
     let comments = vec![
-        format!("data {}", job.name),
-        format!("points {}", job.data.len()),
+        format!("data {name}"),
+        format!("points {points}"),
         format!("precision {}", precision.name()),
     ];
-    FileSink::new(job.outputs.clone(), job.meshes.clone(), comments).with_precision(precision)
+    FileSink::new(outputs, meshes, comments).with_precision(precision)
 }
 
 /// Runs the pipeline, streaming each isovalue's points into its PLY file.
