@@ -120,6 +120,14 @@ fn main() {
     };
     let params = Params::default();
     let (t, cpu0) = (Instant::now(), cpu::process_cpu_seconds());
+    // `gathered`: the points moved into the whole data (held once, as a caller holds them)
+    let given = pts.len();
+    let (pts, vals, whole) = if mode == "gathered" {
+        let data = isoscatter::ScatteredData::new(pts, vals).expect("valid data");
+        (Vec::new(), Vec::new(), Some(data))
+    } else {
+        (pts, vals, None)
+    };
     let share = Share::new(&pts, &vals);
     let line = match mode.as_str() {
         "place" => {
@@ -252,12 +260,10 @@ fn main() {
         },
         _ => {
             let mut count = Count::default();
-            let r = if mode == "gathered" {
-                let data =
-                    isoscatter::ScatteredData::new(pts.clone(), vals.clone()).expect("valid data");
+            let r = if let Some(data) = &whole {
                 distributed::extract_into(
                     &world,
-                    &data,
+                    data,
                     &iso,
                     &params,
                     &mut count,
@@ -308,7 +314,7 @@ fn main() {
         t.elapsed().as_secs_f64(),
         cpu::process_cpu_seconds() - cpu0,
         peak_mib(),
-        pts.len()
+        given
     );
 }
 

@@ -441,18 +441,9 @@ fn attempt<S: Sink + ?Sized>(
     let kernel = format!("{:?}", field.stats().kernel);
     stats.local_rbfs = field.stats().local_count as u64;
     let guarded = guard::Guarded::new(&field, &mine);
-    let t = Instant::now();
     let unit = pre.unit(data);
-    let stencils =
-        Stencils::with_plan(grid, &unit, data.values(), &guarded, plan).map_err(Error::from);
-    let stencils = agree(comm, "preprocessing", stencils.map_err(pipeline))?;
-    // The regularization asks for the cells of the whole grid; those outside the region are
-    // not this rank's (their values are never read).
-    guarded.take_outside();
-    stats.timings.regularization = t.elapsed().as_secs_f64();
-    stats.timings.preprocess =
-        stats.timings.octree + stats.timings.local_rbf + stats.timings.regularization;
-    let facts = Facts {
+    let stencils = build_stencils(comm, grid, &unit, data.values(), &guarded, plan, stats)?;
+    let facts = Report {
         data_points: data.len(),
         duplicates_merged: data.duplicates().merged,
         local_rbfs,
@@ -467,6 +458,7 @@ fn attempt<S: Sink + ?Sized>(
         grid_dims: grid.dims(),
         cell_size: grid.cell_size(),
         messages: range_messages(data.value_range(), isovalues),
+        ..Report::default()
     };
     let built = Built {
         stencils: &stencils,
@@ -489,22 +481,34 @@ fn attempt<S: Sink + ?Sized>(
     )
 }
 
-/// What a rank knows of the whole run's report before it contours (the same on every rank).
-struct Facts {
-    data_points: usize,
-    duplicates_merged: usize,
-    local_rbfs: usize,
-    local_fallbacks: usize,
-    local_rescued: usize,
-    local_retried: usize,
-    kernel: String,
-    empty_cells: usize,
-    regularization_evaluations: usize,
-    binning_level: u8,
-    median_level: u8,
-    grid_dims: [usize; 3],
-    cell_size: f64,
-    messages: Vec<String>,
+/// A rank's stencils over `grid` (its points `unit` and `values`) with its guarded part of
+/// the interpolant, agreed; the regularization's and the preprocessing's timings in `stats`.
+#[allow(clippy::too_many_arguments)]
+fn build_stencils<'a>(
+    comm: &SimpleCommunicator,
+    grid: &'a isoscatter_core::BinningGrid,
+    unit: &'a [isoscatter_core::Point3],
+    values: &'a [f64],
+    guarded: &'a guard::Guarded<'a>,
+    plan: StencilPlan,
+    stats: &mut RankStats,
+) -> Result<Stencils<'a, guard::Guarded<'a>>, DistributedError> {
+    let rank = comm.rank() as usize;
+    let t = Instant::now();
+    let stencils = Stencils::with_plan(grid, unit, values, guarded, plan).map_err(|e| {
+        DistributedError::Pipeline {
+            rank,
+            source: Error::from(e),
+        }
+    });
+    let stencils = agree(comm, "preprocessing", stencils)?;
+    // The regularization asks for every empty cell of the grid; those outside the region
+    // are not this rank's (their values are never read).
+    guarded.take_outside();
+    stats.timings.regularization = t.elapsed().as_secs_f64();
+    stats.timings.preprocess =
+        stats.timings.octree + stats.timings.local_rbf + stats.timings.regularization;
+    Ok(stencils)
 }
 
 /// What a rank contours: its stencils over its part of the interpolant, guarded by its
@@ -515,7 +519,9 @@ struct Built<'a> {
     ranges: &'a [Range<usize>],
     cp: isoscatter_contour::ContourParams,
     norm: isoscatter_core::Normalization,
-    facts: Facts,
+    /// The report's numbers known before the contouring (the same on every rank): the
+    /// data's, the interpolant's, the grid's, the range messages.
+    facts: Report,
 }
 
 /// Steps 5-7 of [`extract_into_with`], once a rank's stencils are built: the contouring of
@@ -815,47 +821,13 @@ fn contour_and_gather<S: Sink + ?Sized>(
     for s in &ranks {
         report::max_timings(&mut timings, &s.timings);
     }
-    let Facts {
-        data_points,
-        duplicates_merged,
-        local_rbfs,
-        local_fallbacks,
-        local_rescued,
-        local_retried,
-        kernel,
-        empty_cells,
-        regularization_evaluations,
-        binning_level,
-        median_level,
-        grid_dims,
-        cell_size,
-        mut messages,
-    } = facts;
-    let report = Report {
-        timings,
-        data_points,
-        duplicates_merged,
-        local_rbfs,
-        local_fallbacks,
-        local_rescued,
-        local_retried,
-        kernel,
-        empty_cells,
-        regularization_evaluations,
-        binning_level,
-        median_level,
-        grid_dims,
-        cell_size,
-        spacing: cp.spacing,
-        tolerance: cp.tolerance,
-        isovalues: isovalues.to_vec(),
-        messages: {
-            messages.extend(resolution_message(&contour, &norm));
-            messages
-        },
-        contour,
-        build: Default::default(),
-    };
+    let mut report = facts;
+    report.timings = timings;
+    report.spacing = cp.spacing;
+    report.tolerance = cp.tolerance;
+    report.isovalues = isovalues.to_vec();
+    report.messages.extend(resolution_message(&contour, &norm));
+    report.contour = contour;
     Ok(Some(DistributedReport {
         report,
         ranks,

@@ -24,13 +24,14 @@ use super::placement::{place_held, Regions};
 use super::plan::plan_inner;
 use super::windows::windows_of;
 use super::SharePart;
-use super::{agree, contour_and_gather, extract_into_inner, Built, Facts, Input};
+use super::{agree, build_stencils, contour_and_gather, extract_into_inner, Built, Input};
 use super::{DistributedError, DistributedOptions, DistributedReport, FirstMargin, RankStats};
 use crate::pipeline::{contour_params, range_messages, Options};
 use crate::Error;
+use crate::Report;
 use isoscatter_contour::Sink;
 use isoscatter_core::{BinningGrid, DataError, DuplicatePolicy, Params, Point3};
-use isoscatter_mesh::{StencilPlan, Stencils};
+use isoscatter_mesh::StencilPlan;
 use mpi::collective::SystemOperation;
 use mpi::topology::{Communicator, SimpleCommunicator};
 use std::time::Instant;
@@ -201,25 +202,13 @@ pub(super) fn attempt_shares<S: Sink + ?Sized>(
     stats.timings.local_rbf = t.elapsed().as_secs_f64();
     stats.local_rbfs = field.stats().local_count as u64;
 
-    // 4. the stencils over the windows' grid, with the part guarded by the region
+    // 4. the stencils over the windows' grid, with the part guarded by the region (the
+    //    grid lists only this rank's windows)
     let guarded = Guarded::new(&field, &region);
-    let t = Instant::now();
-    let stencils = Stencils::with_plan(
-        &windows.grid,
-        &windows.unit,
-        &windows.values,
-        &guarded,
-        stencil_plan,
-    )
-    .map_err(Error::from);
-    let stencils = agree(comm, "preprocessing", stencils.map_err(pipeline))?;
-    // The regularization asks for every empty cell of the windows' grid, which lists only
-    // this rank's windows: the others are not this rank's (their values are never read).
-    guarded.take_outside();
-    stats.timings.regularization = t.elapsed().as_secs_f64();
-    stats.timings.preprocess =
-        stats.timings.octree + stats.timings.local_rbf + stats.timings.regularization;
-    let facts = Facts {
+    let grid = &windows.grid;
+    let (unit, values) = (&windows.unit, &windows.values);
+    let stencils = build_stencils(comm, grid, unit, values, &guarded, stencil_plan, stats)?;
+    let facts = Report {
         data_points,
         duplicates_merged,
         local_rbfs: counts[0] as usize,
@@ -234,6 +223,7 @@ pub(super) fn attempt_shares<S: Sink + ?Sized>(
         grid_dims: geometry.dims(),
         cell_size: cell,
         messages,
+        ..Report::default()
     };
     let ranges = windows.plan.ranges.clone();
     let built = Built {
