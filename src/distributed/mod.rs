@@ -95,6 +95,7 @@ mod plan;
 pub mod region;
 mod report;
 mod share;
+mod shares_run;
 pub mod spool;
 mod windows;
 pub mod wire;
@@ -289,7 +290,7 @@ fn extract_into_inner<S: Sink + ?Sized>(
                 margin,
                 &mut began,
             )?,
-            Input::Shares(share) => share::attempt_shares(
+            Input::Shares(share) => shares_run::attempt_shares(
                 comm,
                 share,
                 None,
