@@ -120,10 +120,10 @@ impl SharePlan {
 ///   ([`DistributedError::InputMismatch`]);
 /// - invalid data: a non-finite coordinate or value, duplicates that conflict under
 ///   [`DuplicatePolicy::Error`](isoscatter_core::DuplicatePolicy::Error), fewer than four
-///   distinct points, an extent out of range, a fixed binning level above 21 or a grid of
-///   more than 2^31 cells: the same [`DataError`] as the run's, on every rank (indices counted
-///   in the shares concatenated in rank order). Degenerate data (all points on one plane)
-///   are not detected.
+///   distinct points, degenerate data (every point on one plane, line or point), an extent
+///   out of range, a fixed binning level above 21 or a grid of more than 2^31 cells: the
+///   same [`DataError`] as one process's, on every rank (indices counted in the shares
+///   concatenated in rank order).
 pub fn plan_shares<C: Communicator>(
     comm: &C,
     share: Share<'_>,
