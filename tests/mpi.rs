@@ -257,6 +257,7 @@ fn child_shares() {
     check_plans(&world, &mut bad);
     check_placements(&world, &mut bad);
     check_placement_errors(&world, &mut bad);
+    check_trusted_shares(&world, &mut bad);
     share_parts::check(&world, &mut bad);
     // the last rank (its share is never empty) passes one value too few
     if size > 1 {
@@ -675,6 +676,61 @@ fn check_placement_errors(world: &mpi::topology::SimpleCommunicator, bad: &mut V
         Ok(_) if bits(&surface) == bits(&reference) && surface.faces == reference.faces => {}
         other => bad.push(format!(
             "an explicit domain: {:?}, {} points, {} on one process",
+            other.map(|o| o.report.contour.projected),
+            surface.points.len(),
+            reference.points.len()
+        )),
+    }
+}
+
+/// Clustered shares with a trust region: the surface is one process's (the trust test
+/// reads cells beyond a rank's windows, whose points it must hold), and the trust region
+/// drops points (else the test would not test it).
+fn check_trusted_shares(world: &mpi::topology::SimpleCommunicator, bad: &mut Vec<String>) {
+    use distributed::Share;
+    use isoscatter::{Options, ScatteredData, Surface};
+    let (rank, size) = (world.rank() as usize, world.size() as usize);
+    let pts = datasets::clustered_cube(4000, 21);
+    let c = Point3::new(0.5, 0.5, 0.5);
+    let vals: Vec<f64> = pts.iter().map(|q| (q - c).norm()).collect();
+    let whole = ScatteredData::new(pts.clone(), vals.clone()).expect("valid");
+    let iso = [0.3];
+    let mut p = Params::default();
+    let mut untrusted = Surface::new();
+    isoscatter::extract_into(&whole, &iso, &p, &mut untrusted, Options::default())
+        .expect("one process");
+    p.trust = Some(0.5);
+    let mut reference = Surface::new();
+    isoscatter::extract_into(&whole, &iso, &p, &mut reference, Options::default())
+        .expect("one process");
+    if reference.points.len() >= untrusted.points.len() {
+        bad.push(format!(
+            "trust: {} points, {} without: the trust region drops nothing",
+            reference.points.len(),
+            untrusted.points.len()
+        ));
+    }
+    let r = (rank * pts.len() / size)..((rank + 1) * pts.len() / size);
+    let mut surface = Surface::new();
+    let got = distributed::extract_share_into(
+        world,
+        Share::new(&pts[r.clone()], &vals[r]),
+        &iso,
+        &p,
+        &mut surface,
+        Options::default(),
+        Default::default(),
+    );
+    let bits = |s: &Surface| -> Vec<u64> {
+        s.points
+            .iter()
+            .flat_map(|q| [q.position.x, q.position.y, q.position.z].map(f64::to_bits))
+            .collect()
+    };
+    match got {
+        Ok(_) if rank > 0 || bits(&surface) == bits(&reference) => {}
+        other => bad.push(format!(
+            "trusted shares: {:?}, {} points, {} on one process",
             other.map(|o| o.report.contour.projected),
             surface.points.len(),
             reference.points.len()

@@ -830,8 +830,6 @@ impl Blend<3> for MpuField {
     }
 }
 
-/// The binning grid's box (falling back to the data box padded by 1/8 when no grid can be
-/// built with these parameters).
 /// Whether `domain` (unit-cube coordinates) is a field's domain: finite, not flat on any
 /// axis, at most 64 units a side.
 ///
@@ -851,6 +849,8 @@ pub fn check_domain(domain: &Aabb) -> Result<(), InterpError> {
     }
 }
 
+/// The binning grid's box (falling back to the data box padded by 1/8 when no grid can be
+/// built with these parameters).
 fn default_domain(tree: &Octree, params: &Params) -> Aabb {
     match BinningGrid::new(tree, &params.binning) {
         Ok(g) => g.bounds(),

@@ -45,11 +45,13 @@
 //!
 //! # What each rank holds
 //! With [`extract_share_into`] (each rank passes its own share), no rank holds the whole
-//! data, the whole octree or the whole grid's lists: a rank holds its share, the points of
-//! its Morton cells after the plan's redistribution, the points of its stencil windows,
-//! those of the balls of its region's interpolation nodes (in its part's point table), the
-//! whole placement's node list (48 bytes a node) and its part of the interpolant
-//! (`share`'s module says how, `docs/DISTRIBUTED.md` what it measures). The rest of this
+//! data or the whole octree: a rank holds its share, the points of its Morton cells after
+//! the plan's redistribution, the points of its stencil windows, those of the balls of its
+//! region's interpolation nodes (in its part's point table) and its part of the
+//! interpolant. What every rank holds whole is the placement's node list (48 bytes a node)
+//! and the binning grid's per-cell arrays: counts and list starts (4 bytes a cell each,
+//! though only its windows' cells list points) and the regularization's filler values (8
+//! bytes an empty cell). `shares_run.rs` says how, `docs/DISTRIBUTED.md` what it measures. The rest of this
 //! section is [`extract_into`]'s, where every rank is given the whole data.
 //!
 //! With [`extract_into`]: the whole data and the binning grid, replicated, and the octree until its part of the
@@ -293,7 +295,6 @@ fn extract_into_inner<S: Sink + ?Sized>(
             Input::Shares(share) => shares_run::attempt_shares(
                 comm,
                 share,
-                None,
                 isovalues,
                 params,
                 sink,
@@ -1122,7 +1123,7 @@ mod tests {
             assert_eq!(m.points_per_isovalue, reference.points_per_isovalue);
             assert_eq!(m.faces_per_isovalue, reference.faces_per_isovalue);
             assert_eq!(m.lattice_cells, reference.lattice_cells);
-            assert!(m.seeds >= reference.seeds);
+            assert_eq!(m.seeds, reference.seeds);
         }
     }
 

@@ -47,7 +47,8 @@ use rayon::prelude::*;
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct SharePlacement {
-    /// The plan of the same shares (the binning grid's box is the placement's domain).
+    /// The plan of the same shares (the binning grid's box is the placement's domain, unless
+    /// the options give one).
     pub plan: SharePlan,
     /// Every node of the placement, in its order (breadth first), the same on every rank.
     pub nodes: Vec<NodeSummary>,
@@ -73,9 +74,10 @@ pub struct SharePlacement {
     /// The bytes this rank sent of points for other ranks' fits (32 a point).
     pub point_bytes_sent: u64,
     /// The fits of the nodes this rank fits, in the order of [`owned`](Self::owned), as
-    /// [`MpuField::export_fits`](isoscatter_interp::MpuField::export_fits) writes them: per
-    /// node the bits of its `c²`, offset, slope (3), a Shepard flag and one coefficient a
-    /// point of its ball.
+    /// [`PlacementSteps::fit_words`] writes them: per node the bits of its `c²`, offset,
+    /// slope (3), a flag word (bit 0 Shepard, as
+    /// [`MpuField::export_fits`](isoscatter_interp::MpuField::export_fits)' flag; bits 1 and
+    /// 2 a rescued and a retried solve) and one coefficient a point of its ball.
     pub fits: Vec<u64>,
     /// The wall seconds of this rank's fits (the held points' octree included).
     pub fit_seconds: f64,

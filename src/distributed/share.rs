@@ -46,8 +46,11 @@ impl<'a> Share<'a> {
 ///
 /// No rank holds the whole data: a rank holds its share, the points of its Morton cells
 /// (about `1/P` of the data), those of its stencil windows and of the balls of its region's
-/// interpolation nodes, and its part of the interpolant (see the module; measured in
-/// docs/DISTRIBUTED.md).
+/// interpolation nodes, and its part of the interpolant; every rank holds the placement's
+/// node list and the grid's per-cell arrays whole (the module `distributed` says what each
+/// rank holds; docs/DISTRIBUTED.md measures it). `options.fit_progress` is not called on
+/// this path (the fits are made during the placement, on every rank): it can neither
+/// report nor cancel them.
 ///
 /// # Errors
 /// As [`extract_into`](super::extract_into); besides:

@@ -21,6 +21,7 @@ use super::guard::Guarded;
 use super::part::assemble;
 use super::placement::{place_held, Regions};
 use super::plan::plan_inner;
+use super::region;
 use super::share::Share;
 use super::windows::windows_of;
 use super::{agree, build_stencils, contour_and_gather, Built};
@@ -28,6 +29,7 @@ use super::{DistributedError, DistributedReport, FirstMargin, RankStats, SharePa
 use crate::pipeline::{contour_params, range_messages, Options};
 use crate::{Error, Report};
 use isoscatter_contour::Sink;
+use isoscatter_core::internals::MAX_TRUST_FACTOR;
 use isoscatter_core::{BinningGrid, Params};
 use isoscatter_mesh::StencilPlan;
 use mpi::collective::SystemOperation;
@@ -42,7 +44,6 @@ use std::time::Instant;
 pub(super) fn attempt_shares<S: Sink + ?Sized>(
     comm: &SimpleCommunicator,
     share: Share<'_>,
-    merged: Option<usize>,
     isovalues: &[f64],
     params: &Params,
     sink: &mut S,
@@ -82,7 +83,16 @@ pub(super) fn attempt_shares<S: Sink + ?Sized>(
 
     // 3. the points of this rank's windows, and its part of the interpolant
     let t = Instant::now();
-    let windows = windows_of(comm, plan.clone(), &held.unit, &held.values, params)?;
+    // with a trust region, the cells its test reads around the rank's surface points too:
+    // up to 3k + 1 rings of cells and the spacing's one more, around a point as far from
+    // the owned boxes as the contouring's values reach
+    let grow = cp.trust.map_or(0, |k| {
+        let k = k.clamp(0.0, MAX_TRUST_FACTOR);
+        let side = (params.stencil_width.max(2) - 1) as f64 * cell;
+        let reach = (region::margin(&cp, cell, side) / cell).ceil();
+        (reach + (3.0 * k).ceil() + 3.0) as usize
+    });
+    let windows = windows_of(comm, plan.clone(), &held.unit, &held.values, params, grow)?;
     stats.bytes_sent += windows.bytes_sent;
     stats.bytes_received += 32 * windows.received as u64;
     let contour = Some(cp.clone());
@@ -99,10 +109,8 @@ pub(super) fn attempt_shares<S: Sink + ?Sized>(
         field,
         ..
     } = part;
-    let (data_points, duplicates_merged) = (
-        placement.plan.points(),
-        merged.unwrap_or(placement.plan.duplicates_merged),
-    );
+    let (data_points, duplicates_merged) =
+        (placement.plan.points(), placement.plan.duplicates_merged);
     drop(placement);
     let owned = field.owned();
     let counts = comm::all_reduce(

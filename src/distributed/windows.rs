@@ -64,17 +64,20 @@ pub fn window_points<C: Communicator>(
     super::launcher::check_launcher_size()?;
     let own = comm.duplicate();
     let (plan, held) = plan_inner(&own, share, isovalues, params)?;
-    windows_of(&own, plan, &held.unit, &held.values, params)
+    windows_of(&own, plan, &held.unit, &held.values, params, 0)
 }
 
 /// [`window_points`] after the plan: from the plan and this rank's held points (`unit`,
-/// `values`: its Morton cells', after the redistribution).
+/// `values`: its Morton cells', after the redistribution), each range's windows grown by
+/// `grow` cells on every side (within the grid: the cells the trust region reads beyond
+/// them).
 pub(super) fn windows_of(
     own: &SimpleCommunicator,
     plan: SharePlan,
     unit: &[Point3],
     values: &[f64],
     params: &Params,
+    grow: usize,
 ) -> Result<WindowPoints, DistributedError> {
     let (rank, size) = (own.rank() as usize, own.size() as usize);
     // the same plan on every rank: the same geometry, or the same error
@@ -85,10 +88,20 @@ pub(super) fn windows_of(
     let geometry =
         BinningGrid::geometry(plan.binning_level, plan.origin, plan.dims).map_err(pipeline)?;
     let stencils = StencilPlan::new(&geometry, params.stencil_width);
+    let dims = plan.dims;
     let windows: Vec<Vec<[Range<usize>; 3]>> = plan
         .ranges
         .iter()
-        .map(|r| window_cells(&stencils, r.clone()))
+        .map(|r| {
+            window_cells(&stencils, r.clone())
+                .into_iter()
+                .map(|b| {
+                    std::array::from_fn(|a| {
+                        b[a].start.saturating_sub(grow)..(b[a].end + grow).min(dims[a])
+                    })
+                })
+                .collect()
+        })
         .collect();
     // each held point's cell (every point lies in the grid: its box holds the data's)
     let cells: Vec<[usize; 3]> = unit
