@@ -223,8 +223,9 @@ fn job(world: &impl Communicator, cmd: Command, read_whole: bool) -> Result<Job,
                     ))
                 }
             };
-            std::fs::create_dir_all(&a.output)
-                .map_err(|e| Failure::Other(format!("{}: {e}", a.output.display())))?;
+            let made = std::fs::create_dir_all(&a.output)
+                .map_err(|e| Failure::Other(format!("{}: {e}", a.output.display())));
+            together(world, made)?;
             let data = match name {
                 "buckyball" => datasets::buckyball::generate(a.seed),
                 "silicium" => datasets::silicium::generate(a.seed),
@@ -488,19 +489,13 @@ fn load(
     let policy = isoscatter::DuplicatePolicy::from(a.duplicates);
     let (mut ranged, mut read_at) = (false, f64::NAN);
     let table = if whole || world.size() == 1 {
-        read_points(&a.input, &opts).map_err(|e| Failure::Other(e.to_string()))?
+        let table = read_points(&a.input, &opts).map_err(|e| Failure::Other(e.to_string()));
+        together(world, table)?
     } else {
         let (rank, size) = (world.rank() as usize, world.size() as usize);
-        let part = read_points_part(&a.input, &opts, rank, size);
-        // a rank whose part failed says why; the others stop with it, never waiting
-        let failed = u32::from(part.is_err());
-        let mut any = 0u32;
-        world.all_reduce_into(&failed, &mut any, SystemOperation::max());
-        let part = match part {
-            Err(e) => return Err(Failure::Other(e.to_string())),
-            Ok(_) if any > 0 => return Err(Failure::Quiet),
-            Ok(p) => p,
-        };
+        let part = read_points_part(&a.input, &opts, rank, size)
+            .map_err(|e| Failure::Other(e.to_string()));
+        let part = together(world, part)?;
         ranged = part.ranged;
         read_at = t.elapsed().as_secs_f64();
         // each rank keeps its part: the run takes it as its share
@@ -522,6 +517,18 @@ fn load(
     let data = ScatteredData::with_policy(table.positions, table.values, policy)
         .map_err(|e| Failure::Other(format!("{}: {e}", a.input.display())))?;
     Ok((Data::Whole(data), ranged, seconds))
+}
+
+/// `result` on every rank at once: a rank that failed says why, the others stop with it
+/// ([`Failure::Quiet`]) instead of waiting for it in the run's first collective.
+fn together<T>(world: &impl Communicator, result: Result<T, Failure>) -> Result<T, Failure> {
+    let failed = u32::from(result.is_err());
+    let mut any = 0u32;
+    world.all_reduce_into(&failed, &mut any, SystemOperation::max());
+    match result {
+        Ok(_) if any > 0 => Err(Failure::Quiet),
+        r => r,
+    }
 }
 
 /// The bounding box of every rank's `positions` (finite: the parts' reader refuses
