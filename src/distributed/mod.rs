@@ -367,8 +367,8 @@ fn attempt<S: Sink + ?Sized>(
     let all_costs = partition::costs(grid, &plan, data.values(), isovalues);
     let ranges = partition::balanced_ranges(&all_costs, size);
     let cp = pre.contour_params(data, params, options.contour.clone(), options.mesh);
-    let side = (params.stencil_width.max(2) - 1) as f64 * grid.cell_size();
     let cell = grid.cell_size();
+    let side = region::window_side(params.stencil_width, cell);
     let margin = region::first_margin(first, &cp, cell, side);
     let regions = region::regions(grid, &plan, &ranges, margin);
     let mine = regions[rank].clone();

@@ -53,6 +53,12 @@ pub fn tracking_reach(cp: &ContourParams, side: f64) -> f64 {
     cp.reach * side + 2.0 * cp.spacing
 }
 
+/// The side of a stencil's owned box for `stencil_width` cells of side `cell` (a window
+/// spans `stencil_width` cells, centre to centre one fewer): the `side` of [`margin`].
+pub fn window_side(stencil_width: usize, cell: f64) -> f64 {
+    (stencil_width.max(2) - 1) as f64 * cell
+}
+
 /// The margin of a rank's region beyond its stencils' windows (unit-cube units) in which
 /// every value the contouring may ask for lies: [`contour_reach`] less the half cell by which
 /// a window exceeds its owned box (from the centre of its first cell to the centre of its
@@ -98,7 +104,7 @@ pub fn share_regions(
     let stencils = StencilPlan::new(&grid, params.stencil_width);
     let cell = grid.cell_size();
     let cp = crate::pipeline::base_contour_params(cell, params, contour);
-    let side = (params.stencil_width.max(2) - 1) as f64 * cell;
+    let side = window_side(params.stencil_width, cell);
     let m = first_margin(first, &cp, cell, side);
     Ok(regions(&grid, &stencils, &plan.ranges, m))
 }

@@ -88,11 +88,19 @@ pub(super) fn attempt_shares<S: Sink + ?Sized>(
     // the owned boxes as the contouring's values reach
     let grow = cp.trust.map_or(0, |k| {
         let k = k.clamp(0.0, MAX_TRUST_FACTOR);
-        let side = (params.stencil_width.max(2) - 1) as f64 * cell;
+        let side = region::window_side(params.stencil_width, cell);
         let reach = (region::margin(&cp, cell, side) / cell).ceil();
         (reach + (3.0 * k).ceil() + 3.0) as usize
     });
-    let windows = windows_of(comm, plan.clone(), &held.unit, &held.values, params, grow)?;
+    let held_points = (&held.unit[..], &held.values[..]);
+    let windows = windows_of(
+        comm,
+        plan.clone(),
+        &geometry,
+        &stencil_plan,
+        held_points,
+        grow,
+    )?;
     stats.bytes_sent += windows.bytes_sent;
     stats.bytes_received += 32 * windows.received as u64;
     let contour = Some(cp.clone());

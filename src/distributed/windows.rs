@@ -63,20 +63,31 @@ pub fn window_points<C: Communicator>(
     let _abort = super::launcher::AbortOnPanic::install();
     super::launcher::check_launcher_size()?;
     let own = comm.duplicate();
+    let rank = own.rank() as usize;
     let (plan, held) = plan_inner(&own, share, isovalues, params)?;
-    windows_of(&own, plan, &held.unit, &held.values, params, 0)
+    // the same plan on every rank: the same geometry, or the same error
+    let geometry =
+        BinningGrid::geometry(plan.binning_level, plan.origin, plan.dims).map_err(|e| {
+            DistributedError::Pipeline {
+                rank,
+                source: crate::Error::Data(e),
+            }
+        })?;
+    let stencils = StencilPlan::new(&geometry, params.stencil_width);
+    let held_points = (&held.unit[..], &held.values[..]);
+    windows_of(&own, plan, &geometry, &stencils, held_points, 0)
 }
 
-/// [`window_points`] after the plan: from the plan and this rank's held points (`unit`,
-/// `values`: its Morton cells', after the redistribution), each range's windows grown by
-/// `grow` cells on every side (within the grid: the cells the trust region reads beyond
-/// them).
+/// [`window_points`] after the plan: from the plan, a grid of its geometry and that grid's
+/// stencil plan, and this rank's held points (`unit`, `values`: its Morton cells', after
+/// the redistribution), each range's windows grown by `grow` cells on every side (within
+/// the grid: the cells the trust region reads beyond them).
 pub(super) fn windows_of(
     own: &SimpleCommunicator,
     plan: SharePlan,
-    unit: &[Point3],
-    values: &[f64],
-    params: &Params,
+    geometry: &BinningGrid,
+    stencils: &StencilPlan,
+    (unit, values): (&[Point3], &[f64]),
     grow: usize,
 ) -> Result<WindowPoints, DistributedError> {
     let (rank, size) = (own.rank() as usize, own.size() as usize);
@@ -85,15 +96,12 @@ pub(super) fn windows_of(
         rank,
         source: crate::Error::Data(e),
     };
-    let geometry =
-        BinningGrid::geometry(plan.binning_level, plan.origin, plan.dims).map_err(pipeline)?;
-    let stencils = StencilPlan::new(&geometry, params.stencil_width);
     let dims = plan.dims;
     let windows: Vec<Vec<[Range<usize>; 3]>> = plan
         .ranges
         .iter()
         .map(|r| {
-            window_cells(&stencils, r.clone())
+            window_cells(stencils, r.clone())
                 .into_iter()
                 .map(|b| {
                     std::array::from_fn(|a| {
